@@ -1,0 +1,191 @@
+//! The model's entities and their ids.
+
+use crate::nurbs::{Curve, Surface};
+use crate::tolerance::Tolerances;
+use crate::{Aabb, Point2, Point3};
+
+macro_rules! id {
+    ($name:ident, $what:literal) => {
+        #[doc = concat!("Index of a ", $what, " in its [`Model`].")]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub struct $name(pub u32);
+        impl $name {
+            /// The index as `usize`.
+            pub fn index(self) -> usize {
+                self.0 as usize
+            }
+        }
+    };
+}
+id!(FaceId, "face");
+id!(EdgeId, "edge");
+id!(VertexId, "vertex");
+
+/// A boundary-condition tag: a name and the solver's BC number.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Tag {
+    /// Name written to `.mapbc` and used in case files (`faces = "wall"`).
+    pub name: String,
+    /// Solver boundary-condition number (e.g. FUN3D 4000 viscous wall, 5000 far field).
+    pub bc: i32,
+}
+
+/// A model vertex.
+#[derive(Clone, Debug)]
+pub struct Vertex {
+    /// Position.
+    pub point: Point3,
+}
+
+/// A model edge: a boundary curve shared by the faces that use it.
+#[derive(Clone, Debug)]
+pub struct Edge {
+    /// Model-space curve from the file, when it gave one (else the first use's pcurve on its
+    /// surface defines the edge).
+    pub curve: Option<Curve>,
+    /// Start and end vertex (equal for a closed edge).
+    pub vertices: [VertexId; 2],
+    /// The coedges using this edge, as (face, loop index, coedge index).
+    pub uses: Vec<(FaceId, usize, usize)>,
+    /// A collapsed boundary (pole or degenerate side): it needs no partner.
+    pub degenerate: bool,
+    /// Length in model space (0 when degenerate).
+    pub length: f64,
+}
+
+/// One use of an edge by a face loop.
+#[derive(Clone, Debug)]
+pub struct Coedge {
+    /// The edge.
+    pub edge: EdgeId,
+    /// True when the loop runs from the edge's first vertex to its second.
+    pub same_sense: bool,
+    /// The curve in the face's parameter space (x = u, y = v, z = 0), oriented along the loop.
+    pub pcurve: Curve,
+}
+
+/// A closed loop of coedges in a face's parameter space; outer loops run counter-clockwise in
+/// (u, v), holes clockwise.
+#[derive(Clone, Debug, Default)]
+pub struct Loop {
+    /// The coedges in order.
+    pub coedges: Vec<Coedge>,
+}
+
+/// A face: part of a surface bounded by loops.
+#[derive(Clone, Debug)]
+pub struct Face {
+    /// The surface.
+    pub surface: Surface,
+    /// Loops; the first is the outer one.
+    pub loops: Vec<Loop>,
+    /// False when the face's outward normal is −S_u × S_v (set by shell orientation).
+    pub sense: bool,
+    /// Index into [`Model::tags`].
+    pub tag: usize,
+    /// What the face came from ("plane", "nurbs", "revolution", "sphere", …).
+    pub kind: String,
+    /// Where it came from (e.g. "IGES 144 at DE 3", "primitive sphere #1").
+    pub origin: String,
+}
+
+/// A connected set of faces.
+#[derive(Clone, Debug)]
+pub struct Shell {
+    /// Its faces.
+    pub faces: Vec<FaceId>,
+    /// Every non-degenerate edge of the shell has exactly two uses.
+    pub closed: bool,
+    /// The faces could be given one consistent orientation.
+    pub oriented: bool,
+    /// Enclosed volume (by the divergence theorem; meaningful when closed).
+    pub volume: f64,
+}
+
+/// An edge with one use (a gap in a shell) or more than two (non-manifold).
+#[derive(Clone, Debug)]
+pub struct OpenEdge {
+    /// The edge.
+    pub edge: EdgeId,
+    /// Faces using it.
+    pub faces: Vec<FaceId>,
+    /// End points.
+    pub ends: [Point3; 2],
+    /// Its length.
+    pub length: f64,
+}
+
+/// A sewn boundary-representation model.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Faces.
+    pub faces: Vec<Face>,
+    /// Edges.
+    pub edges: Vec<Edge>,
+    /// Vertices.
+    pub vertices: Vec<Vertex>,
+    /// Shells.
+    pub shells: Vec<Shell>,
+    /// Tags referenced by faces.
+    pub tags: Vec<Tag>,
+    /// Length unit name (e.g. "MM", or "model" for primitives).
+    pub units: String,
+    /// The tolerances the model was sewn with.
+    pub tolerances: Tolerances,
+    /// Notes for the user (skipped entities, recomputed trimming curves, …).
+    pub notes: Vec<String>,
+}
+
+impl Model {
+    /// Bounding box of all faces (control nets).
+    pub fn bbox(&self) -> Aabb {
+        self.faces
+            .iter()
+            .fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()))
+    }
+
+    /// Edges of closed-shell defects: used once, or more than twice.
+    pub fn open_edges(&self) -> Vec<OpenEdge> {
+        self.edges
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| !e.degenerate && e.uses.len() != 2)
+            .map(|(i, e)| OpenEdge {
+                edge: EdgeId(i as u32),
+                faces: e.uses.iter().map(|u| u.0).collect(),
+                ends: [
+                    self.vertices[e.vertices[0].index()].point,
+                    self.vertices[e.vertices[1].index()].point,
+                ],
+                length: e.length,
+            })
+            .collect()
+    }
+
+    /// Point on a coedge's curve in model space: S(pcurve(t)).
+    pub fn coedge_point(&self, face: FaceId, coedge: &Coedge, t: f64) -> Point3 {
+        let p = coedge.pcurve.point(t);
+        self.faces[face.index()].surface.point(p.x, p.y)
+    }
+
+    /// Area of a face (trimmed), see [`super::face_area`].
+    pub fn face_area(&self, face: FaceId) -> f64 {
+        super::face_area(&self.faces[face.index()])
+    }
+
+    /// Faces carrying the tag named `name`.
+    pub fn faces_tagged(&self, name: &str) -> Vec<FaceId> {
+        self.faces
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| self.tags[f.tag].name == name)
+            .map(|(i, _)| FaceId(i as u32))
+            .collect()
+    }
+}
+
+/// A point of a parameter-space curve as (u, v).
+pub(crate) fn uv(c: &Curve, t: f64) -> Point2 {
+    let p = c.point(t);
+    Point2::new(p.x, p.y)
+}

@@ -1,0 +1,563 @@
+//! Sewing: building shared edges, vertices and shells from faces that only know their own
+//! boundaries (IGES files carry no topology).
+//!
+//! 1. Every loop is oriented (outer counter-clockwise in (u, v), holes clockwise; the loop with
+//!    the largest parameter area is the outer one).
+//! 2. Boundary curves shorter than the sewing tolerance are degenerate (poles, collapsed sides).
+//! 3. Curve ends closer than the tolerance become one vertex.
+//! 4. A curve passing through a vertex (within tolerance) is split there, so that a long edge of
+//!    one face meets the several shorter edges of its neighbours.
+//! 5. Pieces with the same end vertices that coincide (their points lie within the matching
+//!    tolerance of each other) become one edge.
+//! 6. Faces joined by edges form shells; a shell is closed when each of its edges has exactly two
+//!    uses, and is oriented consistently (each edge traversed once each way) with its normals
+//!    pointing out of the volume it encloses.
+//!
+//! What does not match is left open and reported by [`Model::open_edges`]; nothing is merged on a
+//! guess.
+
+use std::collections::HashMap;
+
+use super::integrate::face_volume_term;
+use super::model::{Coedge, Edge, EdgeId, Face, FaceId, Loop, Model, Shell, Tag, Vertex, VertexId};
+use super::pcurve::loop_signed_area;
+use crate::nurbs::{Curve, Surface};
+use crate::tolerance::Tolerances;
+use crate::Point3;
+
+/// One boundary curve of a face before sewing.
+#[derive(Clone, Debug)]
+pub struct RawCoedge {
+    /// Curve in the face's parameter space (x = u, y = v), oriented along the loop.
+    pub pcurve: Curve,
+    /// The model-space curve it stands for, same orientation, when the source has one.
+    pub curve: Option<Curve>,
+}
+
+/// A closed chain of boundary curves.
+#[derive(Clone, Debug, Default)]
+pub struct RawLoop {
+    /// Curves in order (each one's end is the next one's start).
+    pub coedges: Vec<RawCoedge>,
+}
+
+/// A face before sewing.
+#[derive(Clone, Debug)]
+pub struct RawFace {
+    /// Surface.
+    pub surface: Surface,
+    /// Loops in any order (the outer one is found by area).
+    pub loops: Vec<RawLoop>,
+    /// Index into the tag list given to [`sew`].
+    pub tag: usize,
+    /// Kind name for reports.
+    pub kind: String,
+    /// Origin for reports.
+    pub origin: String,
+}
+
+impl RawFace {
+    /// A face covering the whole domain of `surface`: one loop of the four iso-parameter sides.
+    pub fn untrimmed(surface: Surface, tag: usize, kind: &str, origin: String) -> RawFace {
+        let ((u0, u1), (v0, v1)) = surface.domain();
+        let c = [(u0, v0), (u1, v0), (u1, v1), (u0, v1)];
+        let coedges = (0..4)
+            .map(|k| {
+                let (a, b) = (c[k], c[(k + 1) % 4]);
+                RawCoedge {
+                    pcurve: Curve::line(Point3::new(a.0, a.1, 0.0), Point3::new(b.0, b.1, 0.0)),
+                    curve: None,
+                }
+            })
+            .collect();
+        RawFace {
+            surface,
+            loops: vec![RawLoop { coedges }],
+            tag,
+            kind: kind.to_string(),
+            origin,
+        }
+    }
+}
+
+/// A boundary piece during sewing.
+struct Piece {
+    face: usize,
+    pcurve: Curve,
+    curve: Option<Curve>,
+    samples: Vec<(f64, Point3)>,
+    length: f64,
+    degenerate: bool,
+    ends: [usize; 2],
+}
+
+fn image(surface: &Surface, pc: &Curve, t: f64) -> Point3 {
+    let p = pc.point(t);
+    surface.point(p.x, p.y)
+}
+
+/// Closest point of the image S(pcurve(t)) of a piece to `x`: nearest sample, then golden-section
+/// search between the neighbouring samples. Returns (t, distance).
+fn closest_on_piece(surface: &Surface, p: &Piece, x: &Point3) -> (f64, f64) {
+    let s = &p.samples;
+    let k = (0..s.len())
+        .min_by(|&a, &b| {
+            (s[a].1 - x)
+                .norm_squared()
+                .total_cmp(&(s[b].1 - x).norm_squared())
+        })
+        .unwrap_or(0);
+    let (mut a, mut b) = (s[k.saturating_sub(1)].0, s[(k + 1).min(s.len() - 1)].0);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let f = |t: f64| (image(surface, &p.pcurve, t) - x).norm();
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..80 {
+        if (b - a).abs() <= 1e-15 * (1.0 + a.abs()) {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    let t = 0.5 * (a + b);
+    (t, f(t).min(s[k].1.coords.metric_distance(&x.coords)))
+}
+
+fn make_piece(
+    surface: &Surface,
+    face: usize,
+    pcurve: Curve,
+    curve: Option<Curve>,
+    tol: &Tolerances,
+) -> Piece {
+    let mut ts = pcurve.sample_parameters(8);
+    if ts.len() < 17 {
+        let (t0, t1) = pcurve.range();
+        ts = (0..=16).map(|i| t0 + (t1 - t0) * i as f64 / 16.0).collect();
+    }
+    let samples: Vec<(f64, Point3)> = ts
+        .iter()
+        .map(|&t| (t, image(surface, &pcurve, t)))
+        .collect();
+    let length: f64 = samples.windows(2).map(|w| (w[1].1 - w[0].1).norm()).sum();
+    Piece {
+        face,
+        pcurve,
+        curve,
+        samples,
+        length,
+        degenerate: length <= tol.sew,
+        ends: [0, 0],
+    }
+}
+
+/// Vertices (other than its own ends) lying within the sewing tolerance of a piece's interior,
+/// as (parameter, vertex) sorted along the piece.
+fn interior_vertices(
+    p: &Piece,
+    surface: &Surface,
+    vertices: &[Vertex],
+    tol: &Tolerances,
+) -> Vec<(f64, usize)> {
+    let mut cuts: Vec<(f64, usize)> = Vec::new();
+    if p.degenerate {
+        return cuts;
+    }
+    let bbox = crate::Aabb::from_points(p.samples.iter().map(|s| &s.1))
+        .inflated(0.05 * p.length + tol.sew);
+    let (first, last) = (p.samples[0].1, p.samples[p.samples.len() - 1].1);
+    let (t0, t1) = p.pcurve.range();
+    for (vi, v) in vertices.iter().enumerate() {
+        if p.ends.contains(&vi) || bbox.distance(&v.point) > 0.0 {
+            continue;
+        }
+        let (t, d) = closest_on_piece(surface, p, &v.point);
+        if d <= tol.sew && t > t0 && t < t1 {
+            let x = image(surface, &p.pcurve, t);
+            if (x - first).norm() > tol.sew && (x - last).norm() > tol.sew {
+                cuts.push((t, vi));
+            }
+        }
+    }
+    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    cuts
+}
+
+struct UnionFind(Vec<usize>);
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind((0..n).collect())
+    }
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.0[i] != i {
+            self.0[i] = self.0[self.0[i]];
+            i = self.0[i];
+        }
+        i
+    }
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            self.0[ra.max(rb)] = ra.min(rb);
+        }
+    }
+}
+
+/// Sew `faces` into a model with the given tolerances. Tags are indexed by `RawFace::tag`.
+pub fn sew(
+    mut faces: Vec<RawFace>,
+    tags: Vec<Tag>,
+    tol: Tolerances,
+    units: &str,
+    mut notes: Vec<String>,
+) -> Model {
+    // 1. Orient loops; the largest becomes the outer one.
+    for f in &mut faces {
+        let mut with_area: Vec<(f64, RawLoop)> = f
+            .loops
+            .drain(..)
+            .map(|l| {
+                let a = loop_signed_area(&l.coedges.iter().map(|c| &c.pcurve).collect::<Vec<_>>());
+                (a, l)
+            })
+            .collect();
+        with_area.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+        for (k, (a, mut l)) in with_area.into_iter().enumerate() {
+            let want_ccw = k == 0;
+            if (a > 0.0) != want_ccw {
+                l.coedges.reverse();
+                for c in &mut l.coedges {
+                    c.pcurve = c.pcurve.reversed();
+                    c.curve = c.curve.as_ref().map(Curve::reversed);
+                }
+            }
+            f.loops.push(l);
+        }
+    }
+
+    // 2. Pieces.
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut loop_pieces: Vec<Vec<Vec<usize>>> = Vec::new();
+    for (fi, f) in faces.iter().enumerate() {
+        let mut lps = Vec::new();
+        for l in &f.loops {
+            let mut ids = Vec::new();
+            for c in &l.coedges {
+                ids.push(pieces.len());
+                pieces.push(make_piece(
+                    &f.surface,
+                    fi,
+                    c.pcurve.clone(),
+                    c.curve.clone(),
+                    &tol,
+                ));
+            }
+            lps.push(ids);
+        }
+        loop_pieces.push(lps);
+    }
+
+    // 3. Vertices: cluster all piece ends within the sewing tolerance (hash grid).
+    let mut ends: Vec<Point3> = Vec::new();
+    for p in &pieces {
+        ends.push(p.samples[0].1);
+        ends.push(p.samples[p.samples.len() - 1].1);
+    }
+    let cell = 2.0 * tol.sew;
+    let key = |p: &Point3| {
+        (
+            (p.x / cell).floor() as i64,
+            (p.y / cell).floor() as i64,
+            (p.z / cell).floor() as i64,
+        )
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+    let mut uf = UnionFind::new(ends.len());
+    for (i, p) in ends.iter().enumerate() {
+        let (kx, ky, kz) = key(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                        for &j in list {
+                            if (ends[j] - p).norm() <= tol.sew {
+                                uf.union(i, j);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        grid.entry((kx, ky, kz)).or_default().push(i);
+    }
+    let mut vertex_of_root: HashMap<usize, usize> = HashMap::new();
+    let mut vertices: Vec<Vertex> = Vec::new();
+    let end_vertex: Vec<usize> = (0..ends.len())
+        .map(|i| {
+            let r = uf.find(i);
+            *vertex_of_root.entry(r).or_insert_with(|| {
+                vertices.push(Vertex { point: ends[r] });
+                vertices.len() - 1
+            })
+        })
+        .collect();
+    for (k, p) in pieces.iter_mut().enumerate() {
+        p.ends = [end_vertex[2 * k], end_vertex[2 * k + 1]];
+    }
+
+    // 4. Split pieces at vertices lying on their interior.
+    let cuts_of: Vec<Vec<(f64, usize)>> = pieces
+        .iter()
+        .map(|p| interior_vertices(p, &faces[p.face].surface, &vertices, &tol))
+        .collect();
+    let mut place = vec![(0, 0); pieces.len()];
+    for (fi, f) in loop_pieces.iter().enumerate() {
+        for (li, ids) in f.iter().enumerate() {
+            for &pi in ids {
+                place[pi] = (fi, li);
+            }
+        }
+    }
+    let mut split_pieces: Vec<Piece> = Vec::new();
+    let mut new_loop_pieces: Vec<Vec<Vec<usize>>> = loop_pieces
+        .iter()
+        .map(|f| f.iter().map(|_| Vec::new()).collect())
+        .collect();
+    // Pieces were created loop by loop in order, so walking them by index keeps loop order.
+    for (pi, (p, cuts)) in pieces.into_iter().zip(cuts_of).enumerate() {
+        let (fi, li) = place[pi];
+        let surface = &faces[fi].surface;
+        if cuts.is_empty() {
+            new_loop_pieces[fi][li].push(split_pieces.len());
+            split_pieces.push(p);
+            continue;
+        }
+        let (t0, t1) = p.pcurve.range();
+        let mut bounds = vec![(t0, p.ends[0])];
+        bounds.extend(cuts.iter().copied());
+        bounds.push((t1, p.ends[1]));
+        for w in bounds.windows(2) {
+            let sub = p.pcurve.restricted(w[0].0, w[1].0);
+            // The model-space curve is re-cut at the foot points of the split vertices.
+            let sub_curve = p.curve.as_ref().map(|c| {
+                let a = c.closest_point(&image(surface, &p.pcurve, w[0].0)).t;
+                let b = c.closest_point(&image(surface, &p.pcurve, w[1].0)).t;
+                c.restricted(a.min(b), a.max(b))
+            });
+            let mut np = make_piece(surface, fi, sub, sub_curve, &tol);
+            np.ends = [w[0].1, w[1].1];
+            new_loop_pieces[fi][li].push(split_pieces.len());
+            split_pieces.push(np);
+        }
+    }
+    let pieces = split_pieces;
+    let loop_pieces = new_loop_pieces;
+
+    // 5. Match pieces into edges.
+    let match_tol = (10.0 * tol.sew).max(tol.pcurve);
+    let mut groups: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (i, p) in pieces.iter().enumerate() {
+        if !p.degenerate {
+            groups
+                .entry((p.ends[0].min(p.ends[1]), p.ends[0].max(p.ends[1])))
+                .or_default()
+                .push(i);
+        }
+    }
+    let mut edge_of_piece = vec![usize::MAX; pieces.len()];
+    let mut same_sense = vec![true; pieces.len()];
+    let mut edges: Vec<Edge> = Vec::new();
+    let mut group_keys: Vec<_> = groups.keys().copied().collect();
+    group_keys.sort();
+    let probe =
+        |p: &Piece, frac: f64| p.samples[((p.samples.len() - 1) as f64 * frac).round() as usize].1;
+    for key in group_keys {
+        let members = &groups[&key];
+        for (a_idx, &a) in members.iter().enumerate() {
+            if edge_of_piece[a] != usize::MAX {
+                continue;
+            }
+            let e = edges.len();
+            let pa = &pieces[a];
+            edges.push(Edge {
+                curve: pa.curve.clone(),
+                vertices: [VertexId(pa.ends[0] as u32), VertexId(pa.ends[1] as u32)],
+                uses: Vec::new(),
+                degenerate: false,
+                length: pa.length,
+            });
+            edge_of_piece[a] = e;
+            for &b in &members[a_idx + 1..] {
+                if edge_of_piece[b] != usize::MAX {
+                    continue;
+                }
+                let pb = &pieces[b];
+                let sb = &faces[pb.face].surface;
+                let coincide = [0.25, 0.5, 0.75]
+                    .iter()
+                    .all(|&fr| closest_on_piece(sb, pb, &probe(pa, fr)).1 <= match_tol);
+                if coincide {
+                    edge_of_piece[b] = e;
+                    same_sense[b] = if pa.ends[0] != pa.ends[1] {
+                        pb.ends[0] == pa.ends[0]
+                    } else {
+                        // A closed edge: compare the direction at a quarter of the way.
+                        (probe(pb, 0.25) - probe(pa, 0.25)).norm()
+                            < (probe(pb, 0.75) - probe(pa, 0.25)).norm()
+                    };
+                }
+            }
+        }
+    }
+    for (i, p) in pieces.iter().enumerate() {
+        if p.degenerate {
+            edge_of_piece[i] = edges.len();
+            edges.push(Edge {
+                curve: None,
+                vertices: [VertexId(p.ends[0] as u32), VertexId(p.ends[0] as u32)],
+                uses: Vec::new(),
+                degenerate: true,
+                length: 0.0,
+            });
+        }
+    }
+
+    // 6. Faces with their loops of coedges.
+    let mut model_faces: Vec<Face> = Vec::new();
+    for (fi, f) in faces.into_iter().enumerate() {
+        let mut loops = Vec::new();
+        for (li, ids) in loop_pieces[fi].iter().enumerate() {
+            let mut lp = Loop::default();
+            for (ci, &pi) in ids.iter().enumerate() {
+                let e = edge_of_piece[pi];
+                edges[e].uses.push((FaceId(fi as u32), li, ci));
+                lp.coedges.push(Coedge {
+                    edge: EdgeId(e as u32),
+                    same_sense: same_sense[pi],
+                    pcurve: pieces[pi].pcurve.clone(),
+                });
+            }
+            loops.push(lp);
+        }
+        model_faces.push(Face {
+            surface: f.surface,
+            loops,
+            sense: true,
+            tag: f.tag,
+            kind: f.kind,
+            origin: f.origin,
+        });
+    }
+
+    // 7. Shells, closure and orientation.
+    let nf = model_faces.len();
+    let mut fuf = UnionFind::new(nf);
+    for e in &edges {
+        for w in e.uses.windows(2) {
+            fuf.union(w[0].0.index(), w[1].0.index());
+        }
+    }
+    let mut shell_of_root: HashMap<usize, usize> = HashMap::new();
+    let mut shells: Vec<Shell> = Vec::new();
+    for fi in 0..nf {
+        let r = fuf.find(fi);
+        let s = *shell_of_root.entry(r).or_insert_with(|| {
+            shells.push(Shell {
+                faces: Vec::new(),
+                closed: true,
+                oriented: true,
+                volume: 0.0,
+            });
+            shells.len() - 1
+        });
+        shells[s].faces.push(FaceId(fi as u32));
+    }
+    let shell_of_face: Vec<usize> = (0..nf).map(|fi| shell_of_root[&fuf.find(fi)]).collect();
+    for e in &edges {
+        if !e.degenerate && e.uses.len() != 2 {
+            if let Some(u) = e.uses.first() {
+                shells[shell_of_face[u.0.index()]].closed = false;
+            }
+        }
+    }
+    // Breadth-first orientation: an edge with two uses must be traversed once each way.
+    let mut assigned = vec![false; nf];
+    let mut adjacency: Vec<Vec<(usize, bool, bool)>> = vec![Vec::new(); nf];
+    for e in &edges {
+        if e.uses.len() == 2 {
+            let (a, b) = (e.uses[0], e.uses[1]);
+            let sa = model_faces[a.0.index()].loops[a.1].coedges[a.2].same_sense;
+            let sb = model_faces[b.0.index()].loops[b.1].coedges[b.2].same_sense;
+            adjacency[a.0.index()].push((b.0.index(), sa, sb));
+            adjacency[b.0.index()].push((a.0.index(), sb, sa));
+        }
+    }
+    for start in 0..nf {
+        if assigned[start] {
+            continue;
+        }
+        assigned[start] = true;
+        let mut queue = std::collections::VecDeque::from([start]);
+        while let Some(f) = queue.pop_front() {
+            for &(g, sf, sg) in &adjacency[f] {
+                // Effective direction of a use = same_sense xor (face flipped).
+                let ef = sf == model_faces[f].sense;
+                let want_g_sense = if ef { !sg } else { sg };
+                if f == g {
+                    if (sf == model_faces[f].sense) == (sg == model_faces[f].sense) {
+                        shells[shell_of_face[f]].oriented = false;
+                    }
+                    continue;
+                }
+                if !assigned[g] {
+                    assigned[g] = true;
+                    model_faces[g].sense = want_g_sense;
+                    queue.push_back(g);
+                } else if model_faces[g].sense != want_g_sense {
+                    shells[shell_of_face[f]].oriented = false;
+                }
+            }
+        }
+    }
+    for s in &mut shells {
+        let v: f64 = s
+            .faces
+            .iter()
+            .map(|f| face_volume_term(&model_faces[f.index()]))
+            .sum();
+        if v < 0.0 {
+            for f in &s.faces {
+                model_faces[f.index()].sense = !model_faces[f.index()].sense;
+            }
+        }
+        s.volume = v.abs();
+    }
+    let open = edges
+        .iter()
+        .filter(|e| !e.degenerate && e.uses.len() != 2)
+        .count();
+    if open > 0 {
+        notes.push(format!("{open} edge(s) have one use or more than two: the model is not closed there (see open_edges)"));
+    }
+    Model {
+        faces: model_faces,
+        edges,
+        vertices,
+        shells,
+        tags,
+        units: units.to_string(),
+        tolerances: tol,
+        notes,
+    }
+}
