@@ -3,7 +3,7 @@
 //! the same topology and the same grid.
 
 /// Sewing: two boundary curves are one edge when they are closer than this fraction of the model
-/// diagonal everywhere (or the file's own tolerance, whichever is larger).
+/// diagonal everywhere (unless the file states its own tolerance).
 pub const SEW_RELATIVE: f64 = 1e-6;
 
 /// A boundary curve shorter than this fraction of the model diagonal is degenerate (a pole or a
@@ -29,16 +29,21 @@ pub struct Tolerances {
 }
 
 impl Tolerances {
-    /// Tolerances for a model of diagonal `model_size`; `file_tolerance` (e.g. the IGES global
-    /// section's resolution) raises the sewing tolerance when it is larger.
+    /// Tolerances for a model of diagonal `model_size`. A file's own tolerance (the IGES global
+    /// section's resolution), when given, is the sewing tolerance — a far field a hundred chords
+    /// away must not coarsen the sewing of a wing's tip — kept within [1e-9, 1e-4] of the model
+    /// size; without one, [`SEW_RELATIVE`] of the size.
     pub fn for_model(model_size: f64, file_tolerance: Option<f64>) -> Self {
         let size = if model_size > 0.0 { model_size } else { 1.0 };
-        let sew = (SEW_RELATIVE * size).max(file_tolerance.unwrap_or(0.0).min(1e-3 * size));
+        let sew = match file_tolerance {
+            Some(t) if t > 0.0 => t.clamp(1e-9 * size, 1e-4 * size),
+            _ => SEW_RELATIVE * size,
+        };
         Tolerances {
             model_size: size,
             sew,
             degenerate: (DEGENERATE_RELATIVE * size).min(sew),
-            pcurve: (PCURVE_RELATIVE * size).max(sew),
+            pcurve: (PCURVE_RELATIVE * size).min(10.0 * sew).max(sew),
         }
     }
 }

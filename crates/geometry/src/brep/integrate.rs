@@ -10,22 +10,21 @@
 //! rules; the outer one follows each trimming curve with adaptive quadrature. With the integrand
 //! |S_u × S_v| this is the face's area, exact up to quadrature error (≈1e-10 relative) for any trim.
 //! When the u direction has more knot spans than v, the roles swap (∬ f = −∮ G du).
+//! Area and enclosed-volume term come out of one pass.
 
 use super::model::Face;
-use crate::quadrature::{integrate8, integrate_adaptive};
+use crate::quadrature::gauss8;
 use crate::{Point3, Vector3};
 
 /// Area of the trimmed face.
 pub fn face_area(face: &Face) -> f64 {
-    integrate(face, &|_, su: &Vector3, sv: &Vector3| su.cross(sv).norm()).abs()
+    face_integrals(face).0
 }
 
 /// The face's contribution to the enclosed volume of its shell: (1/3) ∬ S·n dA with n the
 /// outward normal (sign from `face.sense`). Summed over a closed shell it is the enclosed volume.
 pub fn face_volume_term(face: &Face) -> f64 {
-    let v = integrate(face, &|p: &Point3, su: &Vector3, sv: &Vector3| {
-        p.coords.dot(&su.cross(sv)) / 3.0
-    });
+    let v = face_integrals(face).1;
     if face.sense {
         v
     } else {
@@ -33,38 +32,102 @@ pub fn face_volume_term(face: &Face) -> f64 {
     }
 }
 
-type Integrand<'a> = dyn Fn(&Point3, &Vector3, &Vector3) -> f64 + 'a;
+/// (area, (1/3)∬ S·(S_u × S_v) du dv) of a face, in one pass.
+pub fn face_integrals(face: &Face) -> (f64, f64) {
+    let r = integrate(face, &|p: &Point3, su: &Vector3, sv: &Vector3| {
+        let n = su.cross(sv);
+        [n.norm(), p.coords.dot(&n) / 3.0]
+    });
+    (r[0].abs(), r[1])
+}
 
-fn integrate(face: &Face, f: &Integrand) -> f64 {
+type Pair = [f64; 2];
+type Integrand<'a> = dyn Fn(&Point3, &Vector3, &Vector3) -> Pair + 'a;
+
+fn add(a: Pair, b: Pair) -> Pair {
+    [a[0] + b[0], a[1] + b[1]]
+}
+
+/// 8-point Gauss–Legendre of a pair-valued function.
+fn gauss_pair(a: f64, b: f64, f: &mut dyn FnMut(f64) -> Pair) -> Pair {
+    let (x, w) = gauss8();
+    let (h, c) = (0.5 * (b - a), 0.5 * (a + b));
+    let mut s = [0.0; 2];
+    for (xi, wi) in x.iter().zip(w) {
+        let v = f(c + h * xi);
+        s[0] += wi * v[0];
+        s[1] += wi * v[1];
+    }
+    [s[0] * h, s[1] * h]
+}
+
+/// Adaptive bisection until both components agree between levels within `tol`.
+fn adaptive_pair(
+    a: f64,
+    b: f64,
+    whole: Pair,
+    f: &mut dyn FnMut(f64) -> Pair,
+    tol: Pair,
+    depth: u32,
+) -> Pair {
+    let m = 0.5 * (a + b);
+    let left = gauss_pair(a, m, f);
+    let right = gauss_pair(m, b, f);
+    let both = add(left, right);
+    if depth == 0 || ((both[0] - whole[0]).abs() <= tol[0] && (both[1] - whole[1]).abs() <= tol[1])
+    {
+        return both;
+    }
+    let half = [0.5 * tol[0], 0.5 * tol[1]];
+    add(
+        adaptive_pair(a, m, left, f, half, depth - 1),
+        adaptive_pair(m, b, right, f, half, depth - 1),
+    )
+}
+
+fn integrate(face: &Face, f: &Integrand) -> Pair {
     let s = &face.surface;
     let ((u0, _), (v0, _)) = s.domain();
     let (bu, bv) = s.breaks();
     let along_u = bu.len() <= bv.len();
     // Inner integral F (along u) or G (along v), span by span, two 8-point rules per span.
-    let inner = |u: f64, v: f64| -> f64 {
+    let inner = |u: f64, v: f64| -> Pair {
         let (a, b, breaks) = if along_u { (u0, u, &bu) } else { (v0, v, &bv) };
         let (lo, hi) = (a.min(b), a.max(b));
         let mut cuts = vec![lo];
         cuts.extend(breaks.iter().copied().filter(|&k| k > lo && k < hi));
         cuts.push(hi);
-        let mut sum = 0.0;
+        let mut sum = [0.0; 2];
         for w in cuts.windows(2) {
             let m = 0.5 * (w[0] + w[1]);
             for (x0, x1) in [(w[0], m), (m, w[1])] {
-                sum += integrate8(x0, x1, |t| {
-                    let (uu, vv) = if along_u { (t, v) } else { (u, t) };
-                    let (p, su, sv) = s.first_derivatives(uu, vv);
-                    f(&p, &su, &sv)
-                });
+                sum = add(
+                    sum,
+                    gauss_pair(x0, x1, &mut |t| {
+                        let (uu, vv) = if along_u { (t, v) } else { (u, t) };
+                        let (p, su, sv) = s.first_derivatives(uu, vv);
+                        f(&p, &su, &sv)
+                    }),
+                );
             }
         }
         if b < a {
-            -sum
+            [-sum[0], -sum[1]]
         } else {
             sum
         }
     };
-    let mut total = 0.0;
+    let outer = |c: &crate::nurbs::Curve, t: f64| -> Pair {
+        let (p, d, _) = c.derivatives(t);
+        let g = inner(p.x, p.y);
+        let w = if along_u { d.y } else { -d.x };
+        [g[0] * w, g[1] * w]
+    };
+    // Pieces of the boundary between knots of the trimming curves, with a first estimate each;
+    // the tolerance is relative to the whole face (a piece along an iso-line contributes nothing
+    // and must not drive the refinement).
+    let mut pieces: Vec<(&crate::nurbs::Curve, f64, f64, Pair)> = Vec::new();
+    let mut scale = [0.0f64; 2];
     for lp in &face.loops {
         for ce in &lp.coedges {
             let c = &ce.pcurve;
@@ -73,18 +136,20 @@ fn integrate(face: &Face, f: &Integrand) -> f64 {
             cuts.extend(c.breaks());
             cuts.push(t1);
             for w in cuts.windows(2) {
-                let mut g = |t: f64| {
-                    let (p, d, _) = c.derivatives(t);
-                    if along_u {
-                        inner(p.x, p.y) * d.y
-                    } else {
-                        -inner(p.x, p.y) * d.x
-                    }
-                };
-                let scale = integrate8(w[0], w[1], &mut g).abs().max(1e-300);
-                total += integrate_adaptive(w[0], w[1], &mut g, 1e-11 * scale, 12);
+                let est = gauss_pair(w[0], w[1], &mut |t| outer(c, t));
+                scale[0] += est[0].abs();
+                scale[1] += est[1].abs();
+                pieces.push((c, w[0], w[1], est));
             }
         }
+    }
+    let tol = [1e-12 * scale[0].max(1e-300), 1e-12 * scale[1].max(1e-300)];
+    let mut total = [0.0; 2];
+    for (c, a, b, est) in pieces {
+        total = add(
+            total,
+            adaptive_pair(a, b, est, &mut |t| outer(c, t), tol, 14),
+        );
     }
     total
 }

@@ -12,7 +12,7 @@ mod pcurve;
 mod planar;
 mod sew;
 
-pub use integrate::{face_area, face_volume_term};
+pub use integrate::{face_area, face_integrals, face_volume_term};
 pub use model::{
     Coedge, Edge, EdgeId, Face, FaceId, Loop, Model, OpenEdge, Shell, Tag, Vertex, VertexId,
 };

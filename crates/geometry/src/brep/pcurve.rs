@@ -81,6 +81,24 @@ pub fn fit_pcurve(
             }
             uvs.push(Point3::new(u, v, 0.0));
         }
+        // At a pole (a point where S_u or S_v vanishes) the collapsed parameter is arbitrary:
+        // take it from the neighbouring sample, so the pcurve arrives at the pole along its
+        // own direction instead of jumping.
+        let n = uvs.len();
+        for k in 0..n {
+            let (u, v) = (uvs[k].x, uvs[k].y);
+            let (_, su, sv) = surface.first_derivatives(u, v);
+            let scale = su.norm().max(sv.norm());
+            let nb = if k == 0 { 1.min(n - 1) } else { k - 1 };
+            if nb == k {
+                continue;
+            }
+            if su.norm() <= 1e-9 * scale {
+                uvs[k].x = uvs[nb].x;
+            } else if sv.norm() <= 1e-9 * scale {
+                uvs[k].y = uvs[nb].y;
+            }
+        }
         // Drop repeated parameter points (a curve through a pole maps many points to one).
         uvs.dedup_by(|a, b| (a.x - b.x).abs() < 1e-14 * pu && (a.y - b.y).abs() < 1e-14 * pv);
         let pc = if curve.degree() == 1 && ts.len() == 2 || uvs.len() < 4 {

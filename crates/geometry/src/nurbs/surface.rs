@@ -151,6 +151,19 @@ impl Surface {
         .expect("bilinear patch is valid")
     }
 
+    /// The same surface used over the sub-domain [u0, u1] × [v0, v1] (clamped to the knot
+    /// domain; an empty or invalid request keeps the knot domain).
+    pub fn with_domain(mut self, u: (f64, f64), v: (f64, f64)) -> Surface {
+        let ((a, b), (c, d)) = self.nurbs.knots_domain();
+        let (u0, u1) = (u.0.max(a), u.1.min(b));
+        let (v0, v1) = (v.0.max(c), v.1.min(d));
+        if u0 < u1 && v0 < v1 {
+            self.u_range = (u0, u1);
+            self.v_range = (v0, v1);
+        }
+        self
+    }
+
     /// The underlying curvo surface.
     pub fn nurbs(&self) -> &NurbsSurface3D<f64> {
         &self.nurbs

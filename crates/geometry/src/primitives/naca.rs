@@ -108,7 +108,7 @@ mod tests {
             .map(|i| 2.0 * s.thickness(i as f64 / 1000.0))
             .fold(0.0, f64::max);
         assert!((tmax - 0.12).abs() < 2e-4, "{tmax}");
-        assert_eq!(s.thickness(1.0).abs() < 1e-12, true);
+        assert!(s.thickness(1.0).abs() < 1e-12);
         assert!(
             Naca4::parse("12").is_err()
                 && Naca4::parse("2012").is_err()
