@@ -62,10 +62,7 @@ impl Aabb {
     /// The box enlarged by `d` on every side.
     pub fn inflated(&self, d: f64) -> Aabb {
         let e = crate::Vector3::new(d, d, d);
-        Aabb {
-            min: self.min - e,
-            max: self.max + e,
-        }
+        Aabb { min: self.min - e, max: self.max + e }
     }
 
     /// Euclidean distance from `p` to the box (0 inside).

@@ -46,34 +46,17 @@ pub fn gauss8() -> &'static (Vec<f64>, Vec<f64>) {
 pub fn integrate8(a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
     let (x, w) = gauss8();
     let (h, c) = (0.5 * (b - a), 0.5 * (a + b));
-    x.iter()
-        .zip(w)
-        .map(|(xi, wi)| wi * f(c + h * xi))
-        .sum::<f64>()
-        * h
+    x.iter().zip(w).map(|(xi, wi)| wi * f(c + h * xi)).sum::<f64>() * h
 }
 
 /// ∫ₐᵇ f by adaptive bisection of the 8-point rule until two levels agree to `rel_tol` (relative to
 /// `scale`, an estimate of the integral's magnitude) or `depth` halvings.
-pub fn integrate_adaptive(
-    a: f64,
-    b: f64,
-    f: &mut dyn FnMut(f64) -> f64,
-    tol: f64,
-    depth: u32,
-) -> f64 {
+pub fn integrate_adaptive(a: f64, b: f64, f: &mut dyn FnMut(f64) -> f64, tol: f64, depth: u32) -> f64 {
     let whole = integrate8(a, b, &mut *f);
     adaptive_step(a, b, whole, f, tol, depth)
 }
 
-fn adaptive_step(
-    a: f64,
-    b: f64,
-    whole: f64,
-    f: &mut dyn FnMut(f64) -> f64,
-    tol: f64,
-    depth: u32,
-) -> f64 {
+fn adaptive_step(a: f64, b: f64, whole: f64, f: &mut dyn FnMut(f64) -> f64, tol: f64, depth: u32) -> f64 {
     let m = 0.5 * (a + b);
     let left = integrate8(a, m, &mut *f);
     let right = integrate8(m, b, &mut *f);
@@ -81,8 +64,7 @@ fn adaptive_step(
     if depth == 0 || (both - whole).abs() <= tol {
         return both;
     }
-    adaptive_step(a, m, left, f, 0.5 * tol, depth - 1)
-        + adaptive_step(m, b, right, f, 0.5 * tol, depth - 1)
+    adaptive_step(a, m, left, f, 0.5 * tol, depth - 1) + adaptive_step(m, b, right, f, 0.5 * tol, depth - 1)
 }
 
 #[cfg(test)]

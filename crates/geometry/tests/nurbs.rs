@@ -97,10 +97,7 @@ fn torus_curvatures_match_the_analytic_ones() {
     let ((u0, u1), (v0, v1)) = f.surface.domain();
     for i in 0..20 {
         for j in 0..20 {
-            let (u, v) = (
-                u0 + (u1 - u0) * (i as f64 + 0.5) / 20.0,
-                v0 + (v1 - v0) * (j as f64 + 0.5) / 20.0,
-            );
+            let (u, v) = (u0 + (u1 - u0) * (i as f64 + 0.5) / 20.0, v0 + (v1 - v0) * (j as f64 + 0.5) / 20.0);
             let p = f.surface.point(u, v);
             let rho = (p.x * p.x + p.y * p.y).sqrt();
             let cos_phi = (rho - big_r) / r;
@@ -109,10 +106,7 @@ fn torus_curvatures_match_the_analytic_ones() {
             let mut want = [1.0 / r, (cos_phi / (big_r + r * cos_phi)).abs()];
             got.sort_by(f64::total_cmp);
             want.sort_by(f64::total_cmp);
-            assert!(
-                (got[0] - want[0]).abs() < 1e-9 && (got[1] - want[1]).abs() < 1e-9,
-                "{got:?} vs {want:?}"
-            );
+            assert!((got[0] - want[0]).abs() < 1e-9 && (got[1] - want[1]).abs() < 1e-9, "{got:?} vs {want:?}");
             // Gaussian curvature sign: positive outside (cos φ > 0), negative in the hole.
             assert_eq!(k.gaussian() > 0.0, cos_phi > 0.0);
         }
@@ -121,15 +115,7 @@ fn torus_curvatures_match_the_analytic_ones() {
 
 #[test]
 fn curve_projection_and_length() {
-    let c = Curve::arc(
-        Point3::origin(),
-        Vector3::x(),
-        Vector3::y(),
-        3.0,
-        0.0,
-        std::f64::consts::PI,
-    )
-    .unwrap();
+    let c = Curve::arc(Point3::origin(), Vector3::x(), Vector3::y(), 3.0, 0.0, std::f64::consts::PI).unwrap();
     let p = c.closest_point(&Point3::new(0.0, 10.0, 4.0));
     assert!((p.point - Point3::new(0.0, 3.0, 0.0)).norm() < 1e-9);
     // Beyond the end the foot is the end point.
@@ -146,10 +132,7 @@ fn projection_rarely_loses_to_a_dense_grid() {
     // basin. Measured: 2 in 1000 at the time of writing; the bound is 1%.
     use proptest::strategy::{Strategy, ValueTree};
     use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-    let mut runner = TestRunner::new_with_rng(
-        Config::default(),
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),
-    );
+    let mut runner = TestRunner::new_with_rng(Config::default(), TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]));
     let strategy = (random_surface(), prop::array::uniform3(-0.5f64..1.5));
     let mut lost = 0;
     let n = 1000;

@@ -11,20 +11,8 @@ use geometry::tolerance::Tolerances;
 use geometry::{Model, Point3, Tag, Vector3};
 
 fn model(faces: Vec<RawFace>) -> Model {
-    let size = faces
-        .iter()
-        .fold(geometry::Aabb::empty(), |b, f| b.union(&f.surface.bbox()))
-        .diagonal();
-    sew(
-        faces,
-        vec![Tag {
-            name: "body".into(),
-            bc: 4000,
-        }],
-        Tolerances::for_model(size, None),
-        "model",
-        Vec::new(),
-    )
+    let size = faces.iter().fold(geometry::Aabb::empty(), |b, f| b.union(&f.surface.bbox())).diagonal();
+    sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new())
 }
 
 fn area(m: &Model) -> f64 {
@@ -41,16 +29,8 @@ fn box_is_six_faces_twelve_edges_eight_vertices() {
     assert_eq!((m.faces.len(), m.edges.len(), m.vertices.len()), (6, 12, 8));
     assert_eq!(m.shells.len(), 1);
     assert!(m.shells[0].closed && m.shells[0].oriented);
-    assert!(close(
-        area(&m),
-        2.0 * (3.0 * 1.0 + 3.0 * 2.0 + 1.0 * 2.0),
-        1e-12
-    ));
-    assert!(
-        close(m.shells[0].volume, 6.0, 1e-12),
-        "{}",
-        m.shells[0].volume
-    );
+    assert!(close(area(&m), 2.0 * (3.0 * 1.0 + 3.0 * 2.0 + 1.0 * 2.0), 1e-12));
+    assert!(close(m.shells[0].volume, 6.0, 1e-12), "{}", m.shells[0].volume);
 }
 
 #[test]
@@ -74,50 +54,25 @@ fn torus_area_and_volume() {
     let m = model(torus_faces(Point3::origin(), Vector3::new(0., 1., 1.), big, small, 0).unwrap());
     assert!(m.shells[0].closed && m.shells[0].oriented);
     assert_eq!(m.edges.iter().filter(|e| !e.degenerate).count(), 2);
-    assert!(
-        close(area(&m), 4.0 * PI * PI * big * small, 1e-9),
-        "{}",
-        area(&m)
-    );
-    assert!(close(
-        m.shells[0].volume,
-        2.0 * PI * PI * big * small * small,
-        1e-9
-    ));
+    assert!(close(area(&m), 4.0 * PI * PI * big * small, 1e-9), "{}", area(&m));
+    assert!(close(m.shells[0].volume, 2.0 * PI * PI * big * small * small, 1e-9));
 }
 
 #[test]
 fn cylinder_and_cone_with_trimmed_caps() {
     let (r, h) = (0.4, 3.0);
-    let m =
-        model(cylinder_faces(Point3::new(1., 2., 3.), Point3::new(1., 2. + h, 3.), r, 0).unwrap());
+    let m = model(cylinder_faces(Point3::new(1., 2., 3.), Point3::new(1., 2. + h, 3.), r, 0).unwrap());
     assert_eq!(m.faces.len(), 3);
-    assert!(
-        m.shells[0].closed && m.shells[0].oriented,
-        "{:?}",
-        m.open_edges()
-    );
-    assert!(
-        close(area(&m), 2.0 * PI * r * h + 2.0 * PI * r * r, 1e-9),
-        "{}",
-        area(&m)
-    );
+    assert!(m.shells[0].closed && m.shells[0].oriented, "{:?}", m.open_edges());
+    assert!(close(area(&m), 2.0 * PI * r * h + 2.0 * PI * r * r, 1e-9), "{}", area(&m));
     assert!(close(m.shells[0].volume, PI * r * r * h, 1e-9));
 
     let (r1, r2, h) = (1.0, 0.25, 2.0);
     let m = model(cone_faces(Point3::origin(), Point3::new(h, 0., 0.), r1, r2, 0).unwrap());
     let slant = ((r1 - r2).powi(2) + h * h).sqrt();
     assert!(m.shells[0].closed && m.shells[0].oriented);
-    assert!(close(
-        area(&m),
-        PI * (r1 + r2) * slant + PI * (r1 * r1 + r2 * r2),
-        1e-9
-    ));
-    assert!(close(
-        m.shells[0].volume,
-        PI * h / 3.0 * (r1 * r1 + r1 * r2 + r2 * r2),
-        1e-9
-    ));
+    assert!(close(area(&m), PI * (r1 + r2) * slant + PI * (r1 * r1 + r2 * r2), 1e-9));
+    assert!(close(m.shells[0].volume, PI * h / 3.0 * (r1 * r1 + r1 * r2 + r2 * r2), 1e-9));
 
     // A pointed cone: the apex is a degenerate side, no cap there.
     let m = model(cone_faces(Point3::origin(), Point3::new(0., 0., 1.), 0.5, 0.0, 0).unwrap());
@@ -138,40 +93,17 @@ fn wing_is_a_closed_solid_with_the_naca_section_area() {
     };
     let m = model(wing_faces(&spec, 0).unwrap());
     assert_eq!(m.faces.len(), 4);
-    assert!(
-        m.shells[0].closed && m.shells[0].oriented,
-        "{:?}",
-        m.open_edges()
-    );
+    assert!(m.shells[0].closed && m.shells[0].oriented, "{:?}", m.open_edges());
     // Untapered, unswept: volume = span × section area. The NACA 00xx section area is
     // 0.685 t c² (Abbott & von Doenhoff; 0.68464 t for the closed trailing edge, by quadrature of
     // the thickness law below).
     let n = 200_000;
     let t = Naca4::parse("0012").unwrap();
-    let sec: f64 = (0..n)
-        .map(|i| 2.0 * t.thickness((i as f64 + 0.5) / n as f64) / n as f64)
-        .sum();
-    assert!(
-        close(m.shells[0].volume, 2.0 * sec, 1e-4),
-        "{} vs {}",
-        m.shells[0].volume,
-        2.0 * sec
-    );
+    let sec: f64 = (0..n).map(|i| 2.0 * t.thickness((i as f64 + 0.5) / n as f64) / n as f64).sum();
+    assert!(close(m.shells[0].volume, 2.0 * sec, 1e-4), "{} vs {}", m.shells[0].volume, 2.0 * sec);
 
-    let tapered = WingSpec {
-        root_chord: 2.0,
-        tip_chord: 0.8,
-        span: 3.0,
-        sweep_deg: 30.0,
-        ..spec
-    };
+    let tapered = WingSpec { root_chord: 2.0, tip_chord: 0.8, span: 3.0, sweep_deg: 30.0, ..spec };
     let m = model(wing_faces(&tapered, 0).unwrap());
     assert!(m.shells[0].closed && m.shells[0].oriented);
-    assert_eq!(
-        (
-            m.edges.iter().filter(|e| !e.degenerate).count(),
-            m.vertices.len()
-        ),
-        (6, 4)
-    );
+    assert_eq!((m.edges.iter().filter(|e| !e.degenerate).count(), m.vertices.len()), (6, 4));
 }

@@ -62,27 +62,16 @@ fn gauss_pair(a: f64, b: f64, f: &mut dyn FnMut(f64) -> Pair) -> Pair {
 }
 
 /// Adaptive bisection until both components agree between levels within `tol`.
-fn adaptive_pair(
-    a: f64,
-    b: f64,
-    whole: Pair,
-    f: &mut dyn FnMut(f64) -> Pair,
-    tol: Pair,
-    depth: u32,
-) -> Pair {
+fn adaptive_pair(a: f64, b: f64, whole: Pair, f: &mut dyn FnMut(f64) -> Pair, tol: Pair, depth: u32) -> Pair {
     let m = 0.5 * (a + b);
     let left = gauss_pair(a, m, f);
     let right = gauss_pair(m, b, f);
     let both = add(left, right);
-    if depth == 0 || ((both[0] - whole[0]).abs() <= tol[0] && (both[1] - whole[1]).abs() <= tol[1])
-    {
+    if depth == 0 || ((both[0] - whole[0]).abs() <= tol[0] && (both[1] - whole[1]).abs() <= tol[1]) {
         return both;
     }
     let half = [0.5 * tol[0], 0.5 * tol[1]];
-    add(
-        adaptive_pair(a, m, left, f, half, depth - 1),
-        adaptive_pair(m, b, right, f, half, depth - 1),
-    )
+    add(adaptive_pair(a, m, left, f, half, depth - 1), adaptive_pair(m, b, right, f, half, depth - 1))
 }
 
 fn integrate(face: &Face, f: &Integrand) -> Pair {
@@ -126,30 +115,39 @@ fn integrate(face: &Face, f: &Integrand) -> Pair {
     // Pieces of the boundary between knots of the trimming curves, with a first estimate each;
     // the tolerance is relative to the whole face (a piece along an iso-line contributes nothing
     // and must not drive the refinement).
+    // Loops from files are closed only to their tolerance: the straight segment across each gap
+    // between consecutive curves is part of the boundary too (without it, Green's theorem loses
+    // gap × F, which is not small where F is large).
+    let mut gaps: Vec<crate::nurbs::Curve> = Vec::new();
+    for lp in &face.loops {
+        let n = lp.coedges.len();
+        for k in 0..n {
+            let end = lp.coedges[k].pcurve.ends().1;
+            let next = lp.coedges[(k + 1) % n].pcurve.ends().0;
+            if end != next {
+                gaps.push(crate::nurbs::Curve::line(end, next));
+            }
+        }
+    }
     let mut pieces: Vec<(&crate::nurbs::Curve, f64, f64, Pair)> = Vec::new();
     let mut scale = [0.0f64; 2];
-    for lp in &face.loops {
-        for ce in &lp.coedges {
-            let c = &ce.pcurve;
-            let (t0, t1) = c.range();
-            let mut cuts = vec![t0];
-            cuts.extend(c.breaks());
-            cuts.push(t1);
-            for w in cuts.windows(2) {
-                let est = gauss_pair(w[0], w[1], &mut |t| outer(c, t));
-                scale[0] += est[0].abs();
-                scale[1] += est[1].abs();
-                pieces.push((c, w[0], w[1], est));
-            }
+    let curves = face.loops.iter().flat_map(|lp| lp.coedges.iter().map(|ce| &ce.pcurve)).chain(gaps.iter());
+    for c in curves {
+        let (t0, t1) = c.range();
+        let mut cuts = vec![t0];
+        cuts.extend(c.breaks());
+        cuts.push(t1);
+        for w in cuts.windows(2) {
+            let est = gauss_pair(w[0], w[1], &mut |t| outer(c, t));
+            scale[0] += est[0].abs();
+            scale[1] += est[1].abs();
+            pieces.push((c, w[0], w[1], est));
         }
     }
     let tol = [1e-12 * scale[0].max(1e-300), 1e-12 * scale[1].max(1e-300)];
     let mut total = [0.0; 2];
     for (c, a, b, est) in pieces {
-        total = add(
-            total,
-            adaptive_pair(a, b, est, &mut |t| outer(c, t), tol, 14),
-        );
+        total = add(total, adaptive_pair(a, b, est, &mut |t| outer(c, t), tol, 14));
     }
     total
 }

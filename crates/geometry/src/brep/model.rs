@@ -139,9 +139,7 @@ pub struct Model {
 impl Model {
     /// Bounding box of all faces (control nets).
     pub fn bbox(&self) -> Aabb {
-        self.faces
-            .iter()
-            .fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()))
+        self.faces.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()))
     }
 
     /// Edges of closed-shell defects: used once, or more than twice.
@@ -153,10 +151,7 @@ impl Model {
             .map(|(i, e)| OpenEdge {
                 edge: EdgeId(i as u32),
                 faces: e.uses.iter().map(|u| u.0).collect(),
-                ends: [
-                    self.vertices[e.vertices[0].index()].point,
-                    self.vertices[e.vertices[1].index()].point,
-                ],
+                ends: [self.vertices[e.vertices[0].index()].point, self.vertices[e.vertices[1].index()].point],
                 length: e.length,
             })
             .collect()

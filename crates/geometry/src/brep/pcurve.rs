@@ -28,31 +28,37 @@ pub fn loop_signed_area(curves: &[&Curve]) -> f64 {
 /// unwrapped continuously) and interpolated by a cubic B-spline; the sampling doubles until every
 /// mid-sample lies within `tol` of the curve. Returns the pcurve and the largest distance found
 /// between the curve and the surface (which shows a curve that is not on the surface).
-pub fn fit_pcurve(
-    proj: &SurfaceProjector,
-    curve: &Curve,
-    tol: f64,
-) -> Result<(Curve, f64), String> {
+pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(Curve, f64), String> {
     let surface = proj.surface();
     let ((u0, u1), (v0, v1)) = surface.domain();
     let (pu, pv) = (u1 - u0, v1 - v0);
     let (gap_u, gap_v) = surface.closure_gaps();
     let periodic = (gap_u <= tol, gap_v <= tol);
-    let mut per_span = 8;
+    let mut per_span = 4;
     loop {
         let ts = curve.sample_parameters(per_span);
+        // Foot points: marching from the previous one (cheap, and continuous across seams); a
+        // global search only for the first point or when marching loses the surface.
         let mut uvs: Vec<Point3> = Vec::with_capacity(ts.len());
         let mut off_surface: f64 = 0.0;
-        for (k, &t) in ts.iter().enumerate() {
+        for &t in &ts {
             let x = curve.point(t);
-            let global = proj.project(&x);
-            let mut best = global;
-            if let Some(prev) = uvs.last() {
-                let local = proj.project_from(&x, prev.x, prev.y);
-                if local.distance <= global.distance + tol {
-                    best = local;
+            let best = match uvs.last() {
+                Some(prev) => {
+                    let local = proj.project_from(&x, prev.x, prev.y);
+                    if local.distance <= tol.max(2.0 * off_surface) {
+                        local
+                    } else {
+                        let global = proj.project(&x);
+                        if global.distance < local.distance {
+                            global
+                        } else {
+                            local
+                        }
+                    }
                 }
-            }
+                None => proj.project(&x),
+            };
             off_surface = off_surface.max(best.distance);
             let (mut u, mut v) = (best.u, best.v);
             // Unwrap across a seam: keep the candidate nearest to the previous parameter.
@@ -69,25 +75,24 @@ pub fn fit_pcurve(
                         .min_by(|a, b| (a - prev.y).abs().total_cmp(&(b - prev.y).abs()))
                         .unwrap();
                 }
-            } else if k == 0 && ts.len() > 1 {
-                // A start exactly on a seam: choose the side the curve moves into.
-                let next = proj.project(&curve.point(ts[1]));
-                if periodic.0 && (next.u - u).abs() > 0.5 * pu {
-                    u = if next.u > u { u + pu } else { u - pu };
-                }
-                if periodic.1 && (next.v - v).abs() > 0.5 * pv {
-                    v = if next.v > v { v + pv } else { v - pv };
-                }
             }
             uvs.push(Point3::new(u, v, 0.0));
+        }
+        // A start exactly on a seam: move it to the side the curve moves into.
+        if uvs.len() > 1 {
+            if periodic.0 && (uvs[1].x - uvs[0].x).abs() > 0.5 * pu {
+                uvs[0].x += if uvs[1].x > uvs[0].x { pu } else { -pu };
+            }
+            if periodic.1 && (uvs[1].y - uvs[0].y).abs() > 0.5 * pv {
+                uvs[0].y += if uvs[1].y > uvs[0].y { pv } else { -pv };
+            }
         }
         // At a pole (a point where S_u or S_v vanishes) the collapsed parameter is arbitrary:
         // take it from the neighbouring sample, so the pcurve arrives at the pole along its
         // own direction instead of jumping.
         let n = uvs.len();
         for k in 0..n {
-            let (u, v) = (uvs[k].x, uvs[k].y);
-            let (_, su, sv) = surface.first_derivatives(u, v);
+            let (_, su, sv) = surface.first_derivatives(uvs[k].x, uvs[k].y);
             let scale = su.norm().max(sv.norm());
             let nb = if k == 0 { 1.min(n - 1) } else { k - 1 };
             if nb == k {
@@ -99,21 +104,33 @@ pub fn fit_pcurve(
                 uvs[k].y = uvs[nb].y;
             }
         }
-        // Drop repeated parameter points (a curve through a pole maps many points to one).
-        uvs.dedup_by(|a, b| (a.x - b.x).abs() < 1e-14 * pu && (a.y - b.y).abs() < 1e-14 * pv);
-        let pc = if curve.degree() == 1 && ts.len() == 2 || uvs.len() < 4 {
-            Curve::polyline(&uvs).map_err(|e| e.to_string())?
-        } else {
-            Curve::interpolate(&uvs).map_err(|e| e.to_string())?
-        };
-        // Check the image of the pcurve against the curve between the samples.
-        let mut worst: f64 = 0.0;
-        for (t, p) in pc.sample(4 * uvs.len()) {
-            let _ = t;
-            let x = surface.point(p.x, p.y);
-            worst = worst.max(curve.closest_point(&x).distance);
+        // Drop repeated parameter points (a curve through a pole maps many points to one),
+        // keeping each node's curve parameter.
+        let mut nodes: Vec<(f64, Point3)> = Vec::with_capacity(n);
+        for (t, p) in ts.iter().zip(&uvs) {
+            if nodes.last().is_none_or(|(_, q)| (p - q).norm() > 1e-14 * (pu + pv)) {
+                nodes.push((*t, *p));
+            }
         }
-        if worst <= tol || per_span >= 256 {
+        let pts: Vec<Point3> = nodes.iter().map(|n| n.1).collect();
+        let pc = Curve::hermite(&pts).map_err(|e| e.to_string())?;
+        // Check the image of the pcurve against the curve between the nodes; node k of the
+        // chord-length Hermite interpolant sits at s_k.
+        let mut s = vec![0.0; pts.len()];
+        for k in 1..pts.len() {
+            s[k] = s[k - 1] + (pts[k] - pts[k - 1]).norm();
+        }
+        let total = s[s.len() - 1].max(1e-300);
+        let (r0, r1) = pc.range();
+        let mut worst: f64 = 0.0;
+        for k in 0..pts.len().saturating_sub(1) {
+            let mid = r0 + (r1 - r0) * 0.5 * (s[k] + s[k + 1]) / total;
+            let q = pc.point(mid);
+            let x = surface.point(q.x, q.y);
+            let (ta, tb) = (nodes[k].0, nodes[k + 1].0);
+            worst = worst.max(curve.closest_point_near(&x, 0.5 * (ta + tb), ta, tb).distance);
+        }
+        if worst <= tol || per_span >= 128 {
             return Ok((pc, off_surface.max(worst)));
         }
         per_span *= 2;

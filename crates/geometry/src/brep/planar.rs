@@ -56,12 +56,7 @@ pub fn planar_face(
     let pad = 0.01 * ds.max(dt);
     let (s0, s1, t0, t1) = (s0 - pad, s1 + pad, t0 - pad, t1 + pad);
     let corner = |s: f64, t: f64| origin + e1 * s + e2 * t;
-    let surface = Surface::bilinear(
-        corner(s0, t0),
-        corner(s1, t0),
-        corner(s0, t1),
-        corner(s1, t1),
-    );
+    let surface = Surface::bilinear(corner(s0, t0), corner(s1, t0), corner(s0, t1), corner(s1, t1));
     // Plane coordinates → patch parameters; the normal component is dropped.
     let to_uv = Matrix4::new(
         1.0 / (s1 - s0),
@@ -84,32 +79,16 @@ pub fn planar_face(
     let raw_loops = loops
         .into_iter()
         .map(|l| RawLoop {
-            coedges: l
-                .into_iter()
-                .map(|c| RawCoedge {
-                    pcurve: c.transformed(&to_uv),
-                    curve: Some(c),
-                })
-                .collect(),
+            coedges: l.into_iter().map(|c| RawCoedge { pcurve: c.transformed(&to_uv), curve: Some(c) }).collect(),
         })
         .collect();
-    Some(RawFace {
-        surface,
-        loops: raw_loops,
-        tag,
-        kind: kind.to_string(),
-        origin: origin_note,
-    })
+    Some(RawFace { surface, loops: raw_loops, tag, kind: kind.to_string(), origin: origin_note })
 }
 
 /// Two unit vectors completing the unit `normal` to a right-handed frame (e1 × e2 = normal).
 pub fn plane_axes(normal: &Vector3) -> (Vector3, Vector3) {
     let n = normal.normalize();
-    let helper = if n.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
+    let helper = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
     let e1 = helper.cross(&n).normalize();
     let e2 = n.cross(&e1);
     (e1, e2)

@@ -64,19 +64,10 @@ impl RawFace {
         let coedges = (0..4)
             .map(|k| {
                 let (a, b) = (c[k], c[(k + 1) % 4]);
-                RawCoedge {
-                    pcurve: Curve::line(Point3::new(a.0, a.1, 0.0), Point3::new(b.0, b.1, 0.0)),
-                    curve: None,
-                }
+                RawCoedge { pcurve: Curve::line(Point3::new(a.0, a.1, 0.0), Point3::new(b.0, b.1, 0.0)), curve: None }
             })
             .collect();
-        RawFace {
-            surface,
-            loops: vec![RawLoop { coedges }],
-            tag,
-            kind: kind.to_string(),
-            origin,
-        }
+        RawFace { surface, loops: vec![RawLoop { coedges }], tag, kind: kind.to_string(), origin }
     }
 }
 
@@ -100,13 +91,8 @@ fn image(surface: &Surface, pc: &Curve, t: f64) -> Point3 {
 /// search between the neighbouring samples. Returns (t, distance).
 fn closest_on_piece(surface: &Surface, p: &Piece, x: &Point3) -> (f64, f64) {
     let s = &p.samples;
-    let k = (0..s.len())
-        .min_by(|&a, &b| {
-            (s[a].1 - x)
-                .norm_squared()
-                .total_cmp(&(s[b].1 - x).norm_squared())
-        })
-        .unwrap_or(0);
+    let k =
+        (0..s.len()).min_by(|&a, &b| (s[a].1 - x).norm_squared().total_cmp(&(s[b].1 - x).norm_squared())).unwrap_or(0);
     let (mut a, mut b) = (s[k.saturating_sub(1)].0, s[(k + 1).min(s.len() - 1)].0);
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let f = |t: f64| (image(surface, &p.pcurve, t) - x).norm();
@@ -134,48 +120,25 @@ fn closest_on_piece(surface: &Surface, p: &Piece, x: &Point3) -> (f64, f64) {
     (t, f(t).min(s[k].1.coords.metric_distance(&x.coords)))
 }
 
-fn make_piece(
-    surface: &Surface,
-    face: usize,
-    pcurve: Curve,
-    curve: Option<Curve>,
-    tol: &Tolerances,
-) -> Piece {
+fn make_piece(surface: &Surface, face: usize, pcurve: Curve, curve: Option<Curve>, tol: &Tolerances) -> Piece {
     let mut ts = pcurve.sample_parameters(8);
     if ts.len() < 17 {
         let (t0, t1) = pcurve.range();
         ts = (0..=16).map(|i| t0 + (t1 - t0) * i as f64 / 16.0).collect();
     }
-    let samples: Vec<(f64, Point3)> = ts
-        .iter()
-        .map(|&t| (t, image(surface, &pcurve, t)))
-        .collect();
+    let samples: Vec<(f64, Point3)> = ts.iter().map(|&t| (t, image(surface, &pcurve, t))).collect();
     let length: f64 = samples.windows(2).map(|w| (w[1].1 - w[0].1).norm()).sum();
-    Piece {
-        face,
-        pcurve,
-        curve,
-        samples,
-        length,
-        degenerate: length <= tol.sew,
-        ends: [0, 0],
-    }
+    Piece { face, pcurve, curve, samples, length, degenerate: length <= tol.sew, ends: [0, 0] }
 }
 
 /// Vertices (other than its own ends) lying within the sewing tolerance of a piece's interior,
 /// as (parameter, vertex) sorted along the piece.
-fn interior_vertices(
-    p: &Piece,
-    surface: &Surface,
-    vertices: &[Vertex],
-    tol: &Tolerances,
-) -> Vec<(f64, usize)> {
+fn interior_vertices(p: &Piece, surface: &Surface, vertices: &[Vertex], tol: &Tolerances) -> Vec<(f64, usize)> {
     let mut cuts: Vec<(f64, usize)> = Vec::new();
     if p.degenerate {
         return cuts;
     }
-    let bbox = crate::Aabb::from_points(p.samples.iter().map(|s| &s.1))
-        .inflated(0.05 * p.length + tol.sew);
+    let bbox = crate::Aabb::from_points(p.samples.iter().map(|s| &s.1)).inflated(0.05 * p.length + tol.sew);
     let (first, last) = (p.samples[0].1, p.samples[p.samples.len() - 1].1);
     let (t0, t1) = p.pcurve.range();
     for (vi, v) in vertices.iter().enumerate() {
@@ -215,13 +178,7 @@ impl UnionFind {
 }
 
 /// Sew `faces` into a model with the given tolerances. Tags are indexed by `RawFace::tag`.
-pub fn sew(
-    mut faces: Vec<RawFace>,
-    tags: Vec<Tag>,
-    tol: Tolerances,
-    units: &str,
-    mut notes: Vec<String>,
-) -> Model {
+pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str, mut notes: Vec<String>) -> Model {
     // 1. Orient loops; the largest becomes the outer one.
     for f in &mut faces {
         let mut with_area: Vec<(f64, RawLoop)> = f
@@ -255,13 +212,7 @@ pub fn sew(
             let mut ids = Vec::new();
             for c in &l.coedges {
                 ids.push(pieces.len());
-                pieces.push(make_piece(
-                    &f.surface,
-                    fi,
-                    c.pcurve.clone(),
-                    c.curve.clone(),
-                    &tol,
-                ));
+                pieces.push(make_piece(&f.surface, fi, c.pcurve.clone(), c.curve.clone(), &tol));
             }
             lps.push(ids);
         }
@@ -275,13 +226,7 @@ pub fn sew(
         ends.push(p.samples[p.samples.len() - 1].1);
     }
     let cell = 2.0 * tol.sew;
-    let key = |p: &Point3| {
-        (
-            (p.x / cell).floor() as i64,
-            (p.y / cell).floor() as i64,
-            (p.z / cell).floor() as i64,
-        )
-    };
+    let key = |p: &Point3| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64, (p.z / cell).floor() as i64);
     let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
     let mut uf = UnionFind::new(ends.len());
     for (i, p) in ends.iter().enumerate() {
@@ -317,10 +262,8 @@ pub fn sew(
     }
 
     // 4. Split pieces at vertices lying on their interior.
-    let cuts_of: Vec<Vec<(f64, usize)>> = pieces
-        .iter()
-        .map(|p| interior_vertices(p, &faces[p.face].surface, &vertices, &tol))
-        .collect();
+    let cuts_of: Vec<Vec<(f64, usize)>> =
+        pieces.iter().map(|p| interior_vertices(p, &faces[p.face].surface, &vertices, &tol)).collect();
     let mut place = vec![(0, 0); pieces.len()];
     for (fi, f) in loop_pieces.iter().enumerate() {
         for (li, ids) in f.iter().enumerate() {
@@ -330,10 +273,8 @@ pub fn sew(
         }
     }
     let mut split_pieces: Vec<Piece> = Vec::new();
-    let mut new_loop_pieces: Vec<Vec<Vec<usize>>> = loop_pieces
-        .iter()
-        .map(|f| f.iter().map(|_| Vec::new()).collect())
-        .collect();
+    let mut new_loop_pieces: Vec<Vec<Vec<usize>>> =
+        loop_pieces.iter().map(|f| f.iter().map(|_| Vec::new()).collect()).collect();
     // Pieces were created loop by loop in order, so walking them by index keeps loop order.
     for (pi, (p, cuts)) in pieces.into_iter().zip(cuts_of).enumerate() {
         let (fi, li) = place[pi];
@@ -369,10 +310,7 @@ pub fn sew(
     let mut groups: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
     for (i, p) in pieces.iter().enumerate() {
         if !p.degenerate {
-            groups
-                .entry((p.ends[0].min(p.ends[1]), p.ends[0].max(p.ends[1])))
-                .or_default()
-                .push(i);
+            groups.entry((p.ends[0].min(p.ends[1]), p.ends[0].max(p.ends[1]))).or_default().push(i);
         }
     }
     let mut edge_of_piece = vec![usize::MAX; pieces.len()];
@@ -380,8 +318,7 @@ pub fn sew(
     let mut edges: Vec<Edge> = Vec::new();
     let mut group_keys: Vec<_> = groups.keys().copied().collect();
     group_keys.sort();
-    let probe =
-        |p: &Piece, frac: f64| p.samples[((p.samples.len() - 1) as f64 * frac).round() as usize].1;
+    let probe = |p: &Piece, frac: f64| p.samples[((p.samples.len() - 1) as f64 * frac).round() as usize].1;
     for key in group_keys {
         let members = &groups[&key];
         for (a_idx, &a) in members.iter().enumerate() {
@@ -404,17 +341,15 @@ pub fn sew(
                 }
                 let pb = &pieces[b];
                 let sb = &faces[pb.face].surface;
-                let coincide = [0.25, 0.5, 0.75]
-                    .iter()
-                    .all(|&fr| closest_on_piece(sb, pb, &probe(pa, fr)).1 <= match_tol);
+                let coincide =
+                    [0.25, 0.5, 0.75].iter().all(|&fr| closest_on_piece(sb, pb, &probe(pa, fr)).1 <= match_tol);
                 if coincide {
                     edge_of_piece[b] = e;
                     same_sense[b] = if pa.ends[0] != pa.ends[1] {
                         pb.ends[0] == pa.ends[0]
                     } else {
                         // A closed edge: compare the direction at a quarter of the way.
-                        (probe(pb, 0.25) - probe(pa, 0.25)).norm()
-                            < (probe(pb, 0.75) - probe(pa, 0.25)).norm()
+                        (probe(pb, 0.25) - probe(pa, 0.25)).norm() < (probe(pb, 0.75) - probe(pa, 0.25)).norm()
                     };
                 }
             }
@@ -450,14 +385,7 @@ pub fn sew(
             }
             loops.push(lp);
         }
-        model_faces.push(Face {
-            surface: f.surface,
-            loops,
-            sense: true,
-            tag: f.tag,
-            kind: f.kind,
-            origin: f.origin,
-        });
+        model_faces.push(Face { surface: f.surface, loops, sense: true, tag: f.tag, kind: f.kind, origin: f.origin });
     }
 
     // 7. Shells, closure and orientation.
@@ -473,12 +401,7 @@ pub fn sew(
     for fi in 0..nf {
         let r = fuf.find(fi);
         let s = *shell_of_root.entry(r).or_insert_with(|| {
-            shells.push(Shell {
-                faces: Vec::new(),
-                closed: true,
-                oriented: true,
-                volume: 0.0,
-            });
+            shells.push(Shell { faces: Vec::new(), closed: true, oriented: true, volume: 0.0 });
             shells.len() - 1
         });
         shells[s].faces.push(FaceId(fi as u32));
@@ -531,11 +454,7 @@ pub fn sew(
         }
     }
     for s in &mut shells {
-        let v: f64 = s
-            .faces
-            .iter()
-            .map(|f| face_volume_term(&model_faces[f.index()]))
-            .sum();
+        let v: f64 = s.faces.iter().map(|f| face_volume_term(&model_faces[f.index()])).sum();
         if v < 0.0 {
             for f in &s.faces {
                 model_faces[f.index()].sense = !model_faces[f.index()].sense;
@@ -543,21 +462,11 @@ pub fn sew(
         }
         s.volume = v.abs();
     }
-    let open = edges
-        .iter()
-        .filter(|e| !e.degenerate && e.uses.len() != 2)
-        .count();
+    let open = edges.iter().filter(|e| !e.degenerate && e.uses.len() != 2).count();
     if open > 0 {
-        notes.push(format!("{open} edge(s) have one use or more than two: the model is not closed there (see open_edges)"));
+        notes.push(format!(
+            "{open} edge(s) have one use or more than two: the model is not closed there (see open_edges)"
+        ));
     }
-    Model {
-        faces: model_faces,
-        edges,
-        vertices,
-        shells,
-        tags,
-        units: units.to_string(),
-        tolerances: tol,
-        notes,
-    }
+    Model { faces: model_faces, edges, vertices, shells, tags, units: units.to_string(), tolerances: tol, notes }
 }

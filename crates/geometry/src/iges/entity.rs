@@ -48,20 +48,8 @@ pub struct Params<'a> {
 
 impl Params<'_> {
     fn err(&self, i: usize, msg: String) -> IgesError {
-        let line = self
-            .list
-            .get(i)
-            .or(self.list.last())
-            .map_or(self.d.line, |l| l.line);
-        IgesError::at(
-            line,
-            format!(
-                "entity {} at DE {}, parameter {}: {msg}",
-                self.d.kind,
-                self.d.de,
-                i + 1
-            ),
-        )
+        let line = self.list.get(i).or(self.list.last()).map_or(self.d.line, |l| l.line);
+        IgesError::at(line, format!("entity {} at DE {}, parameter {}: {msg}", self.d.kind, self.d.de, i + 1))
     }
 
     /// Number of parameters.
@@ -72,13 +60,7 @@ impl Params<'_> {
     /// Fail unless at least `n` parameters are present.
     pub fn need(&self, n: usize, what: &str) -> Result<(), IgesError> {
         if self.list.len() < n {
-            Err(self.err(
-                self.list.len(),
-                format!(
-                    "{what} needs {n} parameters, the entity has {}",
-                    self.list.len()
-                ),
-            ))
+            Err(self.err(self.list.len(), format!("{what} needs {n} parameters, the entity has {}", self.list.len())))
         } else {
             Ok(())
         }
@@ -122,11 +104,7 @@ impl Params<'_> {
 
     /// A point from three consecutive reals.
     pub fn point(&self, i: usize, what: &str) -> Result<Point3, IgesError> {
-        Ok(Point3::new(
-            self.real(i, what)?,
-            self.real(i + 1, what)?,
-            self.real(i + 2, what)?,
-        ))
+        Ok(Point3::new(self.real(i, what)?, self.real(i + 1, what)?, self.real(i + 2, what)?))
     }
 
     /// A count that must lie in 0..=max.
@@ -146,8 +124,8 @@ impl Params<'_> {
 
 fn affine_from(r: [[f64; 3]; 3], t: [f64; 3]) -> Matrix4<f64> {
     Matrix4::new(
-        r[0][0], r[0][1], r[0][2], t[0], r[1][0], r[1][1], r[1][2], t[1], r[2][0], r[2][1],
-        r[2][2], t[2], 0.0, 0.0, 0.0, 1.0,
+        r[0][0], r[0][1], r[0][2], t[0], r[1][0], r[1][1], r[1][2], t[1], r[2][0], r[2][1], r[2][2], t[2], 0.0, 0.0,
+        0.0, 1.0,
     )
 }
 
@@ -157,16 +135,10 @@ impl<'a> Decoder<'a> {
         let d = self.file.entry(de).ok_or_else(|| {
             IgesError::at(
                 from.line,
-                format!(
-                    "entity {} at DE {} points to DE {de}, which does not exist",
-                    from.kind, from.de
-                ),
+                format!("entity {} at DE {} points to DE {de}, which does not exist", from.kind, from.de),
             )
         })?;
-        Ok(Params {
-            list: self.file.parameters(d)?,
-            d,
-        })
+        Ok(Params { list: self.file.parameters(d)?, d })
     }
 
     /// The full transformation of an entity: its own matrix composed with the chain of matrices
@@ -181,7 +153,13 @@ impl<'a> Decoder<'a> {
             }
             let p = self.params(at, from)?;
             if p.d.kind != 124 {
-                return Err(IgesError::at(from.line, format!("entity {} at DE {}: its transformation pointer {at} is an entity {}, not a 124", from.kind, from.de, p.d.kind)));
+                return Err(IgesError::at(
+                    from.line,
+                    format!(
+                        "entity {} at DE {}: its transformation pointer {at} is an entity {}, not a 124",
+                        from.kind, from.de, p.d.kind
+                    ),
+                ));
             }
             p.need(12, "a transformation matrix (124)")?;
             let mut r = [[0.0; 3]; 3];
@@ -202,10 +180,7 @@ impl<'a> Decoder<'a> {
         }
         Err(IgesError::at(
             d.line,
-            format!(
-                "entity {} at DE {}: transformation chain longer than {MAX_DEPTH} (a cycle?)",
-                d.kind, d.de
-            ),
+            format!("entity {} at DE {}: transformation chain longer than {MAX_DEPTH} (a cycle?)", d.kind, d.de),
         ))
     }
 
@@ -284,17 +259,11 @@ impl<'a> Decoder<'a> {
         let base = 6;
         let need = base + nk + n + 3 * n + 2;
         p.need(need, &format!("a B-spline curve with K = {k}, M = {m}"))?;
-        let knots: Vec<f64> = (0..nk)
-            .map(|i| p.real(base + i, "knot"))
-            .collect::<Result<_, _>>()?;
+        let knots: Vec<f64> = (0..nk).map(|i| p.real(base + i, "knot")).collect::<Result<_, _>>()?;
         let wb = base + nk;
-        let weights: Vec<f64> = (0..n)
-            .map(|i| p.real(wb + i, "weight"))
-            .collect::<Result<_, _>>()?;
+        let weights: Vec<f64> = (0..n).map(|i| p.real(wb + i, "weight")).collect::<Result<_, _>>()?;
         let cb = wb + n;
-        let pts: Vec<Point3> = (0..n)
-            .map(|i| p.point(cb + 3 * i, "control point"))
-            .collect::<Result<_, _>>()?;
+        let pts: Vec<Point3> = (0..n).map(|i| p.point(cb + 3 * i, "control point")).collect::<Result<_, _>>()?;
         let v0 = p.real(cb + 3 * n, "V0")?;
         let v1 = p.real(cb + 3 * n + 1, "V1")?;
         let (lo, hi) = (knots[m], knots[n]);
@@ -364,39 +333,20 @@ impl<'a> Decoder<'a> {
         let m2 = p.count(3, crate::nurbs::MAX_DEGREE, "degree M2")?;
         let (nu, nv) = (k1 + 1, k2 + 1);
         if nu.saturating_mul(nv) > MAX_CONTROL_POINTS {
-            return Err(p.fail(
-                0,
-                format!("{nu} × {nv} control points exceed the limit of {MAX_CONTROL_POINTS}"),
-            ));
+            return Err(p.fail(0, format!("{nu} × {nv} control points exceed the limit of {MAX_CONTROL_POINTS}")));
         }
         let (a, b) = (k1 + m1 + 2, k2 + m2 + 2);
         let base = 9;
         let need = base + a + b + nu * nv * 4 + 4;
-        p.need(
-            need,
-            &format!("a B-spline surface with K1 = {k1}, K2 = {k2}, M1 = {m1}, M2 = {m2}"),
-        )?;
-        let ku: Vec<f64> = (0..a)
-            .map(|i| p.real(base + i, "knot"))
-            .collect::<Result<_, _>>()?;
-        let kv: Vec<f64> = (0..b)
-            .map(|i| p.real(base + a + i, "knot"))
-            .collect::<Result<_, _>>()?;
+        p.need(need, &format!("a B-spline surface with K1 = {k1}, K2 = {k2}, M1 = {m1}, M2 = {m2}"))?;
+        let ku: Vec<f64> = (0..a).map(|i| p.real(base + i, "knot")).collect::<Result<_, _>>()?;
+        let kv: Vec<f64> = (0..b).map(|i| p.real(base + a + i, "knot")).collect::<Result<_, _>>()?;
         let wb = base + a + b;
-        let w: Vec<f64> = (0..nu * nv)
-            .map(|i| p.real(wb + i, "weight"))
-            .collect::<Result<_, _>>()?;
+        let w: Vec<f64> = (0..nu * nv).map(|i| p.real(wb + i, "weight")).collect::<Result<_, _>>()?;
         let cb = wb + nu * nv;
-        let pts: Vec<Point3> = (0..nu * nv)
-            .map(|i| p.point(cb + 3 * i, "control point"))
-            .collect::<Result<_, _>>()?;
+        let pts: Vec<Point3> = (0..nu * nv).map(|i| p.point(cb + 3 * i, "control point")).collect::<Result<_, _>>()?;
         let db = cb + 3 * nu * nv;
-        let dom = [
-            p.real(db, "U0")?,
-            p.real(db + 1, "U1")?,
-            p.real(db + 2, "V0")?,
-            p.real(db + 3, "V1")?,
-        ];
+        let dom = [p.real(db, "U0")?, p.real(db + 1, "U1")?, p.real(db + 2, "V0")?, p.real(db + 3, "V1")?];
         let s = Surface::from_raw((m1, m2), (ku, kv), (nu, nv), &w, &pts)
             .map_err(|e| p.fail(0, format!("invalid B-spline surface: {e}")))?;
         Ok(s.with_domain((dom[0], dom[1]), (dom[2], dom[3])))

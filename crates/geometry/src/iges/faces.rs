@@ -27,12 +27,11 @@ pub struct FaceReader<'a> {
     pub dec: Decoder<'a>,
     pub tol: Tolerances,
     pub notes: Vec<String>,
+    pub options: super::ReadOptions,
 }
 
 fn flat(c: &Curve) -> Curve {
-    let m = nalgebra::Matrix4::new(
-        1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-    );
+    let m = nalgebra::Matrix4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
     c.transformed(&m)
 }
 
@@ -50,25 +49,11 @@ impl FaceReader<'_> {
             ));
         }
         p.need(5, "a curve on a parametric surface (142)")?;
-        let (b, c) = (
-            p.int(2, "parameter curve pointer")?,
-            p.int(3, "model curve pointer")?,
-        );
-        let model = if c != 0 {
-            self.dec.curve(c, p.d, 1)?
-        } else {
-            Vec::new()
-        };
-        let param = if b != 0 {
-            Some(self.dec.curve(b, p.d, 1)?.iter().map(flat).collect())
-        } else {
-            None
-        };
+        let (b, c) = (p.int(2, "parameter curve pointer")?, p.int(3, "model curve pointer")?);
+        let model = if c != 0 { self.dec.curve(c, p.d, 1)? } else { Vec::new() };
+        let param = if b != 0 { Some(self.dec.curve(b, p.d, 1)?.iter().map(flat).collect()) } else { None };
         if model.is_empty() && param.is_none() {
-            return Err(p.fail(
-                2,
-                "the curve has neither a parameter-space nor a model-space definition",
-            ));
+            return Err(p.fail(2, "the curve has neither a parameter-space nor a model-space definition"));
         }
         Ok(IgesLoop { model, param })
     }
@@ -98,31 +83,20 @@ impl FaceReader<'_> {
             let mut segs = self.dec.curve(crv, p.d, 1)?;
             let mut psegs = Vec::new();
             for j in 0..k {
-                psegs.extend(
-                    self.dec
-                        .curve(p.int(i + 3 + j, "parameter curve pointer")?, p.d, 1)?
-                        .iter()
-                        .map(flat),
-                );
+                psegs.extend(self.dec.curve(p.int(i + 3 + j, "parameter curve pointer")?, p.d, 1)?.iter().map(flat));
             }
             if sense == 2 {
                 segs = segs.iter().rev().map(Curve::reversed).collect();
                 psegs = psegs.iter().rev().map(Curve::reversed).collect();
             } else if sense != 1 {
-                return Err(p.fail(
-                    i + 1,
-                    format!("sense is {sense}; accepted values are 1 (agrees) and 2 (reversed)"),
-                ));
+                return Err(p.fail(i + 1, format!("sense is {sense}; accepted values are 1 (agrees) and 2 (reversed)")));
             }
             have_param &= k > 0;
             model.extend(segs);
             param.extend(psegs);
             i += 3 + k;
         }
-        Ok(IgesLoop {
-            model,
-            param: have_param.then_some(param),
-        })
+        Ok(IgesLoop { model, param: have_param.then_some(param) })
     }
 
     /// Turn file loops into raw loops on `surface`.
@@ -147,50 +121,38 @@ impl FaceReader<'_> {
             }
             let mut coedges: Vec<RawCoedge> = Vec::new();
             let mut usable = false;
-            if let (true, Some(param)) = (native, &l.param) {
+            if let (true, Some(param)) = (native && !self.options.reproject_trims, &l.param) {
                 // Verify the given parameter curves against the model curve.
                 let mut worst: f64 = 0.0;
                 if !l.model.is_empty() {
                     for pc in param {
                         for (_, q) in pc.sample(16) {
                             let x = surface.point(q.x, q.y);
-                            let d = l
-                                .model
-                                .iter()
-                                .map(|c| c.closest_point(&x).distance)
-                                .fold(f64::INFINITY, f64::min);
+                            let d = l.model.iter().map(|c| c.closest_point(&x).distance).fold(f64::INFINITY, f64::min);
                             worst = worst.max(d);
                         }
                     }
                 }
                 if worst <= self.tol.pcurve {
                     usable = true;
-                    coedges = param
-                        .iter()
-                        .map(|pc| RawCoedge {
-                            pcurve: pc.clone(),
-                            curve: None,
-                        })
-                        .collect();
+                    coedges = param.iter().map(|pc| RawCoedge { pcurve: pc.clone(), curve: None }).collect();
                 } else {
                     self.notes.push(format!("{what}: parameter-space trimming curves lie {worst:.3e} from their model-space curves; recomputed by projection"));
                 }
             }
             if !usable {
                 if l.model.is_empty() {
-                    return Err("a trimming curve has no model-space definition and its parameter-space one cannot be used".into());
+                    return Err(
+                        "a trimming curve has no model-space definition and its parameter-space one cannot be used"
+                            .into(),
+                    );
                 }
                 for c in &l.model {
                     let (pc, off) = fit_pcurve(proj, c, fit_tol)?;
                     if off > self.tol.pcurve {
-                        self.notes.push(format!(
-                            "{what}: a trimming curve lies up to {off:.3e} from its surface"
-                        ));
+                        self.notes.push(format!("{what}: a trimming curve lies up to {off:.3e} from its surface"));
                     }
-                    coedges.push(RawCoedge {
-                        pcurve: pc,
-                        curve: Some(c.clone()),
-                    });
+                    coedges.push(RawCoedge { pcurve: pc, curve: Some(c.clone()) });
                 }
             }
             close_in_parameter_space(&mut coedges);
@@ -208,21 +170,14 @@ impl FaceReader<'_> {
             let n2 = p.count(2, p.len(), "number of inner boundaries N2")?;
             let mut loops = Vec::new();
             if n1 == 1 {
-                loops.push(Some(
-                    self.curve_on_surface(p.int(3, "outer boundary pointer")?, d)?,
-                ));
+                loops.push(Some(self.curve_on_surface(p.int(3, "outer boundary pointer")?, d)?));
             } else if n1 == 0 {
                 loops.push(None);
             } else {
-                return Err(p.fail(
-                    1,
-                    format!("N1 is {n1}; accepted values are 0 (the surface's own boundary) and 1"),
-                ));
+                return Err(p.fail(1, format!("N1 is {n1}; accepted values are 0 (the surface's own boundary) and 1")));
             }
             for k in 0..n2 {
-                loops.push(Some(
-                    self.curve_on_surface(p.int(4 + k, "inner boundary pointer")?, d)?,
-                ));
+                loops.push(Some(self.curve_on_surface(p.int(4 + k, "inner boundary pointer")?, d)?));
             }
             (p.int(0, "surface pointer")?, loops)
         } else {
@@ -240,20 +195,15 @@ impl FaceReader<'_> {
                 if loops.iter().any(|l| l.is_none()) {
                     return Err(IgesError::at(
                         d.line,
-                        format!(
-                            "{what}: a plane has no boundary of its own; it needs a trimming curve"
-                        ),
+                        format!("{what}: a plane has no boundary of its own; it needs a trimming curve"),
                     ));
                 }
                 let (e1, e2) = plane_axes(&normal);
-                let model_loops: Vec<Vec<Curve>> =
-                    loops.into_iter().flatten().map(|l| l.model).collect();
+                let model_loops: Vec<Vec<Curve>> = loops.into_iter().flatten().map(|l| l.model).collect();
                 if model_loops.iter().any(|l| l.is_empty()) {
                     return Err(IgesError::at(
                         d.line,
-                        format!(
-                            "{what}: a trimming curve of a plane has no model-space definition"
-                        ),
+                        format!("{what}: a trimming curve of a plane has no model-space definition"),
                     ));
                 }
                 // Keep the plane's origin near the face.
@@ -262,24 +212,17 @@ impl FaceReader<'_> {
                     - normal * normal.dot(&(first - point));
                 let f = planar_face(origin, e1, e2, model_loops, tag, "plane", what.clone());
                 if f.is_none() {
-                    self.notes.push(format!(
-                        "{what}: the trimming curves enclose no area; face skipped"
-                    ));
+                    self.notes.push(format!("{what}: the trimming curves enclose no area; face skipped"));
                 }
                 Ok(f)
             }
-            SurfaceDef::Nurbs {
-                surface,
-                native_parameters,
-            } => {
+            SurfaceDef::Nurbs { surface, native_parameters } => {
                 let proj = SurfaceProjector::new(&surface);
                 let mut raw_loops = Vec::new();
                 let mut file_loops = Vec::new();
                 for l in loops {
                     match l {
-                        None => raw_loops.extend(
-                            RawFace::untrimmed(surface.clone(), tag, "", String::new()).loops,
-                        ),
+                        None => raw_loops.extend(RawFace::untrimmed(surface.clone(), tag, "", String::new()).loops),
                         Some(l) => file_loops.push(l),
                     }
                 }
@@ -287,18 +230,8 @@ impl FaceReader<'_> {
                     .loops_on(&what, &proj, native_parameters, file_loops)
                     .map_err(|e| IgesError::at(d.line, format!("{what}: {e}")))?;
                 raw_loops.extend(more);
-                let kind = if native_parameters {
-                    "nurbs"
-                } else {
-                    "revolution"
-                };
-                Ok(Some(RawFace {
-                    surface: surface.clone(),
-                    loops: raw_loops,
-                    tag,
-                    kind: kind.into(),
-                    origin: what,
-                }))
+                let kind = if native_parameters { "nurbs" } else { "revolution" };
+                Ok(Some(RawFace { surface: surface.clone(), loops: raw_loops, tag, kind: kind.into(), origin: what }))
             }
         }
     }
@@ -307,21 +240,12 @@ impl FaceReader<'_> {
     pub fn untrimmed(&mut self, d: &Directory, tag: usize) -> Result<Option<RawFace>, IgesError> {
         let what = format!("IGES {} at DE {}", d.kind, d.de);
         match self.dec.surface(d.de as i64, d)? {
-            SurfaceDef::Nurbs {
-                surface,
-                native_parameters,
-            } => {
-                let kind = if native_parameters {
-                    "nurbs"
-                } else {
-                    "revolution"
-                };
+            SurfaceDef::Nurbs { surface, native_parameters } => {
+                let kind = if native_parameters { "nurbs" } else { "revolution" };
                 Ok(Some(RawFace::untrimmed(surface, tag, kind, what)))
             }
             SurfaceDef::Plane { .. } => {
-                self.notes.push(format!(
-                    "{what}: an unbounded plane not used by a trimmed surface; skipped"
-                ));
+                self.notes.push(format!("{what}: an unbounded plane not used by a trimmed surface; skipped"));
                 Ok(None)
             }
         }
@@ -335,11 +259,7 @@ fn orient_chain(segs: &mut [Curve]) {
     if n < 2 {
         return;
     }
-    let gap = |a: &Curve, b: &Curve| {
-        (a.ends().1 - b.ends().0)
-            .norm()
-            .min((a.ends().1 - b.ends().1).norm())
-    };
+    let gap = |a: &Curve, b: &Curve| (a.ends().1 - b.ends().0).norm().min((a.ends().1 - b.ends().1).norm());
     let rev_first = gap(&segs[0].reversed(), &segs[1]) < gap(&segs[0], &segs[1]);
     if rev_first {
         segs[0] = segs[0].reversed();
@@ -360,11 +280,7 @@ fn close_in_parameter_space(coedges: &mut Vec<RawCoedge>) {
     if n == 0 {
         return;
     }
-    let ext = coedges
-        .iter()
-        .fold(crate::Aabb::empty(), |b, c| b.union(&c.pcurve.bbox()))
-        .diagonal()
-        .max(1e-300);
+    let ext = coedges.iter().fold(crate::Aabb::empty(), |b, c| b.union(&c.pcurve.bbox())).diagonal().max(1e-300);
     let mut out = Vec::with_capacity(n + 2);
     for k in 0..n {
         let c = coedges[k].clone();
@@ -373,10 +289,7 @@ fn close_in_parameter_space(coedges: &mut Vec<RawCoedge>) {
         out.push(c);
         if (end - next_start).norm() > 1e-9 * ext {
             out.push(RawCoedge {
-                pcurve: Curve::line(
-                    Point3::new(end.x, end.y, 0.0),
-                    Point3::new(next_start.x, next_start.y, 0.0),
-                ),
+                pcurve: Curve::line(Point3::new(end.x, end.y, 0.0), Point3::new(next_start.x, next_start.y, 0.0)),
                 curve: None,
             });
         }

@@ -88,20 +88,14 @@ impl IgesFile {
         for (k, raw) in text.lines().enumerate() {
             let n = k + 1;
             if n > MAX_RECORDS {
-                return Err(IgesError::at(
-                    n,
-                    format!("more than {MAX_RECORDS} records; refusing the file"),
-                ));
+                return Err(IgesError::at(n, format!("more than {MAX_RECORDS} records; refusing the file")));
             }
             let line = raw.trim_end_matches(['\r', '\n']);
             if line.trim().is_empty() {
                 continue;
             }
             if !line.is_ascii() {
-                return Err(IgesError::at(
-                    n,
-                    "non-ASCII characters; IGES records are 80 ASCII columns",
-                ));
+                return Err(IgesError::at(n, "non-ASCII characters; IGES records are 80 ASCII columns"));
             }
             if line.len() < 73 {
                 return Err(IgesError::at(
@@ -121,7 +115,10 @@ impl IgesFile {
                 Some('P') => params.push((n, line[..64.min(line.len())].to_string())),
                 Some('T') => seen_t = true,
                 Some('C') | Some('B') => {
-                    return Err(IgesError::at(n, "compressed or binary IGES is not supported; export fixed-format ASCII IGES"));
+                    return Err(IgesError::at(
+                        n,
+                        "compressed or binary IGES is not supported; export fixed-format ASCII IGES",
+                    ));
                 }
                 other => {
                     return Err(IgesError::at(
@@ -139,10 +136,7 @@ impl IgesFile {
         }
         if !seen_t {
             let last = text.lines().count();
-            return Err(IgesError::at(
-                last,
-                "no terminate (T) record: the file is truncated",
-            ));
+            return Err(IgesError::at(last, "no terminate (T) record: the file is truncated"));
         }
         let (global, delimiter, terminator) = parse_global(&global_text, global_line)?;
         if !d_lines.len().is_multiple_of(2) {
@@ -157,13 +151,7 @@ impl IgesFile {
             d.de = 2 * directory.len() + 1;
             directory.push(d);
         }
-        Ok(IgesFile {
-            global,
-            directory,
-            params,
-            delimiter,
-            terminator,
-        })
+        Ok(IgesFile { global, directory, params, delimiter, terminator })
     }
 
     /// The directory entry with DE pointer `de`.
@@ -179,15 +167,20 @@ impl IgesFile {
         // Parameter records are numbered from 1 in order.
         let start = d.pd_start;
         if start == 0 || start > self.params.len() {
-            return Err(IgesError::at(d.line, format!("entity {} at DE {}: parameter pointer {} is outside the parameter section ({} records)", d.kind, d.de, start, self.params.len())));
+            return Err(IgesError::at(
+                d.line,
+                format!(
+                    "entity {} at DE {}: parameter pointer {} is outside the parameter section ({} records)",
+                    d.kind,
+                    d.de,
+                    start,
+                    self.params.len()
+                ),
+            ));
         }
         let count = d.pd_count.max(1);
         let end = (start - 1 + count).min(self.params.len());
-        let mut tokens = tokenize(
-            &self.params[start - 1..end],
-            self.delimiter,
-            self.terminator,
-        )?;
+        let mut tokens = tokenize(&self.params[start - 1..end], self.delimiter, self.terminator)?;
         let first = tokens.first().map(|t| t.value.clone());
         match first {
             Some(Param::Int(k)) if k == d.kind => {
@@ -196,10 +189,7 @@ impl IgesFile {
             }
             _ => Err(IgesError::at(
                 self.params[start - 1].0,
-                format!(
-                    "entity {} at DE {}: its parameter record does not start with its type number",
-                    d.kind, d.de
-                ),
+                format!("entity {} at DE {}: its parameter record does not start with its type number", d.kind, d.de),
             )),
         }
     }
@@ -211,9 +201,8 @@ fn parse_global(text: &str, line: usize) -> Result<(Global, char, char), IgesErr
     let mut pos = 0;
     let read_delim = |default: char, pos: &mut usize, delim: char| -> Result<char, IgesError> {
         if chars.get(*pos) == Some(&'1') && chars.get(*pos + 1) == Some(&'H') {
-            let c = *chars
-                .get(*pos + 2)
-                .ok_or_else(|| IgesError::at(line, "global section ends inside a delimiter"))?;
+            let c =
+                *chars.get(*pos + 2).ok_or_else(|| IgesError::at(line, "global section ends inside a delimiter"))?;
             *pos += 3;
             if chars.get(*pos) == Some(&delim) || (delim == ',' && chars.get(*pos) == Some(&c)) {
                 *pos += 1;
@@ -267,17 +256,7 @@ fn parse_global(text: &str, line: usize) -> Result<(Global, char, char), IgesErr
     }
     let resolution = real(19).filter(|r| r.is_finite() && *r > 0.0);
     let max_coordinate = real(20).filter(|r| r.is_finite() && *r > 0.0);
-    Ok((
-        Global {
-            scale,
-            units_flag,
-            units,
-            resolution,
-            max_coordinate,
-        },
-        delimiter,
-        terminator,
-    ))
+    Ok((Global { scale, units_flag, units, resolution, max_coordinate }, delimiter, terminator))
 }
 
 fn field(s: &str, k: usize) -> &str {
@@ -291,15 +270,8 @@ fn int_field(s: &str, k: usize, line: usize, what: &str) -> Result<i64, IgesErro
     if f.is_empty() {
         return Ok(0);
     }
-    f.parse::<i64>().map_err(|_| {
-        IgesError::at(
-            line,
-            format!(
-                "directory field {} ({what}) is `{f}`, not an integer",
-                k + 1
-            ),
-        )
-    })
+    f.parse::<i64>()
+        .map_err(|_| IgesError::at(line, format!("directory field {} ({what}) is `{f}`, not an integer", k + 1)))
 }
 
 fn parse_directory(a: &(usize, String), b: &(usize, String)) -> Result<Directory, IgesError> {
@@ -312,35 +284,18 @@ fn parse_directory(a: &(usize, String), b: &(usize, String)) -> Result<Directory
     if kind != kind2 {
         return Err(IgesError::at(
             b.0,
-            format!(
-                "directory entry's two records disagree on the entity type ({kind} and {kind2})"
-            ),
+            format!("directory entry's two records disagree on the entity type ({kind} and {kind2})"),
         ));
     }
     if pd < 0 || count < 0 {
-        return Err(IgesError::at(
-            a.0,
-            "negative parameter pointer or line count",
-        ));
+        return Err(IgesError::at(a.0, "negative parameter pointer or line count"));
     }
     // The sequence number of the first record, from columns 74–80 (fall back to the position).
-    Ok(Directory {
-        kind,
-        pd_start: pd as usize,
-        pd_count: count as usize,
-        transform,
-        form,
-        de: 0,
-        line: a.0,
-    })
+    Ok(Directory { kind, pd_start: pd as usize, pd_count: count as usize, transform, form, de: 0, line: a.0 })
 }
 
 /// Split parameter records into values. Hollerith strings `nH…` may span records.
-pub fn tokenize(
-    records: &[(usize, String)],
-    delim: char,
-    term: char,
-) -> Result<Vec<Located>, IgesError> {
+pub fn tokenize(records: &[(usize, String)], delim: char, term: char) -> Result<Vec<Located>, IgesError> {
     let mut chars: Vec<(char, usize)> = Vec::new();
     for (line, text) in records {
         chars.extend(text.chars().map(|c| (c, *line)));
@@ -373,19 +328,29 @@ pub fn tokenize(
                 .map_err(|_| IgesError::at(line, "bad Hollerith count"))?;
             let s0 = j + 1;
             if s0 + count > n {
-                return Err(IgesError::at(line, format!("Hollerith string of {count} characters runs past the end of the entity's parameters")));
+                return Err(IgesError::at(
+                    line,
+                    format!("Hollerith string of {count} characters runs past the end of the entity's parameters"),
+                ));
             }
             let s: String = chars[s0..s0 + count].iter().map(|c| c.0).collect();
-            out.push(Located {
-                value: Param::Text(s),
-                line,
-            });
+            out.push(Located { value: Param::Text(s.clone()), line });
             i = s0 + count;
             while i < n && chars[i].0 == ' ' {
                 i += 1;
             }
-            if i < n && chars[i].0 == term {
-                done = true;
+            match chars.get(i).map(|c| c.0) {
+                Some(c) if c == term => done = true,
+                Some(c) if c == delim => {}
+                None => {}
+                Some(c) => {
+                    return Err(IgesError::at(
+                        chars[i].1,
+                        format!(
+                            "Hollerith string {count}H{s} is followed by `{c}`, not a delimiter: its length is wrong"
+                        ),
+                    ))
+                }
             }
             i += 1;
             continue;
@@ -393,26 +358,16 @@ pub fn tokenize(
         while i < n && chars[i].0 != delim && chars[i].0 != term {
             i += 1;
         }
-        let tok: String = chars[start..i]
-            .iter()
-            .map(|c| c.0)
-            .filter(|c| *c != ' ')
-            .collect();
+        let tok: String = chars[start..i].iter().map(|c| c.0).filter(|c| *c != ' ').collect();
         if i < n && chars[i].0 == term {
             done = true;
         }
         i += 1;
-        out.push(Located {
-            value: parse_number(&tok, line)?,
-            line,
-        });
+        out.push(Located { value: parse_number(&tok, line)?, line });
     }
     if !done {
         let line = records.last().map_or(0, |r| r.0);
-        return Err(IgesError::at(
-            line,
-            format!("parameter list not terminated by `{term}`: the entity is cut off"),
-        ));
+        return Err(IgesError::at(line, format!("parameter list not terminated by `{term}`: the entity is cut off")));
     }
     Ok(out)
 }
@@ -427,10 +382,7 @@ fn parse_number(tok: &str, line: usize) -> Result<Param, IgesError> {
     let t = tok.replace(['D', 'd'], "E");
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(Param::Real(v)),
-        Ok(_) => Err(IgesError::at(
-            line,
-            format!("`{tok}` is not a finite number"),
-        )),
+        Ok(_) => Err(IgesError::at(line, format!("`{tok}` is not a finite number"))),
         Err(_) => Err(IgesError::at(line, format!("`{tok}` is not a number"))),
     }
 }

@@ -14,12 +14,14 @@
 mod entity;
 mod faces;
 mod file;
+mod write;
 
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 
 pub use entity::MAX_DEPTH;
 pub use file::{Global, MAX_RECORDS};
+pub use write::{write_model, IgesWriter, Value};
 
 use crate::brep::{sew, RawFace};
 use crate::tolerance::Tolerances;
@@ -39,11 +41,7 @@ pub struct IgesError {
 
 impl IgesError {
     pub(crate) fn at(line: usize, message: impl Into<String>) -> Self {
-        IgesError {
-            file: None,
-            line,
-            message: message.into(),
-        }
+        IgesError { file: None, line, message: message.into() }
     }
 }
 
@@ -85,31 +83,44 @@ fn entity_name(kind: i64) -> &'static str {
     }
 }
 
+/// Choices of the reader.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReadOptions {
+    /// Recompute every trimming curve's parameter-space image by projecting its model-space
+    /// curve, even where the file gives a usable one (for files whose parameter curves are poor).
+    pub reproject_trims: bool,
+}
+
 /// Read and sew an IGES file.
 pub fn read_file(path: &Path) -> Result<Import, IgesError> {
+    read_file_with(path, ReadOptions::default())
+}
+
+/// Read and sew an IGES file with options.
+pub fn read_file_with(path: &Path, options: ReadOptions) -> Result<Import, IgesError> {
     let with_file = |mut e: IgesError| {
         e.file = Some(path.to_path_buf());
         e
     };
-    let meta = std::fs::metadata(path)
-        .map_err(|e| with_file(IgesError::at(0, format!("cannot read: {e}"))))?;
+    let meta = std::fs::metadata(path).map_err(|e| with_file(IgesError::at(0, format!("cannot read: {e}"))))?;
     if meta.len() > MAX_FILE_BYTES {
         return Err(with_file(IgesError::at(
             0,
-            format!(
-                "file is {} bytes, more than the limit of {MAX_FILE_BYTES}",
-                meta.len()
-            ),
+            format!("file is {} bytes, more than the limit of {MAX_FILE_BYTES}", meta.len()),
         )));
     }
-    let bytes = std::fs::read(path)
-        .map_err(|e| with_file(IgesError::at(0, format!("cannot read: {e}"))))?;
+    let bytes = std::fs::read(path).map_err(|e| with_file(IgesError::at(0, format!("cannot read: {e}"))))?;
     let text = String::from_utf8_lossy(&bytes);
-    read(&text).map_err(with_file)
+    read_with(&text, options).map_err(with_file)
 }
 
 /// Read and sew IGES text.
 pub fn read(text: &str) -> Result<Import, IgesError> {
+    read_with(text, ReadOptions::default())
+}
+
+/// Read and sew IGES text with options.
+pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
     let file = file::IgesFile::parse(text)?;
     // Surfaces used by trimmed/bounded surfaces are not faces by themselves.
     let mut used_surfaces: HashSet<usize> = HashSet::new();
@@ -127,25 +138,20 @@ pub fn read(text: &str) -> Result<Import, IgesError> {
         dec: entity::Decoder { file: &file },
         tol: Tolerances::for_model(1.0, None),
         notes: Vec::new(),
+        options,
     };
     // Model size first (from the surfaces' control nets), for the tolerances.
     let mut bbox = Aabb::empty();
     for d in &file.directory {
         if matches!(d.kind, 128 | 120) {
-            if let Ok(entity::SurfaceDef::Nurbs { surface, .. }) =
-                reader.dec.surface(d.de as i64, d)
-            {
+            if let Ok(entity::SurfaceDef::Nurbs { surface, .. }) = reader.dec.surface(d.de as i64, d) {
                 bbox = bbox.union(&surface.bbox());
             }
         }
     }
     // The model size is that of the geometry; the global section's "maximum coordinate" is only
     // a claim (the cube file states 1e7 for a cube of 500).
-    let size = if bbox.is_empty() {
-        file.global.max_coordinate.unwrap_or(1.0)
-    } else {
-        bbox.diagonal()
-    };
+    let size = if bbox.is_empty() { file.global.max_coordinate.unwrap_or(1.0) } else { bbox.diagonal() };
     let tol = Tolerances::for_model(size, file.global.resolution);
     reader.tol = tol;
     let mut faces: Vec<RawFace> = Vec::new();
@@ -156,7 +162,10 @@ pub fn read(text: &str) -> Result<Import, IgesError> {
             128 | 120 | 108 if !used_surfaces.contains(&d.de) => {
                 if d.kind == 108 {
                     // A plane by itself bounds nothing.
-                    reader.notes.push(format!("IGES 108 at DE {}: an unbounded plane not used by a trimmed surface; skipped", d.de));
+                    reader.notes.push(format!(
+                        "IGES 108 at DE {}: an unbounded plane not used by a trimmed surface; skipped",
+                        d.de
+                    ));
                     None
                 } else {
                     reader.untrimmed(d, 0)?
@@ -175,11 +184,7 @@ pub fn read(text: &str) -> Result<Import, IgesError> {
     }
     let mut notes = reader.notes;
     for (k, n) in &skipped {
-        notes.push(format!(
-            "skipped {n} entit{} of type {k} ({})",
-            if *n == 1 { "y" } else { "ies" },
-            entity_name(*k)
-        ));
+        notes.push(format!("skipped {n} entit{} of type {k} ({})", if *n == 1 { "y" } else { "ies" }, entity_name(*k)));
     }
     if faces.is_empty() {
         return Err(IgesError::at(
@@ -187,16 +192,7 @@ pub fn read(text: &str) -> Result<Import, IgesError> {
             "the file defines no surface that sourcegrid reads (entities 128, 120, 143, 144)",
         ));
     }
-    let tags = (0..faces.len())
-        .map(|i| Tag {
-            name: format!("face{}", i + 1),
-            bc: 0,
-        })
-        .collect();
+    let tags = (0..faces.len()).map(|i| Tag { name: format!("face{}", i + 1), bc: 0 }).collect();
     let model = sew(faces, tags, tol, &file.global.units, notes);
-    Ok(Import {
-        model,
-        global: file.global,
-        skipped,
-    })
+    Ok(Import { model, global: file.global, skipped })
 }

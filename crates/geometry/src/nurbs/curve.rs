@@ -29,17 +29,11 @@ impl Curve {
     ) -> Result<Curve, NurbsError> {
         let n = points.len();
         if n > MAX_CONTROL_POINTS {
-            return Err(NurbsError::ControlPointCount {
-                expected: MAX_CONTROL_POINTS,
-                got: n,
-            });
+            return Err(NurbsError::ControlPointCount { expected: MAX_CONTROL_POINTS, got: n });
         }
         check_knots(degree, n, &knots)?;
         if weights.len() != n {
-            return Err(NurbsError::ControlPointCount {
-                expected: n,
-                got: weights.len(),
-            });
+            return Err(NurbsError::ControlPointCount { expected: n, got: weights.len() });
         }
         let mut cps = Vec::with_capacity(n);
         for (i, (p, &w)) in points.iter().zip(weights).enumerate() {
@@ -57,13 +51,8 @@ impl Curve {
         if !(t0.is_finite() && t1.is_finite()) || t0 >= t1 || t0 < d0 - slack || t1 > d1 + slack {
             return Err(NurbsError::Range(t0, t1, d0, d1));
         }
-        let nurbs =
-            NurbsCurve3D::new_unchecked(degree, cps, curvo::prelude::KnotVector::new(knots));
-        Ok(Curve {
-            nurbs,
-            t0: t0.max(d0),
-            t1: t1.min(d1),
-        })
+        let nurbs = NurbsCurve3D::new_unchecked(degree, cps, curvo::prelude::KnotVector::new(knots));
+        Ok(Curve { nurbs, t0: t0.max(d0), t1: t1.min(d1) })
     }
 
     /// A curve over its whole knot domain.
@@ -74,8 +63,7 @@ impl Curve {
 
     /// The straight segment from `a` to `b`, parameter 0 → 1.
     pub fn line(a: Point3, b: Point3) -> Curve {
-        Curve::from_raw(1, vec![0., 0., 1., 1.], &[1., 1.], &[a, b], None)
-            .expect("a segment is a valid NURBS")
+        Curve::from_raw(1, vec![0., 0., 1., 1.], &[1., 1.], &[a, b], None).expect("a segment is a valid NURBS")
     }
 
     /// A polyline through `points` (degree 1, chord-length parameter normalised to [0, 1]).
@@ -114,16 +102,75 @@ impl Curve {
     /// Interpolating cubic (or lower, for few points) B-spline through `points`.
     pub fn interpolate(points: &[Point3]) -> Result<Curve, NurbsError> {
         use curvo::prelude::Interpolation;
-        let degree = 3.min(points.len().saturating_sub(1)).max(1);
-        if points.len() < 2 {
-            return Err(NurbsError::TooFewControlPoints {
-                degree,
-                count: points.len(),
-            });
+        // Repeated points would give a zero chord-length step (and NaN knots).
+        let mut pts: Vec<Point3> = Vec::with_capacity(points.len());
+        for p in points {
+            if pts.last().is_none_or(|q: &Point3| (p - q).norm() > 0.0) {
+                pts.push(*p);
+            }
         }
-        NurbsCurve3D::interpolate(&points.to_vec(), degree)
+        let degree = 3.min(pts.len().saturating_sub(1)).max(1);
+        if pts.len() < 2 {
+            return Err(NurbsError::TooFewControlPoints { degree, count: pts.len() });
+        }
+        if pts.len() == 2 {
+            return Ok(Curve::line(pts[0], pts[1]));
+        }
+        // Global interpolation solves a dense system: beyond a few hundred points, go local.
+        if pts.len() > 256 {
+            return Curve::hermite(&pts);
+        }
+        NurbsCurve3D::interpolate(&pts, degree)
             .map(Curve::from_nurbs)
             .map_err(|e| NurbsError::Construction(e.to_string()))
+    }
+
+    /// A C¹ piecewise-cubic through `points` (Hermite segments with Bessel tangents, written as a
+    /// B-spline of Bézier pieces: triple interior knots), chord-length parameterised on [0, 1]: node k sits at
+    /// s_k = (Σ_{i≤k} |p_i − p_{i−1}|) / total. Local and O(n) — unlike global interpolation,
+    /// which solves a dense system — and exact for straight lines.
+    pub fn hermite(points: &[Point3]) -> Result<Curve, NurbsError> {
+        let mut pts: Vec<Point3> = Vec::with_capacity(points.len());
+        for p in points {
+            if pts.last().is_none_or(|q: &Point3| (p - q).norm() > 0.0) {
+                pts.push(*p);
+            }
+        }
+        let n = pts.len();
+        if n < 2 {
+            return Err(NurbsError::TooFewControlPoints { degree: 3, count: n });
+        }
+        if n == 2 {
+            return Ok(Curve::line(pts[0], pts[1]));
+        }
+        let mut s = vec![0.0; n];
+        for k in 1..n {
+            s[k] = s[k - 1] + (pts[k] - pts[k - 1]).norm();
+        }
+        let total = s[n - 1];
+        s.iter_mut().for_each(|v| *v /= total);
+        let h: Vec<f64> = (0..n - 1).map(|k| s[k + 1] - s[k]).collect();
+        let slope: Vec<Vector3> = (0..n - 1).map(|k| (pts[k + 1] - pts[k]) / h[k]).collect();
+        // Bessel tangents inside; at the ends, those of the parabola through three nodes.
+        let mut tan = vec![Vector3::zeros(); n];
+        for k in 1..n - 1 {
+            tan[k] = (slope[k - 1] * h[k] + slope[k] * h[k - 1]) / (h[k - 1] + h[k]);
+        }
+        tan[0] = slope[0] * 2.0 - tan[1];
+        tan[n - 1] = slope[n - 2] * 2.0 - tan[n - 2];
+        let mut cps = vec![pts[0]];
+        let mut knots = vec![0.0; 4];
+        for k in 0..n - 1 {
+            cps.push(pts[k] + tan[k] * (h[k] / 3.0));
+            cps.push(pts[k + 1] - tan[k + 1] * (h[k] / 3.0));
+            cps.push(pts[k + 1]);
+            if k + 1 < n - 1 {
+                knots.extend([s[k + 1]; 3]);
+            }
+        }
+        knots.extend([1.0; 4]);
+        let w = vec![1.0; cps.len()];
+        Curve::from_raw(3, knots, &w, &cps, None)
     }
 
     /// The underlying curvo curve (whole knot domain).
@@ -143,11 +190,7 @@ impl Curve {
 
     /// Same curve, used over a sub-range `[a, b]` of its current range.
     pub fn restricted(&self, a: f64, b: f64) -> Curve {
-        Curve {
-            nurbs: self.nurbs.clone(),
-            t0: a.max(self.t0),
-            t1: b.min(self.t1),
-        }
+        Curve { nurbs: self.nurbs.clone(), t0: a.max(self.t0), t1: b.min(self.t1) }
     }
 
     /// Knots strictly inside the range (where the curve may lose smoothness).
@@ -232,13 +275,8 @@ impl Curve {
         let rk: Vec<f64> = knots.iter().rev().map(|k| a + b - k).collect();
         let mut cps = self.nurbs.control_points().clone();
         cps.reverse();
-        let nurbs =
-            NurbsCurve3D::new_unchecked(self.degree(), cps, curvo::prelude::KnotVector::new(rk));
-        Curve {
-            nurbs,
-            t0: a + b - self.t1,
-            t1: a + b - self.t0,
-        }
+        let nurbs = NurbsCurve3D::new_unchecked(self.degree(), cps, curvo::prelude::KnotVector::new(rk));
+        Curve { nurbs, t0: a + b - self.t1, t1: a + b - self.t0 }
     }
 
     /// Bounding box of the control polygon (holds the curve: convex hull property).
@@ -262,15 +300,7 @@ mod tests {
 
     #[test]
     fn arc_length_of_a_quarter_circle() {
-        let c = Curve::arc(
-            Point3::origin(),
-            Vector3::x(),
-            Vector3::y(),
-            2.0,
-            0.0,
-            PI / 2.0,
-        )
-        .unwrap();
+        let c = Curve::arc(Point3::origin(), Vector3::x(), Vector3::y(), 2.0, 0.0, PI / 2.0).unwrap();
         assert!((c.length() - PI).abs() < 1e-10, "{}", c.length());
         let (a, b) = c.ends();
         assert!((a - Point3::new(2., 0., 0.)).norm() < 1e-12);
@@ -288,16 +318,38 @@ mod tests {
             Curve::from_raw(1, vec![0., 0., 1., 1.], &[1., 1.], &p, Some((0.5, 2.0))),
             Err(NurbsError::Range(..))
         ));
-        assert!(
-            Curve::from_raw(1, vec![0., 0., 1., 1.], &[1., 1.], &p, Some((0.25, 0.75))).is_ok()
-        );
+        assert!(Curve::from_raw(1, vec![0., 0., 1., 1.], &[1., 1.], &p, Some((0.25, 0.75))).is_ok());
+    }
+
+    #[test]
+    fn hermite_passes_through_its_nodes_at_chord_parameters() {
+        let pts: Vec<Point3> = (0..=12)
+            .map(|k| {
+                let a = k as f64 * 0.25;
+                Point3::new(a.cos(), a.sin(), 0.1 * a)
+            })
+            .collect();
+        let c = Curve::hermite(&pts).unwrap();
+        let mut s = 0.0;
+        let total: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        for k in 0..pts.len() {
+            if k > 0 {
+                s += (pts[k] - pts[k - 1]).norm();
+            }
+            assert!((c.point(s / total) - pts[k]).norm() < 1e-12);
+        }
+        // A helix of radius 1 sampled every h = 0.25 rad: the cubic stays within h³/64 of it.
+        for (_, p) in c.sample(500) {
+            let r = (p.x * p.x + p.y * p.y).sqrt();
+            assert!((r - 1.0).abs() < 0.25f64.powi(3) / 64.0, "{r}");
+        }
+        let line = Curve::hermite(&[Point3::origin(), Point3::new(1., 0., 0.), Point3::new(3., 0., 0.)]).unwrap();
+        assert!((line.point(0.5) - Point3::new(1.5, 0., 0.)).norm() < 1e-12);
     }
 
     #[test]
     fn reversal_swaps_the_ends() {
-        let c = Curve::arc(Point3::origin(), Vector3::x(), Vector3::y(), 1.0, 0.0, 2.0)
-            .unwrap()
-            .restricted(0.1, 0.7);
+        let c = Curve::arc(Point3::origin(), Vector3::x(), Vector3::y(), 1.0, 0.0, 2.0).unwrap().restricted(0.1, 0.7);
         let r = c.reversed();
         let (a, b) = c.ends();
         let (ra, rb) = r.ends();

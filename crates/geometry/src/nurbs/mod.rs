@@ -35,16 +35,10 @@ pub fn check_knots(p: usize, n: usize, knots: &[f64]) -> Result<(), NurbsError> 
         return Err(NurbsError::Degree(p));
     }
     if n < p + 1 {
-        return Err(NurbsError::TooFewControlPoints {
-            degree: p,
-            count: n,
-        });
+        return Err(NurbsError::TooFewControlPoints { degree: p, count: n });
     }
     if knots.len() != n + p + 1 {
-        return Err(NurbsError::KnotCount {
-            expected: n + p + 1,
-            got: knots.len(),
-        });
+        return Err(NurbsError::KnotCount { expected: n + p + 1, got: knots.len() });
     }
     if let Some(i) = knots.iter().position(|k| !k.is_finite()) {
         return Err(NurbsError::NotFinite(format!("knot {i}")));
@@ -58,10 +52,7 @@ pub fn check_knots(p: usize, n: usize, knots: &[f64]) -> Result<(), NurbsError> 
     for i in 1..knots.len() {
         run = if knots[i] == knots[i - 1] { run + 1 } else { 1 };
         if run > p + 1 {
-            return Err(NurbsError::KnotMultiplicity {
-                index: i,
-                degree: p,
-            });
+            return Err(NurbsError::KnotMultiplicity { index: i, degree: p });
         }
     }
     if knots[n] <= knots[p] {
@@ -74,11 +65,7 @@ pub fn check_knots(p: usize, n: usize, knots: &[f64]) -> Result<(), NurbsError> 
 /// places where a curve or surface may lose smoothness.
 pub(crate) fn breaks_inside(knots: &[f64], a: f64, b: f64) -> Vec<f64> {
     let (lo, hi) = (a.min(b), a.max(b));
-    let mut out: Vec<f64> = knots
-        .iter()
-        .copied()
-        .filter(|&k| k > lo && k < hi)
-        .collect();
+    let mut out: Vec<f64> = knots.iter().copied().filter(|&k| k > lo && k < hi).collect();
     out.dedup();
     out
 }
@@ -90,43 +77,16 @@ mod tests {
     #[test]
     fn knot_checks_name_the_fault() {
         assert!(check_knots(2, 3, &[0., 0., 0., 1., 1., 1.]).is_ok());
-        assert_eq!(
-            check_knots(2, 3, &[0., 0., 1., 0.5, 1., 1.]),
-            Err(NurbsError::KnotsDecrease { index: 3 })
-        );
-        assert_eq!(
-            check_knots(2, 3, &[0., 0., 0., 1., 1.]),
-            Err(NurbsError::KnotCount {
-                expected: 6,
-                got: 5
-            })
-        );
+        assert_eq!(check_knots(2, 3, &[0., 0., 1., 0.5, 1., 1.]), Err(NurbsError::KnotsDecrease { index: 3 }));
+        assert_eq!(check_knots(2, 3, &[0., 0., 0., 1., 1.]), Err(NurbsError::KnotCount { expected: 6, got: 5 }));
         assert_eq!(check_knots(0, 3, &[0., 1., 2.]), Err(NurbsError::Degree(0)));
-        assert_eq!(
-            check_knots(1, 3, &[0., 0., 0., 0., 1.]),
-            Err(NurbsError::KnotMultiplicity {
-                index: 2,
-                degree: 1
-            })
-        );
-        assert_eq!(
-            check_knots(1, 2, &[0., 0., 0., 0.]),
-            Err(NurbsError::KnotMultiplicity {
-                index: 2,
-                degree: 1
-            })
-        );
-        assert!(matches!(
-            check_knots(1, 2, &[0., f64::NAN, 1., 1.]),
-            Err(NurbsError::NotFinite(_))
-        ));
+        assert_eq!(check_knots(1, 3, &[0., 0., 0., 0., 1.]), Err(NurbsError::KnotMultiplicity { index: 2, degree: 1 }));
+        assert_eq!(check_knots(1, 2, &[0., 0., 0., 0.]), Err(NurbsError::KnotMultiplicity { index: 2, degree: 1 }));
+        assert!(matches!(check_knots(1, 2, &[0., f64::NAN, 1., 1.]), Err(NurbsError::NotFinite(_))));
     }
 
     #[test]
     fn breaks_are_distinct_and_interior() {
-        assert_eq!(
-            breaks_inside(&[0., 0., 0.25, 0.5, 0.5, 1., 1.], 0.0, 1.0),
-            vec![0.25, 0.5]
-        );
+        assert_eq!(breaks_inside(&[0., 0., 0.25, 0.5, 0.5, 1., 1.], 0.0, 1.0), vec![0.25, 0.5]);
     }
 }

@@ -173,12 +173,7 @@ impl<'a> SurfaceProjector<'a> {
     /// (the direction of descent is undefined there); their neighbours are.
     fn starts(&self, x: &Point3) -> ((usize, f64), Vec<(usize, f64)>) {
         let (nu, nv) = (self.us.len(), self.vs.len());
-        let mut order: Vec<(f64, usize)> = self
-            .blocks
-            .iter()
-            .enumerate()
-            .map(|(k, b)| (b.0.distance(x), k))
-            .collect();
+        let mut order: Vec<(f64, usize)> = self.blocks.iter().enumerate().map(|(k, b)| (b.0.distance(x), k)).collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut best = (usize::MAX, f64::INFINITY);
         // Pruning uses the nearest usable (non-pole) sample, so that the neighbourhood of a pole
@@ -209,16 +204,7 @@ impl<'a> SurfaceProjector<'a> {
         let is_local_min = |idx: usize| {
             let (i, j) = ((idx % nu) as i64, (idx / nu) as i64);
             let d = dist[idx];
-            for (di, dj) in [
-                (-1, -1),
-                (0, -1),
-                (1, -1),
-                (-1, 0),
-                (1, 0),
-                (-1, 1),
-                (0, 1),
-                (1, 1),
-            ] {
+            for (di, dj) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
                 let (ii, jj) = (i + di, j + dj);
                 if ii < 0 || jj < 0 || ii as usize >= nu || jj as usize >= nv {
                     continue;
@@ -230,16 +216,9 @@ impl<'a> SurfaceProjector<'a> {
             }
             true
         };
-        let usable: Vec<usize> = visited
-            .into_iter()
-            .filter(|&i| !self.collapsed[i])
-            .collect();
-        let mut cands: Vec<(usize, f64)> = usable
-            .iter()
-            .copied()
-            .filter(|&i| is_local_min(i))
-            .map(|i| (i, dist[i]))
-            .collect();
+        let usable: Vec<usize> = visited.into_iter().filter(|&i| !self.collapsed[i]).collect();
+        let mut cands: Vec<(usize, f64)> =
+            usable.iter().copied().filter(|&i| is_local_min(i)).map(|i| (i, dist[i])).collect();
         // The nearest usable samples start too: near a boundary the sampled distance may have no
         // local minimum in the basin of the true one.
         let mut nearest = usable.clone();
@@ -277,12 +256,7 @@ impl<'a> SurfaceProjector<'a> {
             Some(r) if r.distance <= sample_distance => r,
             _ => {
                 let (u, v) = (self.us[best_idx % nu], self.vs[best_idx / nu]);
-                SurfaceProjection {
-                    u,
-                    v,
-                    point: self.points[best_idx],
-                    distance: sample_distance,
-                }
+                SurfaceProjection { u, v, point: self.points[best_idx], distance: sample_distance }
             }
         }
     }
@@ -368,14 +342,7 @@ impl<'a> SurfaceProjector<'a> {
 
     /// Bounded, damped Newton iterations on f(u, v) = ½|S(u, v) − x|² inside the box
     /// [ub.0, ub.1] × [vb.0, vb.1], with an active set for the bounds.
-    fn newton_in_span(
-        &self,
-        x: &Point3,
-        u: f64,
-        v: f64,
-        ub: (f64, f64),
-        vb: (f64, f64),
-    ) -> SurfaceProjection {
+    fn newton_in_span(&self, x: &Point3, u: f64, v: f64, ub: (f64, f64), vb: (f64, f64)) -> SurfaceProjection {
         let s = self.surface;
         let ((da, db), (dc, dd)) = s.domain();
         let (du, dv) = (db - da, dd - dc);
@@ -383,10 +350,7 @@ impl<'a> SurfaceProjector<'a> {
         // hair inside its own span so that it sees this span's derivatives (1e-12 of the span).
         let inside = |(lo, hi): (f64, f64), (a, b): (f64, f64)| {
             let e = 1e-12 * (hi - lo);
-            (
-                if lo > a { lo + e } else { lo },
-                if hi < b { hi - e } else { hi },
-            )
+            (if lo > a { lo + e } else { lo }, if hi < b { hi - e } else { hi })
         };
         let ((u0, u1), (v0, v1)) = (inside(ub, (da, db)), inside(vb, (dc, dd)));
         let (mut u, mut v) = (u.clamp(u0, u1), v.clamp(v0, v1));
@@ -406,19 +370,8 @@ impl<'a> SurfaceProjector<'a> {
                 break;
             }
             let g = nalgebra::Vector2::new(r.dot(&d.su), r.dot(&d.sv));
-            let jtj = nalgebra::Matrix2::new(
-                d.su.dot(&d.su),
-                d.su.dot(&d.sv),
-                d.su.dot(&d.sv),
-                d.sv.dot(&d.sv),
-            );
-            let hess = jtj
-                + nalgebra::Matrix2::new(
-                    r.dot(&d.suu),
-                    r.dot(&d.suv),
-                    r.dot(&d.suv),
-                    r.dot(&d.svv),
-                );
+            let jtj = nalgebra::Matrix2::new(d.su.dot(&d.su), d.su.dot(&d.sv), d.su.dot(&d.sv), d.sv.dot(&d.sv));
+            let hess = jtj + nalgebra::Matrix2::new(r.dot(&d.suu), r.dot(&d.suv), r.dot(&d.suv), r.dot(&d.svv));
             // Full Newton where the Hessian is positive definite, damped Gauss–Newton elsewhere
             // (far from a concave side, or near a pole where S_u → 0).
             let h = if hess[(0, 0)] > 0.0 && hess.determinant() > 1e-14 * (jtj.trace().powi(2)) {
@@ -468,12 +421,7 @@ impl<'a> SurfaceProjector<'a> {
                 break;
             }
         }
-        SurfaceProjection {
-            u,
-            v,
-            point: d.point,
-            distance: f.sqrt(),
-        }
+        SurfaceProjection { u, v, point: d.point, distance: f.sqrt() }
     }
 }
 
@@ -498,6 +446,18 @@ impl Curve {
             }
         }
         let (t0, t1) = self.range();
+        self.newton_in(x, t, t0, t1)
+    }
+
+    /// Closest point to `x` over the parameter interval [lo, hi] by bounded Newton from `guess`
+    /// (for a point known to lie near that part of the curve).
+    pub fn closest_point_near(&self, x: &Point3, guess: f64, lo: f64, hi: f64) -> CurveProjection {
+        let (t0, t1) = self.range();
+        let (lo, hi) = (lo.max(t0), hi.min(t1));
+        self.newton_in(x, guess.clamp(lo, hi), lo, hi)
+    }
+
+    fn newton_in(&self, x: &Point3, mut t: f64, t0: f64, t1: f64) -> CurveProjection {
         let (mut p, mut d1, mut d2) = self.derivatives(t);
         let mut f = (p - x).norm_squared();
         for _ in 0..40 {
@@ -527,10 +487,6 @@ impl Curve {
                 break;
             }
         }
-        CurveProjection {
-            t,
-            point: p,
-            distance: f.sqrt(),
-        }
+        CurveProjection { t, point: p, distance: f.sqrt() }
     }
 }

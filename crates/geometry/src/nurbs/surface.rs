@@ -91,22 +91,13 @@ impl Surface {
         points: &[Point3],
     ) -> Result<Surface, NurbsError> {
         let (nu, nv) = count;
-        if nu > MAX_CONTROL_POINTS
-            || nv > MAX_CONTROL_POINTS
-            || nu.saturating_mul(nv) > MAX_CONTROL_POINTS
-        {
-            return Err(NurbsError::ControlPointCount {
-                expected: MAX_CONTROL_POINTS,
-                got: nu.saturating_mul(nv),
-            });
+        if nu > MAX_CONTROL_POINTS || nv > MAX_CONTROL_POINTS || nu.saturating_mul(nv) > MAX_CONTROL_POINTS {
+            return Err(NurbsError::ControlPointCount { expected: MAX_CONTROL_POINTS, got: nu.saturating_mul(nv) });
         }
         check_knots(degree.0, nu, &knots.0)?;
         check_knots(degree.1, nv, &knots.1)?;
         if points.len() != nu * nv || weights.len() != nu * nv {
-            return Err(NurbsError::ControlPointCount {
-                expected: nu * nv,
-                got: points.len().min(weights.len()),
-            });
+            return Err(NurbsError::ControlPointCount { expected: nu * nv, got: points.len().min(weights.len()) });
         }
         let mut cps = vec![Vec::with_capacity(nv); nu];
         for j in 0..nv {
@@ -122,33 +113,21 @@ impl Surface {
                 row.push(Point4::new(p.x * w, p.y * w, p.z * w, w));
             }
         }
-        Ok(Surface::from_nurbs(NurbsSurface3D::new(
-            degree.0, degree.1, knots.0, knots.1, cps,
-        )))
+        Ok(Surface::from_nurbs(NurbsSurface3D::new(degree.0, degree.1, knots.0, knots.1, cps)))
     }
 
     /// Wrap a curvo surface (whole knot domain).
     pub fn from_nurbs(nurbs: NurbsSurface3D<f64>) -> Surface {
         let (u_range, v_range) = nurbs.knots_domain();
-        Surface {
-            nurbs,
-            u_range,
-            v_range,
-        }
+        Surface { nurbs, u_range, v_range }
     }
 
     /// The bilinear patch through four corners: S(0,0) = p00, S(1,0) = p10, S(0,1) = p01,
     /// S(1,1) = p11.
     pub fn bilinear(p00: Point3, p10: Point3, p01: Point3, p11: Point3) -> Surface {
         let k = vec![0., 0., 1., 1.];
-        Surface::from_raw(
-            (1, 1),
-            (k.clone(), k),
-            (2, 2),
-            &[1.0; 4],
-            &[p00, p10, p01, p11],
-        )
-        .expect("bilinear patch is valid")
+        Surface::from_raw((1, 1), (k.clone(), k), (2, 2), &[1.0; 4], &[p00, p10, p01, p11])
+            .expect("bilinear patch is valid")
     }
 
     /// The same surface used over the sub-domain [u0, u1] × [v0, v1] (clamped to the knot
@@ -184,9 +163,7 @@ impl Surface {
     pub fn is_rational(&self) -> bool {
         let cp = self.nurbs.control_points();
         let w0 = cp[0][0].w;
-        cp.iter()
-            .flatten()
-            .any(|p| (p.w - w0).abs() > 1e-14 * w0.abs())
+        cp.iter().flatten().any(|p| (p.w - w0).abs() > 1e-14 * w0.abs())
     }
 
     /// Parameter domain ((u0, u1), (v0, v1)).
@@ -197,16 +174,8 @@ impl Surface {
     /// Distinct interior knots in u and in v.
     pub fn breaks(&self) -> (Vec<f64>, Vec<f64>) {
         (
-            breaks_inside(
-                self.nurbs.u_knots().as_slice(),
-                self.u_range.0,
-                self.u_range.1,
-            ),
-            breaks_inside(
-                self.nurbs.v_knots().as_slice(),
-                self.v_range.0,
-                self.v_range.1,
-            ),
+            breaks_inside(self.nurbs.u_knots().as_slice(), self.u_range.0, self.u_range.1),
+            breaks_inside(self.nurbs.v_knots().as_slice(), self.v_range.0, self.v_range.1),
         )
     }
 
@@ -265,11 +234,7 @@ impl Surface {
         let dir = |kappa: f64| -> Vector3 {
             let (a, b) = (f.l - kappa * f.e, f.m - kappa * f.f);
             let (c, e) = (f.m - kappa * f.f, f.n - kappa * f.g);
-            let (du, dv) = if a.abs() + b.abs() >= c.abs() + e.abs() {
-                (-b, a)
-            } else {
-                (-e, c)
-            };
+            let (du, dv) = if a.abs() + b.abs() >= c.abs() + e.abs() { (-b, a) } else { (-e, c) };
             let t = d.su * du + d.sv * dv;
             if t.norm() > 0.0 {
                 t.normalize()
@@ -277,11 +242,7 @@ impl Surface {
                 d.su.normalize()
             }
         };
-        let d1 = if disc > 1e-12 * h.abs().max(1e-300) {
-            dir(k1)
-        } else {
-            d.su.normalize()
-        };
+        let d1 = if disc > 1e-12 * h.abs().max(1e-300) { dir(k1) } else { d.su.normalize() };
         let d2 = f.normal.cross(&d1).normalize();
         Some(PrincipalCurvatures { k1, k2, d1, d2 })
     }

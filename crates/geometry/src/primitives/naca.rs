@@ -35,10 +35,7 @@ pub struct WingSpec {
 impl Naca4 {
     /// Parse "0012", "2412", "NACA 4415".
     pub fn parse(s: &str) -> Result<Naca4, PrimitiveError> {
-        let d: String = s
-            .trim()
-            .trim_start_matches(['N', 'A', 'C', 'a', 'c', ' '])
-            .to_string();
+        let d: String = s.trim().trim_start_matches(['N', 'A', 'C', 'a', 'c', ' ']).to_string();
         if d.len() != 4 || !d.chars().all(|c| c.is_ascii_digit()) {
             return Err(PrimitiveError::Naca(s.to_string()));
         }
@@ -47,18 +44,12 @@ impl Naca4 {
         if t == 0.0 || (v[0] > 0.0) != (v[1] > 0.0) {
             return Err(PrimitiveError::Naca(s.to_string()));
         }
-        Ok(Naca4 {
-            m: v[0] / 100.0,
-            p: v[1] / 10.0,
-            t,
-        })
+        Ok(Naca4 { m: v[0] / 100.0, p: v[1] / 10.0, t })
     }
 
     /// Half thickness at x ∈ [0, 1] (closed trailing edge: y_t(1) = 0).
     pub fn thickness(&self, x: f64) -> f64 {
-        5.0 * self.t
-            * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x + 0.2843 * x.powi(3)
-                - 0.1036 * x.powi(4))
+        5.0 * self.t * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x + 0.2843 * x.powi(3) - 0.1036 * x.powi(4))
     }
 
     /// Camber line height and slope at x.
@@ -67,10 +58,7 @@ impl Naca4 {
         if m == 0.0 {
             (0.0, 0.0)
         } else if x < p {
-            (
-                m / (p * p) * (2.0 * p * x - x * x),
-                2.0 * m / (p * p) * (p - x),
-            )
+            (m / (p * p) * (2.0 * p * x - x * x), 2.0 * m / (p * p) * (p - x))
         } else {
             (
                 m / ((1.0 - p) * (1.0 - p)) * (1.0 - 2.0 * p + 2.0 * p * x - x * x),
@@ -104,16 +92,10 @@ mod tests {
     fn naca0012_thickness_is_twelve_percent() {
         let s = Naca4::parse("0012").unwrap();
         // Maximum thickness of the 4-digit family sits at x = 0.3.
-        let tmax = (0..=1000)
-            .map(|i| 2.0 * s.thickness(i as f64 / 1000.0))
-            .fold(0.0, f64::max);
+        let tmax = (0..=1000).map(|i| 2.0 * s.thickness(i as f64 / 1000.0)).fold(0.0, f64::max);
         assert!((tmax - 0.12).abs() < 2e-4, "{tmax}");
         assert!(s.thickness(1.0).abs() < 1e-12);
-        assert!(
-            Naca4::parse("12").is_err()
-                && Naca4::parse("2012").is_err()
-                && Naca4::parse("abcd").is_err()
-        );
+        assert!(Naca4::parse("12").is_err() && Naca4::parse("2012").is_err() && Naca4::parse("abcd").is_err());
         let c = Naca4::parse("NACA 2412").unwrap();
         assert_eq!((c.m, c.p, c.t), (0.02, 0.4, 0.12));
     }

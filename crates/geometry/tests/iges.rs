@@ -1,0 +1,386 @@
+//! The IGES reader: the shared public files (counts, closed shells, areas against independent
+//! values), files this project writes itself with known answers, and broken files.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+use geometry::brep::{face_area, sew};
+use geometry::iges::{read, read_file, write_model, IgesWriter, Value};
+use geometry::primitives::{cylinder_faces, sphere_faces, torus_faces, wing_faces, Naca4, WingSpec};
+use geometry::tolerance::Tolerances;
+use geometry::{Model, Point3, Tag};
+
+/// A file of `../shared/geometry` (or `$SOURCEGRID_SHARED/geometry`). Fails loudly when absent:
+/// these tests must not pass without the files they check.
+fn shared(name: &str) -> PathBuf {
+    let root = std::env::var_os("SOURCEGRID_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    let p = root.join("geometry").join(name);
+    assert!(
+        p.is_file(),
+        "{} is absent: the IGES tests read the public files in ../shared/geometry beside the project (set SOURCEGRID_SHARED to their parent folder)",
+        p.display()
+    );
+    p
+}
+
+fn areas(m: &Model) -> Vec<f64> {
+    m.faces.iter().map(face_area).collect()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn rational_sphere_is_one_closed_face_of_area_four_pi_r2() {
+    let imp = read_file(&shared("sphere-rational.igs")).unwrap();
+    let m = &imp.model;
+    assert_eq!(m.faces.len(), 1);
+    assert_eq!(m.shells.len(), 1);
+    assert!(m.shells[0].closed && m.shells[0].oriented);
+    // The radius, measured on the surface (independently of the area integration).
+    let s = &m.faces[0].surface;
+    let ((u0, u1), (v0, v1)) = s.domain();
+    let mut r: Vec<f64> = Vec::new();
+    for i in 0..=20 {
+        for j in 0..=20 {
+            r.push(s.point(u0 + (u1 - u0) * i as f64 / 20.0, v0 + (v1 - v0) * j as f64 / 20.0).coords.norm());
+        }
+    }
+    let radius = r[0];
+    assert!(r.iter().all(|x| (x - radius).abs() < 1e-12), "not a sphere about the origin");
+    assert!(rel(areas(m)[0], 4.0 * PI * radius * radius) < 1e-9, "{}", areas(m)[0]);
+    assert!(rel(m.shells[0].volume, 4.0 / 3.0 * PI * radius.powi(3)) < 1e-9);
+    assert_eq!(m.units, "MM");
+    // Attribute entities are skipped and said so.
+    assert!(m.notes.iter().any(|n| n.contains("314")), "{:?}", m.notes);
+}
+
+/// Per-face areas from an independent computation: the gmsh Python module (Open CASCADE's own
+/// IGES reader and mass properties) — see `tests/independent/occ_areas.py`.
+fn occ_areas(name: &str) -> Vec<f64> {
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/independent/occ_areas.py");
+    let out = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(shared(name))
+        .output()
+        .expect("python3 runs (CI installs gmsh: see .ci/run)");
+    assert!(
+        out.status.success(),
+        "independent area script failed (is the gmsh module installed? pip install -r .ci/requirements.txt): {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut a: Vec<f64> =
+        text.lines().filter_map(|l| l.strip_prefix("area ")).map(|t| t.trim().parse().unwrap()).collect();
+    a.sort_by(f64::total_cmp);
+    a
+}
+
+#[test]
+fn bounded_surface_cube_sews_into_a_closed_box() {
+    let imp = read_file(&shared("cube-bounded-surfaces.igs")).unwrap();
+    let m = &imp.model;
+    assert_eq!((m.faces.len(), m.edges.len(), m.vertices.len()), (6, 12, 8));
+    assert_eq!(m.shells.len(), 1);
+    assert!(m.shells[0].closed && m.shells[0].oriented);
+    let mut ours = areas(m);
+    ours.sort_by(f64::total_cmp);
+    let theirs = occ_areas("cube-bounded-surfaces.igs");
+    assert_eq!(ours.len(), theirs.len());
+    for (a, b) in ours.iter().zip(&theirs) {
+        assert!(rel(*a, *b) < 1e-6, "face area {a} vs Open CASCADE {b}");
+    }
+}
+
+#[test]
+fn onera_m6_wing_symmetry_plane_and_far_field_form_one_closed_domain() {
+    let imp = read_file(&shared("onera-m6-sharp-te.igs")).unwrap();
+    let m = &imp.model;
+    assert_eq!(m.faces.len(), 12);
+    assert_eq!(m.shells.len(), 1, "wing, symmetry plane and far field must sew into one shell");
+    assert!(m.shells[0].closed, "open edges: {:?}", m.open_edges());
+    assert!(m.shells[0].oriented);
+    let a = areas(m);
+    // Far-field hemisphere of radius 100 (2πR², to the file's 10-digit π).
+    let hemi = a.iter().copied().fold(0.0, f64::max);
+    assert!(rel(hemi, 2.0 * PI * 1e4) < 1e-9, "{hemi}");
+    // Symmetry plane: the half disk πR² minus the root section; the section area (≈ 0.685·t/c for
+    // this family) is computed here by the shoelace formula on the wing's root curve, sampled
+    // independently of the face integration.
+    let plane = m.faces.iter().position(|f| f.kind == "plane" && face_area(f) > 1e3).unwrap();
+    let pf = &m.faces[plane];
+    let hole = &pf.loops[1];
+    let mut pts: Vec<Point3> = Vec::new();
+    for ce in &hole.coedges {
+        for (_, q) in ce.pcurve.sample(20000) {
+            pts.push(pf.surface.point(q.x, q.y));
+        }
+    }
+    let section: f64 = (0..pts.len())
+        .map(|i| {
+            let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
+            0.5 * (p.x * q.z - q.x * p.z)
+        })
+        .sum::<f64>()
+        .abs();
+    assert!((section - 0.0683).abs() < 0.002, "root section area {section}");
+    assert!(rel(face_area(pf), PI * 1e4 - section) < 1e-9, "{} vs {}", face_area(pf), PI * 1e4 - section);
+    // Planar faces against the shoelace area of their loops (sampled densely in the plane);
+    // curved faces against Open CASCADE. OCC's own mass properties are not reliable below
+    // ~1e-5 here: its symmetry-plane area exceeds the full disk πR² by 8e-6, and for the tip
+    // faces of 1e-6 area it moves by 1e-4 with its tessellation; faces under 1e-3 are therefore
+    // compared to 1e-4. (The file's parameter-space and model-space trimming curves themselves
+    // agree to a few 1e-6 of the area: recomputing the pcurves by projection moves no curved face
+    // by more than 4e-6.)
+    for f in m.faces.iter().filter(|f| f.kind == "plane") {
+        let n = f.surface.normal(0.5, 0.5).unwrap();
+        let (e1, e2) = geometry::brep::plane_axes(&n);
+        let mut shoelace = 0.0;
+        for lp in &f.loops {
+            let mut pts: Vec<Point3> = Vec::new();
+            for ce in &lp.coedges {
+                for (_, q) in ce.pcurve.sample(20000) {
+                    pts.push(f.surface.point(q.x, q.y));
+                }
+            }
+            shoelace += (0..pts.len())
+                .map(|i| {
+                    let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
+                    0.5 * (p.coords.dot(&e1) * q.coords.dot(&e2) - q.coords.dot(&e1) * p.coords.dot(&e2))
+                })
+                .sum::<f64>();
+        }
+        assert!(
+            rel(face_area(f), shoelace.abs()) < 1e-8,
+            "{}: {} vs shoelace {}",
+            f.origin,
+            face_area(f),
+            shoelace.abs()
+        );
+    }
+    // Curved faces against OCC, to 1e-6 plus the file's own ambiguity: its parameter-space and
+    // model-space trimming curves bound slightly different areas (measured by reading the file a
+    // second time with every pcurve recomputed by projection; up to 4e-6 on the tip faces).
+    let again = geometry::iges::read_file_with(
+        &shared("onera-m6-sharp-te.igs"),
+        geometry::iges::ReadOptions { reproject_trims: true },
+    )
+    .unwrap()
+    .model;
+    let mut ours: Vec<(f64, f64)> = m
+        .faces
+        .iter()
+        .zip(&again.faces)
+        .filter(|(f, _)| f.kind != "plane")
+        .map(|(f, g)| (face_area(f), rel(face_area(f), face_area(g))))
+        .collect();
+    ours.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let occ = occ_areas("onera-m6-sharp-te.igs");
+    // OCC's faces in order of size, without its three planes (the ones nearest ours).
+    let planes: Vec<f64> = m.faces.iter().filter(|f| f.kind == "plane").map(face_area).collect();
+    let mut theirs: Vec<f64> = occ.clone();
+    for p in &planes {
+        let k = theirs.iter().enumerate().min_by(|a, b| rel(*a.1, *p).total_cmp(&rel(*b.1, *p))).unwrap().0;
+        theirs.remove(k);
+    }
+    assert_eq!(ours.len(), theirs.len());
+    for ((x, ambiguity), y) in ours.iter().zip(&theirs) {
+        // OCC's own surface integration is not better than ~2e-6 here: the mirror-image upper
+        // and lower wing surfaces differ by 1.5e-6 in OCC (by 1.3e-8 in ours); for the tip faces
+        // of 1e-6 area its value moves by 1e-4 with its tessellation.
+        let occ_error = if *y > 1e-3 { 2e-6 } else { 1e-4 };
+        assert!(
+            rel(*x, *y) < 1e-6 + ambiguity + occ_error,
+            "face area {x} vs Open CASCADE {y} (file ambiguity {ambiguity:.1e})"
+        );
+    }
+    // Mirror symmetry of the wing (z → −z): each face's area equals its mirror's (the tiny
+    // tip-closure faces excepted: the file is not symmetric there, in OCC either).
+    let wing: Vec<f64> = m.faces.iter().map(face_area).filter(|a| *a < 10.0 && *a > 1e-3).collect();
+    for a in &wing {
+        let twin = wing.iter().filter(|b| *b != a).map(|b| rel(*b, *a)).fold(f64::INFINITY, f64::min);
+        assert!(twin < 5e-6, "face of area {a} has no mirror image (nearest {twin:.1e})");
+    }
+    // The enclosed volume: hemisphere minus the half wing (a thin wing: under 0.1).
+    let v = m.shells[0].volume;
+    assert!(v < 2.0 / 3.0 * PI * 1e6 && v > 2.0 / 3.0 * PI * 1e6 - 0.1, "{v}");
+}
+
+fn sewn(faces: Vec<geometry::brep::RawFace>) -> Model {
+    let size = faces.iter().fold(geometry::Aabb::empty(), |b, f| b.union(&f.surface.bbox())).diagonal();
+    sew(faces, vec![Tag { name: "body".into(), bc: 0 }], Tolerances::for_model(size, None), "model", Vec::new())
+}
+
+#[test]
+fn models_written_as_iges_read_back_with_the_same_topology_area_and_volume() {
+    let wing = WingSpec {
+        section: Naca4::parse("2412").unwrap(),
+        root_chord: 1.0,
+        tip_chord: 0.5,
+        span: 2.0,
+        sweep_deg: 20.0,
+        origin: [0.0; 3],
+    };
+    for (name, faces) in [
+        ("sphere", sphere_faces(Point3::new(1., 2., 3.), 0.5, 0).unwrap()),
+        ("torus", torus_faces(Point3::origin(), geometry::Vector3::z(), 2.0, 0.5, 0).unwrap()),
+        ("cylinder", cylinder_faces(Point3::origin(), Point3::new(0., 0., 2.), 0.3, 0).unwrap()),
+        ("wing", wing_faces(&wing, 0).unwrap()),
+    ] {
+        let m = sewn(faces);
+        let text = write_model(&m);
+        let back = read(&text).unwrap_or_else(|e| panic!("{name}: {e}")).model;
+        assert_eq!(back.faces.len(), m.faces.len(), "{name}");
+        assert!(back.shells.iter().all(|s| s.closed && s.oriented), "{name}: {:?}", back.open_edges());
+        let (a0, a1): (f64, f64) = (areas(&m).iter().sum(), areas(&back).iter().sum());
+        assert!(rel(a1, a0) < 1e-9, "{name}: area {a1} vs {a0}");
+        assert!(rel(back.shells[0].volume, m.shells[0].volume) < 1e-8, "{name}");
+    }
+}
+
+/// A file exercising the analytic entities: a cylinder of radius 2 and height 3 made of a surface
+/// of revolution (120: a 110 line about a 110 axis) and two planes (108) trimmed (144/142) by full
+/// circles (100, one of them moved by a 124 and one given as a 102 of two half arcs).
+fn analytic_cylinder() -> String {
+    let mut w = IgesWriter::new("M", 1e-7);
+    let r = |x: f64| Value::Real(x);
+    let axis = w.add(110, 0, 0, vec![r(0.), r(0.), r(0.), r(0.), r(0.), r(1.)]);
+    let gen = w.add(110, 0, 0, vec![r(2.), r(0.), r(0.), r(2.), r(0.), r(3.)]);
+    let side = w.add(120, 0, 0, vec![axis.into(), gen.into(), r(0.), r(2.0 * PI)]);
+    let bottom_plane = w.add(108, 0, 0, vec![r(0.), r(0.), r(1.), r(0.), 0.into(), r(0.), r(0.), r(0.), r(0.)]);
+    let c0 = w.add(100, 0, 0, vec![r(0.), r(0.), r(0.), r(2.), r(0.), r(2.), r(0.)]);
+    let on0 = w.add(142, 0, 0, vec![0.into(), bottom_plane.into(), 0.into(), c0.into(), 2.into()]);
+    w.add(144, 0, 0, vec![bottom_plane.into(), 1.into(), 0.into(), on0.into()]);
+    // Top: two half arcs at z = 0 in their own plane, lifted to z = 3 by a transformation.
+    let lift =
+        w.add(124, 0, 0, vec![r(1.), r(0.), r(0.), r(0.), r(0.), r(1.), r(0.), r(0.), r(0.), r(0.), r(1.), r(3.)]);
+    let top_plane = w.add(108, 0, 0, vec![r(0.), r(0.), r(1.), r(3.), 0.into(), r(0.), r(0.), r(3.), r(0.)]);
+    let h1 = w.add(100, 0, lift, vec![r(0.), r(0.), r(0.), r(2.), r(0.), r(-2.), r(0.)]);
+    let h2 = w.add(100, 0, lift, vec![r(0.), r(0.), r(0.), r(-2.), r(0.), r(2.), r(0.)]);
+    let comp = w.add(102, 0, 0, vec![2.into(), h1.into(), h2.into()]);
+    let on1 = w.add(142, 0, 0, vec![0.into(), top_plane.into(), 0.into(), comp.into(), 2.into()]);
+    w.add(144, 0, 0, vec![top_plane.into(), 1.into(), 0.into(), on1.into()]);
+    let _ = side;
+    w.finish()
+}
+
+#[test]
+fn analytic_entities_become_exact_nurbs() {
+    let m = read(&analytic_cylinder()).unwrap().model;
+    assert_eq!(m.faces.len(), 3);
+    assert_eq!(m.units, "M");
+    assert!(m.shells[0].closed && m.shells[0].oriented, "{:?}", m.open_edges());
+    let total: f64 = areas(&m).iter().sum();
+    assert!(rel(total, 2.0 * PI * 2.0 * 3.0 + 2.0 * PI * 4.0) < 1e-9, "{total}");
+    assert!(rel(m.shells[0].volume, PI * 4.0 * 3.0) < 1e-9);
+}
+
+fn error_of(text: &str) -> geometry::iges::IgesError {
+    read(text).err().expect("the file must be refused")
+}
+
+#[test]
+fn broken_files_are_refused_naming_the_line() {
+    let good = analytic_cylinder();
+    let lines: Vec<&str> = good.lines().collect();
+    let section = |l: &str| l.chars().nth(72);
+    // Truncated (a download cut short): no terminate record.
+    let cut = lines[..lines.len() * 3 / 5].join("\n");
+    let e = error_of(&cut);
+    assert!(e.message.contains("truncated"), "{e}");
+    // The last parameter records lost but the terminate record kept: the entity is cut off.
+    let last_p = lines.iter().rposition(|l| section(l) == Some('P')).unwrap();
+    let mut lost: Vec<&str> = lines.clone();
+    lost.remove(last_p);
+    let e = error_of(&lost.join("\n"));
+    assert!(e.message.contains("cut off") || e.message.contains("outside the parameter section"), "{e}");
+    assert!(e.line > 0);
+    // A garbled number.
+    let garbled = good.replacen("2.0000000000000000E0", "2.0.00000000000000E0", 1);
+    let e = error_of(&garbled);
+    assert!(e.message.contains("not a number"), "{e}");
+    assert_eq!(e.line, garbled.lines().position(|l| l.contains("2.0.00000")).unwrap() + 1);
+    // Not IGES at all.
+    let e = error_of("solid cube\n  facet normal 0 0 1\nendsolid\n");
+    assert!(e.message.contains("columns long"), "{e}");
+    assert_eq!(e.line, 1);
+    // A wrong section letter.
+    let mut bad: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    bad[2].replace_range(72..73, "X");
+    let e = error_of(&bad.join("\n"));
+    assert_eq!(e.line, 3, "{e}");
+    assert!(e.message.contains("column 73"));
+    // A pointer to an entity that does not exist.
+    let dangling = good.replacen("144,7,1,0,11;", "144,7,1,0,99;", 1);
+    assert_ne!(dangling, good, "fixture changed: update the pointer edit");
+    let e = error_of(&dangling);
+    assert!(e.message.contains("DE 99,") || e.message.contains("DE 99 "), "{e}");
+}
+
+#[test]
+fn hostile_counts_and_cycles_are_refused_before_allocating() {
+    let r = |x: f64| Value::Real(x);
+    // A B-spline surface that claims 10^12 control points.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    w.add(
+        128,
+        0,
+        0,
+        vec![
+            999_999.into(),
+            999_999.into(),
+            3.into(),
+            3.into(),
+            0.into(),
+            0.into(),
+            0.into(),
+            0.into(),
+            0.into(),
+            r(0.),
+        ],
+    );
+    let e = error_of(&w.finish());
+    assert!(e.message.contains("exceed") || e.message.contains("accepted range"), "{e}");
+    // A degree of a million.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    w.add(
+        128,
+        0,
+        0,
+        vec![1.into(), 1.into(), 1_000_000.into(), 1.into(), 0.into(), 0.into(), 0.into(), 0.into(), 0.into()],
+    );
+    let e = error_of(&w.finish());
+    assert!(e.message.contains("degree"), "{e}");
+    // A knot vector that decreases.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    let mut p: Vec<Value> =
+        vec![1.into(), 1.into(), 1.into(), 1.into(), 0.into(), 0.into(), 0.into(), 0.into(), 0.into()];
+    p.extend([0., 1., 0., 1.].map(r));
+    p.extend([0., 0., 1., 1.].map(r));
+    p.extend([1., 1., 1., 1.].map(r));
+    p.extend([0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0.].map(r));
+    p.extend([0., 1., 0., 1.].map(r));
+    w.add(128, 0, 0, p);
+    let e = error_of(&w.finish());
+    assert!(e.message.contains("decreases"), "{e}");
+    // A composite curve that contains itself, used as a trimming curve.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    let plane = w.add(108, 0, 0, vec![r(0.), r(0.), r(1.), r(0.), 0.into(), r(0.), r(0.), r(0.), r(0.)]);
+    let comp = w.add(102, 0, 0, vec![1.into(), 3.into()]);
+    let on = w.add(142, 0, 0, vec![0.into(), plane.into(), 0.into(), comp.into(), 2.into()]);
+    w.add(144, 0, 0, vec![plane.into(), 1.into(), 0.into(), on.into()]);
+    let e = error_of(&w.finish());
+    assert!(e.message.contains("contains itself"), "{e}");
+    // Transformations that refer to each other.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    w.add(124, 0, 3, vec![r(1.), r(0.), r(0.), r(0.), r(0.), r(1.), r(0.), r(0.), r(0.), r(0.), r(1.), r(0.)]);
+    w.add(124, 0, 1, vec![r(1.), r(0.), r(0.), r(0.), r(0.), r(1.), r(0.), r(0.), r(0.), r(0.), r(1.), r(0.)]);
+    let line = w.add(110, 0, 1, vec![r(0.), r(0.), r(0.), r(1.), r(0.), r(0.)]);
+    let gen = w.add(110, 0, 0, vec![r(1.), r(0.), r(0.), r(1.), r(0.), r(1.)]);
+    w.add(120, 0, 0, vec![line.into(), gen.into(), r(0.), r(1.)]);
+    let e = error_of(&w.finish());
+    assert!(e.message.contains("cycle"), "{e}");
+}
