@@ -15,8 +15,6 @@
 //! constructors) come from the `curvo` crate; what it lacks for meshing — curvatures, a robust
 //! closest-point projection, trimmed-domain integration, topology — is written here.
 #![warn(missing_docs)]
-// `!(x > 0.0)` is how this crate rejects NaN together with non-positive values from files.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod aabb;
 pub mod brep;

@@ -279,7 +279,7 @@ fn analytic_entities_become_exact_nurbs() {
 }
 
 fn error_of(text: &str) -> geometry::iges::IgesError {
-    read(text).err().expect("the file must be refused")
+    read(text).expect_err("the file must be refused")
 }
 
 #[test]

@@ -1,1 +1,195 @@
-fn main() {}
+//! `sourcegrid`: source-controlled unstructured grids for aerodynamic CFD (Pirzadeh 2010).
+//!
+//! The binary owns the case file, the command line, progress and reports; the stages live in
+//! the library crates (geometry → sizing → surface → volume → mesh files).
+
+mod case;
+mod error;
+mod inspect;
+mod model;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use case::Case;
+use error::{Failure, InputError};
+
+#[derive(Parser)]
+#[command(
+    name = "sourcegrid",
+    version,
+    about = "Source-controlled unstructured grids for aerodynamic CFD (the method of Pirzadeh 2010, NASA VGRID)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate the grid of a case: surface grid, viscous layers, tetrahedra, files and report.
+    Mesh {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Output folder (default: `out/` beside the case).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Stop after the surface grid.
+        #[arg(long)]
+        surface_only: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+        threads: Option<u32>,
+    },
+    /// Evaluate the sizing field at points read from CSV (x,y,z); CSV to stdout.
+    Size {
+        /// The case file.
+        case: PathBuf,
+        /// Points, one `x,y,z` per line (a header line is allowed).
+        #[arg(long)]
+        points: PathBuf,
+        /// Bounding-box variant for surface sources.
+        #[arg(long, value_parser = ["paper", "footpoint", "direct"])]
+        bbox: Option<String>,
+    },
+    /// Validity and quality of a grid file, as JSON (with a case: metric edge lengths too).
+    Check {
+        /// The grid file (.ugrid, .b8.ugrid, .lb8.ugrid, .cogsg, .vtu, .msh, .su2).
+        mesh: PathBuf,
+        /// Measure edge lengths in this case's sizing field.
+        #[arg(long)]
+        case: Option<PathBuf>,
+    },
+    /// Draw a case's geometry or sizing field, or a grid, as PNG.
+    Render {
+        /// A case file or a grid file.
+        input: PathBuf,
+        /// The PNG to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// A planar cut, e.g. `y=0`.
+        #[arg(long)]
+        cut: Option<String>,
+        /// Draw a field on the cut (`spacing`).
+        #[arg(long)]
+        field: Option<String>,
+    },
+    /// Predicted node and tetrahedron counts from the sizing field alone.
+    Estimate {
+        /// The case file.
+        case: PathBuf,
+    },
+    /// The model of a case or an IGES file, as JSON.
+    Inspect {
+        /// A case file (.toml) or an IGES file (.igs, .iges).
+        input: PathBuf,
+    },
+}
+
+fn is_iges(p: &Path) -> bool {
+    matches!(p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("igs" | "iges"))
+}
+
+fn inspect(input: &Path) -> Result<(), Failure> {
+    let json = if is_iges(input) {
+        let imp = geometry::iges::read_file(input).map_err(|e| InputError {
+            file: input.to_path_buf(),
+            line: e.line,
+            column: 0,
+            key: String::new(),
+            message: e.message,
+            snippet: None,
+        })?;
+        inspect::summary(&imp.model, &input.display().to_string(), None)
+    } else {
+        let case = Case::load(input)?;
+        let model = model::build(&case)?;
+        inspect::summary(&model, &input.display().to_string(), Some(case.file.sources.len()))
+    };
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&json)
+            .map_err(|e| Failure::Internal { stage: "inspect", message: e.to_string() })?
+    );
+    Ok(())
+}
+
+fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool) -> Result<(), Failure> {
+    let t0 = std::time::Instant::now();
+    let case = Case::load(case_path)?;
+    let model = model::build(&case)?;
+    let closed = model.shells.iter().filter(|s| s.closed).count();
+    eprintln!(
+        "geometry: {} faces, {} edges, {} shells ({} closed), area {:.6e}, {:.2} s",
+        model.faces.len(),
+        model.edges.iter().filter(|e| !e.degenerate).count(),
+        model.shells.len(),
+        closed,
+        model.faces.iter().map(geometry::brep::face_area).sum::<f64>(),
+        t0.elapsed().as_secs_f64()
+    );
+    for o in model.open_edges() {
+        eprintln!(
+            "  open edge {} between faces {:?}, length {:.3e}",
+            o.edge.0 + 1,
+            o.faces.iter().map(|f| f.0 + 1).collect::<Vec<_>>(),
+            o.length
+        );
+    }
+    for n in &model.notes {
+        eprintln!("  note: {n}");
+    }
+    eprintln!("sources: {} read and checked", case.file.sources.len());
+    let out = output.unwrap_or_else(|| case.folder().join("out"));
+    let stage = if surface_only { "surface meshing (issue #4)" } else { "surface and volume meshing (issues #4, #5)" };
+    eprintln!("stopped after the geometry stage: {stage} not yet available; nothing written to {}", out.display());
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Inspect { input } => inspect(&input),
+        Command::Mesh { case, output, surface_only, threads: _ } => mesh(&case, output, surface_only),
+        Command::Size { case, points, .. } => {
+            let case = Case::load(&case)?;
+            model::build(&case)?;
+            if !points.is_file() {
+                return Err(InputError::file(&points, "the points file does not exist").into());
+            }
+            Err(Failure::NotYetAvailable("`size` (the sizing field, issue #3)".into()))
+        }
+        Command::Estimate { case } => {
+            let case = Case::load(&case)?;
+            model::build(&case)?;
+            Err(Failure::NotYetAvailable("`estimate` (issue #7)".into()))
+        }
+        Command::Check { mesh, case } => {
+            if let Some(c) = case {
+                Case::load(&c)?;
+            }
+            if !mesh.is_file() {
+                return Err(InputError::file(&mesh, "the grid file does not exist").into());
+            }
+            Err(Failure::NotYetAvailable("`check` (grid readers and measures, issues #4 and #7)".into()))
+        }
+        Command::Render { input, .. } => {
+            if !input.is_file() {
+                return Err(InputError::file(&input, "the input file does not exist").into());
+            }
+            Err(Failure::NotYetAvailable("`render` (issue #7)".into()))
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("{f}");
+            ExitCode::from(f.exit_code() as u8)
+        }
+    }
+}

@@ -1,0 +1,715 @@
+//! The case file (SPEC §4): its schema, parsing with serde, and the checks of values that parse
+//! but cannot be meshed. Every fault becomes an [`InputError`] naming the file, line and key, and
+//! what is accepted.
+
+mod locate;
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+pub use locate::Seg;
+use locate::{display, span_of};
+
+use crate::error::InputError;
+
+/// One number, or one per end of a line/cylinder/cone source.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum OneOrTwo {
+    /// The same value at both ends.
+    One(f64),
+    /// `[end1, end2]`.
+    Two([f64; 2]),
+}
+
+impl OneOrTwo {
+    /// The two end values.
+    pub fn ends(&self) -> [f64; 2] {
+        match *self {
+            OneOrTwo::One(v) => [v, v],
+            OneOrTwo::Two(v) => v,
+        }
+    }
+}
+
+/// Face selection: a list of face ids (1-based, as `inspect` prints them), or "all".
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum FaceSelection {
+    /// `"all"` or a tag name.
+    Named(String),
+    /// Face ids.
+    Ids(Vec<i64>),
+}
+
+/// `[geometry]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySection {
+    /// IGES file, relative to the case file.
+    pub file: Option<String>,
+    /// Built-in bodies.
+    #[serde(default)]
+    pub primitive: Vec<PrimitiveSpec>,
+    /// The outer boundary.
+    pub farfield: Option<PrimitiveSpec>,
+    /// Tags given to faces by id.
+    #[serde(default)]
+    pub tag: Vec<TagSpec>,
+    /// Recompute trimming curves by projection (see `geometry::iges::ReadOptions`).
+    #[serde(default)]
+    pub reproject_trims: bool,
+}
+
+/// A primitive (`[[geometry.primitive]]` or `farfield`).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrimitiveSpec {
+    pub kind: String,
+    pub center: Option<[f64; 3]>,
+    pub radius: Option<OneOrTwo>,
+    pub axis: Option<[f64; 3]>,
+    pub major_radius: Option<f64>,
+    pub minor_radius: Option<f64>,
+    pub min: Option<[f64; 3]>,
+    pub max: Option<[f64; 3]>,
+    pub end1: Option<[f64; 3]>,
+    pub end2: Option<[f64; 3]>,
+    pub naca: Option<String>,
+    pub root_chord: Option<f64>,
+    pub tip_chord: Option<f64>,
+    pub span: Option<f64>,
+    pub sweep_deg: Option<f64>,
+    pub origin: Option<[f64; 3]>,
+    pub tag: Option<String>,
+    pub bc: Option<i32>,
+}
+
+/// `[[geometry.tag]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TagSpec {
+    pub faces: Vec<i64>,
+    pub name: String,
+    pub bc: Option<i32>,
+}
+
+/// `[sizing]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SizingSection {
+    /// Γ
+    #[serde(default = "default_growth")]
+    pub growth: f64,
+    /// Ω
+    #[serde(default)]
+    pub exp_growth: f64,
+    /// Δs_min
+    pub min_spacing: Option<f64>,
+    /// Δs_max
+    pub max_spacing: Option<f64>,
+    /// Δs̄
+    pub mean_spacing: Option<f64>,
+    /// "paper" | "footpoint" | "direct"
+    pub bbox: Option<String>,
+    /// m of the m × m bounding-box face grids.
+    pub bbox_grid: Option<i64>,
+}
+
+fn default_growth() -> f64 {
+    0.1
+}
+
+impl Default for SizingSection {
+    fn default() -> Self {
+        SizingSection {
+            growth: 0.1,
+            exp_growth: 0.0,
+            min_spacing: None,
+            max_spacing: None,
+            mean_spacing: None,
+            bbox: None,
+            bbox_grid: None,
+        }
+    }
+}
+
+/// Stretching of a source.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StretchSpec {
+    pub ratio: f64,
+    pub direction: Option<[f64; 3]>,
+    pub mode: Option<String>,
+    pub along: Option<String>,
+}
+
+/// `[[source]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SourceSpec {
+    pub kind: String,
+    /// A label for messages and pictures.
+    #[allow(dead_code)]
+    pub name: Option<String>,
+    pub center: Option<[f64; 3]>,
+    pub a: Option<[f64; 3]>,
+    pub b: Option<[f64; 3]>,
+    pub end1: Option<[f64; 3]>,
+    pub end2: Option<[f64; 3]>,
+    pub spacing: Option<OneOrTwo>,
+    pub strength: Option<OneOrTwo>,
+    pub radius: Option<OneOrTwo>,
+    pub inner_radius: Option<OneOrTwo>,
+    pub stretch: Option<StretchSpec>,
+    pub faces: Option<FaceSelection>,
+    pub curvature_angle: Option<f64>,
+    pub corner_spacing: Option<[f64; 4]>,
+    pub cells_across: Option<f64>,
+    pub surface_growth: Option<f64>,
+}
+
+/// `[layers]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayersSection {
+    pub faces: FaceSelection,
+    pub first_height: f64,
+    #[serde(default = "default_layer_growth")]
+    pub growth_rate: f64,
+    #[serde(default = "default_layers")]
+    pub max_layers: i64,
+    #[serde(default = "default_elements")]
+    pub elements: String,
+}
+
+fn default_layer_growth() -> f64 {
+    1.2
+}
+fn default_layers() -> i64 {
+    30
+}
+fn default_elements() -> String {
+    "prism".into()
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    #[serde(default = "default_formats")]
+    pub formats: Vec<String>,
+}
+
+fn default_formats() -> Vec<String> {
+    vec!["ugrid".into(), "vtu".into()]
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        OutputSection { formats: default_formats() }
+    }
+}
+
+/// The whole case file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    pub geometry: GeometrySection,
+    #[serde(default)]
+    pub sizing: SizingSection,
+    #[serde(default, rename = "source")]
+    pub sources: Vec<SourceSpec>,
+    pub layers: Option<LayersSection>,
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// A loaded, checked case.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// The case file.
+    pub path: PathBuf,
+    /// Its text (for locating keys in later errors).
+    pub text: String,
+    /// The parsed contents.
+    pub file: CaseFile,
+}
+
+/// Largest case file read (bytes): a case is a page of settings, not data.
+pub const MAX_CASE_BYTES: u64 = 16 << 20;
+
+/// Output formats the case file may ask for (SPEC §7).
+pub const FORMATS: [&str; 8] = ["ugrid", "cogsg", "vtu", "msh", "msh2", "su2", "stl", "b8.ugrid"];
+
+/// Source kinds and the keys each takes (besides `kind`, `name`, `spacing`, `strength`, `stretch`).
+const SOURCE_KEYS: [(&str, &[&str]); 6] = [
+    ("point", &["center"]),
+    ("line", &["a", "b"]),
+    ("sphere", &["center", "radius", "inner_radius"]),
+    ("cylinder", &["end1", "end2", "radius", "inner_radius"]),
+    ("cone", &["end1", "end2", "radius", "inner_radius"]),
+    ("surface", &["faces", "curvature_angle", "corner_spacing", "cells_across", "surface_growth"]),
+];
+
+const PRIMITIVE_KEYS: [(&str, &[&str]); 6] = [
+    ("sphere", &["center", "radius"]),
+    ("torus", &["center", "axis", "major_radius", "minor_radius"]),
+    ("box", &["min", "max"]),
+    ("cylinder", &["end1", "end2", "radius"]),
+    ("cone", &["end1", "end2", "radius"]),
+    ("wing", &["naca", "root_chord", "tip_chord", "span", "sweep_deg", "origin"]),
+];
+
+impl Case {
+    /// Read, parse and check a case file.
+    pub fn load(path: &Path) -> Result<Case, InputError> {
+        let meta =
+            std::fs::metadata(path).map_err(|e| InputError::file(path, format!("cannot read the case file: {e}")))?;
+        if meta.len() > MAX_CASE_BYTES {
+            return Err(InputError::file(
+                path,
+                format!("{} bytes is too large for a case file (limit {MAX_CASE_BYTES})", meta.len()),
+            ));
+        }
+        let bytes =
+            std::fs::read(path).map_err(|e| InputError::file(path, format!("cannot read the case file: {e}")))?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| InputError::file(path, format!("the case file is not UTF-8 text ({e})")))?;
+        Self::parse(path, text)
+    }
+
+    /// Parse and check case text (as if read from `path`).
+    pub fn parse(path: &Path, text: String) -> Result<Case, InputError> {
+        let file: CaseFile = toml::from_str(&text).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            let mut message = e.message().trim().to_string();
+            for (from, to) in [
+                (
+                    "data did not match any variant of untagged enum OneOrTwo",
+                    "expected a number or an array of two numbers [end1, end2]",
+                ),
+                (
+                    "data did not match any variant of untagged enum FaceSelection",
+                    "expected \"all\", a tag name, or a list of face ids",
+                ),
+                ("expected f64", "expected a number"),
+                ("expected i64", "expected an integer"),
+                ("expected i32", "expected an integer"),
+                ("expected a sequence", "expected an array"),
+            ] {
+                message = message.replace(from, to);
+            }
+            // The key is what stands before `=` on the line of the value, when it does.
+            let start = span.start.min(text.len());
+            let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+            let key = text[line_start..start]
+                .split('=')
+                .next()
+                .filter(|_| text[line_start..start].contains('='))
+                .map(|k| k.trim().to_string())
+                .unwrap_or_default();
+            InputError::at_span(path, &text, span, &key, message)
+        })?;
+        let case = Case { path: path.to_path_buf(), text, file };
+        case.check()?;
+        Ok(case)
+    }
+
+    /// An error located at `key` of this case file.
+    pub fn error_at(&self, key: &[Seg], message: impl Into<String>) -> InputError {
+        let span = span_of(&self.text, key).unwrap_or(0..0);
+        InputError::at_span(&self.path, &self.text, span, &display(key), message)
+    }
+
+    /// The folder relative paths in the case are taken from.
+    pub fn folder(&self) -> PathBuf {
+        self.path.parent().map(Path::to_path_buf).unwrap_or_default()
+    }
+
+    fn check(&self) -> Result<(), InputError> {
+        use Seg::{Index as I, Key as K};
+        let f = &self.file;
+        let positive = |key: &[Seg], what: &str, v: f64| -> Result<(), InputError> {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(self.error_at(key, format!("{what} must be a positive number (got {v})")))
+            }
+        };
+        // [geometry]
+        let g = &f.geometry;
+        if g.file.is_none() && g.primitive.is_empty() && g.farfield.is_none() {
+            return Err(self.error_at(
+                &[K("geometry")],
+                "no geometry: give `file = \"model.igs\"`, `[[geometry.primitive]]` bodies, or a `farfield`",
+            ));
+        }
+        if let Some(file) = &g.file {
+            let p = self.folder().join(file);
+            if !p.is_file() {
+                return Err(self.error_at(
+                    &[K("geometry"), K("file")],
+                    format!("the geometry file {} does not exist (paths are relative to the case file)", p.display()),
+                ));
+            }
+        }
+        for (i, p) in g.primitive.iter().enumerate() {
+            self.check_primitive(&[K("geometry"), K("primitive"), I(i)], p)?;
+        }
+        if let Some(p) = &g.farfield {
+            self.check_primitive(&[K("geometry"), K("farfield")], p)?;
+        }
+        for (i, t) in g.tag.iter().enumerate() {
+            if t.name.trim().is_empty() {
+                return Err(self.error_at(&[K("geometry"), K("tag"), I(i), K("name")], "a tag needs a non-empty name"));
+            }
+            if let Some(k) = t.faces.iter().position(|&id| id < 1) {
+                return Err(self.error_at(
+                    &[K("geometry"), K("tag"), I(i), K("faces"), I(k)],
+                    "face ids start at 1 (as `sourcegrid inspect` lists them)",
+                ));
+            }
+        }
+        // [sizing]
+        let s = &f.sizing;
+        positive(&[K("sizing"), K("growth")], "the growth rate Γ", s.growth)?;
+        if !(0.0..=0.2).contains(&s.exp_growth) {
+            return Err(self.error_at(
+                &[K("sizing"), K("exp_growth")],
+                format!("the exponential growth Ω must lie in [0, 0.2] (got {})", s.exp_growth),
+            ));
+        }
+        for (key, v) in
+            [("min_spacing", s.min_spacing), ("max_spacing", s.max_spacing), ("mean_spacing", s.mean_spacing)]
+        {
+            if let Some(v) = v {
+                positive(&[K("sizing"), K(key)], key, v)?;
+                if v < 1e-200 {
+                    return Err(self.error_at(
+                        &[K("sizing"), K(key)],
+                        format!("{key} = {v} is below the smallest spacing sourcegrid accepts (1e-200)"),
+                    ));
+                }
+            }
+        }
+        if let (Some(lo), Some(hi)) = (s.min_spacing, s.max_spacing) {
+            if lo > hi {
+                return Err(self.error_at(
+                    &[K("sizing"), K("min_spacing")],
+                    format!("min_spacing {lo} is larger than max_spacing {hi}"),
+                ));
+            }
+        }
+        if let Some(b) = &s.bbox {
+            if !["paper", "footpoint", "direct"].contains(&b.as_str()) {
+                return Err(self.error_at(
+                    &[K("sizing"), K("bbox")],
+                    format!("`{b}` is not a bounding-box variant; accepted: \"paper\", \"footpoint\", \"direct\""),
+                ));
+            }
+        }
+        if let Some(m) = s.bbox_grid {
+            if !(2..=1000).contains(&m) {
+                return Err(
+                    self.error_at(&[K("sizing"), K("bbox_grid")], format!("bbox_grid {m} must lie in 2..=1000"))
+                );
+            }
+        }
+        // [[source]]
+        for (i, src) in f.sources.iter().enumerate() {
+            self.check_source(i, src)?;
+        }
+        // [layers]
+        if let Some(l) = &f.layers {
+            positive(&[K("layers"), K("first_height")], "first_height", l.first_height)?;
+            if !(l.growth_rate >= 1.0 && l.growth_rate.is_finite()) {
+                return Err(self.error_at(
+                    &[K("layers"), K("growth_rate")],
+                    format!("growth_rate must be at least 1 (got {})", l.growth_rate),
+                ));
+            }
+            if !(1..=1000).contains(&l.max_layers) {
+                return Err(self.error_at(
+                    &[K("layers"), K("max_layers")],
+                    format!("max_layers must lie in 1..=1000 (got {})", l.max_layers),
+                ));
+            }
+            if !["prism", "tet"].contains(&l.elements.as_str()) {
+                return Err(self.error_at(
+                    &[K("layers"), K("elements")],
+                    format!("`{}` is not a layer element type; accepted: \"prism\", \"tet\"", l.elements),
+                ));
+            }
+        }
+        // [output]
+        for (i, fmt) in f.output.formats.iter().enumerate() {
+            if !FORMATS.contains(&fmt.as_str()) {
+                return Err(self.error_at(
+                    &[K("output"), K("formats"), I(i)],
+                    format!("`{fmt}` is not an output format; accepted: {}", FORMATS.join(", ")),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_primitive(&self, at: &[Seg], p: &PrimitiveSpec) -> Result<(), InputError> {
+        use Seg::Key as K;
+        let key = |k: &'static str| -> Vec<Seg> { at.iter().cloned().chain([K(k)]).collect() };
+        let Some((_, keys)) = PRIMITIVE_KEYS.iter().find(|(k, _)| *k == p.kind) else {
+            let kinds: Vec<&str> = PRIMITIVE_KEYS.iter().map(|k| k.0).collect();
+            return Err(
+                self.error_at(&key("kind"), format!("`{}` is not a primitive; accepted: {}", p.kind, kinds.join(", ")))
+            );
+        };
+        let given: [(&str, bool); 15] = [
+            ("center", p.center.is_some()),
+            ("radius", p.radius.is_some()),
+            ("axis", p.axis.is_some()),
+            ("major_radius", p.major_radius.is_some()),
+            ("minor_radius", p.minor_radius.is_some()),
+            ("min", p.min.is_some()),
+            ("max", p.max.is_some()),
+            ("end1", p.end1.is_some()),
+            ("end2", p.end2.is_some()),
+            ("naca", p.naca.is_some()),
+            ("root_chord", p.root_chord.is_some()),
+            ("tip_chord", p.tip_chord.is_some()),
+            ("span", p.span.is_some()),
+            ("sweep_deg", p.sweep_deg.is_some()),
+            ("origin", p.origin.is_some()),
+        ];
+        for (k, present) in given {
+            if present && !keys.contains(&k) {
+                let k: &'static str = given.iter().find(|g| g.0 == k).map(|g| g.0).unwrap_or("?");
+                return Err(self.error_at(
+                    &key(k),
+                    format!("`{k}` does not apply to a {} (it takes {})", p.kind, keys.join(", ")),
+                ));
+            }
+        }
+        let required: &[&str] = match p.kind.as_str() {
+            "wing" => &["naca", "root_chord", "span"],
+            "torus" => &["center", "major_radius", "minor_radius"],
+            k => PRIMITIVE_KEYS.iter().find(|x| x.0 == k).map(|x| x.1).unwrap_or(&[]),
+        };
+        for r in required {
+            if !given.iter().any(|(k, present)| k == r && *present) {
+                return Err(self.error_at(at, format!("a {} needs `{r}` (it takes {})", p.kind, keys.join(", "))));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_source(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
+        use Seg::{Index as I, Key as K};
+        let key = |k: &'static str| vec![K("source"), I(i), K(k)];
+        let Some((_, keys)) = SOURCE_KEYS.iter().find(|(k, _)| *k == s.kind) else {
+            let kinds: Vec<&str> = SOURCE_KEYS.iter().map(|k| k.0).collect();
+            return Err(self
+                .error_at(&key("kind"), format!("`{}` is not a source kind; accepted: {}", s.kind, kinds.join(", "))));
+        };
+        let given: [(&'static str, bool); 12] = [
+            ("center", s.center.is_some()),
+            ("a", s.a.is_some()),
+            ("b", s.b.is_some()),
+            ("end1", s.end1.is_some()),
+            ("end2", s.end2.is_some()),
+            ("radius", s.radius.is_some()),
+            ("inner_radius", s.inner_radius.is_some()),
+            ("faces", s.faces.is_some()),
+            ("curvature_angle", s.curvature_angle.is_some()),
+            ("corner_spacing", s.corner_spacing.is_some()),
+            ("cells_across", s.cells_across.is_some()),
+            ("surface_growth", s.surface_growth.is_some()),
+        ];
+        for (k, present) in given {
+            if present && !keys.contains(&k) {
+                return Err(self.error_at(
+                    &key(k),
+                    format!(
+                        "`{k}` does not apply to a {} source (it takes {}, spacing, strength, stretch)",
+                        s.kind,
+                        keys.join(", ")
+                    ),
+                ));
+            }
+        }
+        let has = |k: &str| given.iter().any(|(g, p)| *g == k && *p);
+        let required: &[&str] = match s.kind.as_str() {
+            "point" => &["center"],
+            "line" => &["a", "b"],
+            "sphere" => &["center", "radius"],
+            "cylinder" | "cone" => &["end1", "end2", "radius"],
+            _ => &["faces"],
+        };
+        for r in required {
+            if !has(r) {
+                return Err(self.error_at(&[K("source"), I(i)], format!("a {} source needs `{r}`", s.kind)));
+            }
+        }
+        let surface_options = s.curvature_angle.is_some() || s.corner_spacing.is_some() || s.cells_across.is_some();
+        if (s.kind != "surface" || !surface_options) && s.spacing.is_none() {
+            return Err(self.error_at(&[K("source"), I(i)], format!("a {} source needs `spacing` (Δs₀)", s.kind)));
+        }
+        let two_ended = matches!(s.kind.as_str(), "line" | "cylinder" | "cone");
+        let values = |k: &'static str, v: &Option<OneOrTwo>| -> Result<(), InputError> {
+            if let Some(OneOrTwo::Two(_)) = v {
+                if !two_ended {
+                    return Err(
+                        self.error_at(&key(k), format!("a {} source takes one `{k}` value, not one per end", s.kind))
+                    );
+                }
+            }
+            Ok(())
+        };
+        for (k, v) in [
+            ("spacing", &s.spacing),
+            ("strength", &s.strength),
+            ("radius", &s.radius),
+            ("inner_radius", &s.inner_radius),
+        ] {
+            values(k, v)?;
+        }
+        for (k, v) in [("spacing", &s.spacing), ("strength", &s.strength)] {
+            if let Some(v) = v {
+                for x in v.ends() {
+                    if !(x > 0.0 && x.is_finite()) {
+                        return Err(self.error_at(&key(k), format!("{k} must be positive (got {x})")));
+                    }
+                    if k == "spacing" && x < 1e-200 {
+                        return Err(self.error_at(
+                            &key(k),
+                            format!("spacing {x} is below the smallest spacing sourcegrid accepts (1e-200)"),
+                        ));
+                    }
+                }
+            }
+        }
+        let dist =
+            |p: [f64; 3], q: [f64; 3]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+        if let (Some(a), Some(b)) = (s.a, s.b) {
+            if !(dist(a, b) > 0.0) {
+                return Err(self.error_at(&key("b"), "a line source needs two different end points a and b"));
+            }
+        }
+        if let (Some(a), Some(b)) = (s.end1, s.end2) {
+            if !(dist(a, b) > 0.0) {
+                return Err(
+                    self.error_at(&key("end2"), format!("a {} source has zero length: end1 and end2 coincide", s.kind))
+                );
+            }
+        }
+        if let Some(r) = &s.radius {
+            let [r1, r2] = r.ends();
+            let ok = match s.kind.as_str() {
+                "cone" => r1 >= 0.0 && r2 >= 0.0 && r1.max(r2) > 0.0 && r1.is_finite() && r2.is_finite(),
+                _ => r1 > 0.0 && r2 > 0.0 && r1.is_finite() && r2.is_finite(),
+            };
+            if !ok {
+                return Err(self.error_at(
+                    &key("radius"),
+                    format!("radius must be positive (got {r1}, {r2}); a cone may have 0 at one end"),
+                ));
+            }
+            if let Some(ri) = &s.inner_radius {
+                let [i1, i2] = ri.ends();
+                if i1 < 0.0 || i2 < 0.0 || i1 >= r1.max(1e-300) && i2 >= r2 || i1 > r1 || i2 > r2 {
+                    return Err(self.error_at(
+                        &key("inner_radius"),
+                        format!("inner_radius ({i1}, {i2}) must lie in [0, radius) ({r1}, {r2})"),
+                    ));
+                }
+            }
+        }
+        if let Some(st) = &s.stretch {
+            let sk = |k: &'static str| vec![K("source"), I(i), K("stretch"), K(k)];
+            if !(st.ratio > 0.0 && st.ratio.is_finite()) {
+                return Err(self
+                    .error_at(&sk("ratio"), format!("the stretch ratio ΔS₀/Δs₀ must be positive (got {})", st.ratio)));
+            }
+            let n = [st.direction.is_some(), st.mode.is_some(), st.along.is_some()].iter().filter(|x| **x).count();
+            if n > 1 {
+                return Err(
+                    self.error_at(&[K("source"), I(i), K("stretch")], "give one of `direction`, `mode` or `along`")
+                );
+            }
+            if let Some(d) = st.direction {
+                if !(d.iter().map(|x| x * x).sum::<f64>() > 0.0) {
+                    return Err(self.error_at(&sk("direction"), "the stretching direction is the zero vector"));
+                }
+            }
+            if let Some(m) = &st.mode {
+                let ok: &[&str] = match s.kind.as_str() {
+                    "cylinder" | "cone" | "sphere" => &["axial", "tangential", "circumferential"],
+                    "line" => &["axial"],
+                    _ => &[],
+                };
+                if !ok.contains(&m.as_str()) {
+                    return Err(self.error_at(
+                        &sk("mode"),
+                        if ok.is_empty() {
+                            format!("a {} source takes no stretching mode; give `direction`", s.kind)
+                        } else {
+                            format!(
+                                "`{m}` is not a stretching mode of a {} source; accepted: {}",
+                                s.kind,
+                                ok.join(", ")
+                            )
+                        },
+                    ));
+                }
+            }
+            if let Some(a) = &st.along {
+                if s.kind != "surface" || !["u", "v"].contains(&a.as_str()) {
+                    return Err(self.error_at(&sk("along"), "`along` (\"u\" or \"v\") applies to surface sources"));
+                }
+            }
+            if n == 0 && s.kind != "line" {
+                return Err(self.error_at(
+                    &[K("source"), I(i), K("stretch")],
+                    "stretching needs a direction: `direction = [x, y, z]`, `mode = …` or `along = \"u\"|\"v\"`",
+                ));
+            }
+        }
+        if let Some(a) = s.curvature_angle {
+            if !(a > 0.0 && a < 180.0) {
+                return Err(self.error_at(
+                    &key("curvature_angle"),
+                    format!("curvature_angle θ must lie in (0, 180) degrees (got {a})"),
+                ));
+            }
+        }
+        if let Some(c) = s.corner_spacing {
+            if let Some(k) = c.iter().position(|x| !(*x > 0.0 && x.is_finite())) {
+                return Err(self.error_at(
+                    &key("corner_spacing"),
+                    format!("corner spacing {} (corner {}) must be positive", c[k], k + 1),
+                ));
+            }
+        }
+        if let Some(n) = s.cells_across {
+            if !(n >= 1.0 && n.is_finite()) {
+                return Err(self.error_at(&key("cells_across"), format!("cells_across must be at least 1 (got {n})")));
+            }
+        }
+        if let Some(g) = s.surface_growth {
+            if !(g > 0.0 && g.is_finite()) {
+                return Err(
+                    self.error_at(&key("surface_growth"), format!("surface_growth Γ_s must be positive (got {g})"))
+                );
+            }
+        }
+        if let Some(FaceSelection::Ids(ids)) = &s.faces {
+            if let Some(k) = ids.iter().position(|&id| id < 1) {
+                return Err(self.error_at(
+                    &[K("source"), I(i), K("faces"), I(k)],
+                    "face ids start at 1 (as `sourcegrid inspect` lists them)",
+                ));
+            }
+        }
+        Ok(())
+    }
+}

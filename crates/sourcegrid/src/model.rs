@@ -1,0 +1,191 @@
+//! Building the geometry model a case describes: an IGES file, or primitives inside a far field,
+//! with boundary tags; and the checks that need the model (face ids that exist, bodies inside the
+//! far field).
+
+use geometry::brep::{sew, RawFace};
+use geometry::iges::{read_file_with, ReadOptions};
+use geometry::primitives::{
+    box_faces, cone_faces, cylinder_faces, sphere_faces, torus_faces, wing_faces, Naca4, WingSpec,
+};
+use geometry::tolerance::Tolerances;
+use geometry::{Aabb, Model, Point3, Tag, Vector3};
+
+use crate::case::{Case, FaceSelection, PrimitiveSpec, Seg};
+use crate::error::InputError;
+
+/// Default BC numbers (FUN3D's): viscous wall for bodies, far field for the outer boundary.
+pub const BC_WALL: i32 = 4000;
+/// FUN3D far-field (Riemann) boundary.
+pub const BC_FARFIELD: i32 = 5000;
+
+fn primitive_faces(case: &Case, at: &[Seg], p: &PrimitiveSpec, tag: usize) -> Result<Vec<RawFace>, InputError> {
+    let pt = |v: Option<[f64; 3]>| Point3::from(v.unwrap_or([0.0; 3]));
+    let r = p.radius.map(|r| r.ends()).unwrap_or([0.0; 2]);
+    let result = match p.kind.as_str() {
+        "sphere" => sphere_faces(pt(p.center), r[0], tag),
+        "torus" => torus_faces(
+            pt(p.center),
+            Vector3::from(p.axis.unwrap_or([0.0, 0.0, 1.0])),
+            p.major_radius.unwrap_or(0.0),
+            p.minor_radius.unwrap_or(0.0),
+            tag,
+        ),
+        "box" => box_faces(pt(p.min), pt(p.max), tag),
+        "cylinder" => cylinder_faces(pt(p.end1), pt(p.end2), r[0], tag),
+        "cone" => cone_faces(pt(p.end1), pt(p.end2), r[0], r[1], tag),
+        "wing" => {
+            let section = Naca4::parse(p.naca.as_deref().unwrap_or("")).map_err(|e| {
+                let key: Vec<Seg> = at.iter().cloned().chain([Seg::Key("naca")]).collect();
+                case.error_at(&key, e.to_string())
+            })?;
+            let root = p.root_chord.unwrap_or(0.0);
+            let spec = WingSpec {
+                section,
+                root_chord: root,
+                tip_chord: p.tip_chord.unwrap_or(root),
+                span: p.span.unwrap_or(0.0),
+                sweep_deg: p.sweep_deg.unwrap_or(0.0),
+                origin: p.origin.unwrap_or([0.0; 3]),
+            };
+            wing_faces(&spec, tag)
+        }
+        _ => unreachable!("kinds are checked when the case is loaded"),
+    };
+    result.map_err(|e| case.error_at(at, e.to_string()))
+}
+
+/// The model of `case`.
+pub fn build(case: &Case) -> Result<Model, InputError> {
+    use Seg::{Index as I, Key as K};
+    let g = &case.file.geometry;
+    let mut model = if let Some(file) = &g.file {
+        let path = case.folder().join(file);
+        let imp =
+            read_file_with(&path, ReadOptions { reproject_trims: g.reproject_trims }).map_err(|e| InputError {
+                file: e.file.clone().unwrap_or(path.clone()),
+                line: e.line,
+                column: 0,
+                key: String::new(),
+                message: e.message.clone(),
+                snippet: None,
+            })?;
+        if !g.primitive.is_empty() || g.farfield.is_some() {
+            return Err(
+                case.error_at(&[K("geometry"), K("file")], "give either an IGES `file` or primitives, not both (yet)")
+            );
+        }
+        imp.model
+    } else {
+        let mut tags: Vec<Tag> = Vec::new();
+        let mut tag_index = |name: String, bc: i32| -> usize {
+            if let Some(k) = tags.iter().position(|t| t.name == name) {
+                k
+            } else {
+                tags.push(Tag { name, bc });
+                tags.len() - 1
+            }
+        };
+        let mut faces = Vec::new();
+        let mut bodies: Vec<(Vec<Seg>, Aabb)> = Vec::new();
+        for (i, p) in g.primitive.iter().enumerate() {
+            let at = vec![K("geometry"), K("primitive"), I(i)];
+            let t = tag_index(p.tag.clone().unwrap_or_else(|| "body".into()), p.bc.unwrap_or(BC_WALL));
+            let f = primitive_faces(case, &at, p, t)?;
+            bodies.push((at, f.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()))));
+            faces.extend(f);
+        }
+        if let Some(p) = &g.farfield {
+            let at = vec![K("geometry"), K("farfield")];
+            let t = tag_index(p.tag.clone().unwrap_or_else(|| "farfield".into()), p.bc.unwrap_or(BC_FARFIELD));
+            let f = primitive_faces(case, &at, p, t)?;
+            let outer = f.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()));
+            // A body must lie inside the far field (checked on boxes: a body poking out of it
+            // leaves no valid domain).
+            for (at, b) in &bodies {
+                let inside = (0..3).all(|k| b.min[k] > outer.min[k] && b.max[k] < outer.max[k]);
+                if !inside {
+                    return Err(case.error_at(
+                        at,
+                        "this body is not inside the farfield: the domain is the farfield minus the bodies",
+                    ));
+                }
+            }
+            faces.extend(f);
+        }
+        let size = faces.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox())).diagonal();
+        sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new())
+    };
+    // [[geometry.tag]]: rename faces by id.
+    for (i, t) in g.tag.iter().enumerate() {
+        for (k, &id) in t.faces.iter().enumerate() {
+            if id as usize > model.faces.len() {
+                return Err(case.error_at(
+                    &[K("geometry"), K("tag"), I(i), K("faces"), I(k)],
+                    format!("face {id} does not exist: the model has faces 1 to {}", model.faces.len()),
+                ));
+            }
+        }
+        let bc = t.bc.unwrap_or(0);
+        let idx = match model.tags.iter().position(|x| x.name == t.name) {
+            Some(k) => {
+                if t.bc.is_some() {
+                    model.tags[k].bc = bc;
+                }
+                k
+            }
+            None => {
+                model.tags.push(Tag { name: t.name.clone(), bc });
+                model.tags.len() - 1
+            }
+        };
+        for &id in &t.faces {
+            model.faces[id as usize - 1].tag = idx;
+        }
+    }
+    // Drop tags no face uses any more (IGES files start with one per face).
+    let used: Vec<bool> = (0..model.tags.len()).map(|k| model.faces.iter().any(|f| f.tag == k)).collect();
+    let mut remap = vec![usize::MAX; model.tags.len()];
+    let mut kept = Vec::new();
+    for (k, t) in model.tags.iter().enumerate() {
+        if used[k] {
+            remap[k] = kept.len();
+            kept.push(t.clone());
+        }
+    }
+    model.tags = kept;
+    for f in &mut model.faces {
+        f.tag = remap[f.tag];
+    }
+    // Face selections of sources and layers.
+    let check_selection = |sel: &FaceSelection, at: Vec<Seg>| -> Result<(), InputError> {
+        match sel {
+            FaceSelection::Ids(ids) => {
+                for (k, &id) in ids.iter().enumerate() {
+                    if id as usize > model.faces.len() {
+                        let mut key = at.clone();
+                        key.push(I(k));
+                        return Err(case.error_at(
+                            &key,
+                            format!("face {id} does not exist: the model has faces 1 to {}", model.faces.len()),
+                        ));
+                    }
+                }
+                Ok(())
+            }
+            FaceSelection::Named(name) if name == "all" || model.tags.iter().any(|t| &t.name == name) => Ok(()),
+            FaceSelection::Named(name) => {
+                let names: Vec<&str> = model.tags.iter().map(|t| t.name.as_str()).collect();
+                Err(case.error_at(&at, format!("no face is tagged `{name}`; tags: {} (or \"all\")", names.join(", "))))
+            }
+        }
+    };
+    for (i, s) in case.file.sources.iter().enumerate() {
+        if let Some(sel) = &s.faces {
+            check_selection(sel, vec![K("source"), I(i), K("faces")])?;
+        }
+    }
+    if let Some(l) = &case.file.layers {
+        check_selection(&l.faces, vec![K("layers"), K("faces")])?;
+    }
+    Ok(model)
+}

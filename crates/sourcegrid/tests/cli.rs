@@ -1,0 +1,224 @@
+//! The command line as a user meets it: `inspect` JSON on the shared IGES files and the examples,
+//! `mesh` on every example, and bad input answered with exit status 2 and a message naming the
+//! file, the line and the key.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sourcegrid"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn shared(name: &str) -> PathBuf {
+    let base = std::env::var_os("SOURCEGRID_SHARED").map(PathBuf::from).unwrap_or_else(|| root().join("../shared"));
+    let p = base.join("geometry").join(name);
+    assert!(
+        p.is_file(),
+        "{} is absent: these tests read the public IGES files in ../shared/geometry beside the project",
+        p.display()
+    );
+    p
+}
+
+fn inspect(path: &Path) -> serde_json::Value {
+    let out = bin().arg("inspect").arg(path).output().unwrap();
+    assert!(out.status.success(), "inspect {} failed: {}", path.display(), String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("inspect prints JSON")
+}
+
+#[test]
+fn inspect_reports_the_shared_iges_files() {
+    for (name, faces, closed_shells) in
+        [("sphere-rational.igs", 1, 1), ("cube-bounded-surfaces.igs", 6, 1), ("onera-m6-sharp-te.igs", 12, 1)]
+    {
+        let v = inspect(&shared(name));
+        assert_eq!(v["faces"].as_array().unwrap().len(), faces, "{name}");
+        let shells = v["shells"].as_array().unwrap();
+        assert_eq!(shells.iter().filter(|s| s["closed"] == true).count(), closed_shells, "{name}");
+        assert!(v["area"].as_f64().unwrap() > 0.0);
+        assert!(v["units"].is_string());
+        for f in v["faces"].as_array().unwrap() {
+            for key in ["id", "kind", "area", "bbox", "degree", "tag"] {
+                assert!(!f[key].is_null(), "{name}: face lacks `{key}`");
+            }
+        }
+        assert!(v["edges"].as_u64().unwrap() > 0);
+    }
+    let v = inspect(&shared("sphere-rational.igs"));
+    assert!((v["area"].as_f64().unwrap() - 4.0 * std::f64::consts::PI).abs() < 1e-9);
+}
+
+#[test]
+fn inspect_of_a_case_gives_its_primitives_and_tags() {
+    let v = inspect(&root().join("examples/sphere-in-box.toml"));
+    // Box (6 planes) + sphere (1 face): area 6·8² + 4π.
+    assert_eq!(v["faces"].as_array().unwrap().len(), 7);
+    assert!((v["area"].as_f64().unwrap() - (384.0 + 4.0 * std::f64::consts::PI)).abs() < 1e-9);
+    let tags: Vec<&str> = v["tags"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+    assert_eq!(tags, ["sphere", "farfield"]);
+    assert_eq!(v["tags"][1]["bc"], 5000);
+    assert_eq!(v["sources"], 1);
+    let shells = v["shells"].as_array().unwrap();
+    assert_eq!(shells.len(), 2);
+    assert!(shells.iter().all(|s| s["closed"] == true && s["oriented"] == true));
+}
+
+#[test]
+fn every_example_runs_the_geometry_stage() {
+    for entry in std::fs::read_dir(root().join("examples")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            let out = bin()
+                .arg("mesh")
+                .arg(&p)
+                .arg("-o")
+                .arg(std::env::temp_dir().join("sourcegrid-test-out"))
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(out.status.success(), "{}: {err}", p.display());
+            assert!(err.contains("closed"), "{err}");
+            assert!(!err.contains("open edge"), "{}: {err}", p.display());
+        }
+    }
+}
+
+/// Run `args` on a case file holding `text`; expect exit status 2 and a message with
+/// `file:line:` and every one of `wants`.
+fn refused(text: &str, line: usize, wants: &[&str]) {
+    let dir = std::env::temp_dir().join(format!("sourcegrid-bad-{}-{}", std::process::id(), line));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("case{}.toml", wants.join("").len()));
+    std::fs::write(&path, text).unwrap();
+    let out = bin().arg("inspect").arg(&path).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "expected exit 2 for:\n{text}\ngot {:?}: {err}", out.status.code());
+    let at = format!("{}:{line}:", path.display());
+    assert!(err.contains(&at), "expected `{at}` in: {err}");
+    for w in wants {
+        assert!(err.contains(w), "expected `{w}` in: {err}");
+    }
+    assert!(out.stdout.is_empty(), "nothing may be printed on stdout for bad input");
+}
+
+const SPHERE: &str = "[geometry]\nfarfield = { kind = \"box\", min = [-4, -4, -4], max = [4, 4, 4] }\n[[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1.0\n";
+
+#[test]
+fn bad_case_files_name_the_line_and_the_key() {
+    refused(&format!("{SPHERE}[sizing]\ngrowht = 0.1\n"), 8, &["unknown field `growht`", "growth"]);
+    refused(&format!("{SPHERE}[sizing]\ngrowth = \"fast\"\n"), 8, &["`growth`", "invalid type", "expected a number"]);
+    refused(&format!("{SPHERE}[sizing]\ngrowth = -0.1\n"), 8, &["sizing.growth", "positive"]);
+    refused(&format!("{SPHERE}[sizing]\ngrowth = 0\n"), 8, &["sizing.growth"]);
+    refused(
+        &format!("{SPHERE}[sizing]\nmin_spacing = 2.0\nmax_spacing = 1.0\n"),
+        8,
+        &["min_spacing", "larger than max_spacing"],
+    );
+    refused(&format!("{SPHERE}[sizing]\nexp_growth = 0.5\n"), 8, &["exp_growth", "[0, 0.2]"]);
+    refused(&format!("{SPHERE}[sizing]\nbbox = \"fancy\"\n"), 8, &["sizing.bbox", "footpoint"]);
+    refused(
+        &format!("{SPHERE}[[source]]\nkind = \"point\"\ncenter = [0, 0, 2]\nspacing = -0.05\n"),
+        10,
+        &["source[1].spacing", "positive"],
+    );
+    refused(
+        &format!("{SPHERE}[[source]]\nkind = \"point\"\ncenter = [0, 0, 2]\nspacing = 1e-300\n"),
+        10,
+        &["source[1].spacing", "smallest"],
+    );
+    refused(&format!("{SPHERE}[[source]]\nkind = \"blob\"\n"), 8, &["source[1].kind", "point, line, sphere"]);
+    refused(
+        &format!("{SPHERE}[[source]]\nkind = \"point\"\ncenter = [0, 0, 2]\nradius = 1.0\nspacing = 0.1\n"),
+        10,
+        &["source[1].radius", "does not apply"],
+    );
+    refused(
+        &format!(
+            "{SPHERE}[[source]]\nkind = \"cone\"\nend1 = [1, 1, 1]\nend2 = [1, 1, 1]\nradius = [1, 0]\nspacing = 0.1\n"
+        ),
+        10,
+        &["source[1].end2", "zero length"],
+    );
+    refused(&format!("{SPHERE}[[source]]\nkind = \"point\"\ncenter = [0, 0, 2]\nspacing = 0.1\nstretch = {{ ratio = 0.0, direction = [1, 0, 0] }}\n"), 11, &["source[1].stretch.ratio", "positive"]);
+    refused(
+        &format!("{SPHERE}[[source]]\nkind = \"surface\"\nfaces = [3, 99]\nspacing = 0.1\n"),
+        9,
+        &["source[1].faces[2]", "face 99 does not exist", "1 to 7"],
+    );
+    refused(
+        &format!("{SPHERE}[[source]]\nkind = \"surface\"\nfaces = \"wing\"\nspacing = 0.1\n"),
+        9,
+        &["no face is tagged `wing`"],
+    );
+    refused(&format!("{SPHERE}[[source]]\nkind = \"sphere\"\ncenter = [0, 0, 2]\nradius = 1.0\ninner_radius = 2.0\nspacing = 0.1\n"), 11, &["inner_radius"]);
+    refused(
+        &format!("{SPHERE}[output]\nformats = [\"ugrid\", \"fluent\"]\n"),
+        8,
+        &["output.formats[2]", "`fluent` is not an output format"],
+    );
+    refused(&format!("{SPHERE}[layers]\nfaces = \"all\"\nfirst_height = -1e-5\n"), 9, &["layers.first_height"]);
+    refused("[geometry]\nfile = \"missing.igs\"\n", 2, &["geometry.file", "does not exist"]);
+    refused("[geometry]\nfarfield = { kind = \"box\", min = [-1, -1, -1], max = [1, 1, 1] }\n[[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 3.0\n", 3, &["not inside the farfield"]);
+    refused(
+        "[geometry]\n[[geometry.primitive]]\nkind = \"wing\"\nnaca = \"12\"\nroot_chord = 1.0\nspan = 2.0\n",
+        4,
+        &["geometry.primitive[1].naca", "NACA 4-digit"],
+    );
+    refused("[geometry]\n[[geometry.primitive]]\nkind = \"torus\"\ncenter = [0, 0, 0]\nmajor_radius = 1.0\nminor_radius = 2.0\n", 2, &["smaller than major_radius"]);
+    refused("[geometry\nfile = 1\n", 1, &["unclosed table"]);
+    refused("[sizing]\ngrowth = 0.1\n", 0 + 1, &["missing field `geometry`"]);
+}
+
+#[test]
+fn bad_iges_files_are_refused_naming_the_line() {
+    let dir = std::env::temp_dir().join(format!("sourcegrid-bad-iges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = std::fs::read_to_string(shared("sphere-rational.igs")).unwrap();
+    let lines: Vec<&str> = good.lines().collect();
+    let truncated = dir.join("truncated.igs");
+    std::fs::write(&truncated, lines[..lines.len() / 2].join("\n")).unwrap();
+    let garbled = dir.join("garbled.igs");
+    let g: Vec<String> = lines
+        .iter()
+        .enumerate()
+        .map(
+            |(i, l)| {
+                if i == lines.len() - 10 && l.len() >= 10 {
+                    format!("1.2.3.4.5.{}", &l[10..])
+                } else {
+                    l.to_string()
+                }
+            },
+        )
+        .collect();
+    std::fs::write(&garbled, g.join("\n")).unwrap();
+    for (path, want) in [(&truncated, "truncated"), (&garbled, "not a number")] {
+        let out = bin().arg("inspect").arg(path).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(want), "{err}");
+        assert!(err.contains(&format!("{}:", path.display())), "{err}");
+    }
+    let out = bin().arg("inspect").arg(&garbled).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(&format!(":{}:", lines.len() - 9)), "the garbled line is {}: {err}", lines.len() - 9);
+}
+
+#[test]
+fn later_stages_say_not_yet_available_after_checking_input() {
+    let case = root().join("examples/sphere-in-box.toml");
+    let pts = std::env::temp_dir().join(format!("sourcegrid-points-{}.csv", std::process::id()));
+    std::fs::write(&pts, "x,y,z\n0,0,2\n").unwrap();
+    let out = bin().args(["size"]).arg(&case).arg("--points").arg(&pts).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not yet available"));
+    // Bad input still comes first, with status 2.
+    let out = bin().args(["size", "no-such-case.toml", "--points"]).arg(&pts).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin().args(["mesh", "--threads", "0"]).arg(&case).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "a usage error is bad input");
+}
