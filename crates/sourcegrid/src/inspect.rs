@@ -1,6 +1,5 @@
 //! `sourcegrid inspect`: the model as JSON (SPEC §5).
 
-use geometry::brep::face_area;
 use geometry::{Aabb, Model};
 use serde_json::{json, Value};
 
@@ -16,7 +15,7 @@ pub fn summary(model: &Model, source: &str, sources: Option<usize>) -> Value {
         .iter()
         .enumerate()
         .map(|(i, f)| {
-            let a = face_area(f);
+            let a = f.area;
             total += a;
             let tag = &model.tags[f.tag];
             json!({

@@ -127,7 +127,7 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool) -> Result
         model.edges.iter().filter(|e| !e.degenerate).count(),
         model.shells.len(),
         closed,
-        model.faces.iter().map(geometry::brep::face_area).sum::<f64>(),
+        model.area(),
         t0.elapsed().as_secs_f64()
     );
     for o in model.open_edges() {

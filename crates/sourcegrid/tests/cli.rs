@@ -170,7 +170,7 @@ fn bad_case_files_name_the_line_and_the_key() {
     );
     refused("[geometry]\n[[geometry.primitive]]\nkind = \"torus\"\ncenter = [0, 0, 0]\nmajor_radius = 1.0\nminor_radius = 2.0\n", 2, &["smaller than major_radius"]);
     refused("[geometry\nfile = 1\n", 1, &["unclosed table"]);
-    refused("[sizing]\ngrowth = 0.1\n", 0 + 1, &["missing field `geometry`"]);
+    refused("[sizing]\ngrowth = 0.1\n", 1, &["missing field `geometry`"]);
 }
 
 #[test]

@@ -83,6 +83,8 @@ pub struct Face {
     pub sense: bool,
     /// Index into [`Model::tags`].
     pub tag: usize,
+    /// Area of the trimmed face (computed once, when the model is sewn).
+    pub area: f64,
     /// What the face came from ("plane", "nurbs", "revolution", "sphere", …).
     pub kind: String,
     /// Where it came from (e.g. "IGES 144 at DE 3", "primitive sphere #1").
@@ -163,9 +165,14 @@ impl Model {
         self.faces[face.index()].surface.point(p.x, p.y)
     }
 
-    /// Area of a face (trimmed), see [`super::face_area`].
+    /// Area of a face (trimmed), as computed by [`super::face_area`] when the model was sewn.
     pub fn face_area(&self, face: FaceId) -> f64 {
-        super::face_area(&self.faces[face.index()])
+        self.faces[face.index()].area
+    }
+
+    /// Total area of all faces.
+    pub fn area(&self) -> f64 {
+        self.faces.iter().map(|f| f.area).sum()
     }
 
     /// Faces carrying the tag named `name`.

@@ -18,7 +18,6 @@
 
 use std::collections::HashMap;
 
-use super::integrate::face_volume_term;
 use super::model::{Coedge, Edge, EdgeId, Face, FaceId, Loop, Model, Shell, Tag, Vertex, VertexId};
 use super::pcurve::loop_signed_area;
 use crate::nurbs::{Curve, Surface};
@@ -385,7 +384,15 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             }
             loops.push(lp);
         }
-        model_faces.push(Face { surface: f.surface, loops, sense: true, tag: f.tag, kind: f.kind, origin: f.origin });
+        model_faces.push(Face {
+            surface: f.surface,
+            loops,
+            sense: true,
+            tag: f.tag,
+            area: 0.0,
+            kind: f.kind,
+            origin: f.origin,
+        });
     }
 
     // 7. Shells, closure and orientation.
@@ -453,8 +460,24 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             }
         }
     }
+    // Areas and enclosed volumes from one integration per face.
+    let integrals: Vec<(f64, f64)> = model_faces.iter().map(super::integrate::face_integrals).collect();
+    for (f, (a, _)) in model_faces.iter_mut().zip(&integrals) {
+        f.area = *a;
+    }
     for s in &mut shells {
-        let v: f64 = s.faces.iter().map(|f| face_volume_term(&model_faces[f.index()])).sum();
+        let v: f64 = s
+            .faces
+            .iter()
+            .map(|f| {
+                let t = integrals[f.index()].1;
+                if model_faces[f.index()].sense {
+                    t
+                } else {
+                    -t
+                }
+            })
+            .sum();
         if v < 0.0 {
             for f in &s.faces {
                 model_faces[f.index()].sense = !model_faces[f.index()].sense;
