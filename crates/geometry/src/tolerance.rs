@@ -6,10 +6,6 @@
 /// diagonal everywhere (unless the file states its own tolerance).
 pub const SEW_RELATIVE: f64 = 1e-6;
 
-/// A boundary curve shorter than this fraction of the model diagonal is degenerate (a pole or a
-/// collapsed side of a patch): it joins its end vertices instead of becoming an edge.
-pub const DEGENERATE_RELATIVE: f64 = 1e-7;
-
 /// A parameter-space trimming curve is accepted as given when its image on the surface lies this
 /// close (fraction of the model diagonal) to the model-space curve; otherwise it is recomputed by
 /// projection.
@@ -20,10 +16,9 @@ pub const PCURVE_RELATIVE: f64 = 1e-5;
 pub struct Tolerances {
     /// Diagonal of the model's bounding box (the length scale of all the others).
     pub model_size: f64,
-    /// Distance under which two points or curves are the same (sewing).
+    /// Distance under which two points or curves are the same (sewing); a boundary curve shorter
+    /// than this is degenerate (a pole or a collapsed side) and joins its ends into one vertex.
     pub sew: f64,
-    /// Length under which a boundary curve is degenerate.
-    pub degenerate: f64,
     /// Largest accepted distance between a trimming curve's image and its model-space curve.
     pub pcurve: f64,
 }
@@ -39,11 +34,6 @@ impl Tolerances {
             Some(t) if t > 0.0 => t.clamp(1e-9 * size, 1e-4 * size),
             _ => SEW_RELATIVE * size,
         };
-        Tolerances {
-            model_size: size,
-            sew,
-            degenerate: (DEGENERATE_RELATIVE * size).min(sew),
-            pcurve: (PCURVE_RELATIVE * size).min(10.0 * sew).max(sew),
-        }
+        Tolerances { model_size: size, sew, pcurve: (PCURVE_RELATIVE * size).min(10.0 * sew).max(sew) }
     }
 }

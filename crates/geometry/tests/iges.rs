@@ -37,6 +37,7 @@ fn rel(a: f64, b: f64) -> f64 {
 fn rational_sphere_is_one_closed_face_of_area_four_pi_r2() {
     let imp = read_file(&shared("sphere-rational.igs")).unwrap();
     let m = &imp.model;
+    m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
     assert_eq!(m.faces.len(), 1);
     assert_eq!(m.shells.len(), 1);
     assert!(m.shells[0].closed && m.shells[0].oriented);
@@ -83,6 +84,7 @@ fn occ_areas(name: &str) -> Vec<f64> {
 fn bounded_surface_cube_sews_into_a_closed_box() {
     let imp = read_file(&shared("cube-bounded-surfaces.igs")).unwrap();
     let m = &imp.model;
+    m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
     assert_eq!((m.faces.len(), m.edges.len(), m.vertices.len()), (6, 12, 8));
     assert_eq!(m.shells.len(), 1);
     assert!(m.shells[0].closed && m.shells[0].oriented);
@@ -99,6 +101,7 @@ fn bounded_surface_cube_sews_into_a_closed_box() {
 fn onera_m6_wing_symmetry_plane_and_far_field_form_one_closed_domain() {
     let imp = read_file(&shared("onera-m6-sharp-te.igs")).unwrap();
     let m = &imp.model;
+    m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
     assert_eq!(m.faces.len(), 12);
     assert_eq!(m.shells.len(), 1, "wing, symmetry plane and far field must sew into one shell");
     assert!(m.shells[0].closed, "open edges: {:?}", m.open_edges());
@@ -233,6 +236,7 @@ fn models_written_as_iges_read_back_with_the_same_topology_area_and_volume() {
         let m = sewn(faces);
         let text = write_model(&m);
         let back = read(&text).unwrap_or_else(|e| panic!("{name}: {e}")).model;
+        back.validate().unwrap_or_else(|e| panic!("{name}: invalid topology after the round trip: {e:?}"));
         assert_eq!(back.faces.len(), m.faces.len(), "{name}");
         assert!(back.shells.iter().all(|s| s.closed && s.oriented), "{name}: {:?}", back.open_edges());
         let (a0, a1): (f64, f64) = (areas(&m).iter().sum(), areas(&back).iter().sum());

@@ -12,7 +12,10 @@ use geometry::{Model, Point3, Tag, Vector3};
 
 fn model(faces: Vec<RawFace>) -> Model {
     let size = faces.iter().fold(geometry::Aabb::empty(), |b, f| b.union(&f.surface.bbox())).diagonal();
-    sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new())
+    let m =
+        sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new());
+    m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
+    m
 }
 
 fn area(m: &Model) -> f64 {
@@ -106,4 +109,32 @@ fn wing_is_a_closed_solid_with_the_naca_section_area() {
     let m = model(wing_faces(&tapered, 0).unwrap());
     assert!(m.shells[0].closed && m.shells[0].oriented);
     assert_eq!((m.edges.iter().filter(|e| !e.degenerate).count(), m.vertices.len()), (6, 4));
+}
+
+#[test]
+fn what_does_not_close_is_reported_not_guessed() {
+    // A box without its top: the four edges around the hole have one use each.
+    let mut faces = box_faces(Point3::origin(), Point3::new(1., 1., 1.), 0).unwrap();
+    faces.pop();
+    let m = model(faces);
+    assert!(!m.shells[0].closed);
+    let open = m.open_edges();
+    assert_eq!(open.len(), 4);
+    assert!(open.iter().all(|o| o.faces.len() == 1 && o.ends.iter().all(|p| (p.z - 1.0).abs() < 1e-12)));
+    assert!(m.notes.iter().any(|n| n.contains("not closed")));
+
+    // The top moved up by 1e-3 (far above the 1.7e-6 sewing tolerance): not sewn on a guess.
+    let mut faces = box_faces(Point3::origin(), Point3::new(1., 1., 1.), 0).unwrap();
+    let top = faces.pop().unwrap();
+    let lift = nalgebra::Matrix4::new_translation(&Vector3::new(0.0, 0.0, 1e-3));
+    faces.push(RawFace { surface: top.surface.transformed(&lift), ..top });
+    let m = sew(
+        faces,
+        vec![Tag { name: "body".into(), bc: 0 }],
+        Tolerances::for_model(3f64.sqrt(), None),
+        "model",
+        Vec::new(),
+    );
+    assert!(m.shells.iter().all(|s| !s.closed));
+    assert_eq!(m.open_edges().len(), 8);
 }

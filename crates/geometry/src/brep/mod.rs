@@ -13,7 +13,9 @@ mod planar;
 mod sew;
 
 pub use integrate::{face_area, face_integrals, face_volume_term};
-pub use model::{Coedge, Edge, EdgeId, Face, FaceId, Loop, Model, OpenEdge, Shell, Tag, Vertex, VertexId};
+pub use model::{
+    Coedge, Edge, EdgeId, Face, FaceId, Loop, Model, OpenEdge, Shell, Tag, TopologyError, Vertex, VertexId,
+};
 pub use pcurve::{fit_pcurve, loop_signed_area};
 pub use planar::{planar_face, plane_axes};
 pub use sew::{sew, RawCoedge, RawFace, RawLoop};

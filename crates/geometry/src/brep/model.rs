@@ -170,6 +170,79 @@ impl Model {
         self.faces[face.index()].area
     }
 
+    /// Point of an edge at fraction `s` ∈ [0, 1] of its parameter range, running from its first
+    /// vertex to its second: the file's model-space curve when it gave one, else the image on its
+    /// surface of the first use's parameter-space curve (exact either way).
+    pub fn edge_point(&self, edge: EdgeId, s: f64) -> Point3 {
+        let e = &self.edges[edge.index()];
+        let s = s.clamp(0.0, 1.0);
+        if let Some(c) = &e.curve {
+            let (t0, t1) = c.range();
+            // The model curve runs along its first use; orient by the vertices.
+            let forward = (c.point(t0) - self.vertices[e.vertices[0].index()].point).norm()
+                <= (c.point(t1) - self.vertices[e.vertices[0].index()].point).norm();
+            let t = if forward { t0 + s * (t1 - t0) } else { t1 - s * (t1 - t0) };
+            return c.point(t);
+        }
+        let Some(&(f, l, k)) = e.uses.first() else { return self.vertices[e.vertices[0].index()].point };
+        let ce = &self.faces[f.index()].loops[l].coedges[k];
+        let (t0, t1) = ce.pcurve.range();
+        let t = if ce.same_sense { t0 + s * (t1 - t0) } else { t1 - s * (t1 - t0) };
+        self.coedge_point(f, ce, t)
+    }
+
+    /// Check the topology's invariants: every coedge starts and ends (on its surface) at its
+    /// edge's vertices in its stated sense, consecutive coedges of a loop meet, and every edge's
+    /// midpoint lies on each surface that uses it — all within the sewing tolerance (twice it for
+    /// the midpoint, which involves a projection). Returns every violation found.
+    pub fn validate(&self) -> Result<(), Vec<TopologyError>> {
+        let tol = self.tolerances.sew;
+        let mut errors = Vec::new();
+        let vpt = |v: VertexId| self.vertices[v.index()].point;
+        for (fi, f) in self.faces.iter().enumerate() {
+            let face = FaceId(fi as u32);
+            for (li, lp) in f.loops.iter().enumerate() {
+                for (k, ce) in lp.coedges.iter().enumerate() {
+                    let e = &self.edges[ce.edge.index()];
+                    let (t0, t1) = ce.pcurve.range();
+                    let (a, b) = (self.coedge_point(face, ce, t0), self.coedge_point(face, ce, t1));
+                    let (va, vb) =
+                        if ce.same_sense { (e.vertices[0], e.vertices[1]) } else { (e.vertices[1], e.vertices[0]) };
+                    let gap = (a - vpt(va)).norm().max((b - vpt(vb)).norm());
+                    if gap > tol {
+                        errors.push(TopologyError::CoedgeOffVertex { face, loop_index: li, coedge: k, gap });
+                    }
+                    let next = &lp.coedges[(k + 1) % lp.coedges.len()];
+                    let nv = if next.same_sense {
+                        self.edges[next.edge.index()].vertices[0]
+                    } else {
+                        self.edges[next.edge.index()].vertices[1]
+                    };
+                    if nv != vb {
+                        errors.push(TopologyError::LoopOpen { face, loop_index: li, coedge: k });
+                    }
+                }
+            }
+        }
+        for (ei, e) in self.edges.iter().enumerate() {
+            if e.degenerate {
+                continue;
+            }
+            let m = self.edge_point(EdgeId(ei as u32), 0.5);
+            for &(f, _, _) in &e.uses {
+                let d = self.faces[f.index()].surface.closest_point(&m).distance;
+                if d > 2.0 * tol {
+                    errors.push(TopologyError::EdgeOffFace { edge: EdgeId(ei as u32), face: f, distance: d });
+                }
+            }
+        }
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(errors)
+        }
+    }
+
     /// Total area of all faces.
     pub fn area(&self) -> f64 {
         self.faces.iter().map(|f| f.area).sum()
@@ -184,6 +257,43 @@ impl Model {
             .map(|(i, _)| FaceId(i as u32))
             .collect()
     }
+}
+
+/// A violation of the model's invariants, found by [`Model::validate`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TopologyError {
+    /// A coedge's image does not start or end at its edge's vertices.
+    #[error("face {}, loop {}, coedge {}: its ends lie {gap:.3e} from its edge's vertices", face.0 + 1, loop_index + 1, coedge + 1)]
+    CoedgeOffVertex {
+        /// Face.
+        face: FaceId,
+        /// Loop index in the face.
+        loop_index: usize,
+        /// Coedge index in the loop.
+        coedge: usize,
+        /// Largest distance.
+        gap: f64,
+    },
+    /// Consecutive coedges of a loop do not share a vertex.
+    #[error("face {}, loop {}: coedge {} does not end where the next one starts", face.0 + 1, loop_index + 1, coedge + 1)]
+    LoopOpen {
+        /// Face.
+        face: FaceId,
+        /// Loop index.
+        loop_index: usize,
+        /// Coedge index.
+        coedge: usize,
+    },
+    /// An edge does not lie on a face that uses it.
+    #[error("edge {}: its midpoint lies {distance:.3e} from face {}", edge.0 + 1, face.0 + 1)]
+    EdgeOffFace {
+        /// Edge.
+        edge: EdgeId,
+        /// Face.
+        face: FaceId,
+        /// Distance.
+        distance: f64,
+    },
 }
 
 /// A point of a parameter-space curve as (u, v).

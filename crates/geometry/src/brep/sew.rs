@@ -304,6 +304,33 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
     let pieces = split_pieces;
     let loop_pieces = new_loop_pieces;
 
+    // Loops must close: each piece ends at the vertex where the next one starts.
+    let mut open_loops: Vec<(usize, usize)> = Vec::new();
+    for (fi, f) in loop_pieces.iter().enumerate() {
+        for (li, ids) in f.iter().enumerate() {
+            for k in 0..ids.len() {
+                let (a, b) = (&pieces[ids[k]], &pieces[ids[(k + 1) % ids.len()]]);
+                if a.ends[1] != b.ends[0] {
+                    let (p, q) = (a.samples[a.samples.len() - 1].1, b.samples[0].1);
+                    notes.push(format!(
+                        "face {}, loop {}: the loop is open between ({:.6}, {:.6}, {:.6}) and ({:.6}, {:.6}, {:.6}), a gap of {:.3e} (sewing tolerance {:.3e})",
+                        fi + 1,
+                        li + 1,
+                        p.x,
+                        p.y,
+                        p.z,
+                        q.x,
+                        q.y,
+                        q.z,
+                        (p - q).norm(),
+                        tol.sew
+                    ));
+                    open_loops.push((fi, li));
+                }
+            }
+        }
+    }
+
     // 5. Match pieces into edges.
     let match_tol = (10.0 * tol.sew).max(tol.pcurve);
     let mut groups: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
@@ -420,6 +447,9 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
                 shells[shell_of_face[u.0.index()]].closed = false;
             }
         }
+    }
+    for &(fi, _) in &open_loops {
+        shells[shell_of_face[fi]].closed = false;
     }
     // Breadth-first orientation: an edge with two uses must be traversed once each way.
     let mut assigned = vec![false; nf];
