@@ -129,7 +129,7 @@ fn projection_rarely_loses_to_a_dense_grid() {
     // Beyond the contract, a measure of robustness: against brute force over a 201 × 201 grid of
     // parameters on 1000 random patches and points, the projection may lose (be farther than the
     // grid's best by more than 1e-9) only where the sampled distance has no minimum in the true
-    // basin. Measured: 2 in 1000 at the time of writing; the bound is 1%.
+    // basin. Measured: 3 in 1000 at the time of writing; the bound is 1%.
     use proptest::strategy::{Strategy, ValueTree};
     use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
     let mut runner = TestRunner::new_with_rng(Config::default(), TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]));

@@ -239,13 +239,20 @@ impl<'a> SurfaceProjector<'a> {
         let nu = self.us.len();
         let ((best_idx, best_d2), starts) = self.starts(x);
         let mut result: Option<SurfaceProjection> = None;
+        let mut ran: Vec<usize> = Vec::with_capacity(starts.len());
         for &(idx, d2) in &starts {
-            // A start only matters when its sample could still beat the current result.
+            // A start only matters when its sample could still beat the current result, and
+            // when it is not a neighbour of a sample already started from (the same basin).
             if let Some(r) = &result {
                 if d2.sqrt() > 1.5 * r.distance + 1e-12 * self.size {
                     continue;
                 }
             }
+            let near = |o: &usize| (o % nu).abs_diff(idx % nu) <= 1 && (o / nu).abs_diff(idx / nu) <= 1;
+            if ran.iter().any(near) {
+                continue;
+            }
+            ran.push(idx);
             let p = self.newton(x, self.us[idx % nu], self.vs[idx / nu]);
             if result.as_ref().is_none_or(|r| p.distance < r.distance) {
                 result = Some(p);
