@@ -388,3 +388,50 @@ fn hostile_counts_and_cycles_are_refused_before_allocating() {
     let e = error_of(&w.finish());
     assert!(e.message.contains("cycle"), "{e}");
 }
+
+#[test]
+fn mutated_files_never_panic() {
+    // A small in-tree mutation harness (the fuzzing issue adds coverage-guided fuzzers): bytes
+    // of real files replaced, deleted or duplicated must give a model or an error, never a panic.
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    let sphere = std::fs::read_to_string(shared("sphere-rational.igs")).unwrap();
+    let cyl = analytic_cylinder();
+    let mut runner = TestRunner::new_with_rng(
+        Config { cases: 2000, ..Config::default() },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[3; 32]),
+    );
+    let edits = prop::collection::vec(
+        (0usize..100_000, 0u8..4, prop::sample::select(b"0123456789-+.,;HDE P\n".to_vec())),
+        1..6,
+    );
+    let reached_faces = std::cell::Cell::new(0usize);
+    runner
+        .run(&(prop::bool::ANY, edits), |(which, edits)| {
+            let mut bytes = if which { sphere.clone().into_bytes() } else { cyl.clone().into_bytes() };
+            for (pos, op, ch) in edits {
+                let at = pos % bytes.len().max(1);
+                match op {
+                    0 => {
+                        bytes.remove(at);
+                    }
+                    1 => bytes.insert(at, ch),
+                    2 => {
+                        let end = (at + 80).min(bytes.len());
+                        let piece: Vec<u8> = bytes[at..end].to_vec();
+                        bytes.splice(at..at, piece);
+                    }
+                    _ if bytes[at] != b'\n' => bytes[at] = ch,
+                    _ => {}
+                }
+            }
+            let text = String::from_utf8_lossy(&bytes);
+            if read(&text).is_ok() {
+                reached_faces.set(reached_faces.get() + 1);
+            }
+            Ok(())
+        })
+        .unwrap();
+    // The harness must reach the entity decoding and sewing, not only the record checks.
+    assert!(reached_faces.get() > 100, "only {} of 2000 mutated files read through (143 when written)", reached_faces.get());
+}

@@ -48,7 +48,8 @@ impl InputError {
         let line_start = before.rfind('\n').map_or(0, |i| i + 1);
         let column = text[line_start..start].chars().count() + 1;
         let line_text = text[line_start..].lines().next().unwrap_or("").to_string();
-        let width = text[start..span.end.min(text.len())].lines().next().map_or(1, |s| s.chars().count().max(1));
+        let width =
+            text[start..span.end.clamp(start, text.len())].lines().next().map_or(1, |s| s.chars().count().max(1));
         InputError {
             file: file.to_path_buf(),
             line,

@@ -190,6 +190,9 @@ impl FaceReader<'_> {
             (p.int(1, "surface pointer")?, loops)
         };
         let what = format!("IGES {} at DE {}", d.kind, d.de);
+        if loops.is_empty() {
+            return Err(IgesError::at(d.line, format!("{what}: a bounded surface with no boundary")));
+        }
         match self.dec.surface(surface_ptr, d)? {
             SurfaceDef::Plane { normal, point } => {
                 if loops.iter().any(|l| l.is_none()) {
