@@ -433,5 +433,9 @@ fn mutated_files_never_panic() {
         })
         .unwrap();
     // The harness must reach the entity decoding and sewing, not only the record checks.
-    assert!(reached_faces.get() > 100, "only {} of 2000 mutated files read through (143 when written)", reached_faces.get());
+    assert!(
+        reached_faces.get() > 100,
+        "only {} of 2000 mutated files read through (143 when written)",
+        reached_faces.get()
+    );
 }

@@ -3,7 +3,7 @@
 
 use super::model::uv;
 use crate::nurbs::{Curve, SurfaceProjector};
-use crate::Point3;
+use crate::{Point3, Vector3};
 
 /// Signed area enclosed by a loop of parameter-space curves (positive when counter-clockwise),
 /// from ∮ u dv over dense samples.
@@ -104,34 +104,41 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
                 uvs[k].y = uvs[nb].y;
             }
         }
-        // Drop repeated parameter points (a curve through a pole maps many points to one),
-        // keeping each node's curve parameter.
-        let mut nodes: Vec<(f64, Point3)> = Vec::with_capacity(n);
-        for (t, p) in ts.iter().zip(&uvs) {
-            if nodes.last().is_none_or(|(_, q)| (p - q).norm() > 1e-14 * (pu + pv)) {
-                nodes.push((*t, *p));
-            }
+        // Tangents in (u, v): the curve's derivative mapped through the surface's Jacobian,
+        // dC/dt = S_u du/dt + S_v dv/dt (least squares); where that is singular (a pole), the
+        // finite difference of the neighbouring nodes. The pcurve then shares the curve's own
+        // parameter, and Hermite interpolation is fourth-order accurate.
+        let mut tans: Vec<Vector3> = Vec::with_capacity(n);
+        for k in 0..n {
+            let (_, su, sv) = surface.first_derivatives(uvs[k].x, uvs[k].y);
+            let dc = curve.tangent(ts[k]);
+            let j = nalgebra::Matrix2::new(su.dot(&su), su.dot(&sv), su.dot(&sv), sv.dot(&sv));
+            let rhs = nalgebra::Vector2::new(su.dot(&dc), sv.dot(&dc));
+            let scale = j.trace().max(1e-300);
+            let solved = if j.determinant() > 1e-10 * scale * scale { j.lu().solve(&rhs) } else { None };
+            tans.push(match solved {
+                Some(d) => Vector3::new(d.x, d.y, 0.0),
+                None => {
+                    let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                    (uvs[b] - uvs[a]) / (ts[b] - ts[a]).max(1e-300)
+                }
+            });
         }
-        let pts: Vec<Point3> = nodes.iter().map(|n| n.1).collect();
-        let pc = Curve::hermite(&pts).map_err(|e| e.to_string())?;
-        // Check the image of the pcurve against the curve between the nodes; node k of the
-        // chord-length Hermite interpolant sits at s_k.
-        let mut s = vec![0.0; pts.len()];
-        for k in 1..pts.len() {
-            s[k] = s[k - 1] + (pts[k] - pts[k - 1]).norm();
-        }
-        let total = s[s.len() - 1].max(1e-300);
-        let (r0, r1) = pc.range();
+        let pc = Curve::hermite_with_tangents(&ts, &uvs, &tans).map_err(|e| e.to_string())?;
+        // Check the pcurve's image halfway between the nodes against the foot point of the curve
+        // there: the interpolation error alone (a curve that lies off the surface by more than
+        // the tolerance is reported through `off_surface`, and must not force refinement).
         let mut worst: f64 = 0.0;
-        for k in 0..pts.len().saturating_sub(1) {
-            let mid = r0 + (r1 - r0) * 0.5 * (s[k] + s[k + 1]) / total;
-            let q = pc.point(mid);
-            let x = surface.point(q.x, q.y);
-            let (ta, tb) = (nodes[k].0, nodes[k + 1].0);
-            worst = worst.max(curve.closest_point_near(&x, 0.5 * (ta + tb), ta, tb).distance);
+        for k in 0..n.saturating_sub(1) {
+            let t = 0.5 * (ts[k] + ts[k + 1]);
+            let q = pc.point(t);
+            let image = surface.point(q.x, q.y);
+            let foot = proj.project_from(&curve.point(t), q.x, q.y);
+            off_surface = off_surface.max(foot.distance);
+            worst = worst.max((image - foot.point).norm());
         }
         if worst <= tol || per_span >= 128 {
-            return Ok((pc, off_surface.max(worst)));
+            return Ok((pc, off_surface + worst));
         }
         per_span *= 2;
     }

@@ -173,6 +173,33 @@ impl Curve {
         Curve::from_raw(3, knots, &w, &cps, None)
     }
 
+    /// The C¹ piecewise-cubic with the given nodes `points[k]` at parameters `params[k]`
+    /// (increasing) and derivatives `tangents[k]` there (cubic Hermite pieces written as a
+    /// B-spline of Bézier pieces). With exact tangents it is fourth-order accurate.
+    pub fn hermite_with_tangents(params: &[f64], points: &[Point3], tangents: &[Vector3]) -> Result<Curve, NurbsError> {
+        let n = params.len();
+        if n < 2 || points.len() != n || tangents.len() != n {
+            return Err(NurbsError::TooFewControlPoints { degree: 3, count: n.min(points.len()).min(tangents.len()) });
+        }
+        if let Some(i) = (1..n).find(|&i| !(params[i] > params[i - 1])) {
+            return Err(NurbsError::KnotsDecrease { index: i });
+        }
+        let mut cps = vec![points[0]];
+        let mut knots = vec![params[0]; 4];
+        for k in 0..n - 1 {
+            let h = params[k + 1] - params[k];
+            cps.push(points[k] + tangents[k] * (h / 3.0));
+            cps.push(points[k + 1] - tangents[k + 1] * (h / 3.0));
+            cps.push(points[k + 1]);
+            if k + 1 < n - 1 {
+                knots.extend([params[k + 1]; 3]);
+            }
+        }
+        knots.extend([params[n - 1]; 4]);
+        let w = vec![1.0; cps.len()];
+        Curve::from_raw(3, knots, &w, &cps, None)
+    }
+
     /// The underlying curvo curve (whole knot domain).
     pub fn nurbs(&self) -> &NurbsCurve3D<f64> {
         &self.nurbs
