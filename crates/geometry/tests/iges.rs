@@ -439,3 +439,28 @@ fn mutated_files_never_panic() {
         reached_faces.get()
     );
 }
+
+/// Writes the IGES files of `tests/data` (inputs this project made with its own writer, kept in the
+/// repository as seeds for the CLI tests and fuzzers): `SOURCEGRID_WRITE_FIXTURES=1 cargo test
+/// -p sourcegrid-geometry --test iges write_fixtures`. Without the variable it checks that they
+/// are still read with their known answers.
+#[test]
+fn write_fixtures() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let torus =
+        write_model(&sewn(torus_faces(Point3::origin(), geometry::Vector3::new(0.0, 0.0, 1.0), 3.0, 1.0, 0).unwrap()));
+    let cylinder = analytic_cylinder();
+    let truncated: String = cylinder.lines().take(40).map(|l| format!("{l}\n")).collect();
+    if std::env::var_os("SOURCEGRID_WRITE_FIXTURES").is_some() {
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("cylinder-analytic.igs"), &cylinder).unwrap();
+        std::fs::write(dir.join("torus-nurbs.igs"), &torus).unwrap();
+        std::fs::write(dir.join("truncated.igs"), &truncated).unwrap();
+    }
+    let m = read_file(&dir.join("cylinder-analytic.igs")).unwrap().model;
+    assert!(rel(m.area(), 2.0 * PI * 2.0 * 3.0 + 2.0 * PI * 4.0) < 1e-9);
+    let m = read_file(&dir.join("torus-nurbs.igs")).unwrap().model;
+    assert!(rel(m.area(), 4.0 * PI * PI * 3.0) < 1e-9 && m.shells[0].closed);
+    let e = read_file(&dir.join("truncated.igs")).unwrap_err();
+    assert!(e.message.contains("truncated") && e.file.is_some(), "{e}");
+}

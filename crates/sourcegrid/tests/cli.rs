@@ -222,3 +222,16 @@ fn later_stages_say_not_yet_available_after_checking_input() {
     let out = bin().args(["mesh", "--threads", "0"]).arg(&case).output().unwrap();
     assert_eq!(out.status.code(), Some(2), "a usage error is bad input");
 }
+
+#[test]
+fn the_projects_own_iges_fixtures() {
+    let data = root().join("crates/geometry/tests/data");
+    let v = inspect(&data.join("cylinder-analytic.igs"));
+    // A cylinder of radius 2 and height 3 (120 + two 108 trimmed by 100 arcs).
+    let want = 2.0 * std::f64::consts::PI * 2.0 * 3.0 + 2.0 * std::f64::consts::PI * 4.0;
+    assert!((v["area"].as_f64().unwrap() - want).abs() < 1e-9 * want);
+    assert_eq!(v["units"], "M");
+    let out = bin().arg("inspect").arg(data.join("truncated.igs")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("truncated.igs:"));
+}
