@@ -3,7 +3,8 @@
 //! every wing face — the query a surface source makes for every point of the field.
 //!
 //! Run: `cargo bench -p sourcegrid-geometry --bench projection`. Besides criterion's timing it
-//! prints a robustness comparison with curvo's own `find_closest_parameter`.
+//! prints a robustness comparison with curvo's own `find_closest_parameter` (skip it with
+//! `SOURCEGRID_NO_SURVEY=1`).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -76,7 +77,9 @@ fn survey(surfaces: &[Surface], pts: &[Point3]) {
 fn bench(c: &mut Criterion) {
     let surfaces = wing_surfaces();
     let pts = points(1000, &surfaces);
-    survey(&surfaces, &pts);
+    if std::env::var_os("SOURCEGRID_NO_SURVEY").is_none() {
+        survey(&surfaces, &pts);
+    }
     let mut g = c.benchmark_group("m6_projection");
     g.throughput(Throughput::Elements((pts.len() * surfaces.len()) as u64));
     g.sample_size(10);

@@ -40,6 +40,17 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
 
     #[test]
+    fn fast_derivatives_equal_curvos(s in random_surface(), a in 0.0f64..=1.0, b in 0.0f64..=1.0, end in 0u8..6) {
+        // Hit the domain's ends and corners too.
+        let (a, b) = match end { 0 => (0.0, b), 1 => (1.0, b), 2 => (a, 1.0), 3 => (1.0, 1.0), _ => (a, b) };
+        let (x, y) = (s.derivatives(a, b), s.derivatives_curvo(a, b));
+        let scale = 1.0 + y.suu.norm() + y.svv.norm() + y.suv.norm();
+        for (p, q) in [(x.point.coords, y.point.coords), (x.su, y.su), (x.sv, y.sv), (x.suu, y.suu), (x.suv, y.suv), (x.svv, y.svv)] {
+            prop_assert!((p - q).norm() <= 1e-10 * scale, "{p:?} vs {q:?} at ({a}, {b})");
+        }
+    }
+
+    #[test]
     fn projection_of_a_surface_point_returns_it(s in random_surface(), a in 0.0f64..=1.0, b in 0.0f64..=1.0) {
         let x = s.point(a, b);
         let proj = SurfaceProjector::new(&s).project(&x);
@@ -152,4 +163,42 @@ fn projection_rarely_loses_to_a_dense_grid() {
     }
     eprintln!("projection lost to the dense grid in {lost} of {n} cases");
     assert!(lost * 100 <= n, "{lost} of {n}");
+}
+
+#[test]
+fn fast_derivatives_of_high_degree_equal_curvos() {
+    // Degrees 9 × 12 take the evaluator's large-array path.
+    let (p, q, nu, nv) = (9usize, 12usize, 14usize, 15usize);
+    let mut pts = Vec::new();
+    let mut ws = Vec::new();
+    for j in 0..nv {
+        for i in 0..nu {
+            let h = ((i * 7 + j * 13) % 11) as f64 / 11.0 - 0.5;
+            pts.push(Point3::new(i as f64 / (nu - 1) as f64, j as f64 / (nv - 1) as f64, 0.3 * h));
+            ws.push(1.0 + 0.5 * ((i + 2 * j) % 3) as f64);
+        }
+    }
+    let s = Surface::from_raw(
+        (p, q),
+        (knots(p, nu, &[0.3, -0.2, 0.5, 0.0]), knots(q, nv, &[0.1, 0.4])),
+        (nu, nv),
+        &ws,
+        &pts,
+    )
+    .unwrap();
+    for k in 0..=20 {
+        let (a, b) = (k as f64 / 20.0, (k as f64 * 0.37) % 1.0);
+        let (x, y) = (s.derivatives(a, b), s.derivatives_curvo(a, b));
+        let scale = 1.0 + y.suu.norm() + y.svv.norm() + y.suv.norm();
+        for (p, q) in [
+            (x.point.coords, y.point.coords),
+            (x.su, y.su),
+            (x.sv, y.sv),
+            (x.suu, y.suu),
+            (x.suv, y.suv),
+            (x.svv, y.svv),
+        ] {
+            assert!((p - q).norm() <= 1e-10 * scale, "{p:?} vs {q:?} at ({a}, {b})");
+        }
+    }
 }

@@ -12,6 +12,7 @@
 
 mod curve;
 mod error;
+mod eval;
 mod projection;
 mod surface;
 

@@ -186,12 +186,18 @@ impl Surface {
 
     /// S_u and S_v at (u, v) with the point.
     pub fn first_derivatives(&self, u: f64, v: f64) -> (Point3, Vector3, Vector3) {
-        let d = self.nurbs.rational_derivatives(u, v, 1);
-        (Point3::from(d[0][0]), d[1][0], d[0][1])
+        let d = self.eval(u, v, 1);
+        (super::eval::as_point(&d[0]), d[1], d[2])
     }
 
     /// Point and all partial derivatives up to second order.
     pub fn derivatives(&self, u: f64, v: f64) -> SurfaceDerivatives {
+        let d = self.eval(u, v, 2);
+        SurfaceDerivatives { point: super::eval::as_point(&d[0]), su: d[1], sv: d[2], suu: d[3], suv: d[4], svv: d[5] }
+    }
+
+    /// The same derivatives from curvo (the reference the fast evaluation is tested against).
+    pub fn derivatives_curvo(&self, u: f64, v: f64) -> SurfaceDerivatives {
         let d = self.nurbs.rational_derivatives(u, v, 2);
         SurfaceDerivatives {
             point: Point3::from(d[0][0]),
@@ -201,6 +207,20 @@ impl Surface {
             suv: d[1][1],
             svv: d[0][2],
         }
+    }
+
+    fn eval(&self, u: f64, v: f64, order: usize) -> [Vector3; 6] {
+        let n = &self.nurbs;
+        super::eval::surface_derivatives(
+            n.control_points(),
+            n.u_knots().as_slice(),
+            n.v_knots().as_slice(),
+            n.u_degree(),
+            n.v_degree(),
+            u,
+            v,
+            order,
+        )
     }
 
     /// Unit normal (S_u × S_v)/|S_u × S_v|, or `None` where the parameterisation degenerates
