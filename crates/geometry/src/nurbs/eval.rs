@@ -91,9 +91,9 @@ pub(crate) fn basis_derivatives<const N: usize>(
         }
     }
     let mut f = p as f64;
-    for k in 1..=nd {
-        for j in 0..=p {
-            ders[k][j] *= f;
+    for (k, row) in ders.iter_mut().enumerate().take(nd + 1).skip(1) {
+        for d in row.iter_mut().take(p + 1) {
+            *d *= f;
         }
         f *= (p - k) as f64;
     }
