@@ -464,3 +464,67 @@ fn write_fixtures() {
     let e = read_file(&dir.join("truncated.igs")).unwrap_err();
     assert!(e.message.contains("truncated") && e.file.is_some(), "{e}");
 }
+
+/// Regressions from a review of hostile inputs (each of these once panicked, hung or gave wrong
+/// geometry silently).
+#[test]
+fn reviewed_hostile_inputs() {
+    let r = |x: f64| Value::Real(x);
+    // A Hollerith count of 2⁶⁴ − 1 (overflowed the bound check).
+    let mut w = IgesWriter::new("MM", 1e-6);
+    w.add(144, 0, 0, vec![Value::Text("x".into())]);
+    // Rewrite the record in place, keeping the fixed columns.
+    let text: String = w
+        .finish()
+        .lines()
+        .map(|l| {
+            if l.contains("1Hx") {
+                let data = l[..64].trim_end().replacen("1Hx", "18446744073709551615Hx", 1);
+                assert!(data.len() <= 64);
+                format!("{data:<64}{}\n", &l[64..])
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let e = error_of(&text);
+    assert!(e.message.contains("Hollerith"), "{e}");
+    // Finite entries whose products overflow: a 1e300 transformation of a trimming curve.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    let plane = w.add(108, 0, 0, vec![r(0.), r(0.), r(1.), r(0.), 0.into(), r(0.), r(0.), r(0.), r(0.)]);
+    let big = w.add(
+        124,
+        0,
+        0,
+        vec![r(1e300), r(0.), r(0.), r(0.), r(0.), r(1e300), r(0.), r(0.), r(0.), r(0.), r(1.), r(0.)],
+    );
+    let c = w.add(100, 0, big, vec![r(0.), r(0.), r(0.), r(1e10), r(0.), r(1e10), r(0.)]);
+    let on = w.add(142, 0, 0, vec![0.into(), plane.into(), 0.into(), c.into(), 2.into()]);
+    w.add(144, 0, 0, vec![plane.into(), 1.into(), 0.into(), on.into()]);
+    let e = error_of(&w.finish());
+    assert!(e.message.contains("overflow"), "{e}");
+    // Composites that each use the previous one twice: 2⁴⁰ segments from a 6 kB file.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    let plane = w.add(108, 0, 0, vec![r(0.), r(0.), r(1.), r(0.), 0.into(), r(0.), r(0.), r(0.), r(0.)]);
+    let mut prev = w.add(110, 0, 0, vec![r(0.), r(0.), r(0.), r(1.), r(0.), r(0.)]);
+    for _ in 0..40 {
+        prev = w.add(102, 0, 0, vec![2.into(), prev.into(), prev.into()]);
+    }
+    let on = w.add(142, 0, 0, vec![0.into(), plane.into(), 0.into(), prev.into(), 2.into()]);
+    w.add(144, 0, 0, vec![plane.into(), 1.into(), 0.into(), on.into()]);
+    let t = std::time::Instant::now();
+    let e = error_of(&w.finish());
+    assert!(e.message.contains("segments"), "{e}");
+    assert!(t.elapsed().as_secs_f64() < 20.0, "took {:?}", t.elapsed());
+    // A plane z = 0 trimmed by a circle at z = 0.5: projected onto the plane, and said so.
+    let mut w = IgesWriter::new("MM", 1e-6);
+    let plane = w.add(108, 0, 0, vec![r(0.), r(0.), r(1.), r(0.), 0.into(), r(0.), r(0.), r(0.), r(0.)]);
+    let c = w.add(100, 0, 0, vec![r(0.5), r(0.), r(0.), r(1.), r(0.), r(1.), r(0.)]);
+    let on = w.add(142, 0, 0, vec![0.into(), plane.into(), 0.into(), c.into(), 2.into()]);
+    w.add(144, 0, 0, vec![plane.into(), 1.into(), 0.into(), on.into()]);
+    let m = read(&w.finish()).unwrap().model;
+    let z = m.faces[0].surface.point(0.5, 0.5).z;
+    assert!(z.abs() < 1e-12, "the face must stay on its plane z = 0, found z = {z}");
+    assert!(m.notes.iter().any(|n| n.contains("off its plane")), "{:?}", m.notes);
+    assert!(rel(m.area(), PI) < 1e-9);
+}

@@ -178,6 +178,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if !input.is_file() {
                 return Err(InputError::file(&input, "the input file does not exist").into());
             }
+            if input.extension().is_some_and(|e| e == "toml") {
+                let case = Case::load(&input)?;
+                model::build(&case)?;
+            }
             Err(Failure::NotYetAvailable("`render` (issue #7)".into()))
         }
     }

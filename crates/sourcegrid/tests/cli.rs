@@ -161,6 +161,12 @@ fn bad_case_files_name_the_line_and_the_key() {
         &["output.formats[2]", "`fluent` is not an output format"],
     );
     refused(&format!("{SPHERE}[layers]\nfaces = \"all\"\nfirst_height = -1e-5\n"), 9, &["layers.first_height"]);
+    refused(&format!("{SPHERE}[layers]\nfaces = [0]\nfirst_height = 1e-5\n"), 8, &["layers.faces[1]", "start at 1"]);
+    refused(
+        "[geometry]\n[[geometry.primitive]]\nkind = \"sphere\"\ncenter = [nan, 0, 0]\nradius = 1.0\n",
+        4,
+        &["center", "finite"],
+    );
     refused("[geometry]\nfile = \"missing.igs\"\n", 2, &["geometry.file", "does not exist"]);
     refused("[geometry]\nfarfield = { kind = \"box\", min = [-1, -1, -1], max = [1, 1, 1] }\n[[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 3.0\n", 3, &["not inside the farfield"]);
     refused(

@@ -144,7 +144,9 @@ fn integrate(face: &Face, f: &Integrand) -> Pair {
             pieces.push((c, w[0], w[1], est));
         }
     }
-    let tol = [1e-12 * scale[0].max(1e-300), 1e-12 * scale[1].max(1e-300)];
+    // The error budget is shared among the pieces.
+    let share = 1e-12 / pieces.len().max(1) as f64;
+    let tol = [share * scale[0].max(1e-300), share * scale[1].max(1e-300)];
     let mut total = [0.0; 2];
     for (c, a, b, est) in pieces {
         total = add(total, adaptive_pair(a, b, est, &mut |t| outer(c, t), tol, 14));

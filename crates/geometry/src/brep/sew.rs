@@ -259,6 +259,22 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
     for (k, p) in pieces.iter_mut().enumerate() {
         p.ends = [end_vertex[2 * k], end_vertex[2 * k + 1]];
     }
+    // Clustering is transitive: a chain of points each within the tolerance of the next can span
+    // more. Say so rather than hide it.
+    let mut spread = vec![0.0f64; vertices.len()];
+    for (i, p) in ends.iter().enumerate() {
+        let v = end_vertex[i];
+        spread[v] = spread[v].max((p - vertices[v].point).norm());
+    }
+    for (v, s) in spread.iter().enumerate() {
+        if *s > tol.sew {
+            let p = vertices[v].point;
+            notes.push(format!(
+                "vertex at ({:.6}, {:.6}, {:.6}) joins curve ends up to {s:.3e} apart, more than the sewing tolerance {:.3e} (a chain of near points)",
+                p.x, p.y, p.z, tol.sew
+            ));
+        }
+    }
 
     // 4. Split pieces at vertices lying on their interior.
     let cuts_of: Vec<Vec<(f64, usize)>> =
@@ -287,13 +303,24 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
         let mut bounds = vec![(t0, p.ends[0])];
         bounds.extend(cuts.iter().copied());
         bounds.push((t1, p.ends[1]));
-        for w in bounds.windows(2) {
+        // The model-space curve (same direction as the pcurve) is re-cut at the foot points of
+        // the split vertices, searched forward from the previous cut so that a closed curve
+        // cannot hand back its complementary arc.
+        let mut prev_cut = p.curve.as_ref().map(|c| c.range().0);
+        let nb = bounds.len();
+        for (k, w) in bounds.windows(2).enumerate() {
             let sub = p.pcurve.restricted(w[0].0, w[1].0);
-            // The model-space curve is re-cut at the foot points of the split vertices.
             let sub_curve = p.curve.as_ref().map(|c| {
-                let a = c.closest_point(&image(surface, &p.pcurve, w[0].0)).t;
-                let b = c.closest_point(&image(surface, &p.pcurve, w[1].0)).t;
-                c.restricted(a.min(b), a.max(b))
+                let (c0, c1) = c.range();
+                let a = prev_cut.unwrap_or(c0);
+                let b = if k + 2 == nb {
+                    c1
+                } else {
+                    let guess = c0 + (c1 - c0) * (w[1].0 - t0) / (t1 - t0);
+                    c.closest_point_near(&image(surface, &p.pcurve, w[1].0), guess, a, c1).t
+                };
+                prev_cut = Some(b);
+                c.restricted(a, b)
             });
             let mut np = make_piece(surface, fi, sub, sub_curve, &tol);
             np.ends = [w[0].1, w[1].1];
@@ -367,8 +394,11 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
                 }
                 let pb = &pieces[b];
                 let sb = &faces[pb.face].surface;
-                let coincide =
-                    [0.25, 0.5, 0.75].iter().all(|&fr| closest_on_piece(sb, pb, &probe(pa, fr)).1 <= match_tol);
+                // Both ways, at five points each: one curve may cover only part of the other.
+                let sa = &faces[pa.face].surface;
+                let probes = [0.1, 0.25, 0.5, 0.75, 0.9];
+                let coincide = probes.iter().all(|&fr| closest_on_piece(sb, pb, &probe(pa, fr)).1 <= match_tol)
+                    && probes.iter().all(|&fr| closest_on_piece(sa, pa, &probe(pb, fr)).1 <= match_tol);
                 if coincide {
                     edge_of_piece[b] = e;
                     same_sense[b] = if pa.ends[0] != pa.ends[1] {
@@ -508,7 +538,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
                 }
             })
             .sum();
-        if v < 0.0 {
+        if v < 0.0 && s.closed && s.oriented {
             for f in &s.faces {
                 model_faces[f.index()].sense = !model_faces[f.index()].sense;
             }

@@ -35,10 +35,17 @@ pub enum SurfaceDef {
     },
 }
 
-/// Reads entities of one file.
+/// Reads entities of one file. Decoded curves are remembered by DE, so a curve used many times
+/// (or a composite of composites that share members) is decoded once: the work is linear in the
+/// file however its pointers fan out.
 pub struct Decoder<'a> {
     pub file: &'a IgesFile,
+    memo: std::cell::RefCell<std::collections::HashMap<i64, Vec<Curve>>>,
+    busy: std::cell::RefCell<std::collections::HashSet<i64>>,
 }
+
+/// Most curve segments one model may hold (a bound on work and memory for hostile files).
+pub const MAX_SEGMENTS: usize = 100_000;
 
 /// Accessors for one entity's parameters with errors naming the entity and the line.
 pub struct Params<'a> {
@@ -130,6 +137,11 @@ fn affine_from(r: [[f64; 3]; 3], t: [f64; 3]) -> Matrix4<f64> {
 }
 
 impl<'a> Decoder<'a> {
+    /// A decoder of `file`.
+    pub fn new(file: &'a IgesFile) -> Self {
+        Decoder { file, memo: Default::default(), busy: Default::default() }
+    }
+
     /// The directory entry and parameters of the entity at `de`.
     pub fn params(&self, de: i64, from: &Directory) -> Result<Params<'a>, IgesError> {
         let d = self.file.entry(de).ok_or_else(|| {
@@ -187,6 +199,26 @@ impl<'a> Decoder<'a> {
     /// A model-space curve as a list of NURBS segments (a composite curve gives several),
     /// with transformations applied.
     pub fn curve(&self, de: i64, from: &Directory, depth: usize) -> Result<Vec<Curve>, IgesError> {
+        if let Some(c) = self.memo.borrow().get(&de) {
+            return Ok(c.clone());
+        }
+        if !self.busy.borrow_mut().insert(de) {
+            return Err(IgesError::at(
+                from.line,
+                format!("entity {} at DE {}: curve DE {de} contains itself (through its members)", from.kind, from.de),
+            ));
+        }
+        let result = self.curve_uncached(de, from, depth);
+        self.busy.borrow_mut().remove(&de);
+        let c = result?;
+        if c.len() > MAX_SEGMENTS {
+            return Err(IgesError::at(from.line, format!("curve DE {de} has more than {MAX_SEGMENTS} segments")));
+        }
+        self.memo.borrow_mut().insert(de, c.clone());
+        Ok(c)
+    }
+
+    fn curve_uncached(&self, de: i64, from: &Directory, depth: usize) -> Result<Vec<Curve>, IgesError> {
         if depth > MAX_DEPTH {
             return Err(IgesError::at(from.line, format!("entity {} at DE {}: curves nested deeper than {MAX_DEPTH} (a composite curve that contains itself?)", from.kind, from.de)));
         }
@@ -203,6 +235,9 @@ impl<'a> Decoder<'a> {
                         return Err(p.fail(1 + k, "a composite curve contains itself"));
                     }
                     out.extend(self.curve(ptr, d, depth + 1)?);
+                    if out.len() > MAX_SEGMENTS {
+                        return Err(p.fail(1 + k, format!("the composite curve has more than {MAX_SEGMENTS} segments")));
+                    }
                 }
                 out
             }
@@ -223,6 +258,12 @@ impl<'a> Decoder<'a> {
         // A composite's own matrix applies after those of its members.
         if let Some(m) = self.transform_of(d)? {
             segments = segments.iter().map(|c| c.transformed(&m)).collect();
+        }
+        if !segments.iter().all(Curve::is_finite) {
+            return Err(IgesError::at(
+                d.line,
+                format!("entity {} at DE {}: its coordinates overflow (after its transformation)", d.kind, d.de),
+            ));
         }
         Ok(segments)
     }
@@ -275,6 +316,22 @@ impl<'a> Decoder<'a> {
 
     /// A surface, with its transformation applied.
     pub fn surface(&self, de: i64, from: &Directory) -> Result<SurfaceDef, IgesError> {
+        let def = self.surface_unchecked(de, from)?;
+        let ok = match &def {
+            SurfaceDef::Nurbs { surface, .. } => surface.is_finite(),
+            SurfaceDef::Plane { normal, point } => normal.iter().chain(point.coords.iter()).all(|c| c.is_finite()),
+        };
+        if !ok {
+            let d = self.file.entry(de).map_or(from.line, |d| d.line);
+            return Err(IgesError::at(
+                d,
+                format!("entity at DE {de}: its coordinates overflow (after its transformation)"),
+            ));
+        }
+        Ok(def)
+    }
+
+    fn surface_unchecked(&self, de: i64, from: &Directory) -> Result<SurfaceDef, IgesError> {
         let p = self.params(de, from)?;
         let d = p.d;
         let m = self.transform_of(d)?;
@@ -294,6 +351,11 @@ impl<'a> Decoder<'a> {
                 let [profile] = gen.as_slice() else {
                     return Err(p.fail(1, format!("a generatrix of {} segments is not supported yet (only a single curve)", gen.len())));
                 };
+                let (k0, k1) = profile.nurbs().knots_domain();
+                let (r0, r1) = profile.range();
+                if (r0 - k0).abs() > 1e-12 * (k1 - k0) || (r1 - k1).abs() > 1e-12 * (k1 - k0) {
+                    return Err(p.fail(1, "a generatrix used over part of its knot range (V0, V1) is not supported yet"));
+                }
                 let (a, b) = axis.ends();
                 let dir = b - a;
                 if dir.norm() == 0.0 || !(ta > sa) || ta - sa > 2.0 * PI + 1e-9 {

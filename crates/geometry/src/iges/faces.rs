@@ -129,11 +129,11 @@ impl FaceReader<'_> {
                         for (_, q) in pc.sample(16) {
                             let x = surface.point(q.x, q.y);
                             let d = l.model.iter().map(|c| c.closest_point(&x).distance).fold(f64::INFINITY, f64::min);
-                            worst = worst.max(d);
+                            worst = if d.is_nan() { f64::NAN } else { worst.max(d) };
                         }
                     }
                 }
-                if worst <= self.tol.pcurve {
+                if worst <= self.tol.pcurve && !worst.is_nan() {
                     usable = true;
                     coedges = param.iter().map(|pc| RawCoedge { pcurve: pc.clone(), curve: None }).collect();
                 } else {
@@ -155,7 +155,7 @@ impl FaceReader<'_> {
                     coedges.push(RawCoedge { pcurve: pc, curve: Some(c.clone()) });
                 }
             }
-            close_in_parameter_space(&mut coedges);
+            close_in_parameter_space(&mut coedges, surface, self.tol.sew);
             out.push(RawLoop { coedges });
         }
         Ok(out)
@@ -210,9 +210,21 @@ impl FaceReader<'_> {
                     ));
                 }
                 // Keep the plane's origin near the face.
+                // Origin: the foot on the plane of the first curve's start (keeps the patch near the
+                // face). Curves off the plane are projected onto it; say so when they are far.
                 let first = model_loops[0][0].point(model_loops[0][0].range().0);
-                let origin = point + normal * normal.dot(&(first - point)) + (first - point)
-                    - normal * normal.dot(&(first - point));
+                let origin = first - normal * normal.dot(&(first - point));
+                let off = model_loops
+                    .iter()
+                    .flatten()
+                    .flat_map(|c| c.sample(16))
+                    .map(|(_, x)| normal.dot(&(x - point)).abs())
+                    .fold(0.0, f64::max);
+                if off > self.tol.pcurve {
+                    self.notes.push(format!(
+                        "{what}: its trimming curves lie up to {off:.3e} off its plane; projected onto the plane"
+                    ));
+                }
                 let f = planar_face(origin, e1, e2, model_loops, tag, "plane", what.clone());
                 if f.is_none() {
                     self.notes.push(format!("{what}: the trimming curves enclose no area; face skipped"));
@@ -276,9 +288,10 @@ fn orient_chain(segs: &mut [Curve]) {
     }
 }
 
-/// Join consecutive parameter-space curves whose ends do not meet (a segment collapsed to a point
-/// in model space, such as a pole, maps to a line in parameter space) by straight segments.
-fn close_in_parameter_space(coedges: &mut Vec<RawCoedge>) {
+/// Join consecutive parameter-space curves whose ends do not meet in (u, v) but do on the surface
+/// (a point in model space, such as a pole, is a line in parameter space) by straight segments.
+/// A gap on the surface is left open, for sewing to report.
+fn close_in_parameter_space(coedges: &mut Vec<RawCoedge>, surface: &crate::Surface, tol: f64) {
     let n = coedges.len();
     if n == 0 {
         return;
@@ -290,7 +303,8 @@ fn close_in_parameter_space(coedges: &mut Vec<RawCoedge>) {
         let end = c.pcurve.ends().1;
         let next_start = coedges[(k + 1) % n].pcurve.ends().0;
         out.push(c);
-        if (end - next_start).norm() > 1e-9 * ext {
+        let on_surface = (surface.point(end.x, end.y) - surface.point(next_start.x, next_start.y)).norm();
+        if (end - next_start).norm() > 1e-9 * ext && on_surface <= tol {
             out.push(RawCoedge {
                 pcurve: Curve::line(Point3::new(end.x, end.y, 0.0), Point3::new(next_start.x, next_start.y, 0.0)),
                 curve: None,

@@ -327,7 +327,7 @@ pub fn tokenize(records: &[(usize, String)], delim: char, term: char) -> Result<
                 .parse()
                 .map_err(|_| IgesError::at(line, "bad Hollerith count"))?;
             let s0 = j + 1;
-            if s0 + count > n {
+            if count > n.saturating_sub(s0) {
                 return Err(IgesError::at(
                     line,
                     format!("Hollerith string of {count} characters runs past the end of the entity's parameters"),

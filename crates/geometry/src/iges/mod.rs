@@ -124,7 +124,7 @@ pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> 
     let file = file::IgesFile::parse(text)?;
     // Surfaces used by trimmed/bounded surfaces are not faces by themselves.
     let mut used_surfaces: HashSet<usize> = HashSet::new();
-    let dec = entity::Decoder { file: &file };
+    let dec = entity::Decoder::new(&file);
     for d in &file.directory {
         if d.kind == 143 || d.kind == 144 {
             let p = dec.params(d.de as i64, d)?;
@@ -135,7 +135,7 @@ pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> 
         }
     }
     let mut reader = faces::FaceReader {
-        dec: entity::Decoder { file: &file },
+        dec: entity::Decoder::new(&file),
         tol: Tolerances::for_model(1.0, None),
         notes: Vec::new(),
         options,

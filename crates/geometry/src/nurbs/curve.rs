@@ -43,7 +43,11 @@ impl Curve {
             if !p.coords.iter().all(|c| c.is_finite()) {
                 return Err(NurbsError::NotFinite(format!("control point {i}")));
             }
-            cps.push(Point4::new(p.x * w, p.y * w, p.z * w, w));
+            let h = Point4::new(p.x * w, p.y * w, p.z * w, w);
+            if !h.coords.iter().all(|c| c.is_finite()) {
+                return Err(NurbsError::NotFinite(format!("weighted control point {i}")));
+            }
+            cps.push(h);
         }
         let (d0, d1) = (knots[degree], knots[n]);
         let (t0, t1) = range.unwrap_or((d0, d1));
@@ -284,7 +288,7 @@ impl Curve {
         let mut cuts = vec![self.t0];
         cuts.extend(self.breaks());
         cuts.push(self.t1);
-        let per = per_span.max(1) * if self.degree() > 1 { 1 } else { 0 } + 1;
+        let per = per_span.max(1);
         let mut out = Vec::with_capacity(cuts.len() * per);
         for w in cuts.windows(2) {
             for k in 0..per {
@@ -310,6 +314,11 @@ impl Curve {
     pub fn bbox(&self) -> Aabb {
         let pts: Vec<Point3> = self.nurbs.dehomogenized_control_points();
         Aabb::from_points(&pts)
+    }
+
+    /// True when every (homogeneous) control point is finite.
+    pub fn is_finite(&self) -> bool {
+        self.nurbs.control_points().iter().all(|p| p.coords.iter().all(|c| c.is_finite()))
     }
 
     /// The curve with every control point mapped by the affine map `m` (4 × 4, last row 0 0 0 1).

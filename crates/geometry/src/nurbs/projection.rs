@@ -237,6 +237,10 @@ impl<'a> SurfaceProjector<'a> {
     /// Closest point of the surface to `x`.
     pub fn project(&self, x: &Point3) -> SurfaceProjection {
         let nu = self.us.len();
+        if !x.coords.iter().all(|c| c.is_finite()) {
+            let ((u, _), (v, _)) = self.surface.domain();
+            return SurfaceProjection { u, v, point: self.points[0], distance: f64::NAN };
+        }
         let ((best_idx, best_d2), starts) = self.starts(x);
         let mut result: Option<SurfaceProjection> = None;
         let mut ran: Vec<usize> = Vec::with_capacity(starts.len());

@@ -110,7 +110,11 @@ impl Surface {
                 if !p.coords.iter().all(|c| c.is_finite()) {
                     return Err(NurbsError::NotFinite(format!("control point {k}")));
                 }
-                row.push(Point4::new(p.x * w, p.y * w, p.z * w, w));
+                let h = Point4::new(p.x * w, p.y * w, p.z * w, w);
+                if !h.coords.iter().all(|c| c.is_finite()) {
+                    return Err(NurbsError::NotFinite(format!("weighted control point {k}")));
+                }
+                row.push(h);
             }
         }
         Ok(Surface::from_nurbs(NurbsSurface3D::new(degree.0, degree.1, knots.0, knots.1, cps)))
@@ -271,6 +275,11 @@ impl Surface {
     pub fn bbox(&self) -> Aabb {
         let pts = self.nurbs.dehomogenized_control_points();
         Aabb::from_points(pts.iter().flatten())
+    }
+
+    /// True when every (homogeneous) control point is finite.
+    pub fn is_finite(&self) -> bool {
+        self.nurbs.control_points().iter().flatten().all(|p| p.coords.iter().all(|c| c.is_finite()))
     }
 
     /// The surface with every control point mapped by the affine map `m`.

@@ -423,6 +423,14 @@ impl Case {
         }
         // [layers]
         if let Some(l) = &f.layers {
+            if let FaceSelection::Ids(ids) = &l.faces {
+                if let Some(k) = ids.iter().position(|&id| id < 1) {
+                    return Err(self.error_at(
+                        &[K("layers"), K("faces"), I(k)],
+                        "face ids start at 1 (as `sourcegrid inspect` lists them)",
+                    ));
+                }
+            }
             positive(&[K("layers"), K("first_height")], "first_height", l.first_height)?;
             if !(l.growth_rate >= 1.0 && l.growth_rate.is_finite()) {
                 return Err(self.error_at(
@@ -490,6 +498,39 @@ impl Case {
                 ));
             }
         }
+        let points = [
+            ("center", p.center),
+            ("axis", p.axis),
+            ("min", p.min),
+            ("max", p.max),
+            ("end1", p.end1),
+            ("end2", p.end2),
+            ("origin", p.origin),
+        ];
+        for (k, v) in points {
+            if v.is_some_and(|v| !v.iter().all(|c| c.is_finite())) {
+                return Err(self.error_at(&key(k), format!("`{k}` must be finite numbers")));
+            }
+        }
+        let scalars = [
+            ("major_radius", p.major_radius),
+            ("minor_radius", p.minor_radius),
+            ("root_chord", p.root_chord),
+            ("tip_chord", p.tip_chord),
+            ("span", p.span),
+            ("sweep_deg", p.sweep_deg),
+        ];
+        for (k, v) in scalars
+            .into_iter()
+            .chain([("radius", p.radius.map(|r| r.ends()[0])), ("radius", p.radius.map(|r| r.ends()[1]))])
+        {
+            if v.is_some_and(|v| !v.is_finite()) {
+                return Err(self.error_at(&key(k), format!("`{k}` must be a finite number")));
+            }
+        }
+        if p.axis.is_some_and(|a| a.iter().all(|c| *c == 0.0)) {
+            return Err(self.error_at(&key("axis"), "the axis is the zero vector"));
+        }
         let required: &[&str] = match p.kind.as_str() {
             "wing" => &["naca", "root_chord", "span"],
             "torus" => &["center", "major_radius", "minor_radius"],
@@ -538,6 +579,17 @@ impl Case {
             }
         }
         let has = |k: &str| given.iter().any(|(g, p)| *g == k && *p);
+        let points = [("center", s.center), ("a", s.a), ("b", s.b), ("end1", s.end1), ("end2", s.end2)];
+        for (k, v) in points {
+            if v.is_some_and(|v| !v.iter().all(|c| c.is_finite())) {
+                return Err(self.error_at(&key(k), format!("`{k}` must be finite numbers")));
+            }
+        }
+        for (k, v) in [("radius", &s.radius), ("inner_radius", &s.inner_radius)] {
+            if v.is_some_and(|v| !v.ends().iter().all(|c| c.is_finite())) {
+                return Err(self.error_at(&key(k), format!("`{k}` must be finite")));
+            }
+        }
         let required: &[&str] = match s.kind.as_str() {
             "point" => &["center"],
             "line" => &["a", "b"],
@@ -637,8 +689,10 @@ impl Case {
                 );
             }
             if let Some(d) = st.direction {
-                if !(d.iter().map(|x| x * x).sum::<f64>() > 0.0) {
-                    return Err(self.error_at(&sk("direction"), "the stretching direction is the zero vector"));
+                if !(d.iter().map(|x| x * x).sum::<f64>() > 0.0) || !d.iter().all(|c| c.is_finite()) {
+                    return Err(
+                        self.error_at(&sk("direction"), "the stretching direction must be a finite, non-zero vector")
+                    );
                 }
             }
             if let Some(m) = &st.mode {
