@@ -528,3 +528,47 @@ fn reviewed_hostile_inputs() {
     assert!(m.notes.iter().any(|n| n.contains("off its plane")), "{:?}", m.notes);
     assert!(rel(m.area(), PI) < 1e-9);
 }
+
+/// A cylinder side (120, radius 2, height 3) with a hole bounded by a 100-segment polyline
+/// (126, degree 1) centred at angle `theta`.
+fn cylinder_with_hole(theta: f64) -> f64 {
+    let r = |x: f64| Value::Real(x);
+    let mut w = IgesWriter::new("M", 1e-7);
+    let axis = w.add(110, 0, 0, vec![r(0.), r(0.), r(0.), r(0.), r(0.), r(1.)]);
+    let gen = w.add(110, 0, 0, vec![r(2.), r(0.), r(0.), r(2.), r(0.), r(3.)]);
+    let side = w.add(120, 0, 0, vec![axis.into(), gen.into(), r(0.), r(2.0 * PI)]);
+    let n = 100usize;
+    let pts: Vec<[f64; 3]> = (0..=n)
+        .map(|i| {
+            let s = 2.0 * PI * i as f64 / n as f64;
+            let th = theta + 0.25 * s.cos();
+            [2.0 * th.cos(), 2.0 * th.sin(), 1.5 + 0.5 * s.sin()]
+        })
+        .collect();
+    let mut g: Vec<Value> = vec![(n as i64).into(), 1.into(), 0.into(), 0.into(), 0.into(), 0.into()];
+    g.push(r(0.0));
+    g.extend((0..=n).map(|i| r(i as f64 / n as f64)));
+    g.push(r(1.0));
+    g.extend((0..=n).map(|_| r(1.0)));
+    for p in &pts {
+        g.extend(p.map(r));
+    }
+    g.extend([0., 1., 0., 0., 0.].map(r));
+    let hole = w.add(126, 0, 0, g);
+    let on = w.add(142, 0, 0, vec![0.into(), side.into(), 0.into(), hole.into(), 2.into()]);
+    w.add(144, 0, 0, vec![side.into(), 0.into(), 1.into(), 0.into(), on.into()]);
+    let m = read(&w.finish()).unwrap().model;
+    m.faces[0].area
+}
+
+#[test]
+fn a_hole_across_the_seam_of_a_periodic_surface() {
+    // The same hole centred away from the seam and across it must remove the same area.
+    let away = cylinder_with_hole(PI);
+    let across = cylinder_with_hole(0.0);
+    assert!(rel(across, away) < 1e-8, "{across} vs {away}");
+    // A circle of radius 0.5 (= 2 × 0.25 rad of arc, and 0.5 in z) on the unrolled side: the
+    // polygon of 100 sides removes its area to ~7e-4 (2π²/3n²).
+    let full = 2.0 * PI * 2.0 * 3.0;
+    assert!(((full - away) - PI * 0.5 * 0.5).abs() < 1e-3 * PI * 0.25, "{away}");
+}

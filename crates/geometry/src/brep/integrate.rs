@@ -81,10 +81,11 @@ fn integrate(face: &Face, f: &Integrand) -> Pair {
     let along_u = bu.len() <= bv.len();
     // Inner integral F (along u) or G (along v), span by span, two 8-point rules per span.
     let inner = |u: f64, v: f64| -> Pair {
-        let (a, b, breaks) = if along_u { (u0, u, &bu) } else { (v0, v, &bv) };
+        let (a, b) = if along_u { (u0, u) } else { (v0, v) };
         let (lo, hi) = (a.min(b), a.max(b));
         let mut cuts = vec![lo];
-        cuts.extend(breaks.iter().copied().filter(|&k| k > lo && k < hi));
+        // Knots (of the neighbouring periods too, where a loop is unwrapped across a seam).
+        cuts.extend(s.breaks_between(along_u, lo, hi));
         cuts.push(hi);
         let mut sum = [0.0; 2];
         for w in cuts.windows(2) {

@@ -40,6 +40,7 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
         // Foot points: marching from the previous one (cheap, and continuous across seams); a
         // global search only for the first point or when marching loses the surface.
         let mut uvs: Vec<Point3> = Vec::with_capacity(ts.len());
+        let mut dists: Vec<f64> = Vec::with_capacity(ts.len());
         let mut off_surface: f64 = 0.0;
         for &t in &ts {
             let x = curve.point(t);
@@ -60,6 +61,7 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
                 None => proj.project(&x),
             };
             off_surface = off_surface.max(best.distance);
+            dists.push(best.distance);
             let (mut u, mut v) = (best.u, best.v);
             // Unwrap across a seam: keep the candidate nearest to the previous parameter.
             if let Some(prev) = uvs.last() {
@@ -115,9 +117,17 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
             let j = nalgebra::Matrix2::new(su.dot(&su), su.dot(&sv), su.dot(&sv), sv.dot(&sv));
             let rhs = nalgebra::Vector2::new(su.dot(&dc), sv.dot(&dc));
             let scale = j.trace().max(1e-300);
-            let solved = if j.determinant() > 1e-10 * scale * scale { j.lu().solve(&rhs) } else { None };
+            // The Jacobian maps the curve's tangent to the foot point's only for a curve on the
+            // surface; off it (a chord of a curved face, say) use the nodes' differences.
+            let on_surface = dists[k] <= tol;
+            let solved = if on_surface && j.determinant() > 1e-10 * scale * scale { j.lu().solve(&rhs) } else { None };
             tans.push(match solved {
                 Some(d) => Vector3::new(d.x, d.y, 0.0),
+                None if k > 0 && k + 1 < n => {
+                    let (h0, h1) = (ts[k] - ts[k - 1], ts[k + 1] - ts[k]);
+                    let (s0, s1) = ((uvs[k] - uvs[k - 1]) / h0, (uvs[k + 1] - uvs[k]) / h1);
+                    (s0 * h1 + s1 * h0) / (h0 + h1)
+                }
                 None => {
                     let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
                     (uvs[b] - uvs[a]) / (ts[b] - ts[a]).max(1e-300)

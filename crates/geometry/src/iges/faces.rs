@@ -113,7 +113,7 @@ impl FaceReader<'_> {
     ) -> Result<Vec<RawLoop>, String> {
         let surface = proj.surface();
         let mut out = Vec::new();
-        let fit_tol = (1e-3 * self.tol.sew).max(1e-12 * self.tol.model_size);
+        let fit_tol = (1e-2 * self.tol.sew).max(1e-12 * self.tol.model_size);
         for mut l in loops {
             orient_chain(&mut l.model);
             if let Some(p) = l.param.as_mut() {

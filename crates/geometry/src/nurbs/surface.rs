@@ -12,6 +12,10 @@ pub struct Surface {
     nurbs: NurbsSurface3D<f64>,
     u_range: (f64, f64),
     v_range: (f64, f64),
+    /// Whether the surface closes on itself across its u and v domain ends (a seam): there,
+    /// parameters outside the domain are wrapped by the period, so that a trimming curve
+    /// unwrapped across the seam evaluates on the surface.
+    periodic: (bool, bool),
 }
 
 /// The point and its partial derivatives up to second order at (u, v).
@@ -123,7 +127,58 @@ impl Surface {
     /// Wrap a curvo surface (whole knot domain).
     pub fn from_nurbs(nurbs: NurbsSurface3D<f64>) -> Surface {
         let (u_range, v_range) = nurbs.knots_domain();
-        Surface { nurbs, u_range, v_range }
+        let mut s = Surface { nurbs, u_range, v_range, periodic: (false, false) };
+        s.detect_periodicity();
+        s
+    }
+
+    fn detect_periodicity(&mut self) {
+        self.periodic = (false, false);
+        let (gu, gv) = self.closure_gaps();
+        let size = self.bbox().diagonal().max(1e-300);
+        self.periodic = (gu <= 1e-10 * size, gv <= 1e-10 * size);
+    }
+
+    /// Whether the surface closes on itself in u and in v (a seam).
+    pub fn periodic(&self) -> (bool, bool) {
+        self.periodic
+    }
+
+    /// (u, v) with a periodic direction's parameter wrapped into the domain.
+    pub fn wrap(&self, u: f64, v: f64) -> (f64, f64) {
+        let w = |t: f64, (a, b): (f64, f64), on: bool| {
+            if on && (t < a || t > b) {
+                a + (t - a).rem_euclid(b - a)
+            } else {
+                t
+            }
+        };
+        (w(u, self.u_range, self.periodic.0), w(v, self.v_range, self.periodic.1))
+    }
+
+    /// Knots strictly inside (lo, hi) along u (`along_u`) or v, including, on a periodic surface,
+    /// the knots and domain ends of the neighbouring periods (where the parameter is unwrapped).
+    pub fn breaks_between(&self, along_u: bool, lo: f64, hi: f64) -> Vec<f64> {
+        let (range, knots, periodic) = if along_u {
+            (self.u_range, self.nurbs.u_knots().as_slice(), self.periodic.0)
+        } else {
+            (self.v_range, self.nurbs.v_knots().as_slice(), self.periodic.1)
+        };
+        let mut base: Vec<f64> = knots.iter().copied().filter(|&k| k > range.0 && k < range.1).collect();
+        base.dedup();
+        if !periodic {
+            return base.into_iter().filter(|&k| k > lo && k < hi).collect();
+        }
+        base.push(range.0);
+        let p = range.1 - range.0;
+        let (k0, k1) = (((lo - range.0) / p).floor() as i64 - 1, ((hi - range.0) / p).ceil() as i64 + 1);
+        let mut out = Vec::new();
+        for k in k0.max(-64)..=k1.min(64) {
+            out.extend(base.iter().map(|b| b + k as f64 * p).filter(|&t| t > lo && t < hi));
+        }
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
     }
 
     /// The bilinear patch through four corners: S(0,0) = p00, S(1,0) = p10, S(0,1) = p01,
@@ -143,6 +198,7 @@ impl Surface {
         if u0 < u1 && v0 < v1 {
             self.u_range = (u0, u1);
             self.v_range = (v0, v1);
+            self.detect_periodicity();
         }
         self
     }
@@ -185,6 +241,7 @@ impl Surface {
 
     /// S(u, v).
     pub fn point(&self, u: f64, v: f64) -> Point3 {
+        let (u, v) = self.wrap(u, v);
         self.nurbs.point_at(u, v)
     }
 
@@ -214,6 +271,7 @@ impl Surface {
     }
 
     fn eval(&self, u: f64, v: f64, order: usize) -> [Vector3; 6] {
+        let (u, v) = self.wrap(u, v);
         let n = &self.nurbs;
         super::eval::surface_derivatives(
             n.control_points(),
