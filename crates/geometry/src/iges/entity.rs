@@ -153,6 +153,22 @@ impl<'a> Decoder<'a> {
         Ok(Params { list: self.file.parameters(d)?, d })
     }
 
+    /// The parameters of the entity at `de`, which must be of type `kind` (`what` names the
+    /// pointer in the error).
+    pub fn params_of(&self, de: i64, from: &Directory, kind: i64, what: &str) -> Result<Params<'a>, IgesError> {
+        let p = self.params(de, from)?;
+        if p.d.kind != kind {
+            return Err(IgesError::at(
+                from.line,
+                format!(
+                    "entity {} at DE {}: its {what} pointer {de} is an entity {}, not a {kind}",
+                    from.kind, from.de, p.d.kind
+                ),
+            ));
+        }
+        Ok(p)
+    }
+
     /// The full transformation of an entity: its own matrix composed with the chain of matrices
     /// that matrix refers to (x ↦ T_n(…T_1(x))).
     pub fn transform_of(&self, d: &Directory) -> Result<Option<Matrix4<f64>>, IgesError> {
@@ -163,16 +179,7 @@ impl<'a> Decoder<'a> {
             if at == 0 {
                 return Ok(m);
             }
-            let p = self.params(at, from)?;
-            if p.d.kind != 124 {
-                return Err(IgesError::at(
-                    from.line,
-                    format!(
-                        "entity {} at DE {}: its transformation pointer {at} is an entity {}, not a 124",
-                        from.kind, from.de, p.d.kind
-                    ),
-                ));
-            }
+            let p = self.params_of(at, from, 124, "transformation")?;
             p.need(12, "a transformation matrix (124)")?;
             let mut r = [[0.0; 3]; 3];
             let mut t = [0.0; 3];

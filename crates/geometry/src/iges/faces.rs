@@ -38,16 +38,7 @@ fn flat(c: &Curve) -> Curve {
 impl FaceReader<'_> {
     /// Loop of a curve on a parametric surface (142).
     fn curve_on_surface(&self, de: i64, from: &Directory) -> Result<IgesLoop, IgesError> {
-        let p = self.dec.params(de, from)?;
-        if p.d.kind != 142 {
-            return Err(IgesError::at(
-                from.line,
-                format!(
-                    "entity {} at DE {}: trimming curve pointer {de} is an entity {}, not a 142",
-                    from.kind, from.de, p.d.kind
-                ),
-            ));
-        }
+        let p = self.dec.params_of(de, from, 142, "trimming curve")?;
         p.need(5, "a curve on a parametric surface (142)")?;
         let (b, c) = (p.int(2, "parameter curve pointer")?, p.int(3, "model curve pointer")?);
         let model = if c != 0 { self.dec.curve(c, p.d, 1)? } else { Vec::new() };
@@ -60,16 +51,7 @@ impl FaceReader<'_> {
 
     /// Loop of a boundary entity (141).
     fn boundary(&self, de: i64, from: &Directory) -> Result<IgesLoop, IgesError> {
-        let p = self.dec.params(de, from)?;
-        if p.d.kind != 141 {
-            return Err(IgesError::at(
-                from.line,
-                format!(
-                    "entity {} at DE {}: boundary pointer {de} is an entity {}, not a 141",
-                    from.kind, from.de, p.d.kind
-                ),
-            ));
-        }
+        let p = self.dec.params_of(de, from, 141, "boundary")?;
         p.need(4, "a boundary (141)")?;
         let n = p.count(3, p.len(), "number of curves")?;
         let mut model = Vec::new();
