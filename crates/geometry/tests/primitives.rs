@@ -11,7 +11,7 @@ use geometry::tolerance::Tolerances;
 use geometry::{Model, Point3, Tag, Vector3};
 
 fn model(faces: Vec<RawFace>) -> Model {
-    let size = faces.iter().fold(geometry::Aabb::empty(), |b, f| b.union(&f.surface.bbox())).diagonal();
+    let size = RawFace::extent(&faces).diagonal();
     let m =
         sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new());
     m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));

@@ -112,7 +112,7 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
             }
             faces.extend(f);
         }
-        let size = faces.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox())).diagonal();
+        let size = RawFace::extent(&faces).diagonal();
         sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new())
     };
     // [[geometry.tag]]: rename faces by id.

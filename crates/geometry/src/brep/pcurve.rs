@@ -32,8 +32,7 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
     let surface = proj.surface();
     let ((u0, u1), (v0, v1)) = surface.domain();
     let (pu, pv) = (u1 - u0, v1 - v0);
-    let (gap_u, gap_v) = surface.closure_gaps();
-    let periodic = (gap_u <= tol, gap_v <= tol);
+    let periodic = surface.periodic();
     let mut per_span = 4;
     loop {
         let ts = curve.sample_parameters(per_span);

@@ -56,6 +56,11 @@ pub struct RawFace {
 }
 
 impl RawFace {
+    /// The box holding all `faces` (their control nets): the model size tolerances derive from.
+    pub fn extent(faces: &[RawFace]) -> crate::Aabb {
+        faces.iter().fold(crate::Aabb::empty(), |b, f| b.union(&f.surface.bbox()))
+    }
+
     /// A face covering the whole domain of `surface`: one loop of the four iso-parameter sides.
     pub fn untrimmed(surface: Surface, tag: usize, kind: &str, origin: String) -> RawFace {
         let ((u0, u1), (v0, v1)) = surface.domain();

@@ -107,12 +107,7 @@ impl Curve {
     pub fn interpolate(points: &[Point3]) -> Result<Curve, NurbsError> {
         use curvo::prelude::Interpolation;
         // Repeated points would give a zero chord-length step (and NaN knots).
-        let mut pts: Vec<Point3> = Vec::with_capacity(points.len());
-        for p in points {
-            if pts.last().is_none_or(|q: &Point3| (p - q).norm() > 0.0) {
-                pts.push(*p);
-            }
-        }
+        let pts = distinct(points);
         let degree = 3.min(pts.len().saturating_sub(1)).max(1);
         if pts.len() < 2 {
             return Err(NurbsError::TooFewControlPoints { degree, count: pts.len() });
@@ -134,12 +129,7 @@ impl Curve {
     /// s_k = (Σ_{i≤k} |p_i − p_{i−1}|) / total. Local and O(n) — unlike global interpolation,
     /// which solves a dense system — and exact for straight lines.
     pub fn hermite(points: &[Point3]) -> Result<Curve, NurbsError> {
-        let mut pts: Vec<Point3> = Vec::with_capacity(points.len());
-        for p in points {
-            if pts.last().is_none_or(|q: &Point3| (p - q).norm() > 0.0) {
-                pts.push(*p);
-            }
-        }
+        let pts = distinct(points);
         let n = pts.len();
         if n < 2 {
             return Err(NurbsError::TooFewControlPoints { degree: 3, count: n });
@@ -162,19 +152,7 @@ impl Curve {
         }
         tan[0] = slope[0] * 2.0 - tan[1];
         tan[n - 1] = slope[n - 2] * 2.0 - tan[n - 2];
-        let mut cps = vec![pts[0]];
-        let mut knots = vec![0.0; 4];
-        for k in 0..n - 1 {
-            cps.push(pts[k] + tan[k] * (h[k] / 3.0));
-            cps.push(pts[k + 1] - tan[k + 1] * (h[k] / 3.0));
-            cps.push(pts[k + 1]);
-            if k + 1 < n - 1 {
-                knots.extend([s[k + 1]; 3]);
-            }
-        }
-        knots.extend([1.0; 4]);
-        let w = vec![1.0; cps.len()];
-        Curve::from_raw(3, knots, &w, &cps, None)
+        Curve::hermite_with_tangents(&s, &pts, &tan)
     }
 
     /// The C¹ piecewise-cubic with the given nodes `points[k]` at parameters `params[k]`
@@ -327,6 +305,17 @@ impl Curve {
         c.nurbs.transform(m);
         c
     }
+}
+
+/// `points` without consecutive repeats.
+fn distinct(points: &[Point3]) -> Vec<Point3> {
+    let mut pts: Vec<Point3> = Vec::with_capacity(points.len());
+    for p in points {
+        if pts.last().is_none_or(|q: &Point3| (p - q).norm() > 0.0) {
+            pts.push(*p);
+        }
+    }
+    pts
 }
 
 #[cfg(test)]

@@ -127,7 +127,6 @@ impl<'a> SurfaceProjector<'a> {
             j = j1;
         }
         let size = surface.bbox().diagonal().max(1e-300);
-        let (gu, gv) = surface.closure_gaps();
         let mut collapsed = vec![false; points.len()];
         for j in 0..nv {
             if (1..nu).all(|i| (points[i + j * nu] - points[j * nu]).norm() <= 1e-12 * size) {
@@ -145,7 +144,7 @@ impl<'a> SurfaceProjector<'a> {
             vs,
             points,
             blocks,
-            periodic: (gu < 1e-9 * size, gv < 1e-9 * size),
+            periodic: surface.periodic(),
             size,
             collapsed,
             cuts: (with_ends(u0, &bu, u1), with_ends(v0, &bv, v1)),

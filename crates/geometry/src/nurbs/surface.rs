@@ -136,7 +136,7 @@ impl Surface {
         self.periodic = (false, false);
         let (gu, gv) = self.closure_gaps();
         let size = self.bbox().diagonal().max(1e-300);
-        self.periodic = (gu <= 1e-10 * size, gv <= 1e-10 * size);
+        self.periodic = (gu <= 1e-9 * size, gv <= 1e-9 * size);
     }
 
     /// Whether the surface closes on itself in u and in v (a seam).
