@@ -1,5 +1,34 @@
-//! The sizing field of Pirzadeh (2010): sources, the growth law (eqs. 4–5), the combination
-//! rules (eq. 6), the anisotropic metric and the bounding-box auxiliary sources (eqs. 8–9).
+//! The sizing field of Pirzadeh (2010): sources, the growth law, the combination rules, the
+//! anisotropic metric, the bounding-box auxiliary sources and a source index.
 //!
-//! Not yet implemented: this crate is filled by the sizing-field issue (#3). The case file's
-//! `[[source]]` tables are already parsed and validated by the `sourcegrid` binary.
+//! * [`growth`] — eqs. (3)–(5), Δs(r) = Δs₀(1 + Γ/a)^η.
+//! * [`source`] — point, line, sphere, cylinder/cone (solid or hollow, nine projection zones),
+//!   surface (curvature eq. 7, corner values, cells across the shortest edge, Γ_s smoothing).
+//! * [`size`] — the answer at a point (h, H, d, metric M) and the combination of eq. (6).
+//! * [`bbox`] — the paper's bounding boxes (eqs. 8–9, Table 1): `paper`, `footpoint`, `direct`.
+//! * [`index`] — a bounding-volume hierarchy that finds the minimum spacing without evaluating
+//!   every source.
+//! * [`nearest`] — a static point tree (the boxes' stored foot points).
+//! * [`field`] — [`SizingField`], all of it together.
+//!
+//! Reference: S. Z. Pirzadeh, "Advanced Unstructured Grid Generation for Complex Aerodynamic
+//! Applications", AIAA Journal 48(5), 2010. Equation numbers in the docs are the paper's.
+#![warn(missing_docs)]
+
+pub mod bbox;
+pub mod error;
+pub mod field;
+pub mod growth;
+pub mod index;
+pub mod nearest;
+pub mod size;
+pub mod source;
+
+pub use bbox::BoxMode;
+pub use error::SizingError;
+pub use field::{SizingField, SizingParams};
+pub use growth::Growth;
+pub use size::{combine, Bounds, Contribution, Size};
+pub use source::{
+    ConeSource, Direction, LineSource, PointSource, Source, SphereSource, Stretch, SurfaceOptions, SurfaceSource,
+};

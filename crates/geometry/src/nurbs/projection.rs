@@ -6,6 +6,8 @@
 //! sample and from the nearest sample of a different region; the better result wins, and a result
 //! worse than the best sample is never returned (the sample itself is returned instead).
 
+use std::borrow::Cow;
+
 use super::{Curve, Surface};
 use crate::{Aabb, Point3};
 
@@ -47,7 +49,7 @@ type Block = (Aabb, (usize, usize), (usize, usize));
 /// Precomputed samples of one surface for repeated closest-point queries.
 #[derive(Clone, Debug)]
 pub struct SurfaceProjector<'a> {
-    surface: &'a Surface,
+    surface: Cow<'a, Surface>,
     us: Vec<f64>,
     vs: Vec<f64>,
     /// Sample points, index i + j·us.len().
@@ -96,6 +98,16 @@ fn grid_parameters(range: (f64, f64), breaks: &[f64], degree: usize) -> Vec<f64>
 impl<'a> SurfaceProjector<'a> {
     /// Sample `surface` for projection.
     pub fn new(surface: &'a Surface) -> Self {
+        Self::build(Cow::Borrowed(surface))
+    }
+
+    /// A projector that owns its surface (for structures that keep projectors, such as the
+    /// sizing field's surface sources).
+    pub fn owned(surface: Surface) -> SurfaceProjector<'static> {
+        SurfaceProjector::build(Cow::Owned(surface))
+    }
+
+    fn build(surface: Cow<'a, Surface>) -> Self {
         let ((u0, u1), (v0, v1)) = surface.domain();
         let (bu, bv) = surface.breaks();
         let (du, dv) = surface.degree();
@@ -138,13 +150,14 @@ impl<'a> SurfaceProjector<'a> {
                 (0..nv).for_each(|j| collapsed[i + j * nu] = true);
             }
         }
+        let periodic = surface.periodic();
         SurfaceProjector {
             surface,
             us,
             vs,
             points,
             blocks,
-            periodic: surface.periodic(),
+            periodic,
             size,
             collapsed,
             cuts: (with_ends(u0, &bu, u1), with_ends(v0, &bv, v1)),
@@ -152,8 +165,8 @@ impl<'a> SurfaceProjector<'a> {
     }
 
     /// The surface this projector samples.
-    pub fn surface(&self) -> &'a Surface {
-        self.surface
+    pub fn surface(&self) -> &Surface {
+        &self.surface
     }
 
     /// The sample points (for tests and diagnostics).
@@ -353,7 +366,7 @@ impl<'a> SurfaceProjector<'a> {
     /// Bounded, damped Newton iterations on f(u, v) = ½|S(u, v) − x|² inside the box
     /// [ub.0, ub.1] × [vb.0, vb.1], with an active set for the bounds.
     fn newton_in_span(&self, x: &Point3, u: f64, v: f64, ub: (f64, f64), vb: (f64, f64)) -> SurfaceProjection {
-        let s = self.surface;
+        let s = &*self.surface;
         let ((da, db), (dc, dd)) = s.domain();
         let (du, dv) = (db - da, dd - dc);
         // At an interior knot the derivatives belong to the span on its right; keep the search a

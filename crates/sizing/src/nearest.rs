@@ -1,0 +1,98 @@
+//! A static tree of points for nearest-neighbour queries (the stored foot points of a bounding
+//! box). Median splits along the widest axis, leaves of a few points, each node with its box;
+//! the search descends the nearer child first and skips nodes farther than the best found.
+
+use geometry::{Aabb, Point3};
+
+const LEAF: usize = 8;
+
+#[derive(Clone, Debug)]
+struct Node {
+    bounds: Aabb,
+    /// Leaf: range of `order`; inner: (left, right) children.
+    leaf: bool,
+    a: u32,
+    b: u32,
+}
+
+/// Points with a nearest-point query.
+#[derive(Clone, Debug, Default)]
+pub struct PointTree {
+    points: Vec<Point3>,
+    order: Vec<u32>,
+    nodes: Vec<Node>,
+}
+
+impl PointTree {
+    /// A tree of `points` (their indices are what [`PointTree::nearest`] returns).
+    pub fn new(points: Vec<Point3>) -> PointTree {
+        let mut t = PointTree { order: (0..points.len() as u32).collect(), points, nodes: Vec::new() };
+        if !t.points.is_empty() {
+            let n = t.points.len();
+            t.build(0, n);
+        }
+        t
+    }
+
+    fn build(&mut self, lo: usize, hi: usize) -> u32 {
+        let bounds = Aabb::from_points(self.order[lo..hi].iter().map(|&i| &self.points[i as usize]));
+        let id = self.nodes.len() as u32;
+        self.nodes.push(Node { bounds, leaf: true, a: lo as u32, b: hi as u32 });
+        if hi - lo > LEAF {
+            let e = bounds.max - bounds.min;
+            let axis = if e.x >= e.y && e.x >= e.z {
+                0
+            } else if e.y >= e.z {
+                1
+            } else {
+                2
+            };
+            let mid = (lo + hi) / 2;
+            let pts = &self.points;
+            self.order[lo..hi].select_nth_unstable_by(mid - lo, |a, b| {
+                pts[*a as usize][axis].total_cmp(&pts[*b as usize][axis]).then(a.cmp(b))
+            });
+            let l = self.build(lo, mid);
+            let r = self.build(mid, hi);
+            let n = &mut self.nodes[id as usize];
+            (n.leaf, n.a, n.b) = (false, l, r);
+        }
+        id
+    }
+
+    /// The index of the point nearest to x and its distance (None when empty). Ties go to the
+    /// lowest index, so the answer does not depend on the tree's shape.
+    pub fn nearest(&self, x: &Point3) -> Option<(usize, f64)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let mut best = (u32::MAX, f64::INFINITY);
+        let mut stack = [(0u32, 0.0f64); 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (id, d2) = stack[top];
+            if d2 > best.1 {
+                continue;
+            }
+            let n = &self.nodes[id as usize];
+            if n.leaf {
+                for &i in &self.order[n.a as usize..n.b as usize] {
+                    let d = (self.points[i as usize] - x).norm_squared();
+                    if d < best.1 || (d == best.1 && i < best.0) {
+                        best = (i, d);
+                    }
+                }
+            } else {
+                let (l, r) = (n.a, n.b);
+                let dl = self.nodes[l as usize].bounds.distance(x).powi(2);
+                let dr = self.nodes[r as usize].bounds.distance(x).powi(2);
+                let (near, far) = if dl <= dr { ((l, dl), (r, dr)) } else { ((r, dr), (l, dl)) };
+                stack[top] = far;
+                stack[top + 1] = near;
+                top += 2;
+            }
+        }
+        Some((best.0 as usize, best.1.sqrt()))
+    }
+}

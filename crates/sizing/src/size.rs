@@ -1,0 +1,195 @@
+//! The answer of the sizing field at a point: primary spacing h, secondary spacing H along a
+//! direction d, and the metric tensor M = ddᵀ/H² + (I − ddᵀ)/h² (SPEC §2 "Metric").
+//!
+//! Also the combination of the sources' contributions: the minimum for h (clamped to
+//! [Δs_min, Δs_max]) and the inverse-distance weighting of eq. (6) for the stretching.
+
+use geometry::Vector3;
+use nalgebra::Matrix3;
+
+/// Sizing at one point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Size {
+    /// h, the primary spacing (across the stretching, or in every direction when isotropic).
+    pub spacing: f64,
+    /// H, the spacing along `direction` (equal to `spacing` when isotropic).
+    pub secondary: f64,
+    /// d, the unit stretching direction; zero when isotropic.
+    pub direction: Vector3,
+}
+
+impl Size {
+    /// An isotropic size h.
+    pub fn isotropic(h: f64) -> Size {
+        Size { spacing: h, secondary: h, direction: Vector3::zeros() }
+    }
+
+    /// True when there is no stretching direction.
+    pub fn is_isotropic(&self) -> bool {
+        self.direction == Vector3::zeros()
+    }
+
+    /// M = ddᵀ/H² + (I − ddᵀ)/h².
+    pub fn metric(&self) -> Matrix3<f64> {
+        let h2 = 1.0 / (self.spacing * self.spacing);
+        let dd = self.direction * self.direction.transpose();
+        let big = 1.0 / (self.secondary * self.secondary);
+        Matrix3::identity() * h2 + dd * (big - h2)
+    }
+
+    /// The metric length of a vector e at this point, √(eᵀMe).
+    pub fn length(&self, e: &Vector3) -> f64 {
+        let along = self.direction.dot(e);
+        let across2 = (e.norm_squared() - along * along).max(0.0);
+        (across2 / (self.spacing * self.spacing) + along * along / (self.secondary * self.secondary)).sqrt()
+    }
+}
+
+/// What one source says at a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contribution {
+    /// rᵢ, the shortest distance from the point to the source (0 inside a volume source).
+    pub distance: f64,
+    /// Δsᵢ(rᵢ), the source's spacing grown to the point (eq. 4).
+    pub spacing: f64,
+    /// ρᵢ = ΔS₀ᵢ/Δs₀ᵢ (1 for an isotropic source).
+    pub ratio: f64,
+    /// dᵢ, the unit stretching direction (zero for an isotropic source).
+    pub direction: Vector3,
+}
+
+/// Bounds on the primary spacing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// Δs_min.
+    pub min: f64,
+    /// Δs_max.
+    pub max: f64,
+}
+
+impl Bounds {
+    /// clamp(h, Δs_min, Δs_max).
+    #[inline]
+    pub fn clamp(&self, h: f64) -> f64 {
+        h.max(self.min).min(self.max)
+    }
+}
+
+/// Combine contributions (SPEC §2 "Combination"):
+/// h = clamp(minᵢ Δsᵢ); ρ̄ = Σwᵢρᵢ/Σwᵢ with wᵢ = 1/rᵢ (eq. 6; sources at rᵢ = 0 decide alone,
+/// averaged with equal weights); d = the principal eigenvector of Σwᵢ(ρᵢ − 1)dᵢdᵢᵀ; H = ρ̄·h.
+pub fn combine(contributions: &[Contribution], bounds: Bounds) -> Size {
+    let mut acc = Accumulator::new();
+    for c in contributions {
+        acc.add(c);
+    }
+    acc.finish(bounds)
+}
+
+/// Weighted sums of eq. (6) over one class of sources.
+#[derive(Clone, Copy, Debug)]
+struct Sums {
+    count: usize,
+    w: f64,
+    wr: f64,
+    tensor: Matrix3<f64>,
+    voters: usize,
+    single: Vector3,
+}
+
+impl Sums {
+    const ZERO: Sums = Sums {
+        count: 0,
+        w: 0.0,
+        wr: 0.0,
+        tensor: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        voters: 0,
+        single: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    fn add(&mut self, w: f64, c: &Contribution) {
+        self.count += 1;
+        self.w += w;
+        self.wr += w * c.ratio;
+        if c.ratio != 1.0 && c.direction != Vector3::zeros() {
+            self.tensor += c.direction * c.direction.transpose() * (w * (c.ratio - 1.0));
+            self.voters += 1;
+            self.single = c.direction;
+        }
+    }
+}
+
+/// The combination of eq. (6) accumulated one contribution at a time (no allocation per query).
+#[derive(Clone, Copy, Debug)]
+pub struct Accumulator {
+    h: f64,
+    /// Sources at distance 0 (they decide alone).
+    at_zero: Sums,
+    /// Sources at distance > 0, weighted 1/r.
+    away: Sums,
+}
+
+impl Default for Accumulator {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Accumulator {
+    /// No contribution yet.
+    pub fn new() -> Self {
+        Accumulator { h: f64::INFINITY, at_zero: Sums::ZERO, away: Sums::ZERO }
+    }
+
+    /// Add one source's contribution.
+    #[inline]
+    pub fn add(&mut self, c: &Contribution) {
+        self.h = self.h.min(c.spacing);
+        if c.distance <= 0.0 {
+            self.at_zero.add(1.0, c);
+        } else if c.distance.is_finite() {
+            self.away.add(1.0 / c.distance, c);
+        }
+    }
+
+    /// The size: h clamped to the bounds, the averaged stretching.
+    pub fn finish(&self, bounds: Bounds) -> Size {
+        let h = bounds.clamp(self.h);
+        let s = if self.at_zero.count > 0 { &self.at_zero } else { &self.away };
+        if s.voters == 0 || !(s.w > 0.0) {
+            return Size::isotropic(h);
+        }
+        let ratio = s.wr / s.w;
+        let direction = if s.voters == 1 { s.single } else { principal_direction(&s.tensor) };
+        if direction == Vector3::zeros() || ratio == 1.0 {
+            return Size::isotropic(h);
+        }
+        Size { spacing: h, secondary: ratio * h, direction: canonical(direction) }
+    }
+}
+
+/// The unit eigenvector of the eigenvalue of largest magnitude of a symmetric matrix (zero when
+/// the matrix is zero).
+fn principal_direction(t: &Matrix3<f64>) -> Vector3 {
+    let eig = t.symmetric_eigen();
+    let mut k = 0;
+    for i in 1..3 {
+        if eig.eigenvalues[i].abs() > eig.eigenvalues[k].abs() {
+            k = i;
+        }
+    }
+    if eig.eigenvalues[k] == 0.0 {
+        return Vector3::zeros();
+    }
+    eig.eigenvectors.column(k).normalize()
+}
+
+/// A direction is sign-free: report the one whose largest component is positive.
+fn canonical(d: Vector3) -> Vector3 {
+    let k = d.iamax();
+    if d[k] < 0.0 {
+        -d
+    } else {
+        d
+    }
+}

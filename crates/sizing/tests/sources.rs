@@ -1,0 +1,295 @@
+//! Every source kind against hand-computed values, in every projection zone; the growth law
+//! against its closed forms; the combination of eq. (6).
+
+use geometry::{Point3, Vector3};
+use proptest::prelude::*;
+use sizing::bbox::{element, zone};
+use sizing::{
+    combine, Bounds, BoxMode, ConeSource, Contribution, Direction, Growth, LineSource, PointSource, SizingField,
+    SizingParams, Source, SphereSource, Stretch,
+};
+
+const G: Growth = Growth { gamma: 0.1, omega: 0.0, mean_spacing: 1.0 };
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs().max(1e-300)
+}
+
+fn p(x: f64, y: f64, z: f64) -> Point3 {
+    Point3::new(x, y, z)
+}
+
+/// A field of one source with wide bounds, Γ = 0.1, Ω = 0.
+fn field(s: Source) -> SizingField {
+    let mut params = SizingParams::new(1e-9, 1e9);
+    params.mean_spacing = Some(1.0);
+    SizingField::new(params, vec![s]).unwrap()
+}
+
+// ---- growth law (eqs. 4–5) ----
+
+#[test]
+fn growth_at_zero_is_the_prescribed_spacing() {
+    for (gamma, omega, a, ds0) in [(0.1, 0.0, 1.0, 0.05), (0.3, 0.2, 2.5, 1e-4), (0.05, 0.1, 0.3, 7.0)] {
+        let g = Growth { gamma, omega, mean_spacing: 0.7 };
+        assert_eq!(g.spacing(ds0, a, 0.0), ds0);
+    }
+}
+
+#[test]
+fn growth_without_omega_is_linear() {
+    for (gamma, a, ds0, r) in [(0.1, 1.0, 0.05, 3.0), (0.25, 2.0, 1e-3, 0.123), (0.07, 0.5, 10.0, 1e4)] {
+        let g = Growth { gamma, omega: 0.0, mean_spacing: 1.0 };
+        let expected = ds0 + gamma * r / a;
+        assert!(close(g.spacing(ds0, a, r), expected, 1e-12), "{} vs {expected}", g.spacing(ds0, a, r));
+    }
+}
+
+#[test]
+fn growth_matches_equation_4_with_omega() {
+    // Δs₀(1 + Γ/a)^η with η of eq. (5), written out.
+    let (gamma, omega, mean, a, ds0, r) = (0.1, 0.15, 0.5, 1.3, 0.02, 2.0);
+    let g = Growth { gamma, omega, mean_spacing: mean };
+    let eta = (1.0 + r / mean * omega) * (1.0 + r * gamma / (ds0 * a)).ln() / (1.0 + gamma / a).ln();
+    let expected = ds0 * (1.0 + gamma / a).powf(eta);
+    assert!(close(g.spacing(ds0, a, r), expected, 1e-12));
+    assert!(close(g.eta(ds0, a, r), eta, 1e-12));
+    // Exponential growth is faster than linear.
+    assert!(g.spacing(ds0, a, r) > ds0 + gamma * r / a);
+}
+
+proptest! {
+    #[test]
+    fn growth_is_increasing_and_above_its_lower_bound(
+        gamma in 0.01f64..0.5, omega in 0.0f64..0.2, a in 0.2f64..5.0, ds0 in 1e-4f64..10.0,
+        r1 in 0.0f64..100.0, dr in 1e-6f64..100.0,
+    ) {
+        let g = Growth { gamma, omega, mean_spacing: 1.0 };
+        let (s1, s2) = (g.spacing(ds0, a, r1), g.spacing(ds0, a, r1 + dr));
+        prop_assert!(s2 > s1, "not increasing: {} then {}", s1, s2);
+        prop_assert!(g.lower_bound(ds0, a, r1) <= s1 * (1.0 + 1e-12));
+    }
+}
+
+// ---- point and line ----
+
+#[test]
+fn point_source() {
+    let f = field(Source::Point(PointSource { center: p(1., 2., 3.), spacing: 0.1, strength: 1.0, stretch: None }));
+    assert!(close(f.spacing(&p(4., 6., 3.)), 0.1 + 0.1 * 5.0, 1e-12));
+    assert_eq!(f.spacing(&p(1., 2., 3.)), 0.1);
+}
+
+#[test]
+fn line_source_interpolates_and_clamps() {
+    let f = field(Source::Line(LineSource {
+        a: p(0., 0., 0.),
+        b: p(10., 0., 0.),
+        spacing: [0.1, 0.3],
+        strength: [1.0, 2.0],
+        stretch: None,
+    }));
+    // Middle: t = ½, r = 5, Δs₀ = 0.2, a = 1.5.
+    assert!(close(f.spacing(&p(5., 3., 4.)), 0.2 + 0.1 * 5.0 / 1.5, 1e-12));
+    // Beyond A: distance to A.
+    assert!(close(f.spacing(&p(-3., 4., 0.)), 0.1 + 0.5, 1e-12));
+    // Beyond B: distance to B, B's values.
+    assert!(close(f.spacing(&p(13., 0., 4.)), 0.3 + 0.1 * 5.0 / 2.0, 1e-12));
+    // On the line.
+    assert!(close(f.spacing(&p(2.5, 0., 0.)), 0.15, 1e-12));
+}
+
+// ---- sphere ----
+
+#[test]
+fn hollow_sphere_zones() {
+    let f = field(Source::Sphere(SphereSource {
+        center: p(0., 0., 0.),
+        radius: 2.0,
+        inner_radius: 1.0,
+        spacing: 0.05,
+        strength: 1.0,
+        stretch: None,
+    }));
+    assert!(close(f.spacing(&p(5., 0., 0.)), 0.05 + 0.3, 1e-12)); // outside
+    assert_eq!(f.spacing(&p(0., 1.5, 0.)), 0.05); // in the shell
+    assert_eq!(f.spacing(&p(0., 0., 2.0)), 0.05); // on the outer wall
+    assert!(close(f.spacing(&p(0., 0., 0.25)), 0.05 + 0.075, 1e-12)); // in the hole
+    assert!(close(f.spacing(&p(0., 0., 0.)), 0.05 + 0.1, 1e-12)); // at the centre
+}
+
+// ---- cone: the nine zones of Fig. 9 ----
+
+/// Cone along z from (0,0,0) to (0,0,10), outer radii 1 → 3, inner 0.5 → 1, Δs₀ 0.1 → 0.2.
+fn cone() -> ConeSource {
+    ConeSource::new(p(0., 0., 0.), p(0., 0., 10.), [1.0, 3.0], [0.5, 1.0], [0.1, 0.2])
+}
+
+/// Model-space point at axial t and radius ρ, at azimuth 30°.
+fn meridional(t: f64, rho: f64) -> Point3 {
+    let phi = 30f64.to_radians();
+    p(rho * phi.cos(), rho * phi.sin(), t)
+}
+
+#[test]
+fn cone_zones() {
+    let f = field(Source::Cone(cone()));
+    let ds0 = |t: f64| 0.1 + 0.1 * t / 10.0;
+    // 1. Inside the wall at mid-length (outer 2, inner 0.75).
+    assert_eq!(f.spacing(&meridional(5.0, 1.5)), ds0(5.0));
+    // 2. Outside the outer wall: 2 along the wall's outward normal from its mid point (5, 2).
+    let n = Vector3::new(-2.0, 10.0, 0.0) / 104f64.sqrt();
+    let q = (5.0 + 2.0 * n.x, 2.0 + 2.0 * n.y);
+    assert!(close(f.spacing(&meridional(q.0, q.1)), ds0(5.0) + 0.1 * 2.0, 1e-12));
+    // 3. In the hole: 0.5 from the inner wall's mid point (5, 0.75), towards the axis.
+    let n = Vector3::new(0.5, -10.0, 0.0) / 100.25f64.sqrt();
+    let q = (5.0 + 0.5 * n.x, 0.75 + 0.5 * n.y);
+    assert!(close(f.spacing(&meridional(q.0, q.1)), ds0(5.0) + 0.1 * 0.5, 1e-12));
+    // 4. On the axis, in the hole: distance to the inner wall's line |(5,−0.5) × (10,0.5)|/|(10,0.5)|.
+    let len = 100.25f64.sqrt();
+    let r = (10.0 * 0.5 + 0.5 * 5.0) / len;
+    let t_foot = (5.0 * 10.0 - 0.5 * 0.5) / len * (10.0 / len);
+    assert!(close(f.spacing(&p(0., 0., 5.)), ds0(t_foot) + 0.1 * r, 1e-12));
+    // 5. Beyond end 1, between the radii: straight down to the end disc.
+    assert!(close(f.spacing(&meridional(-2.0, 0.8)), ds0(0.0) + 0.1 * 2.0, 1e-12));
+    // 6. Beyond end 2, between the radii.
+    assert!(close(f.spacing(&meridional(13.0, 2.0)), ds0(10.0) + 0.1 * 3.0, 1e-12));
+    // 7. Beyond the outer corner of end 2, (10, 3) + 5·(0.6, 0.8).
+    assert!(close(f.spacing(&meridional(13.0, 7.0)), ds0(10.0) + 0.1 * 5.0, 1e-12));
+    // 8. Beyond the inner corner of end 1, (0, 0.5) + 0.5·(−0.6, −0.8).
+    assert!(close(f.spacing(&meridional(-0.3, 0.1)), ds0(0.0) + 0.1 * 0.5, 1e-12));
+    // 9. Beyond the outer corner of end 1, (0, 1) + 2·(−0.8, 0.6).
+    assert!(close(f.spacing(&meridional(-1.6, 2.2)), ds0(0.0) + 0.1 * 2.0, 1e-12));
+}
+
+#[test]
+fn solid_cylinder_on_its_axis_beyond_an_end() {
+    let c = ConeSource::new(p(0., 0., 0.), p(10., 0., 0.), [1.0, 1.0], [0.0, 0.0], [0.2, 0.2]);
+    let f = field(Source::Cone(c));
+    assert!(close(f.spacing(&p(-2., 0., 0.)), 0.2 + 0.2, 1e-12));
+    assert_eq!(f.spacing(&p(4., 0., 0.)), 0.2); // on the axis, inside
+    assert_eq!(f.spacing(&p(4., 0., 0.99)), 0.2);
+    assert!(close(f.spacing(&p(4., 0., 3.0)), 0.2 + 0.2, 1e-12)); // outside the wall
+}
+
+// ---- stretching modes ----
+
+fn stretched(mut c: ConeSource, ratio: f64, direction: Direction) -> SizingField {
+    c.stretch = Some(Stretch { ratio, direction });
+    field(Source::Cone(c))
+}
+
+#[test]
+fn axial_and_tangential_directions() {
+    let f = stretched(cone(), 4.0, Direction::Axial);
+    let s = f.size(&meridional(5.0, 1.5));
+    assert!((s.direction - Vector3::z()).norm() < 1e-12);
+    assert!(close(s.secondary, 4.0 * s.spacing, 1e-12));
+    let f = stretched(cone(), 4.0, Direction::Tangential);
+    let s = f.size(&p(1.5, 0., 5.));
+    // The outer generator in the plane y = 0: (R₂ − R₁, 0, L) = (2, 0, 10).
+    let g = Vector3::new(2.0, 0.0, 10.0).normalize();
+    assert!((s.direction - g).norm() < 1e-12, "{:?}", s.direction);
+}
+
+#[test]
+fn circumferential_ratio_falls_to_one_on_the_axis() {
+    let c = ConeSource::new(p(0., 0., 0.), p(0., 0., 10.), [2.0, 2.0], [0.0, 0.0], [0.1, 0.1]);
+    let f = stretched(c.clone(), 3.0, Direction::Circumferential);
+    assert!(f.warnings().is_empty(), "{:?}", f.warnings());
+    // Half the outer radius: ratio 1 + (3 − 1)/2 = 2, direction z × x = y.
+    let s = f.size(&p(1.0, 0.0, 5.0));
+    assert!(close(s.secondary / s.spacing, 2.0, 1e-12));
+    assert!((s.direction - Vector3::y()).norm() < 1e-12);
+    // At the outer radius and beyond: the full ratio.
+    assert!(close(f.size(&p(0.0, 2.0, 5.0)).secondary / 0.1, 3.0, 1e-12));
+    // On the axis: isotropic.
+    assert!(f.size(&p(0.0, 0.0, 5.0)).is_isotropic());
+    // Eq. (10): ΔS₀ ≤ √(Δs₀(R_o − Δs₀/4)) = √(0.1·1.975); a ratio of 10 is clamped with a warning.
+    let f = stretched(c, 10.0, Direction::Circumferential);
+    assert_eq!(f.warnings().len(), 1);
+    assert!(f.warnings()[0].contains("eq. 10"), "{}", f.warnings()[0]);
+    let s = f.size(&p(0.0, 2.0, 5.0));
+    assert!(close(s.secondary, (0.1f64 * 1.975).sqrt(), 1e-12), "{}", s.secondary);
+}
+
+#[test]
+fn stretching_is_refused_where_it_has_no_meaning() {
+    let mut s = PointSource { center: p(0., 0., 0.), spacing: 0.1, strength: 1.0, stretch: None };
+    s.stretch = Some(Stretch { ratio: 2.0, direction: Direction::Axial });
+    let e = SizingField::new(SizingParams::new(1e-3, 1.0), vec![Source::Point(s)]).unwrap_err();
+    assert!(e.to_string().contains("cannot stretch axial"), "{e}");
+    let c = ConeSource::new(p(0., 0., 0.), p(0., 0., 0.), [1.0, 1.0], [0.0, 0.0], [0.1, 0.1]);
+    let e = SizingField::new(SizingParams::new(1e-3, 1.0), vec![Source::Cone(c)]).unwrap_err();
+    assert!(e.to_string().contains("zero length"), "{e}");
+}
+
+// ---- combination (eq. 6) ----
+
+#[test]
+fn inverse_distance_weighting_of_two_stretched_sources() {
+    let c = |r: f64, ratio: f64, d: Vector3| Contribution { distance: r, spacing: 0.1 + r, ratio, direction: d };
+    // Weights 1/1 and 1/3: ρ̄ = (1·4 + ⅓·2)/(1 + ⅓) = 3.5; Σw(ρ−1)ddᵀ = diag(3, ⅓, 0): d = x.
+    let s = combine(&[c(1.0, 4.0, Vector3::x()), c(3.0, 2.0, Vector3::y())], Bounds { min: 0.0, max: 10.0 });
+    assert!(close(s.spacing, 1.1, 1e-15));
+    assert!(close(s.secondary, 3.5 * 1.1, 1e-12));
+    assert!((s.direction - Vector3::x()).norm() < 1e-12);
+    // An isotropic source nearby dilutes the ratio but does not vote for the direction:
+    // weights 1, ½: ρ̄ = (4 + ½)/(1.5) = 3.
+    let s = combine(&[c(1.0, 4.0, Vector3::x()), c(2.0, 1.0, Vector3::zeros())], Bounds { min: 0.0, max: 10.0 });
+    assert!(close(s.secondary / s.spacing, 3.0, 1e-12));
+    // A source at r = 0 decides alone.
+    let s = combine(&[c(0.0, 1.0, Vector3::zeros()), c(2.0, 5.0, Vector3::y())], Bounds { min: 0.0, max: 10.0 });
+    assert!(s.is_isotropic());
+    // Clamping acts on h only.
+    let s = combine(&[c(0.0, 5.0, Vector3::y())], Bounds { min: 0.5, max: 10.0 });
+    assert_eq!((s.spacing, s.secondary), (0.5, 2.5));
+}
+
+#[test]
+fn metric_of_a_stretched_size() {
+    let s = sizing::Size { spacing: 0.5, secondary: 2.0, direction: Vector3::new(0.6, 0.8, 0.0) };
+    let m = s.metric();
+    let d = s.direction;
+    // Along d: 1/H²; across: 1/h².
+    assert!(close((d.transpose() * m * d)[0], 0.25, 1e-12));
+    let e = Vector3::new(-0.8, 0.6, 0.0);
+    assert!(close((e.transpose() * m * e)[0], 4.0, 1e-12));
+    assert!(close(s.length(&(d * 2.0)), 1.0, 1e-12));
+    assert!(close(s.length(&Vector3::z()), 2.0, 1e-12));
+}
+
+#[test]
+fn minimum_of_sources_clamped_to_bounds() {
+    let pt =
+        |x: f64, h: f64| Source::Point(PointSource { center: p(x, 0., 0.), spacing: h, strength: 1.0, stretch: None });
+    let mut params = SizingParams::new(0.05, 0.4);
+    params.mean_spacing = Some(1.0);
+    let f = SizingField::new(params, vec![pt(0.0, 0.01), pt(10.0, 0.2)]).unwrap();
+    assert_eq!(f.spacing(&p(0., 0., 0.)), 0.05); // below Δs_min
+    assert!(close(f.spacing(&p(9., 0., 0.)), 0.3, 1e-12)); // the nearer source wins: 0.2 + 0.1
+    assert_eq!(f.spacing(&p(5., 100., 0.)), 0.4); // above Δs_max
+}
+
+// ---- bounding-box zones (eqs. 8–9, Table 1) ----
+
+#[test]
+fn twenty_seven_zones_and_their_elements() {
+    let b = geometry::Aabb { min: p(0., 0., 0.), max: p(1., 2., 3.) };
+    let mut seen = std::collections::BTreeSet::new();
+    for x in [-1.0, 0.5, 2.0] {
+        for y in [-1.0, 1.0, 3.0] {
+            for z in [-1.0, 1.5, 4.0] {
+                let xi = zone(&b, &p(x, y, z));
+                seen.insert(element(xi));
+            }
+        }
+    }
+    assert_eq!(seen.len(), 27, "{seen:?}");
+    assert_eq!(zone(&b, &p(0.5, 1.0, 1.5)), 222);
+    assert_eq!(zone(&b, &p(0.0, 1.0, 1.5)), 122); // on the face x = x_min: "≤"
+    assert_eq!(element(111), "C1");
+    assert_eq!(element(333), "C8");
+    assert_eq!(element(232), "F4");
+    assert_eq!(BoxMode::NAMES.len(), 3);
+}

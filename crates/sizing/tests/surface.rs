@@ -1,0 +1,254 @@
+//! Surface sources: the curvature option on a sphere (Δs₀ = 2 sin(θ/2)·R everywhere on it), the
+//! other options, trimmed faces, and the bounding boxes against direct queries on the shared
+//! ONERA M6 wing and a torus.
+
+use std::path::PathBuf;
+
+use geometry::brep::{sew, RawFace};
+use geometry::primitives::{cone_faces, sphere_faces, torus_faces};
+use geometry::tolerance::Tolerances;
+use geometry::{FaceId, Model, Point3, Surface, Tag, Vector3};
+use sizing::{BoxMode, Direction, SizingField, SizingParams, Source, Stretch, SurfaceOptions, SurfaceSource};
+
+fn model(faces: Vec<RawFace>) -> Model {
+    let size = RawFace::extent(&faces).diagonal();
+    sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new())
+}
+
+/// A file of `../shared/geometry` (or `$SOURCEGRID_SHARED/geometry`). Fails loudly when absent.
+fn shared(name: &str) -> PathBuf {
+    let root = std::env::var_os("SOURCEGRID_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    let p = root.join("geometry").join(name);
+    assert!(
+        p.is_file(),
+        "{} is absent: these tests read the public files in ../shared/geometry beside the project (set SOURCEGRID_SHARED to their parent folder)",
+        p.display()
+    );
+    p
+}
+
+/// A deterministic pseudo-random sequence in [0, 1).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn unit(&mut self) -> Vector3 {
+        loop {
+            let v = Vector3::new(2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0);
+            if v.norm() > 0.1 && v.norm() < 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+fn params(min: f64, max: f64, mode: BoxMode) -> SizingParams {
+    let mut p = SizingParams::new(min, max);
+    p.mean_spacing = Some(1.0);
+    p.bbox = mode;
+    p
+}
+
+fn curvature(theta: f64) -> SurfaceOptions {
+    SurfaceOptions { curvature_angle: Some(theta), ..SurfaceOptions::default() }
+}
+
+#[test]
+fn curvature_spacing_on_a_sphere_is_two_sin_half_theta_r() {
+    let (c, r) = (Point3::new(0.3, -0.2, 1.0), 2.0);
+    let m = model(sphere_faces(c, r, 0).unwrap());
+    for theta in [15.0f64, 7.5] {
+        let expected = 2.0 * (0.5 * theta.to_radians()).sin() * r;
+        let src = SurfaceSource::from_face(&m, FaceId(0), &curvature(theta), sizing::Bounds { min: 1e-6, max: 10.0 })
+            .unwrap();
+        // Every grid node, poles included (the pole rows take the curvature 10⁻³ of the domain
+        // inside, where the first fundamental form is nearly singular: 10⁻⁷).
+        for h in &src.grid().spacing {
+            assert!((h / expected - 1.0).abs() < 1e-7, "node Δs₀ {h} vs {expected}");
+        }
+        let f = SizingField::new(params(1e-6, 10.0, BoxMode::Direct), vec![Source::Surface(Box::new(src))]).unwrap();
+        let mut rng = Lcg(7);
+        for _ in 0..200 {
+            let d = rng.unit();
+            let on = c + d * r;
+            let h = f.spacing(&on);
+            assert!((h / expected - 1.0).abs() < 1e-7, "Δs on the sphere {h} vs {expected} at {on}");
+            // Off the surface: the growth law from the foot point, r = distance to the sphere.
+            let off = c + d * (r + 0.7);
+            let h = f.spacing(&off);
+            assert!((h / (expected + 0.1 * 0.7) - 1.0).abs() < 1e-7, "{h}");
+            let inside = c + d * (r - 0.5);
+            assert!((f.spacing(&inside) / (expected + 0.05) - 1.0).abs() < 1e-7);
+        }
+    }
+}
+
+#[test]
+fn corner_values_are_bilinear_and_cells_across_use_the_shortest_edge() {
+    // A flat 4 × 1 patch: corners 0.1, 0.3, 0.1, 0.3 along u; no smoothing effect (growth 10).
+    let s = Surface::bilinear(
+        Point3::new(0., 0., 0.),
+        Point3::new(4., 0., 0.),
+        Point3::new(0., 1., 0.),
+        Point3::new(4., 1., 0.),
+    );
+    let opts = SurfaceOptions {
+        curvature_angle: None,
+        corner_spacing: Some([0.1, 0.3, 0.1, 0.3]),
+        surface_growth: 10.0,
+        ..SurfaceOptions::default()
+    };
+    let src = SurfaceSource::from_surface(s.clone(), &opts, sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap();
+    let f = SizingField::new(params(1e-6, 10.0, BoxMode::Direct), vec![Source::Surface(Box::new(src))]).unwrap();
+    let ((u0, u1), _) = s.domain();
+    for k in 0..=10 {
+        let x = 4.0 * k as f64 / 10.0;
+        let s_par = x / 4.0;
+        let _ = (u0, u1);
+        let expected = 0.1 + 0.2 * s_par;
+        let h = f.spacing(&Point3::new(x, 0.5, 0.0));
+        assert!((h - expected).abs() < 1e-9, "at x = {x}: {h} vs {expected}");
+        // Above the patch: r = 2.
+        let h = f.spacing(&Point3::new(x, 0.5, 2.0));
+        assert!((h - expected - 0.2).abs() < 1e-9);
+    }
+    // Option 3: 4 cells across the shortest edge (1.0): 0.25, blended by the minimum.
+    let opts = SurfaceOptions { cells_across: Some(4.0), ..opts };
+    let src = SurfaceSource::from_surface(s, &opts, sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap();
+    let h = src.grid().interpolate(0.99, 0.5);
+    assert!((h - 0.25).abs() < 1e-9, "{h}");
+    assert!((src.grid().interpolate(0.0, 0.5) - 0.1).abs() < 1e-9);
+}
+
+#[test]
+fn smoothing_limits_the_growth_on_the_surface() {
+    // Corner spacing jumps from 0.01 to 1 across a 1 × 1 patch; Γ_s = 0.2 limits each node to
+    // its neighbour + 0.2·distance, so Δs₀ ≤ 0.01 + 0.2·(distance along the grid).
+    let s = Surface::bilinear(
+        Point3::new(0., 0., 0.),
+        Point3::new(1., 0., 0.),
+        Point3::new(0., 1., 0.),
+        Point3::new(1., 1., 0.),
+    );
+    let opts = SurfaceOptions {
+        curvature_angle: None,
+        corner_spacing: Some([0.01, 1.0, 1.0, 1.0]),
+        surface_growth: 0.2,
+        grid: Some((21, 21)),
+        ..SurfaceOptions::default()
+    };
+    let src = SurfaceSource::from_surface(s, &opts, sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap();
+    let g = src.grid();
+    assert_eq!(g.spacing[0], 0.01);
+    for (k, h) in g.spacing.iter().enumerate() {
+        let (i, j) = (k % 21, k / 21);
+        let manhattan = (i + j) as f64 / 20.0;
+        assert!(*h <= 0.01 + 0.2 * manhattan + 1e-12, "node ({i},{j}) = {h}");
+        // And neighbours never differ by more than Γ_s·distance.
+        if i > 0 {
+            assert!((h - g.spacing[k - 1]).abs() <= 0.2 / 20.0 + 1e-12);
+        }
+    }
+    // Along the edge v = 0 the limit is reached exactly: 0.01 + 0.2·x.
+    assert!((g.spacing[10] - (0.01 + 0.2 * 0.5)).abs() < 1e-12);
+}
+
+#[test]
+fn trimmed_cap_is_measured_inside_its_loop() {
+    // The cone's flat caps are trimmed planes: beside a cap, the distance is to its circular edge,
+    // not to the (larger) plane.
+    let m = model(cone_faces(Point3::new(0., 0., 0.), Point3::new(0., 0., 2.), 1.0, 0.5, 0).unwrap());
+    let cap = m.faces.iter().position(|f| f.kind == "plane" && f.surface.point(0.5, 0.5).z < 1e-9);
+    let cap = FaceId(cap.expect("a cap at z = 0") as u32);
+    let opts = SurfaceOptions { curvature_angle: None, spacing: Some(0.1), ..SurfaceOptions::default() };
+    let src = SurfaceSource::from_face(&m, cap, &opts, sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap();
+    // A point in the cap's plane, 3 from the centre: 2 from the rim.
+    let foot = src.foot(&Point3::new(3.0, 0.0, 0.0));
+    assert!((foot.distance - 2.0).abs() < 1e-6, "{}", foot.distance);
+    // Below the cap's centre: straight down.
+    let foot = src.foot(&Point3::new(0.2, 0.1, -1.5));
+    assert!((foot.distance - 1.5).abs() < 1e-9, "{}", foot.distance);
+}
+
+#[test]
+fn stretching_along_u_follows_the_tangent() {
+    let m = model(sphere_faces(Point3::origin(), 1.0, 0).unwrap());
+    let mut src =
+        SurfaceSource::from_face(&m, FaceId(0), &curvature(15.0), sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap();
+    src.stretch = Some(Stretch { ratio: 5.0, direction: Direction::U });
+    let f = SizingField::new(params(1e-6, 10.0, BoxMode::Direct), vec![Source::Surface(Box::new(src))]).unwrap();
+    let x = Point3::new(0.0, 1.0, 0.0) * 1.0;
+    let s = f.size(&x);
+    // On the equator the u (longitude) tangent at (0, 1, 0) is ±x.
+    assert!((s.direction.x.abs() - 1.0).abs() < 1e-9, "{:?}", s.direction);
+    assert!((s.secondary / s.spacing - 5.0).abs() < 1e-12);
+}
+
+/// 99th percentile of |footpoint − direct|/direct and of |paper − direct|/direct over points
+/// outside every box.
+fn box_errors(sources: Vec<Source>, region: (Point3, Point3), count: usize) -> (f64, f64, usize) {
+    let f = SizingField::new(params(1e-9, 1e9, BoxMode::Footpoint), sources).unwrap();
+    let mut rng = Lcg(11);
+    let (lo, hi) = region;
+    let mut errs_foot = Vec::new();
+    let mut errs_paper = Vec::new();
+    let boxes: Vec<_> = (0..f.sources().len()).filter_map(|i| f.source_box(i)).collect();
+    while errs_foot.len() < count {
+        let x = Point3::new(
+            lo.x + (hi.x - lo.x) * rng.next(),
+            lo.y + (hi.y - lo.y) * rng.next(),
+            lo.z + (hi.z - lo.z) * rng.next(),
+        );
+        if boxes.iter().any(|b| b.contains(&x)) {
+            continue;
+        }
+        let d = f.size_in(&x, BoxMode::Direct).spacing;
+        errs_foot.push((f.size_in(&x, BoxMode::Footpoint).spacing - d).abs() / d);
+        errs_paper.push((f.size_in(&x, BoxMode::Paper).spacing - d).abs() / d);
+    }
+    let p99 = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[(v.len() * 99) / 100]
+    };
+    (p99(errs_foot), p99(errs_paper), boxes.len())
+}
+
+fn curvature_sources(m: &Model, faces: impl Iterator<Item = usize>, min: f64, max: f64) -> Vec<Source> {
+    faces
+        .map(|i| {
+            let s =
+                SurfaceSource::from_face(m, FaceId(i as u32), &curvature(15.0), sizing::Bounds { min, max }).unwrap();
+            Source::Surface(Box::new(s))
+        })
+        .collect()
+}
+
+#[test]
+fn footpoint_boxes_agree_with_direct_queries_on_the_onera_m6_wing() {
+    let import = geometry::iges::read_file(&shared("onera-m6-sharp-te.igs")).unwrap();
+    let m = import.model;
+    // The wing's faces (not the far-field sphere and symmetry plane, which enclose everything).
+    let wing: Vec<usize> = (0..m.faces.len()).filter(|&i| m.faces[i].surface.bbox().diagonal() < 10.0).collect();
+    assert!(wing.len() >= 8, "{wing:?}");
+    let b = wing.iter().fold(geometry::Aabb::empty(), |b, &i| b.union(&m.faces[i].surface.bbox()));
+    let pad = Vector3::repeat(b.diagonal());
+    let sources = curvature_sources(&m, wing.into_iter(), 1e-3, 0.2);
+    let (foot, paper, n) = box_errors(sources, (b.min - pad, b.max + pad), 1500);
+    eprintln!("ONERA M6, {n} boxes: p99 relative error footpoint {foot:.2e}, paper {paper:.2e}");
+    assert!(foot < 0.01, "footpoint p99 error {foot}");
+}
+
+#[test]
+fn footpoint_boxes_agree_with_direct_queries_on_a_torus() {
+    let m = model(torus_faces(Point3::origin(), Vector3::new(0.2, 0.1, 1.0), 2.0, 0.6, 0).unwrap());
+    let b = m.bbox();
+    let pad = Vector3::repeat(0.5 * b.diagonal());
+    let sources = curvature_sources(&m, 0..m.faces.len(), 1e-3, 1.0);
+    let (foot, paper, n) = box_errors(sources, (b.min - pad, b.max + pad), 1500);
+    eprintln!("torus, {n} boxes: p99 relative error footpoint {foot:.2e}, paper {paper:.2e}");
+    assert!(foot < 0.01, "footpoint p99 error {foot}");
+}
