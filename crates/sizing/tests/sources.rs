@@ -9,8 +9,6 @@ use sizing::{
     SizingParams, Source, SphereSource, Stretch,
 };
 
-const G: Growth = Growth { gamma: 0.1, omega: 0.0, mean_spacing: 1.0 };
-
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(1e-300)
 }
