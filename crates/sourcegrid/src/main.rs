@@ -5,8 +5,10 @@
 
 mod case;
 mod error;
+mod field;
 mod inspect;
 mod model;
+mod points;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -141,7 +143,20 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool) -> Result
     for n in &model.notes {
         eprintln!("  note: {n}");
     }
-    eprintln!("sources: {} read and checked", case.file.sources.len());
+    let t1 = std::time::Instant::now();
+    let field = field::build(&case, &model, None)?;
+    for w in field.warnings() {
+        eprintln!("warning: {w}");
+    }
+    eprintln!(
+        "sizing: {} sources ({} tables), spacing in [{:.3e}, {:.3e}], bounding boxes `{}`, {:.2} s",
+        field.sources().len(),
+        case.file.sources.len(),
+        field.bounds().min,
+        field.bounds().max,
+        field.mode(),
+        t1.elapsed().as_secs_f64()
+    );
     let out = output.unwrap_or_else(|| case.folder().join("out"));
     let stage = if surface_only { "surface meshing (issue #4)" } else { "surface and volume meshing (issues #4, #5)" };
     eprintln!("stopped after the geometry stage: {stage} not yet available; nothing written to {}", out.display());
@@ -152,13 +167,19 @@ fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Inspect { input } => inspect(&input),
         Command::Mesh { case, output, surface_only, threads: _ } => mesh(&case, output, surface_only),
-        Command::Size { case, points, .. } => {
+        Command::Size { case, points, bbox } => {
             let case = Case::load(&case)?;
-            model::build(&case)?;
+            let model = model::build(&case)?;
             if !points.is_file() {
                 return Err(InputError::file(&points, "the points file does not exist").into());
             }
-            Err(Failure::NotYetAvailable("`size` (the sizing field, issue #3)".into()))
+            let mode = bbox.map(|b| b.parse().expect("clap checked the name"));
+            let field = field::build(&case, &model, mode)?;
+            for w in field.warnings() {
+                eprintln!("warning: {w}");
+            }
+            points::size(&points, &field)?;
+            Ok(())
         }
         Command::Estimate { case } => {
             let case = Case::load(&case)?;

@@ -217,13 +217,11 @@ fn bad_iges_files_are_refused_naming_the_line() {
 #[test]
 fn later_stages_say_not_yet_available_after_checking_input() {
     let case = root().join("examples/sphere-in-box.toml");
-    let pts = std::env::temp_dir().join(format!("sourcegrid-points-{}.csv", std::process::id()));
-    std::fs::write(&pts, "x,y,z\n0,0,2\n").unwrap();
-    let out = bin().args(["size"]).arg(&case).arg("--points").arg(&pts).output().unwrap();
+    let out = bin().args(["estimate"]).arg(&case).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not yet available"));
     // Bad input still comes first, with status 2.
-    let out = bin().args(["size", "no-such-case.toml", "--points"]).arg(&pts).output().unwrap();
+    let out = bin().args(["estimate", "no-such-case.toml"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     let out = bin().args(["mesh", "--threads", "0"]).arg(&case).output().unwrap();
     assert_eq!(out.status.code(), Some(2), "a usage error is bad input");

@@ -10,7 +10,10 @@ mod volume;
 
 pub use line::LineSource;
 pub use point::PointSource;
-pub use surface::{SurfaceGrid, SurfaceOptions, SurfaceSource};
+pub use surface::{
+    SurfaceFoot, SurfaceGrid, SurfaceOptions, SurfaceSource, DEFAULT_CURVATURE_ANGLE, DEFAULT_SURFACE_GROWTH, MAX_GRID,
+    MIN_GRID,
+};
 pub use volume::{ConeSource, SphereSource};
 
 use geometry::{Aabb, Point3, Vector3};

@@ -168,6 +168,21 @@ pub struct SourceSpec {
     pub corner_spacing: Option<[f64; 4]>,
     pub cells_across: Option<f64>,
     pub surface_growth: Option<f64>,
+    /// A NURBS surface given in the case file (a surface source away from the model's faces).
+    pub nurbs: Option<NurbsSpec>,
+}
+
+/// A NURBS surface in a case file: degrees, control-point counts, knot vectors, control points
+/// (u fastest) and optional weights.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NurbsSpec {
+    pub degree: [usize; 2],
+    pub count: [usize; 2],
+    pub knots_u: Vec<f64>,
+    pub knots_v: Vec<f64>,
+    pub points: Vec<[f64; 3]>,
+    pub weights: Option<Vec<f64>>,
 }
 
 /// `[layers]`.
@@ -250,7 +265,7 @@ const SOURCE_KEYS: [(&str, &[&str]); 6] = [
     ("sphere", &["center", "radius", "inner_radius"]),
     ("cylinder", &["end1", "end2", "radius", "inner_radius"]),
     ("cone", &["end1", "end2", "radius", "inner_radius"]),
-    ("surface", &["faces", "curvature_angle", "corner_spacing", "cells_across", "surface_growth"]),
+    ("surface", &["faces", "nurbs", "curvature_angle", "corner_spacing", "cells_across", "surface_growth"]),
 ];
 
 const PRIMITIVE_KEYS: [(&str, &[&str]); 6] = [
@@ -552,7 +567,7 @@ impl Case {
             return Err(self
                 .error_at(&key("kind"), format!("`{}` is not a source kind; accepted: {}", s.kind, kinds.join(", "))));
         };
-        let given: [(&'static str, bool); 12] = [
+        let given: [(&'static str, bool); 13] = [
             ("center", s.center.is_some()),
             ("a", s.a.is_some()),
             ("b", s.b.is_some()),
@@ -565,6 +580,7 @@ impl Case {
             ("corner_spacing", s.corner_spacing.is_some()),
             ("cells_across", s.cells_across.is_some()),
             ("surface_growth", s.surface_growth.is_some()),
+            ("nurbs", s.nurbs.is_some()),
         ];
         for (k, present) in given {
             if present && !keys.contains(&k) {
@@ -595,15 +611,21 @@ impl Case {
             "line" => &["a", "b"],
             "sphere" => &["center", "radius"],
             "cylinder" | "cone" => &["end1", "end2", "radius"],
-            _ => &["faces"],
+            _ => &[],
         };
+        if s.kind == "surface" && s.faces.is_some() == s.nurbs.is_some() {
+            return Err(self.error_at(
+                &[K("source"), I(i)],
+                "a surface source needs either `faces` (model faces) or `nurbs` (a surface given here), not both",
+            ));
+        }
         for r in required {
             if !has(r) {
                 return Err(self.error_at(&[K("source"), I(i)], format!("a {} source needs `{r}`", s.kind)));
             }
         }
-        let surface_options = s.curvature_angle.is_some() || s.corner_spacing.is_some() || s.cells_across.is_some();
-        if (s.kind != "surface" || !surface_options) && s.spacing.is_none() {
+        // A surface source without `spacing` or options sizes by curvature at θ = 15° (paper Fig. 4).
+        if s.kind != "surface" && s.spacing.is_none() {
             return Err(self.error_at(&[K("source"), I(i)], format!("a {} source needs `spacing` (Δs₀)", s.kind)));
         }
         let two_ended = matches!(s.kind.as_str(), "line" | "cylinder" | "cone");
@@ -697,7 +719,7 @@ impl Case {
             }
             if let Some(m) = &st.mode {
                 let ok: &[&str] = match s.kind.as_str() {
-                    "cylinder" | "cone" | "sphere" => &["axial", "tangential", "circumferential"],
+                    "cylinder" | "cone" => &["axial", "tangential", "circumferential"],
                     "line" => &["axial"],
                     _ => &[],
                 };

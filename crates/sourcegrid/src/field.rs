@@ -1,0 +1,217 @@
+//! The sizing field of a case: the case file's `[sizing]` and `[[source]]` tables turned into
+//! the `sizing` crate's parameters and sources, with the defaults of SPEC §2 resolved against the
+//! model, and the library's complaints mapped back to the case file's line and key.
+
+use geometry::{FaceId, Model, Point3, Surface, Vector3};
+use sizing::{
+    BoxMode, ConeSource, Direction, LineSource, PointSource, SizingError, SizingField, SizingParams, Source,
+    SphereSource, Stretch, SurfaceOptions, SurfaceSource,
+};
+
+use crate::case::{Case, FaceSelection, Seg, SourceSpec, StretchSpec};
+use crate::error::InputError;
+
+/// Δs_max when the case does not set it: a tenth of the model's diagonal.
+pub const DEFAULT_MAX_FRACTION: f64 = 0.1;
+/// Δs_min when the case does not set it: 10⁻³ of the model's diagonal, or the smallest spacing
+/// a source prescribes if that is smaller (a prescribed spacing is never clamped by a default).
+pub const DEFAULT_MIN_FRACTION: f64 = 1e-3;
+
+fn p3(a: [f64; 3]) -> Point3 {
+    Point3::new(a[0], a[1], a[2])
+}
+
+/// Build the sizing field of `case` on `model`, queried in `mode` (None: the case's choice).
+pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<SizingField, InputError> {
+    use Seg::{Index as I, Key as K};
+    let s = &case.file.sizing;
+    let size = model.bbox().diagonal().max(f64::MIN_POSITIVE);
+    let prescribed = case
+        .file
+        .sources
+        .iter()
+        .flat_map(|src| {
+            let mut v: Vec<f64> = src.spacing.map(|x| x.ends().to_vec()).unwrap_or_default();
+            v.extend(src.corner_spacing.iter().flatten());
+            v
+        })
+        .fold(f64::INFINITY, f64::min);
+    let max_spacing = s.max_spacing.unwrap_or(DEFAULT_MAX_FRACTION * size);
+    let min_spacing = s.min_spacing.unwrap_or((DEFAULT_MIN_FRACTION * size).min(prescribed).min(max_spacing));
+    let bbox = match mode {
+        Some(m) => m,
+        None => match &s.bbox {
+            Some(name) => name.parse().map_err(|e: String| case.error_at(&[K("sizing"), K("bbox")], e))?,
+            None => BoxMode::Footpoint,
+        },
+    };
+    let mut params = SizingParams::new(min_spacing, max_spacing);
+    params.growth = s.growth;
+    params.exp_growth = s.exp_growth;
+    params.mean_spacing = s.mean_spacing;
+    params.bbox = bbox;
+    if let Some(m) = s.bbox_grid {
+        params.bbox_grid = m as usize;
+    }
+    let bounds = params.bounds();
+    let mut sources = Vec::new();
+    // Source numbers of the library (one per surface face) → index of the [[source]] table.
+    let mut table_of = Vec::new();
+    for (i, spec) in case.file.sources.iter().enumerate() {
+        let at = |k: &'static str| vec![K("source"), I(i), K(k)];
+        for src in convert(spec, model, bounds).map_err(|(key, e)| case.error_at(&at(key), e))? {
+            sources.push(src);
+            table_of.push(i);
+        }
+    }
+    SizingField::new(params, sources).map_err(|e| match e {
+        SizingError::Source { index, message } => case.error_at(&[K("source"), I(table_of[index - 1])], message),
+        SizingError::Parameter(m) => case.error_at(&[K("sizing")], m),
+        other => case.error_at(&[K("source")], other.to_string()),
+    })
+}
+
+type Fault = (&'static str, String);
+
+fn stretch(spec: &SourceSpec) -> Result<Option<Stretch>, Fault> {
+    let Some(StretchSpec { ratio, direction, mode, along }) = &spec.stretch else { return Ok(None) };
+    let direction = if let Some(d) = direction {
+        Direction::Fixed(Vector3::new(d[0], d[1], d[2]))
+    } else if let Some(m) = mode {
+        match m.as_str() {
+            "axial" => Direction::Axial,
+            "tangential" => Direction::Tangential,
+            "circumferential" => Direction::Circumferential,
+            other => return Err(("stretch", format!("`{other}` is not a stretching mode"))),
+        }
+    } else if let Some(a) = along {
+        if a == "v" {
+            Direction::V
+        } else {
+            Direction::U
+        }
+    } else {
+        Direction::Axial
+    };
+    Ok(Some(Stretch { ratio: *ratio, direction }))
+}
+
+/// The library sources of one `[[source]]` table (a surface source gives one per face).
+fn convert(spec: &SourceSpec, model: &Model, bounds: sizing::Bounds) -> Result<Vec<Source>, Fault> {
+    let spacing = spec.spacing.map(|v| v.ends()).unwrap_or([1.0, 1.0]);
+    let strength = spec.strength.map(|v| v.ends()).unwrap_or([1.0, 1.0]);
+    let radius = spec.radius.map(|v| v.ends()).unwrap_or([0.0, 0.0]);
+    let inner = spec.inner_radius.map(|v| v.ends()).unwrap_or([0.0, 0.0]);
+    let stretch = stretch(spec)?;
+    let missing = |k: &'static str| (k, format!("a {} source needs `{k}`", spec.kind));
+    Ok(match spec.kind.as_str() {
+        "point" => vec![Source::Point(PointSource {
+            center: p3(spec.center.ok_or_else(|| missing("center"))?),
+            spacing: spacing[0],
+            strength: strength[0],
+            stretch,
+        })],
+        "line" => vec![Source::Line(LineSource {
+            a: p3(spec.a.ok_or_else(|| missing("a"))?),
+            b: p3(spec.b.ok_or_else(|| missing("b"))?),
+            spacing,
+            strength,
+            stretch,
+        })],
+        "sphere" => vec![Source::Sphere(SphereSource {
+            center: p3(spec.center.ok_or_else(|| missing("center"))?),
+            radius: radius[0],
+            inner_radius: inner[0],
+            spacing: spacing[0],
+            strength: strength[0],
+            stretch,
+        })],
+        "cylinder" | "cone" => {
+            let mut c = ConeSource::new(
+                p3(spec.end1.ok_or_else(|| missing("end1"))?),
+                p3(spec.end2.ok_or_else(|| missing("end2"))?),
+                radius,
+                inner,
+                spacing,
+            );
+            c.strength = strength;
+            c.stretch = stretch;
+            vec![Source::Cone(c)]
+        }
+        _ => {
+            let options = SurfaceOptions {
+                curvature_angle: spec.curvature_angle,
+                corner_spacing: spec.corner_spacing,
+                cells_across: spec.cells_across,
+                spacing: spec.spacing.map(|v| v.ends()[0]),
+                surface_growth: spec.surface_growth.unwrap_or(sizing::source::DEFAULT_SURFACE_GROWTH),
+                grid: None,
+            };
+            let mut out = Vec::new();
+            let mut add = |mut s: SurfaceSource| {
+                s.strength = strength[0];
+                s.stretch = stretch;
+                out.push(Source::Surface(Box::new(s)));
+            };
+            if let Some(n) = &spec.nurbs {
+                let surface = nurbs_surface(n).map_err(|e| ("nurbs", e))?;
+                add(SurfaceSource::from_surface(surface, &options, bounds).map_err(|e| ("nurbs", e.to_string()))?);
+            } else {
+                for id in faces(spec.faces.as_ref(), model)? {
+                    add(SurfaceSource::from_face(model, id, &options, bounds).map_err(|e| ("faces", e.to_string()))?);
+                }
+            }
+            out
+        }
+    })
+}
+
+fn faces(sel: Option<&FaceSelection>, model: &Model) -> Result<Vec<FaceId>, Fault> {
+    match sel {
+        None => Err(("faces", "a surface source needs `faces`".into())),
+        Some(FaceSelection::Named(n)) if n == "all" => Ok((0..model.faces.len() as u32).map(FaceId).collect()),
+        Some(FaceSelection::Named(n)) => {
+            let f = model.faces_tagged(n);
+            if f.is_empty() {
+                let names: Vec<&str> = model.tags.iter().map(|t| t.name.as_str()).collect();
+                return Err(("faces", format!("no face is tagged `{n}`; tags: {}, or \"all\"", names.join(", "))));
+            }
+            Ok(f)
+        }
+        Some(FaceSelection::Ids(ids)) => ids
+            .iter()
+            .map(|&id| {
+                if id >= 1 && (id as usize) <= model.faces.len() {
+                    Ok(FaceId(id as u32 - 1))
+                } else {
+                    Err(("faces", format!("face {id} does not exist: the model has faces 1 to {}", model.faces.len())))
+                }
+            })
+            .collect(),
+    }
+}
+
+fn nurbs_surface(n: &crate::case::NurbsSpec) -> Result<Surface, String> {
+    let count = n.count[0].saturating_mul(n.count[1]);
+    if n.points.len() != count {
+        return Err(format!(
+            "{} control points given, count = [{}, {}] needs {count}",
+            n.points.len(),
+            n.count[0],
+            n.count[1]
+        ));
+    }
+    let weights = n.weights.clone().unwrap_or_else(|| vec![1.0; count]);
+    if weights.len() != count {
+        return Err(format!("{} weights given for {count} control points", weights.len()));
+    }
+    let points: Vec<Point3> = n.points.iter().map(|&p| p3(p)).collect();
+    Surface::from_raw(
+        (n.degree[0], n.degree[1]),
+        (n.knots_u.clone(), n.knots_v.clone()),
+        (n.count[0], n.count[1]),
+        &weights,
+        &points,
+    )
+    .map_err(|e| e.to_string())
+}
