@@ -150,6 +150,8 @@ pub struct SourceBox {
     feet: PointTree,
     /// Δs₀, ρ and d at each point of `feet`.
     foot_values: Vec<(f64, f64, Vector3)>,
+    /// The smallest Δs₀ of `foot_values`.
+    min_foot_spacing: f64,
     strength: f64,
 }
 
@@ -187,8 +189,9 @@ impl SourceBox {
         order.sort_by_key(|&i| (key(&candidates[i].0), i));
         order.dedup_by_key(|i| key(&candidates[*i].0));
         let feet = PointTree::new(order.iter().map(|&i| candidates[i].0).collect());
-        let foot_values = order.iter().map(|&i| candidates[i].1).collect();
-        SourceBox { aabb, m, nodes, feet, foot_values, strength: source.strength }
+        let foot_values: Vec<(f64, f64, Vector3)> = order.iter().map(|&i| candidates[i].1).collect();
+        let min_foot_spacing = foot_values.iter().map(|v| v.0).fold(f64::INFINITY, f64::min);
+        SourceBox { aabb, m, nodes, feet, foot_values, min_foot_spacing, strength: source.strength }
     }
 
     /// The box.
@@ -248,6 +251,20 @@ impl SourceBox {
         Contribution { distance: r, spacing: growth.spacing(ds0, self.strength, r), ratio, direction }
     }
 
+    /// The footpoint spacing at x when it can be below `best` (infinity otherwise): only stored
+    /// feet within (best − Δs₀,min)·a/Γ of x are searched (the growth law is at least linear).
+    pub fn footpoint_below(&self, x: &Point3, growth: &Growth, best: f64) -> f64 {
+        let reach = if growth.gamma > 0.0 {
+            ((best * (1.0 + 1e-12) - self.min_foot_spacing) * self.strength / growth.gamma).max(0.0)
+        } else {
+            f64::INFINITY
+        };
+        match self.feet.nearest_within(x, reach) {
+            Some((k, r)) => growth.spacing(self.foot_values[k].0, self.strength, r),
+            None => f64::INFINITY,
+        }
+    }
+
     /// The four nodes of the cell of face `face` holding the box-surface point p, with their
     /// bilinear weights.
     fn cell(&self, face: usize, p: &Point3) -> ([&BoxNode; 4], [f64; 4]) {
@@ -273,7 +290,7 @@ impl SourceBox {
 }
 
 /// Surface samples per Δs₀-grid cell and direction, for the footpoint variant's candidates.
-const SAMPLE_REFINEMENT: usize = 2;
+const SAMPLE_REFINEMENT: usize = 1;
 
 /// Model-space position of box node k.
 fn node_point(b: &Aabb, m: usize, k: usize) -> Point3 {

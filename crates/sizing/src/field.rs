@@ -201,7 +201,7 @@ impl SizingField {
             return self.size_exhaustive(x, mode);
         }
         let index = if mode == BoxMode::Direct { &self.direct_index } else { &self.index };
-        let h = index.min_spacing(x, &self.growth, self.bounds.min, |i| self.contribution(i, x, mode).spacing);
+        let h = index.min_spacing(x, &self.growth, self.bounds, |i, best| self.spacing_below(i, x, mode, best));
         Size::isotropic(self.bounds.clamp(h))
     }
 
@@ -218,6 +218,19 @@ impl SizingField {
             acc.add(&self.contribution(i, x, mode));
         }
         acc.finish(self.bounds)
+    }
+
+    /// Source i's spacing at x when it may be below `best` (else possibly infinity): a box in
+    /// footpoint mode searches its stored feet only within the distance that could still win.
+    fn spacing_below(&self, i: usize, x: &Point3, mode: BoxMode, best: f64) -> f64 {
+        if mode == BoxMode::Footpoint {
+            if let Some(b) = &self.boxes[i] {
+                if !b.contains(x) {
+                    return b.footpoint_below(x, &self.growth, best);
+                }
+            }
+        }
+        self.contribution(i, x, mode).spacing
     }
 
     /// What source i says at x, surface sources queried in `mode`.

@@ -11,6 +11,11 @@
 use geometry::{Aabb, Point3};
 
 use crate::growth::Growth;
+use crate::nearest::distance2;
+use crate::size::Bounds;
+
+/// Relative margin of the pruning test over rounding (see [`SourceIndex::min_spacing`]).
+const PRUNE_MARGIN: f64 = 1e-12;
 
 /// Sources per leaf.
 const LEAF: usize = 4;
@@ -48,16 +53,20 @@ pub struct SourceIndex {
     /// Source numbers in leaf order.
     order: Vec<u32>,
     entries: Vec<Entry>,
+    /// `entries` in leaf order (contiguous for the leaf scans).
+    sorted: Vec<Entry>,
 }
 
 impl SourceIndex {
     /// Build the tree (median splits along the longest axis of the boxes' centres).
     pub fn new(entries: Vec<Entry>) -> SourceIndex {
-        let mut index = SourceIndex { nodes: Vec::new(), order: (0..entries.len() as u32).collect(), entries };
+        let mut index =
+            SourceIndex { nodes: Vec::new(), order: (0..entries.len() as u32).collect(), entries, sorted: Vec::new() };
         if !index.entries.is_empty() {
             let n = index.entries.len();
             index.build(0, n);
         }
+        index.sorted = index.order.iter().map(|&i| index.entries[i as usize]).collect();
         index
     }
 
@@ -96,33 +105,54 @@ impl SourceIndex {
         id
     }
 
-    /// The smallest `spacing(i)` over all sources, evaluating only those whose lower bound is
-    /// below the best found; stops early once the best is ≤ `floor` (the clamp Δs_min makes any
-    /// smaller value equal). Infinity when there are no sources.
-    pub fn min_spacing(&self, x: &Point3, growth: &Growth, floor: f64, mut spacing: impl FnMut(usize) -> f64) -> f64 {
-        let mut best = f64::INFINITY;
+    /// The smallest `spacing(i, best)` over all sources (`spacing` may answer infinity for a
+    /// source that cannot go below the current `best`), clamped to `bounds`, evaluating only the
+    /// sources whose lower bound is below the best found: the search starts from Δs_max (a
+    /// source that cannot go below it does not change the clamped answer) and stops once the
+    /// best is ≤ Δs_min.
+    pub fn min_spacing(
+        &self,
+        x: &Point3,
+        growth: &Growth,
+        bounds: Bounds,
+        mut spacing: impl FnMut(usize, f64) -> f64,
+    ) -> f64 {
+        let floor = bounds.min;
+        let mut best = bounds.max;
         if self.nodes.is_empty() {
             return best;
         }
-        let bound = |reach: &Aabb, ds0: f64, a: f64| growth.lower_bound(ds0, a, reach.distance(x));
+        // lower_bound(ds0, a, d) < best ⟺ d < (best − ds0)·a/Γ: compare squared distances, no
+        // square root per node.
+        let gamma = growth.gamma;
+        // The bound and the growth law round differently: prune only sources whose bound exceeds
+        // the best by PRUNE_MARGIN, so that no source within rounding of the best is skipped.
+        let prunes = |reach: &Aabb, ds0: f64, a: f64, best: f64| -> bool {
+            let best = best * (1.0 + PRUNE_MARGIN);
+            if ds0 >= best {
+                return true;
+            }
+            if gamma == 0.0 {
+                return false;
+            }
+            let reach_d = (best - ds0) * a / gamma;
+            distance2(reach, x) >= reach_d * reach_d
+        };
         // A balanced tree of depth D needs at most D + 1 stack slots; 64 covers any count.
-        let mut stack = [(0u32, 0.0f64); 64];
-        let mut top = 0usize;
-        let root = &self.nodes[0];
-        stack[0] = (0, bound(&root.reach, root.ds0_min, root.a_max));
-        top += 1;
+        let mut stack = [0u32; 64];
+        let mut top = 1usize;
         while top > 0 {
             top -= 1;
-            let (id, lb) = stack[top];
-            if lb >= best {
+            let node = &self.nodes[stack[top] as usize];
+            if prunes(&node.reach, node.ds0_min, node.a_max, best) {
                 continue;
             }
-            match self.nodes[id as usize].kind {
+            match node.kind {
                 Kind::Leaf(lo, hi) => {
-                    for &i in &self.order[lo as usize..hi as usize] {
-                        let e = &self.entries[i as usize];
-                        if bound(&e.reach, e.ds0_min, e.a_max) < best {
-                            best = best.min(spacing(i as usize));
+                    for k in lo as usize..hi as usize {
+                        let e = &self.sorted[k];
+                        if !prunes(&e.reach, e.ds0_min, e.a_max, best) {
+                            best = best.min(spacing(self.order[k] as usize, best));
                             if best <= floor {
                                 return best;
                             }
@@ -130,11 +160,10 @@ impl SourceIndex {
                     }
                 }
                 Kind::Inner(l, r) => {
-                    let (nl, nr) = (&self.nodes[l as usize], &self.nodes[r as usize]);
-                    let bl = bound(&nl.reach, nl.ds0_min, nl.a_max);
-                    let br = bound(&nr.reach, nr.ds0_min, nr.a_max);
                     // Nearer child on top of the stack.
-                    let (near, far) = if bl <= br { ((l, bl), (r, br)) } else { ((r, br), (l, bl)) };
+                    let dl = distance2(&self.nodes[l as usize].reach, x);
+                    let dr = distance2(&self.nodes[r as usize].reach, x);
+                    let (near, far) = if dl <= dr { (l, r) } else { (r, l) };
                     stack[top] = far;
                     stack[top + 1] = near;
                     top += 2;

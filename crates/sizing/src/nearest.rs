@@ -63,10 +63,15 @@ impl PointTree {
     /// The index of the point nearest to x and its distance (None when empty). Ties go to the
     /// lowest index, so the answer does not depend on the tree's shape.
     pub fn nearest(&self, x: &Point3) -> Option<(usize, f64)> {
+        self.nearest_within(x, f64::INFINITY)
+    }
+
+    /// The nearest point within distance `radius` of x (None when there is none).
+    pub fn nearest_within(&self, x: &Point3, radius: f64) -> Option<(usize, f64)> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut best = (u32::MAX, f64::INFINITY);
+        let mut best = (u32::MAX, if radius.is_finite() { radius * radius } else { f64::INFINITY });
         let mut stack = [(0u32, 0.0f64); 64];
         let mut top = 1;
         while top > 0 {
@@ -85,14 +90,25 @@ impl PointTree {
                 }
             } else {
                 let (l, r) = (n.a, n.b);
-                let dl = self.nodes[l as usize].bounds.distance(x).powi(2);
-                let dr = self.nodes[r as usize].bounds.distance(x).powi(2);
+                let dl = distance2(&self.nodes[l as usize].bounds, x);
+                let dr = distance2(&self.nodes[r as usize].bounds, x);
                 let (near, far) = if dl <= dr { ((l, dl), (r, dr)) } else { ((r, dr), (l, dl)) };
                 stack[top] = far;
                 stack[top + 1] = near;
                 top += 2;
             }
         }
-        Some((best.0 as usize, best.1.sqrt()))
+        (best.0 != u32::MAX).then(|| (best.0 as usize, best.1.sqrt()))
     }
+}
+
+/// Squared distance from x to a box (0 inside).
+#[inline]
+pub(crate) fn distance2(b: &Aabb, x: &Point3) -> f64 {
+    let mut s = 0.0;
+    for k in 0..3 {
+        let d = (b.min[k] - x[k]).max(x[k] - b.max[k]).max(0.0);
+        s += d * d;
+    }
+    s
 }

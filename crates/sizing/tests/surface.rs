@@ -252,3 +252,23 @@ fn footpoint_boxes_agree_with_direct_queries_on_a_torus() {
     eprintln!("torus, {n} boxes: p99 relative error footpoint {foot:.2e}, paper {paper:.2e}");
     assert!(foot < 0.01, "footpoint p99 error {foot}");
 }
+
+#[test]
+fn the_index_gives_the_exhaustive_answer_with_boxes() {
+    // Surface sources queried through the index (which lets a footpoint box stop searching
+    // beyond the distance that could win) equal the evaluation of every source, in each mode.
+    let m = model(torus_faces(Point3::origin(), Vector3::new(0.0, 0.3, 1.0), 2.0, 0.6, 0).unwrap());
+    let mut sources = curvature_sources(&m, 0..m.faces.len(), 1e-3, 0.5);
+    let s2 = model(sphere_faces(Point3::new(3.5, 0.0, 0.0), 0.4, 0).unwrap());
+    sources.extend(curvature_sources(&s2, 0..1, 1e-3, 0.5));
+    let f = SizingField::new(params(1e-3, 0.5, BoxMode::Footpoint), sources).unwrap();
+    let mut rng = Lcg(5);
+    for _ in 0..400 {
+        let x = Point3::new(12.0 * rng.next() - 6.0, 12.0 * rng.next() - 6.0, 8.0 * rng.next() - 4.0);
+        for mode in [BoxMode::Direct, BoxMode::Paper, BoxMode::Footpoint] {
+            let fast = f.size_in(&x, mode).spacing;
+            let all = f.size_exhaustive(&x, mode).spacing;
+            assert_eq!(fast.to_bits(), all.to_bits(), "{mode} at {x}: {fast} vs {all}");
+        }
+    }
+}
