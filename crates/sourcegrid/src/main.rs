@@ -9,6 +9,7 @@ mod field;
 mod inspect;
 mod model;
 mod points;
+mod render;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -75,8 +76,11 @@ enum Command {
         #[arg(long)]
         cut: Option<String>,
         /// Draw a field on the cut (`spacing`).
-        #[arg(long)]
+        #[arg(long, value_parser = ["spacing"])]
         field: Option<String>,
+        /// Plot the spacing along a segment `x0,y0,z0:x1,y1,z1` instead of a cut.
+        #[arg(long)]
+        line: Option<String>,
     },
     /// Predicted node and tetrahedron counts from the sizing field alone.
     Estimate {
@@ -163,6 +167,56 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool) -> Result
     Ok(())
 }
 
+fn parse_point(s: &str) -> Option<geometry::Point3> {
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().ok()?;
+    (v.len() == 3 && v.iter().all(|x| x.is_finite())).then(|| geometry::Point3::new(v[0], v[1], v[2]))
+}
+
+fn render(
+    input: &Path,
+    output: &Path,
+    cut: Option<String>,
+    field_name: Option<String>,
+    line: Option<String>,
+) -> Result<(), Failure> {
+    if !input.is_file() {
+        return Err(InputError::file(input, "the input file does not exist").into());
+    }
+    if input.extension().is_none_or(|e| e != "toml") {
+        return Err(Failure::NotYetAvailable("pictures of grid files (issue #7)".into()));
+    }
+    let case = Case::load(input)?;
+    let model = model::build(&case)?;
+    let usage = |m: &str| Failure::Input(InputError::file(input, m.to_string()));
+    let title = input.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    if let Some(l) = line {
+        let (a, b) = l
+            .split_once(':')
+            .and_then(|(a, b)| Some((parse_point(a)?, parse_point(b)?)))
+            .ok_or_else(|| usage("--line takes two points `x0,y0,z0:x1,y1,z1`"))?;
+        if !((b - a).norm() > 0.0) {
+            return Err(usage("--line needs two different points"));
+        }
+        let field = field::build(&case, &model, None)?;
+        let c = render::field::line_plot(&field, a, b, &title);
+        return c.save(output).map_err(|m| Failure::Internal { stage: "render", message: m });
+    }
+    if field_name.is_none() {
+        return Err(Failure::NotYetAvailable(
+            "pictures of the geometry and grids (issue #7); use --field spacing".into(),
+        ));
+    }
+    let cut = render::field::Cut::parse(cut.as_deref().unwrap_or("z=0")).map_err(|m| usage(&format!("--cut: {m}")))?;
+    let field = field::build(&case, &model, None)?;
+    let mut region = model.bbox();
+    if region.is_empty() {
+        region = field.extent();
+    }
+    let region = region.inflated(0.02 * region.diagonal());
+    let c = render::field::cut_picture(&field, cut, region, &title);
+    c.save(output).map_err(|m| Failure::Internal { stage: "render", message: m })
+}
+
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Inspect { input } => inspect(&input),
@@ -195,16 +249,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             Err(Failure::NotYetAvailable("`check` (grid readers and measures, issues #4 and #7)".into()))
         }
-        Command::Render { input, .. } => {
-            if !input.is_file() {
-                return Err(InputError::file(&input, "the input file does not exist").into());
-            }
-            if input.extension().is_some_and(|e| e == "toml") {
-                let case = Case::load(&input)?;
-                model::build(&case)?;
-            }
-            Err(Failure::NotYetAvailable("`render` (issue #7)".into()))
-        }
+        Command::Render { input, output, cut, field, line } => render(&input, &output, cut, field, line),
     }
 }
 

@@ -173,3 +173,30 @@ curvature_angle = 15.0
         }
     }
 }
+
+#[test]
+fn render_draws_the_field_on_a_cut_and_along_a_line() {
+    let d = dir("render");
+    let c = d.join("case.toml");
+    std::fs::write(&c, CASE).unwrap();
+    for (args, name) in
+        [(vec!["--cut", "z=5", "--field", "spacing"], "cut.png"), (vec!["--line=-10,0,0:10,0,10"], "line.png")]
+    {
+        let png = d.join(name);
+        let out = bin().arg("render").arg(&c).arg("-o").arg(&png).args(&args).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(!d.join(format!("{name}.part")).exists());
+    }
+    let out = bin()
+        .arg("render")
+        .arg(&c)
+        .arg("-o")
+        .arg(d.join("x.png"))
+        .args(["--cut", "w=1", "--field", "spacing"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not an axis"));
+}
