@@ -200,3 +200,24 @@ fn render_draws_the_field_on_a_cut_and_along_a_line() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not an axis"));
 }
+
+#[test]
+fn a_surface_source_given_as_nurbs_in_the_case_file() {
+    // A flat 2 × 2 bilinear patch in z = 0 with Δs₀ = 0.1; Γ = 0.1: 2 above it, 0.3.
+    let patch = r#"
+[[source]]
+kind = "surface"
+spacing = 0.1
+nurbs = { degree = [1, 1], count = [2, 2], knots_u = [0, 0, 1, 1], knots_v = [0, 0, 1, 1], points = [[-1, -1, 0], [1, -1, 0], [-1, 1, 0], [1, 1, 0]] }
+"#;
+    let case = format!("{CASE}{patch}");
+    let (out, _) = run(&case, "0.2,0.3,2\n", &["--bbox", "direct"], "nurbs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(close(rows(&out)[0][3], 0.3), "{:?}", rows(&out)[0]);
+    // Three control points for a 2 × 2 net: refused at the key.
+    let bad = patch.replace("[-1, 1, 0], [1, 1, 0]]", "[-1, 1, 0]]");
+    let (out, _) = run(&format!("{CASE}{bad}"), "0,0,0\n", &[], "nurbs-bad");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("source[4].nurbs") && err.contains("3 control points"), "{err}");
+}
