@@ -1,4 +1,23 @@
-//! Surface and volume grid data, quality and validity measures, and the readers and writers of
-//! mesh formats (UGRID, cogsg, VTU, Gmsh, SU2, STL).
+//! Grids as data: surface triangulations (and, later, volume grids), their validity and quality
+//! measures (SPEC §6), and the files they are written to (SPEC §7).
 //!
-//! Not yet implemented: this crate is filled by the surface-grid (#4) and file-format (#7) issues.
+//! * [`surface`] — [`SurfaceMesh`]: points, triangles, the model face and tag of each triangle.
+//! * [`check`] — closed, manifold, consistently oriented shells.
+//! * [`quality`] — angles and metric edge lengths, as distributions.
+//! * [`write`] — `.vtu`, `.stl`, `.ugrid` (+ `.mapbc`), written atomically.
+//!
+//! This crate knows nothing of the geometry or the sizing field: measures that need them take
+//! closures.
+#![warn(missing_docs)]
+
+pub mod check;
+pub mod quality;
+pub mod surface;
+pub mod write;
+
+pub use surface::SurfaceMesh;
+
+/// A point in model space.
+pub type Point3 = nalgebra::Point3<f64>;
+/// A vector in model space.
+pub type Vector3 = nalgebra::Vector3<f64>;

@@ -10,6 +10,7 @@ mod inspect;
 mod model;
 mod points;
 mod render;
+mod report;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -162,8 +163,34 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool) -> Result
         t1.elapsed().as_secs_f64()
     );
     let out = output.unwrap_or_else(|| case.folder().join("out"));
-    let stage = if surface_only { "surface meshing (issue #4)" } else { "surface and volume meshing (issues #4, #5)" };
-    eprintln!("stopped after the geometry stage: {stage} not yet available; nothing written to {}", out.display());
+    let t2 = std::time::Instant::now();
+    let (grid, faces) = surface::mesh_model(&model, &field)
+        .map_err(|e| Failure::Internal { stage: "surface grid", message: e.to_string() })?;
+    let surface_seconds = t2.elapsed().as_secs_f64();
+    eprintln!(
+        "surface grid: {} nodes, {} triangles, {:.2} s",
+        grid.points.len(),
+        grid.triangles.len(),
+        surface_seconds
+    );
+    let seconds = report::Seconds {
+        geometry: t1.duration_since(t0).as_secs_f64(),
+        sizing: t2.duration_since(t1).as_secs_f64(),
+        surface: surface_seconds,
+    };
+    let rep = report::surface(&model, &field, &grid, &faces, seconds);
+    if !surface_only {
+        eprintln!("volume grid: not yet available (issue #5); writing the surface grid");
+    }
+    report::write_all(&case, &out, &grid, &rep)?;
+    eprintln!(
+        "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°; written to {}",
+        rep["valid"],
+        100.0 * rep["quality"]["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap_or(0.0),
+        rep["quality"]["min_angle_deg"].as_f64().unwrap_or(0.0),
+        rep["quality"]["max_angle_deg"].as_f64().unwrap_or(0.0),
+        out.display()
+    );
     Ok(())
 }
 

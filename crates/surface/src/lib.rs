@@ -1,4 +1,104 @@
-//! Surface grids: 1D discretisation of model edges in the metric, and the 2D advancing front in
-//! each face's parameter space.
+//! Surface grids: every model edge discretised once in the metric of the sizing field (so faces
+//! that share an edge share its nodes: watertight by construction), then every face triangulated
+//! by an advancing front on the surface, faces in parallel.
 //!
-//! Not yet implemented: this crate is filled by the surface-grid issue (#4).
+//! * [`edges`] — 1-D discretisation: segments of metric length ≈ 1 along each edge.
+//! * [`front`] — the advancing front of one face, in local tangent-plane charts.
+//! * [`improve`] — smoothing on the surface and edge swaps.
+//! * [`mesh_model`] — all of it, giving a [`mesh::SurfaceMesh`].
+//!
+//! The front works in model space with local charts (the tangent plane at each base edge)
+//! rather than in (u, v): poles, seams and stretched parameterisations then need no special
+//! case — new points are placed in the tangent plane and projected on the surface, and a seam
+//! is just a pair of opposite boundary edges that cancel (Netgen's surface meshing works this
+//! way; see ../shared/notes/advancing-front.md).
+#![warn(missing_docs)]
+
+pub mod edges;
+pub mod front;
+pub mod improve;
+
+use geometry::Model;
+use mesh::surface::Tag;
+use mesh::SurfaceMesh;
+use rayon::prelude::*;
+use sizing::SizingField;
+
+/// Why a surface grid could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SurfaceError {
+    /// The front of a face could not be closed.
+    #[error("face {face}: the advancing front stopped with {open} edges left near ({x:.6e}, {y:.6e}, {z:.6e})")]
+    Stuck {
+        /// 1-based face.
+        face: usize,
+        /// Front edges left.
+        open: usize,
+        /// Where.
+        x: f64,
+        /// Where.
+        y: f64,
+        /// Where.
+        z: f64,
+    },
+    /// The model cannot be meshed (an open loop, a degenerate face…).
+    #[error("face {face}: {message}")]
+    Geometry {
+        /// 1-based face.
+        face: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Counts per face.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FaceReport {
+    /// Triangles on the face.
+    pub triangles: usize,
+    /// Nodes created inside the face.
+    pub interior_nodes: usize,
+    /// Edge swaps made.
+    pub swaps: usize,
+}
+
+/// Mesh every face of `model` with the spacing of `field`.
+pub fn mesh_model(model: &Model, field: &SizingField) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
+    let mut nodes = edges::discretise(model, field);
+    let results: Vec<Result<front::FaceGrid, SurfaceError>> =
+        (0..model.faces.len()).into_par_iter().map(|f| front::mesh_face(model, f, &nodes, field)).collect();
+    let mut mesh = SurfaceMesh {
+        tags: model.tags.iter().map(|t| Tag { name: t.name.clone(), bc: t.bc }).collect(),
+        ..SurfaceMesh::default()
+    };
+    let mut reports = Vec::new();
+    for (f, r) in results.into_iter().enumerate() {
+        let g = r?;
+        // Local nodes: boundary ones are global already; new ones are appended in order.
+        let mut global = Vec::with_capacity(g.points.len());
+        for (k, p) in g.points.iter().enumerate() {
+            match g.global[k] {
+                Some(id) => global.push(id),
+                None => {
+                    global.push(nodes.points.len() as u32);
+                    nodes.points.push(*p);
+                }
+            }
+        }
+        let sense = model.faces[f].sense;
+        for t in &g.triangles {
+            let [a, b, c] = t.map(|i| global[i as usize]);
+            mesh.triangles.push(if sense { [a, b, c] } else { [a, c, b] });
+            mesh.faces.push(f as u32);
+            mesh.tag_of.push(model.faces[f].tag as u32);
+        }
+        reports.push(FaceReport {
+            triangles: g.triangles.len(),
+            interior_nodes: g.global.iter().filter(|x| x.is_none()).count(),
+            swaps: g.swaps,
+        });
+    }
+    mesh.points = nodes.points;
+    mesh.compact();
+    Ok((mesh, reports))
+}

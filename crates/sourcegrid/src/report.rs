@@ -1,0 +1,81 @@
+//! `report.json` (SPEC §5) and the grid files of a `mesh` run: counts, seconds per stage,
+//! validity, quality (angles, metric edge lengths), counts per face; files in the formats the
+//! case asks for, each written atomically.
+
+use std::path::Path;
+
+use geometry::Model;
+use mesh::quality::{fraction_in_unit_range, metric_edge_lengths, triangle_angles, Distribution};
+use mesh::SurfaceMesh;
+use serde_json::{json, Value};
+use sizing::SizingField;
+use surface::FaceReport;
+
+use crate::case::Case;
+use crate::error::Failure;
+
+/// Seconds per stage.
+pub struct Seconds {
+    pub geometry: f64,
+    pub sizing: f64,
+    pub surface: f64,
+}
+
+/// The report of a surface grid.
+pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[FaceReport], s: Seconds) -> Value {
+    let shells: Vec<Vec<u32>> =
+        model.shells.iter().filter(|sh| sh.closed).map(|sh| sh.faces.iter().map(|f| f.0).collect()).collect();
+    let defects = mesh::check::closed_shells(grid, &shells);
+    let (amin, amax, mins) = triangle_angles(grid);
+    let lengths = metric_edge_lengths(grid, |p, e| field.size(p).length(e));
+    let d = Distribution::of(lengths.clone());
+    let below = |deg: f64| mins.iter().filter(|&&m| m < deg).count();
+    json!({
+        "nodes": grid.points.len(),
+        "triangles": grid.triangles.len(),
+        "tetrahedra": 0,
+        "prisms": 0,
+        "seconds": { "geometry": s.geometry, "sizing": s.sizing, "surface": s.surface,
+                     "total": s.geometry + s.sizing + s.surface },
+        "valid": defects.is_empty(),
+        "defects": defects.iter().take(20).map(|d| d.to_string()).collect::<Vec<_>>(),
+        "quality": {
+            "min_angle_deg": amin,
+            "max_angle_deg": amax,
+            "triangles_below_25_deg": below(25.0),
+            "min_dihedral_deg": Value::Null,
+            "max_dihedral_deg": Value::Null,
+            "mean_ratio_min": Value::Null,
+            "mean_ratio_mean": Value::Null,
+            "metric_edge_length": {
+                "min": d.min, "p01": d.p01, "median": d.median, "p99": d.p99, "max": d.max,
+                "fraction_in_unit_range": fraction_in_unit_range(&lengths),
+            },
+        },
+        "faces": faces.iter().enumerate().map(|(i, f)| json!({
+            "id": i + 1, "triangles": f.triangles, "interior_nodes": f.interior_nodes, "swaps": f.swaps,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// Write the grid in the case's formats and the report into `out`.
+pub fn write_all(case: &Case, out: &Path, grid: &SurfaceMesh, report: &Value) -> Result<(), Failure> {
+    let fail = |m: String| Failure::Internal { stage: "writing files", message: m };
+    std::fs::create_dir_all(out).map_err(|e| fail(format!("cannot create {}: {e}", out.display())))?;
+    let stem = case.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "grid".into());
+    let write = |name: String, text: String| -> Result<(), Failure> {
+        mesh::write::atomic(&out.join(name), text.as_bytes()).map_err(|e| fail(e.to_string()))
+    };
+    for f in &case.file.output.formats {
+        match f.as_str() {
+            "vtu" => write(format!("{stem}.vtu"), mesh::write::vtu(grid))?,
+            "stl" => write(format!("{stem}.stl"), mesh::write::stl(grid))?,
+            "ugrid" => {
+                write(format!("{stem}.ugrid"), mesh::write::ugrid(grid))?;
+                write(format!("{stem}.mapbc"), mesh::write::mapbc(grid))?;
+            }
+            other => eprintln!("note: format `{other}` is not written yet (issue #7)"),
+        }
+    }
+    write("report.json".into(), serde_json::to_string_pretty(report).map_err(|e| fail(e.to_string()))? + "\n")
+}

@@ -1,0 +1,438 @@
+//! The advancing front of one face (Peraire et al. 1987; Löhner & Parikh 1988), on the surface.
+//!
+//! The front starts as the face's boundary — its loops' edge nodes, directed so that the face
+//! lies to the left seen along the surface normal S_u × S_v (outer loops counter-clockwise in
+//! (u, v), holes clockwise), with the two copies of a seam cancelling. A face with no boundary
+//! left (a whole sphere or torus) starts from one seed triangle.
+//!
+//! Each step takes the shortest front edge ab, sets up the chart of its midpoint m (tangent plane
+//! with axes e₁ = ab/|ab|, e₂ = n × e₁ towards the face), and places the ideal apex
+//! c* = m + e₂·√(δ² − |ab|²/4) with δ the local spacing (clamped to [0.6, 1.6]·|ab| so that the
+//! triangle stays well shaped), projected on the surface. A front node near c* is preferred to a
+//! new node. A candidate is accepted when, in the chart, c is left of ab, the new edges cross no
+//! front edge, no front node lies inside abc, and the 3-D triangle agrees with the surface normal.
+//! The front then loses ab and gains or cancels ac and cb. An edge that finds no candidate is
+//! retried later with a wider search; the face fails (with its position) when nothing advances.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
+use geometry::nurbs::SurfaceProjector;
+use geometry::{Model, Point3, Surface, Vector3};
+use robust::{orient2d, Coord};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
+use sizing::SizingField;
+
+use crate::edges::EdgeNodes;
+use crate::SurfaceError;
+
+/// A triangulated face: its local nodes (with the global id of boundary nodes) and triangles
+/// (counter-clockwise about S_u × S_v).
+#[derive(Clone, Debug, Default)]
+pub struct FaceGrid {
+    /// Local node coordinates.
+    pub points: Vec<Point3>,
+    /// Global node of each local node (None: created inside the face).
+    pub global: Vec<Option<u32>>,
+    /// Triangles in local nodes.
+    pub triangles: Vec<[u32; 3]>,
+    /// Edge swaps made by the improvement.
+    pub swaps: usize,
+}
+
+/// Attempts per front edge before the face fails.
+const MAX_FAILS: u8 = 6;
+
+type EdgeBox = GeomWithData<Rectangle<[f64; 3]>, u32>;
+
+pub(crate) struct Node {
+    pub p: Point3,
+    pub u: f64,
+    pub v: f64,
+    pub n: Vector3,
+    pub global: Option<u32>,
+}
+
+struct FrontEdge {
+    a: u32,
+    b: u32,
+    alive: bool,
+    fails: u8,
+}
+
+/// Unit normal of the surface at (u, v) (a nudge inside the domain at a pole).
+pub(crate) fn normal_at(s: &Surface, u: f64, v: f64) -> Vector3 {
+    let ((u0, u1), (v0, v1)) = s.domain();
+    let (uc, vc) = (0.5 * (u0 + u1), 0.5 * (v0 + v1));
+    for nudge in [0.0, 1e-6, 1e-4, 1e-2] {
+        if let Some(n) = s.normal(u + (uc - u) * nudge, v + (vc - v) * nudge) {
+            if n.iter().all(|c| c.is_finite()) && n.norm() > 0.0 {
+                return n.normalize();
+            }
+        }
+    }
+    Vector3::z()
+}
+
+pub(crate) struct Front<'a> {
+    pub surface: &'a Surface,
+    pub proj: SurfaceProjector<'a>,
+    pub field: &'a SizingField,
+    pub nodes: Vec<Node>,
+    edges: Vec<FrontEdge>,
+    map: HashMap<(u32, u32), u32>,
+    tree: RTree<EdgeBox>,
+    heap: BinaryHeap<Reverse<(u8, u64, u32)>>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl<'a> Front<'a> {
+    fn new(surface: &'a Surface, field: &'a SizingField) -> Self {
+        Front {
+            surface,
+            proj: SurfaceProjector::new(surface),
+            field,
+            nodes: Vec::new(),
+            edges: Vec::new(),
+            map: HashMap::new(),
+            tree: RTree::new(),
+            heap: BinaryHeap::new(),
+            triangles: Vec::new(),
+        }
+    }
+
+    fn add_node(&mut self, p: Point3, global: Option<u32>, guess: Option<(f64, f64)>) -> u32 {
+        let f = match guess {
+            Some((u, v)) => self.proj.project_from(&p, u, v),
+            None => self.proj.project(&p),
+        };
+        let n = normal_at(self.surface, f.u, f.v);
+        // Boundary nodes keep their exact position; new nodes lie on the surface.
+        let p = if global.is_some() { p } else { f.point };
+        self.nodes.push(Node { p, u: f.u, v: f.v, n, global });
+        (self.nodes.len() - 1) as u32
+    }
+
+    fn edge_box(&self, k: u32) -> EdgeBox {
+        let e = &self.edges[k as usize];
+        let (p, q) = (self.nodes[e.a as usize].p, self.nodes[e.b as usize].p);
+        GeomWithData::new(
+            Rectangle::from_corners(
+                [p.x.min(q.x), p.y.min(q.y), p.z.min(q.z)],
+                [p.x.max(q.x), p.y.max(q.y), p.z.max(q.z)],
+            ),
+            k,
+        )
+    }
+
+    /// Add the front edge a→b, or cancel b→a when it is on the front.
+    fn push_edge(&mut self, a: u32, b: u32) {
+        if a == b {
+            return;
+        }
+        if let Some(&k) = self.map.get(&(b, a)) {
+            self.kill(k);
+            return;
+        }
+        let k = self.edges.len() as u32;
+        self.edges.push(FrontEdge { a, b, alive: true, fails: 0 });
+        self.map.insert((a, b), k);
+        let bx = self.edge_box(k);
+        self.tree.insert(bx);
+        self.queue(k);
+    }
+
+    fn queue(&mut self, k: u32) {
+        let e = &self.edges[k as usize];
+        let len = (self.nodes[e.a as usize].p - self.nodes[e.b as usize].p).norm();
+        self.heap.push(Reverse((e.fails, len.to_bits(), k)));
+    }
+
+    fn kill(&mut self, k: u32) {
+        let bx = self.edge_box(k);
+        let e = &mut self.edges[k as usize];
+        e.alive = false;
+        self.map.remove(&(e.a, e.b));
+        self.tree.remove(&bx);
+    }
+
+    fn alive(&self) -> usize {
+        self.map.len()
+    }
+
+    /// Run the front until it is empty or stuck.
+    fn run(&mut self) -> Result<(), (usize, Point3)> {
+        let budget = 50 * (self.edges.len() + 1000) + 20_000_000;
+        let mut steps = 0;
+        while let Some(Reverse((fails, _, k))) = self.heap.pop() {
+            steps += 1;
+            if steps > budget {
+                break;
+            }
+            let e = &self.edges[k as usize];
+            if !e.alive || e.fails != fails {
+                continue;
+            }
+            let (a, b) = (e.a, e.b);
+            if let Some(c) = self.advance(a, b, fails) {
+                self.kill(k);
+                self.triangles.push([a, b, c]);
+                self.push_edge(a, c);
+                self.push_edge(c, b);
+            } else {
+                let e = &mut self.edges[k as usize];
+                e.fails += 1;
+                if e.fails < MAX_FAILS {
+                    self.queue(k);
+                }
+            }
+        }
+        if self.alive() == 0 {
+            Ok(())
+        } else {
+            let k = *self.map.values().min().unwrap();
+            Err((self.alive(), self.nodes[self.edges[k as usize].a as usize].p))
+        }
+    }
+
+    /// The apex of a triangle on front edge a→b: an existing node or a new one.
+    fn advance(&mut self, a: u32, b: u32, fails: u8) -> Option<u32> {
+        let (pa, pb) = (self.nodes[a as usize].p, self.nodes[b as usize].p);
+        let ab = pb - pa;
+        let len = ab.norm();
+        let m = nalgebra::center(&pa, &pb);
+        let mut n = self.nodes[a as usize].n + self.nodes[b as usize].n;
+        if n.norm() < 1e-12 {
+            n = self.nodes[a as usize].n;
+        }
+        let n = n.normalize();
+        let e1 = (ab - n * n.dot(&ab)).normalize();
+        let e2 = n.cross(&e1);
+        let h = self.field.size(&m).length(&e2).recip(); // spacing across ab, in the metric
+        let delta = h.clamp(0.6 * len, 1.6 * len);
+        let height = (delta * delta - 0.25 * len * len).max(0.0).sqrt();
+        let ideal = m + e2 * height;
+        // Nearby front edges and nodes.
+        let reach = (2.0 + fails as f64) * delta + len;
+        let env = AABB::from_corners([m.x - reach, m.y - reach, m.z - reach], [m.x + reach, m.y + reach, m.z + reach]);
+        let chart = |p: &Point3| -> Coord<f64> {
+            let d = p - m;
+            Coord { x: d.dot(&e1), y: d.dot(&e2) }
+        };
+        let mut near: Vec<(u32, u32)> = Vec::new();
+        for bx in self.tree.locate_in_envelope_intersecting(&env) {
+            let e = &self.edges[bx.data as usize];
+            if (e.a, e.b) == (a, b) {
+                continue;
+            }
+            // The other side of a thin or closed surface is not in this chart.
+            if self.nodes[e.a as usize].n.dot(&n) < 0.3 || self.nodes[e.b as usize].n.dot(&n) < 0.3 {
+                continue;
+            }
+            near.push((e.a, e.b));
+        }
+        near.sort_unstable();
+        let mut verts: Vec<u32> = near.iter().flat_map(|&(p, q)| [p, q]).filter(|&v| v != a && v != b).collect();
+        verts.sort_unstable();
+        verts.dedup();
+        let (ca, cb) = (chart(&pa), chart(&pb));
+        let valid = |c: Coord<f64>, pc: &Point3, cid: Option<u32>, nodes: &[Node]| -> bool {
+            if orient2d(ca, cb, c) <= 0.0 {
+                return false;
+            }
+            let tn = (pb - pa).cross(&(pc - pa));
+            if tn.dot(&n) <= 0.3 * tn.norm() {
+                return false;
+            }
+            for &(p, q) in &near {
+                let shares = |x: u32| Some(x) == cid || x == a || x == b;
+                let (cp, cq) = (chart(&nodes[p as usize].p), chart(&nodes[q as usize].p));
+                // New edges a–c and c–b against front edge p–q.
+                for (s, t, sid) in [(ca, c, a), (c, cb, b)] {
+                    let touching = p == sid || q == sid || Some(p) == cid || Some(q) == cid;
+                    if !touching && crosses(s, t, cp, cq) {
+                        return false;
+                    }
+                    if touching && !(shares(p) && shares(q)) {
+                        // Sharing one end: the other end must not lie on the new edge.
+                        let other = if p == sid || Some(p) == cid { cq } else { cp };
+                        if on_segment(s, t, other) {
+                            return false;
+                        }
+                    }
+                }
+            }
+            for &v in &verts {
+                if Some(v) == cid {
+                    continue;
+                }
+                let cv = chart(&nodes[v as usize].p);
+                if orient2d(ca, cb, cv) > 0.0 && orient2d(cb, c, cv) > 0.0 && orient2d(c, ca, cv) > 0.0 {
+                    return false;
+                }
+            }
+            true
+        };
+        let quality = |pc: &Point3| -> f64 {
+            let (x, y, z) = ((pb - pa).norm_squared(), (pc - pb).norm_squared(), (pa - pc).norm_squared());
+            let area = (pb - pa).cross(&(pc - pa)).norm() * 0.5;
+            4.0 * 3f64.sqrt() * area / (x + y + z)
+        };
+        // 1. Front nodes near the ideal point, nearest first.
+        let mut close: Vec<(f64, u32)> = verts
+            .iter()
+            .map(|&v| ((self.nodes[v as usize].p - ideal).norm(), v))
+            .filter(|(d, _)| *d < 0.7 * delta)
+            .collect();
+        close.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        for &(_, v) in &close {
+            let pv = self.nodes[v as usize].p;
+            if valid(chart(&pv), &pv, Some(v), &self.nodes) {
+                return Some(v);
+            }
+        }
+        // 2. A new node at the ideal point, on the surface, not too near the front.
+        let (ua, va) = (self.nodes[a as usize].u, self.nodes[a as usize].v);
+        let mut f = self.proj.project_from(&ideal, ua, va);
+        if (f.point - ideal).norm() > 0.5 * delta {
+            f = self.proj.project(&ideal);
+        }
+        let pc = f.point;
+        if (pc - ideal).norm() < 0.5 * delta && fails < 3 {
+            let cc = chart(&pc);
+            let clear = verts.iter().all(|&v| (self.nodes[v as usize].p - pc).norm() > 0.5 * delta)
+                && near.iter().all(|&(p, q)| {
+                    segment_distance(&pc, &self.nodes[p as usize].p, &self.nodes[q as usize].p) > 0.35 * delta
+                });
+            if clear && valid(cc, &pc, None, &self.nodes) {
+                let nn = normal_at(self.surface, f.u, f.v);
+                self.nodes.push(Node { p: pc, u: f.u, v: f.v, n: nn, global: None });
+                return Some((self.nodes.len() - 1) as u32);
+            }
+        }
+        // 3. Any front node, best triangle first.
+        let mut all: Vec<(f64, u32)> = verts.iter().map(|&v| (-quality(&self.nodes[v as usize].p), v)).collect();
+        all.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        for &(_, v) in &all {
+            let pv = self.nodes[v as usize].p;
+            if valid(chart(&pv), &pv, Some(v), &self.nodes) {
+                return Some(v);
+            }
+        }
+        None
+    }
+}
+
+/// Proper crossing of segments s–t and p–q (exact orientation tests on the chart coordinates).
+fn crosses(s: Coord<f64>, t: Coord<f64>, p: Coord<f64>, q: Coord<f64>) -> bool {
+    let (d1, d2) = (orient2d(s, t, p), orient2d(s, t, q));
+    let (d3, d4) = (orient2d(p, q, s), orient2d(p, q, t));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+        return true;
+    }
+    // Touching or collinear overlaps count as crossing too.
+    (d1 == 0.0 && on_segment(s, t, p))
+        || (d2 == 0.0 && on_segment(s, t, q))
+        || (d3 == 0.0 && on_segment(p, q, s))
+        || (d4 == 0.0 && on_segment(p, q, t))
+}
+
+/// x lies on segment s–t (collinear and between the ends, ends excluded).
+fn on_segment(s: Coord<f64>, t: Coord<f64>, x: Coord<f64>) -> bool {
+    if orient2d(s, t, x) != 0.0 {
+        return false;
+    }
+    let dot = (x.x - s.x) * (t.x - s.x) + (x.y - s.y) * (t.y - s.y);
+    let len2 = (t.x - s.x).powi(2) + (t.y - s.y).powi(2);
+    dot > 0.0 && dot < len2
+}
+
+fn segment_distance(x: &Point3, a: &Point3, b: &Point3) -> f64 {
+    let e = b - a;
+    let l2 = e.norm_squared();
+    let s = if l2 > 0.0 { ((x - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    (x - (a + e * s)).norm()
+}
+
+/// Triangulate face `f` of `model`.
+pub fn mesh_face(model: &Model, f: usize, nodes: &EdgeNodes, field: &SizingField) -> Result<FaceGrid, SurfaceError> {
+    let face = &model.faces[f];
+    let mut front = Front::new(&face.surface, field);
+    let mut local: HashMap<u32, u32> = HashMap::new();
+    // The loops as cycles of global nodes.
+    let mut cycles: Vec<Vec<u32>> = Vec::new();
+    for (li, l) in face.loops.iter().enumerate() {
+        let mut cycle: Vec<u32> = Vec::new();
+        for c in &l.coedges {
+            let list = &nodes.edges[c.edge.index()];
+            let seq: Vec<u32> = if c.same_sense {
+                list.iter().map(|x| x.0).collect()
+            } else {
+                list.iter().rev().map(|x| x.0).collect()
+            };
+            for id in seq {
+                if cycle.last() != Some(&id) {
+                    cycle.push(id);
+                }
+            }
+        }
+        if cycle.len() > 1 && cycle.first() == cycle.last() {
+            cycle.pop();
+        }
+        if cycle.len() < 2 && !l.coedges.iter().all(|c| model.edges[c.edge.index()].degenerate) {
+            return Err(SurfaceError::Geometry {
+                face: f + 1,
+                message: format!("loop {} has fewer than two nodes", li + 1),
+            });
+        }
+        cycles.push(cycle);
+    }
+    for cycle in &cycles {
+        for &g in cycle {
+            if let std::collections::hash_map::Entry::Vacant(slot) = local.entry(g) {
+                slot.insert(front.add_node(nodes.points[g as usize], Some(g), None));
+            }
+        }
+    }
+    for cycle in &cycles {
+        let n = cycle.len();
+        if n < 2 {
+            continue;
+        }
+        for i in 0..n {
+            let (a, b) = (local[&cycle[i]], local[&cycle[(i + 1) % n]]);
+            front.push_edge(a, b);
+        }
+    }
+    if front.alive() == 0 {
+        seed(&mut front);
+    }
+    front.run().map_err(|(open, p)| SurfaceError::Stuck { face: f + 1, open, x: p.x, y: p.y, z: p.z })?;
+    let mut grid = FaceGrid {
+        points: front.nodes.iter().map(|n| n.p).collect(),
+        global: front.nodes.iter().map(|n| n.global).collect(),
+        triangles: front.triangles.clone(),
+        swaps: 0,
+    };
+    grid.swaps = crate::improve::improve(&mut front, &mut grid);
+    Ok(grid)
+}
+
+/// A seed triangle for a face without boundary, at the middle of its parameter domain.
+fn seed(front: &mut Front) {
+    let ((u0, u1), (v0, v1)) = front.surface.domain();
+    let (u, v) = (0.5 * (u0 + u1) + 0.013 * (u1 - u0), 0.5 * (v0 + v1) + 0.011 * (v1 - v0));
+    let (p, su, _) = front.surface.first_derivatives(u, v);
+    let n = normal_at(front.surface, u, v);
+    let e1 = (su - n * n.dot(&su)).normalize();
+    let e2 = n.cross(&e1);
+    let h = front.field.size(&p).spacing;
+    let a = front.add_node(p, None, Some((u, v)));
+    let b = front.add_node(p + e1 * h, None, Some((u, v)));
+    let c = front.add_node(p + (e1 * 0.5 + e2 * (0.75f64).sqrt()) * h, None, Some((u, v)));
+    front.triangles.push([a, b, c]);
+    front.push_edge(b, a);
+    front.push_edge(c, b);
+    front.push_edge(a, c);
+}

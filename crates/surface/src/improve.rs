@@ -1,0 +1,135 @@
+//! Improvement of a face's triangles: edge swaps that raise the smaller of the two triangles'
+//! minimum angles, then smoothing of the interior nodes towards their neighbours' centroid,
+//! projected back on the surface, kept only where no triangle folds. Boundary nodes never move.
+
+use std::collections::HashMap;
+
+use crate::front::{normal_at, FaceGrid, Front};
+
+/// Smallest angle of triangle abc (radians).
+fn min_angle(a: &geometry::Point3, b: &geometry::Point3, c: &geometry::Point3) -> f64 {
+    let g = mesh::quality::angles(a, b, c);
+    g[0].min(g[1]).min(g[2])
+}
+
+/// Improve `grid` (the triangles of `front`); returns the number of swaps.
+pub(crate) fn improve(front: &mut Front, grid: &mut FaceGrid) -> usize {
+    let mut swaps = 0;
+    for _ in 0..3 {
+        let s = swap_pass(front, grid);
+        swaps += s;
+        smooth_pass(front, grid);
+        if s == 0 {
+            break;
+        }
+    }
+    swap_pass(front, grid);
+    swaps
+}
+
+fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
+    let mut count = 0;
+    for _ in 0..4 {
+        let mut edge_tris: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+        for (t, tri) in grid.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                edge_tris.entry((a.min(b), a.max(b))).or_default().push(t);
+            }
+        }
+        let mut keys: Vec<_> = edge_tris.iter().filter(|(_, v)| v.len() == 2).map(|(k, _)| *k).collect();
+        keys.sort_unstable();
+        let mut touched = vec![false; grid.triangles.len()];
+        let mut changed = 0;
+        for (a, b) in keys {
+            let ts = &edge_tris[&(a, b)];
+            let (t1, t2) = (ts[0], ts[1]);
+            if touched[t1] || touched[t2] {
+                continue;
+            }
+            let opp = |t: usize| *grid.triangles[t].iter().find(|&&v| v != a && v != b).unwrap();
+            let (c, d) = (opp(t1), opp(t2));
+            if c == d {
+                continue;
+            }
+            // Orient: t1 = (x, y, c) with x→y its direction along the edge.
+            let tri = grid.triangles[t1];
+            let k = (0..3).find(|&k| tri[k] != a && tri[k] != b).unwrap();
+            let (x, y) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+            let p = |i: u32| front.nodes[i as usize].p;
+            let before = min_angle(&p(x), &p(y), &p(c)).min(min_angle(&p(y), &p(x), &p(d)));
+            let after = min_angle(&p(c), &p(x), &p(d)).min(min_angle(&p(d), &p(y), &p(c)));
+            if after <= before + 1e-9 {
+                continue;
+            }
+            // The new triangles must face like the surface.
+            let ok = |q: [u32; 3]| {
+                let (pa, pb, pc) = (p(q[0]), p(q[1]), p(q[2]));
+                let tn = (pb - pa).cross(&(pc - pa));
+                let n = front.nodes[q[0] as usize].n + front.nodes[q[1] as usize].n + front.nodes[q[2] as usize].n;
+                tn.dot(&n) > 0.5 * tn.norm() * n.norm()
+            };
+            let (n1, n2) = ([c, x, d], [d, y, c]);
+            if ok(n1) && ok(n2) {
+                grid.triangles[t1] = n1;
+                grid.triangles[t2] = n2;
+                touched[t1] = true;
+                touched[t2] = true;
+                changed += 1;
+            }
+        }
+        count += changed;
+        if changed == 0 {
+            break;
+        }
+    }
+    count
+}
+
+fn smooth_pass(front: &mut Front, grid: &mut FaceGrid) {
+    let n = front.nodes.len();
+    let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut incident: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (t, tri) in grid.triangles.iter().enumerate() {
+        for k in 0..3 {
+            neighbours[tri[k] as usize].push(tri[(k + 1) % 3]);
+            incident[tri[k] as usize].push(t);
+        }
+    }
+    for i in 0..n {
+        if front.nodes[i].global.is_some() || neighbours[i].is_empty() {
+            continue;
+        }
+        let mut c = nalgebra::Vector3::zeros();
+        for &j in &neighbours[i] {
+            c += front.nodes[j as usize].p.coords;
+        }
+        let target = geometry::Point3::from(c / neighbours[i].len() as f64);
+        let f = front.proj.project_from(&target, front.nodes[i].u, front.nodes[i].v);
+        let old = (front.nodes[i].p, front.nodes[i].u, front.nodes[i].v);
+        let worst = |front: &Front| -> f64 {
+            incident[i]
+                .iter()
+                .map(|&t| {
+                    let [a, b, c] = grid.triangles[t].map(|v| front.nodes[v as usize].p);
+                    let tn = (b - a).cross(&(c - a));
+                    if tn.dot(&front.nodes[i].n) <= 0.3 * tn.norm() {
+                        -1.0
+                    } else {
+                        min_angle(&a, &b, &c)
+                    }
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let before = worst(front);
+        front.nodes[i].p = f.point;
+        front.nodes[i].u = f.u;
+        front.nodes[i].v = f.v;
+        if worst(front) < before.min(20.0) {
+            (front.nodes[i].p, front.nodes[i].u, front.nodes[i].v) = old;
+        } else {
+            front.nodes[i].n = normal_at(front.surface, f.u, f.v);
+            grid.points[i] = f.point;
+        }
+    }
+}
