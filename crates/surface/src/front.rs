@@ -163,13 +163,16 @@ impl<'a> Front<'a> {
 
     /// Run the front until it is empty or stuck.
     fn run(&mut self) -> Result<(), (usize, Point3)> {
-        let budget = 50 * (self.edges.len() + 1000) + 20_000_000;
+        // Each step either makes a triangle or counts a failure of one edge: a front that keeps
+        // growing without closing (it cannot happen on a valid face) stops at the budget.
+        let budget = 64 * (self.edges.len() + 1000) + 50_000_000;
         let mut steps = 0;
         while let Some(Reverse((fails, _, k))) = self.heap.pop() {
             steps += 1;
             if steps > budget {
                 break;
             }
+
             let e = &self.edges[k as usize];
             if !e.alive || e.fails != fails {
                 continue;
@@ -405,6 +408,17 @@ pub fn mesh_face(model: &Model, f: usize, nodes: &EdgeNodes, field: &SizingField
             front.push_edge(a, b);
         }
     }
+    // Apices (poles where the normal turns, like a cone's tip) get a fan of triangles first: the
+    // charts of the front cannot see around them.
+    for l in &face.loops {
+        for c in &l.coedges {
+            let e = &model.edges[c.edge.index()];
+            if e.degenerate {
+                let apex = local[&e.vertices[0].0];
+                apex_fan(&mut front, apex, &c.pcurve);
+            }
+        }
+    }
     if front.alive() == 0 {
         seed(&mut front);
     }
@@ -418,6 +432,121 @@ pub fn mesh_face(model: &Model, f: usize, nodes: &EdgeNodes, field: &SizingField
     grid.swaps = crate::improve::improve(&mut front, &mut grid);
     Ok(grid)
 }
+
+/// If the pole along `pcurve` (a collapsed side of the parameter domain) is an apex — the normal
+/// turns around it — surround it by a fan of triangles at one local spacing and put the fan's
+/// rim on the front.
+fn apex_fan(front: &mut Front, apex: u32, pcurve: &geometry::Curve) {
+    let (t0, t1) = pcurve.range();
+    let (q0, q1) = (pcurve.point(t0), pcurve.point(t1));
+    let ((_, _), (v0, v1)) = front.surface.domain();
+    let ((du0, du1), _) = front.surface.domain();
+    // A pole is a side v = const (u varies along the pcurve).
+    if (q0.y - q1.y).abs() > 1e-9 * (v1 - v0) || (q0.x - q1.x).abs() < 1e-9 * (du1 - du0) {
+        return;
+    }
+    let vp = q0.y;
+    let inward = if (vp - v0).abs() < (vp - v1).abs() { 1.0 } else { -1.0 };
+    let pa = front.nodes[apex as usize].p;
+    let normals: Vec<Vector3> = (0..8)
+        .map(|i| normal_at(front.surface, du0 + (du1 - du0) * (i as f64 + 0.5) / 8.0, vp + inward * 1e-3 * (v1 - v0)))
+        .collect();
+    let turns = normals.iter().any(|n| n.dot(&normals[0]) < 0.95);
+    if !turns {
+        return;
+    }
+    // Rings at distances h, 2h, … from the apex (h the spacing there), each with about
+    // circumference/h nodes, until a ring has RIM_NODES: beyond it a front edge's chart sees a
+    // small enough part of the way around. The rings are joined by strips of triangles.
+    let h = front.field.size(&pa).spacing;
+    let mean_distance = |front: &Front, dv: f64| -> f64 {
+        (0..8)
+            .map(|i| (front.surface.point(du0 + (du1 - du0) * i as f64 / 8.0, vp + inward * dv) - pa).norm())
+            .sum::<f64>()
+            / 8.0
+    };
+    let half = 0.5 * (v1 - v0);
+    let mut rings: Vec<Vec<u32>> = vec![vec![apex]];
+    for j in 1..=64 {
+        let target = h * j as f64;
+        if mean_distance(front, half) < 1.5 * target {
+            break;
+        }
+        let (mut lo, mut hi) = (0.0, half);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mean_distance(front, mid) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let v = vp + inward * 0.5 * (lo + hi);
+        let circumference: f64 = (0..64)
+            .map(|i| {
+                let a = front.surface.point(du0 + (du1 - du0) * i as f64 / 64.0, v);
+                let b = front.surface.point(du0 + (du1 - du0) * (i + 1) as f64 / 64.0, v);
+                (b - a).norm()
+            })
+            .sum();
+        let k = ((circumference / h).round() as usize).clamp(3, 256);
+        let ring: Vec<u32> = (0..k)
+            .map(|i| {
+                let u = du0 + (du1 - du0) * i as f64 / k as f64;
+                let p = front.surface.point(u, v);
+                front.add_node(p, None, Some((u, v)))
+            })
+            .collect();
+        rings.push(ring);
+        if k >= RIM_NODES {
+            break;
+        }
+    }
+    if rings.len() < 2 {
+        return;
+    }
+    // Orientation: the patch must face like the surface.
+    let r1 = &rings[1];
+    let (p1, p2) = (front.nodes[r1[0] as usize].p, front.nodes[r1[1] as usize].p);
+    let n = front.nodes[r1[0] as usize].n + front.nodes[r1[1] as usize].n;
+    let forward = (p1 - pa).cross(&(p2 - pa)).dot(&n) > 0.0;
+    let mut tris: Vec<[u32; 3]> = Vec::new();
+    for w in rings.windows(2) {
+        let (inner, outer) = (&w[0], &w[1]);
+        let (ni, no) = (inner.len(), outer.len());
+        // Walk both rings by their fraction of a turn, joining the nearer next node.
+        let (mut i, mut o) = (0usize, 0usize);
+        while i < ni || o < no {
+            let fi = (i + 1) as f64 / ni as f64;
+            let fo = (o + 1) as f64 / no as f64;
+            let (a, b) = (inner[i % ni], outer[o % no]);
+            if o < no && (i >= ni || fo <= fi) {
+                let c = outer[(o + 1) % no];
+                tris.push([a, b, c]);
+                o += 1;
+            } else {
+                let c = inner[(i + 1) % ni];
+                if ni > 1 {
+                    tris.push([a, b, c]);
+                }
+                i += 1;
+            }
+        }
+    }
+    for t in tris {
+        let t = if forward { t } else { [t[0], t[2], t[1]] };
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            continue;
+        }
+        front.triangles.push(t);
+        front.push_edge(t[1], t[0]);
+        front.push_edge(t[2], t[1]);
+        front.push_edge(t[0], t[2]);
+    }
+}
+
+/// Nodes on the last ring of an apex patch.
+const RIM_NODES: usize = 16;
 
 /// A seed triangle for a face without boundary, at the middle of its parameter domain.
 fn seed(front: &mut Front) {
