@@ -82,6 +82,9 @@ enum Command {
         /// Plot the spacing along a segment `x0,y0,z0:x1,y1,z1` instead of a cut.
         #[arg(long)]
         line: Option<String>,
+        /// View of a surface grid: iso, x, -x, y, -y, z, -z (the direction looked along).
+        #[arg(long, default_value = "iso")]
+        view: String,
     },
     /// Predicted node and tetrahedron counts from the sizing field alone.
     Estimate {
@@ -205,6 +208,7 @@ fn render(
     cut: Option<String>,
     field_name: Option<String>,
     line: Option<String>,
+    view: &str,
 ) -> Result<(), Failure> {
     if !input.is_file() {
         return Err(InputError::file(input, "the input file does not exist").into());
@@ -229,9 +233,22 @@ fn render(
         return c.save(output).map_err(|m| Failure::Internal { stage: "render", message: m });
     }
     if field_name.is_none() {
-        return Err(Failure::NotYetAvailable(
-            "pictures of the geometry and grids (issue #7); use --field spacing".into(),
-        ));
+        if cut.is_some() {
+            return Err(Failure::NotYetAvailable(
+                "cuts through volume grids (issues #5, #7); use --field spacing".into(),
+            ));
+        }
+        let view = render::grid::View::parse(view).map_err(|m| usage(&format!("--view: {m}")))?;
+        let field = field::build(&case, &model, None)?;
+        let (grid, _) = surface::mesh_model(&model, &field)
+            .map_err(|e| Failure::Internal { stage: "surface grid", message: e.to_string() })?;
+        // Leave out faces as large as the model (a far field, a symmetry plane) when there are others.
+        let size = model.bbox().diagonal();
+        let big: Vec<bool> = model.faces.iter().map(|f| f.surface.bbox().diagonal() > 0.5 * size).collect();
+        let all_big = big.iter().all(|b| *b);
+        let label = format!("{title}: {} triangles", grid.triangles.len());
+        let c = render::grid::picture(&grid, view, |t| all_big || !big[grid.faces[t] as usize], &label);
+        return c.save(output).map_err(|m| Failure::Internal { stage: "render", message: m });
     }
     let cut = render::field::Cut::parse(cut.as_deref().unwrap_or("z=0")).map_err(|m| usage(&format!("--cut: {m}")))?;
     let field = field::build(&case, &model, None)?;
@@ -276,7 +293,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             Err(Failure::NotYetAvailable("`check` (grid readers and measures, issues #4 and #7)".into()))
         }
-        Command::Render { input, output, cut, field, line } => render(&input, &output, cut, field, line),
+        Command::Render { input, output, cut, field, line, view } => render(&input, &output, cut, field, line, &view),
     }
 }
 

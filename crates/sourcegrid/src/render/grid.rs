@@ -1,0 +1,97 @@
+//! Pictures of a surface grid: triangles drawn back to front (painter's order) with flat
+//! Lambert shading and their edges, seen from a chosen direction, far-field faces left out when
+//! they would hide the body.
+
+use geometry::{Point3, Vector3};
+use mesh::SurfaceMesh;
+use tiny_skia::{FillRule, Paint, PathBuilder, Stroke, Transform};
+
+use super::canvas::{Canvas, BLACK};
+
+/// A view: the direction the camera looks along, and the up direction on the picture.
+#[derive(Clone, Copy, Debug)]
+pub struct View {
+    pub look: Vector3,
+    pub up: Vector3,
+}
+
+impl View {
+    /// `iso` (default), `x`, `y`, `z`, `-x`, `-y`, `-z` (looking along that axis).
+    pub fn parse(s: &str) -> Result<View, String> {
+        let v = |x: f64, y: f64, z: f64| Vector3::new(x, y, z);
+        Ok(match s {
+            "iso" => View { look: v(-1.0, -1.4, -0.9).normalize(), up: v(0.0, 0.0, 1.0) },
+            "x" => View { look: v(1.0, 0.0, 0.0), up: v(0.0, 0.0, 1.0) },
+            "-x" => View { look: v(-1.0, 0.0, 0.0), up: v(0.0, 0.0, 1.0) },
+            "y" => View { look: v(0.0, 1.0, 0.0), up: v(0.0, 0.0, 1.0) },
+            "-y" => View { look: v(0.0, -1.0, 0.0), up: v(0.0, 0.0, 1.0) },
+            "z" => View { look: v(0.0, 0.0, 1.0), up: v(0.0, 1.0, 0.0) },
+            "-z" => View { look: v(0.0, 0.0, -1.0), up: v(0.0, 1.0, 0.0) },
+            other => return Err(format!("`{other}` is not a view; accepted: iso, x, -x, y, -y, z, -z")),
+        })
+    }
+}
+
+/// Draw the triangles of `mesh` for which `keep(triangle)` holds.
+pub fn picture(mesh: &SurfaceMesh, view: View, keep: impl Fn(usize) -> bool, title: &str) -> Canvas {
+    const SIZE: u32 = 1000;
+    let right = view.look.cross(&view.up).normalize();
+    let up = right.cross(&view.look).normalize();
+    let tris: Vec<usize> = (0..mesh.triangles.len()).filter(|&t| keep(t)).collect();
+    let mut lo = (f64::INFINITY, f64::INFINITY);
+    let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for &t in &tris {
+        for &v in &mesh.triangles[t] {
+            let p = mesh.points[v as usize].coords;
+            let (x, y) = (p.dot(&right), p.dot(&up));
+            lo = (lo.0.min(x), lo.1.min(y));
+            hi = (hi.0.max(x), hi.1.max(y));
+        }
+    }
+    let span = (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-300);
+    let margin = 40.0;
+    let scale = (SIZE as f64 - 2.0 * margin) / span;
+    let cx = 0.5 * (lo.0 + hi.0);
+    let cy = 0.5 * (lo.1 + hi.1);
+    let to_px = |p: &Point3| -> (f32, f32) {
+        let (x, y) = (p.coords.dot(&right), p.coords.dot(&up));
+        ((SIZE as f64 / 2.0 + (x - cx) * scale) as f32, (SIZE as f64 / 2.0 - (y - cy) * scale) as f32)
+    };
+    // Back to front.
+    let mut order: Vec<(f64, usize)> = tris
+        .iter()
+        .map(|&t| {
+            let c = mesh.triangles[t].iter().map(|&v| mesh.points[v as usize].coords).sum::<Vector3>() / 3.0;
+            (-c.dot(&view.look), t)
+        })
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut c = Canvas::new(SIZE, SIZE);
+    let light = (-view.look + up * 0.5 + right * 0.3).normalize();
+    let stroke = Stroke { width: (0.6f32).max((scale * span / SIZE as f64 * 0.0) as f32), ..Stroke::default() };
+    for &(_, t) in &order {
+        let [a, b, d] = mesh.triangles[t].map(|v| mesh.points[v as usize]);
+        let n = (b - a).cross(&(d - a));
+        let n = if n.norm() > 0.0 { n.normalize() } else { n };
+        let shade = 0.35 + 0.6 * n.dot(&light).abs();
+        let base = (150.0 * shade, 180.0 * shade, 215.0 * shade);
+        let mut pb = PathBuilder::new();
+        let (pa, pb2, pd) = (to_px(&a), to_px(&b), to_px(&d));
+        pb.move_to(pa.0, pa.1);
+        pb.line_to(pb2.0, pb2.1);
+        pb.line_to(pd.0, pd.1);
+        pb.close();
+        if let Some(path) = pb.finish() {
+            let mut fill = Paint::default();
+            fill.set_color_rgba8(base.0 as u8, base.1 as u8, base.2 as u8, 255);
+            fill.anti_alias = true;
+            c.pixmap.fill_path(&path, &fill, FillRule::Winding, Transform::identity(), None);
+            let mut edge = Paint::default();
+            edge.set_color_rgba8(25, 35, 60, 255);
+            edge.anti_alias = true;
+            c.pixmap.stroke_path(&path, &edge, &stroke, Transform::identity(), None);
+        }
+    }
+    c.text(20.0, 14.0, title, 2.0, BLACK);
+    c
+}
