@@ -1,0 +1,171 @@
+//! Surface grids of primitives and of the shared IGES files, checked the way SPEC §6 states:
+//! closed, manifold, consistently oriented shells; nodes on their faces; area close to the
+//! model's; metric edge lengths and angles against the bounds of the surface-grid issue; the
+//! same grid whatever the thread count.
+
+use std::path::PathBuf;
+
+use geometry::brep::{sew, RawFace};
+use geometry::primitives::{box_faces, cone_faces, cylinder_faces, sphere_faces, torus_faces};
+use geometry::tolerance::Tolerances;
+use geometry::{FaceId, Model, Point3, Tag, Vector3};
+use mesh::quality::{fraction_in_unit_range, metric_edge_lengths, triangle_angles};
+use mesh::SurfaceMesh;
+use sizing::{Bounds, BoxMode, SizingField, SizingParams, Source, SurfaceOptions, SurfaceSource};
+
+fn model(faces: Vec<RawFace>) -> Model {
+    let size = RawFace::extent(&faces).diagonal();
+    let tags = vec![Tag { name: "body".into(), bc: 4000 }, Tag { name: "farfield".into(), bc: 5000 }];
+    sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new())
+}
+
+fn shared(name: &str) -> PathBuf {
+    let root = std::env::var_os("SOURCEGRID_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    let p = root.join("geometry").join(name);
+    assert!(p.is_file(), "{} is absent: these tests read the public IGES files in ../shared/geometry", p.display());
+    p
+}
+
+/// Curvature-based surface sources on `faces`, with the given bounds and growth.
+fn field(m: &Model, faces: &[usize], theta: f64, min: f64, max: f64, growth: f64) -> SizingField {
+    let opts = SurfaceOptions { curvature_angle: Some(theta), ..SurfaceOptions::default() };
+    let sources = faces
+        .iter()
+        .map(|&f| {
+            Source::Surface(Box::new(
+                SurfaceSource::from_face(m, FaceId(f as u32), &opts, Bounds { min, max }).unwrap(),
+            ))
+        })
+        .collect();
+    let mut p = SizingParams::new(min, max);
+    p.growth = growth;
+    p.bbox = BoxMode::Footpoint;
+    SizingField::new(p, sources).unwrap()
+}
+
+struct Measures {
+    unit: f64,
+    min_angle: f64,
+}
+
+/// Mesh and check everything that must always hold; return the measures with bounds.
+fn check(m: &Model, f: &SizingField, name: &str) -> (SurfaceMesh, Measures) {
+    let (grid, _) = surface::mesh_model(m, f).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let shells: Vec<Vec<u32>> =
+        m.shells.iter().filter(|s| s.closed).map(|s| s.faces.iter().map(|f| f.0).collect()).collect();
+    assert!(!shells.is_empty(), "{name}: no closed shell");
+    let defects = mesh::check::closed_shells(&grid, &shells);
+    assert!(defects.is_empty(), "{name}: {:?}", &defects[..defects.len().min(5)]);
+    // Every node of a face's triangles lies on that face's surface.
+    let size = m.bbox().diagonal();
+    for (fi, face) in m.faces.iter().enumerate() {
+        let proj = geometry::nurbs::SurfaceProjector::new(&face.surface);
+        let mut seen = std::collections::HashSet::new();
+        for (t, tri) in grid.triangles.iter().enumerate() {
+            if grid.faces[t] as usize != fi {
+                continue;
+            }
+            for &v in tri {
+                if seen.insert(v) {
+                    let d = proj.project(&grid.points[v as usize]).distance;
+                    assert!(d <= 1e-6 * size, "{name}: node {v} is {d:.3e} off face {}", fi + 1);
+                }
+            }
+        }
+    }
+    // The triangulated area is the model's, to the chordal error.
+    let area: f64 = (0..grid.triangles.len()).map(|t| 0.5 * grid.normal(t).norm()).sum();
+    let rel = (area - m.area()).abs() / m.area();
+    assert!(rel < 0.01, "{name}: grid area {area} vs model {} ({rel:.2e})", m.area());
+    let lengths = metric_edge_lengths(&grid, |p, e| f.size(p).length(e));
+    let (min_angle, _, _) = triangle_angles(&grid);
+    let unit = fraction_in_unit_range(&lengths);
+    eprintln!(
+        "{name}: {} triangles, {:.1} % of edges in [1/√2, √2], min angle {min_angle:.1}°",
+        grid.triangles.len(),
+        100.0 * unit
+    );
+    (grid, Measures { unit, min_angle })
+}
+
+#[test]
+fn sphere_in_a_box() {
+    let mut faces = sphere_faces(Point3::origin(), 1.0, 0).unwrap();
+    faces.extend(box_faces(Point3::new(-4., -4., -4.), Point3::new(4., 4., 4.), 1).unwrap());
+    let m = model(faces);
+    let f = field(&m, &[0], 10.0, 0.01, 0.8, 0.15);
+    let (_, q) = check(&m, &f, "sphere in a box");
+    assert!(q.unit >= 0.95 && q.min_angle >= 25.0, "{:.3} {:.1}", q.unit, q.min_angle);
+}
+
+#[test]
+fn torus_and_sphere() {
+    let mut faces = torus_faces(Point3::origin(), Vector3::z(), 2.0, 0.6, 0).unwrap();
+    faces.extend(sphere_faces(Point3::new(3.4, 0.0, 0.0), 0.4, 0).unwrap());
+    let m = model(faces);
+    let all: Vec<usize> = (0..m.faces.len()).collect();
+    let f = field(&m, &all, 12.0, 0.01, 0.5, 0.2);
+    let (grid, q) = check(&m, &f, "torus and sphere");
+    assert!(q.unit >= 0.95 && q.min_angle >= 25.0, "{:.3} {:.1}", q.unit, q.min_angle);
+    // Paper Fig. 4: finer on the small sphere (curvature 1/0.4) than on the torus (largest
+    // principal curvature 1/0.6 everywhere on it, so eq. 7 gives one spacing there).
+    let mean_edge = |keep: &dyn Fn(&Point3) -> bool| {
+        let e: Vec<f64> = grid
+            .edges()
+            .iter()
+            .filter(|(a, b)| keep(&grid.points[*a as usize]) && keep(&grid.points[*b as usize]))
+            .map(|(a, b)| (grid.points[*a as usize] - grid.points[*b as usize]).norm())
+            .collect();
+        e.iter().sum::<f64>() / e.len() as f64
+    };
+    let small = mean_edge(&|p| (p - Point3::new(3.4, 0.0, 0.0)).norm() < 0.41);
+    let torus = mean_edge(&|p| p.x < 0.0);
+    let ratio = small / torus;
+    assert!((ratio - 0.4 / 0.6).abs() < 0.1, "small sphere {small} vs torus {torus}: {ratio}");
+}
+
+#[test]
+fn cylinder_and_cone() {
+    let m = model(cylinder_faces(Point3::new(0., 0., 0.), Point3::new(0., 0., 3.), 0.5, 0).unwrap());
+    let all: Vec<usize> = (0..m.faces.len()).collect();
+    let f = field(&m, &all, 10.0, 0.02, 0.3, 0.2);
+    check(&m, &f, "cylinder");
+    // A cone with a tip: the apex gets its patch of rings.
+    let m = model(cone_faces(Point3::new(0., 0., 0.), Point3::new(2., 0., 0.), 0.5, 0.0, 0).unwrap());
+    let all: Vec<usize> = (0..m.faces.len()).collect();
+    let f = field(&m, &all, 15.0, 0.01, 0.3, 0.2);
+    check(&m, &f, "cone");
+}
+
+#[test]
+fn shared_iges_sphere_cube_and_onera_m6() {
+    for (name, theta, min, max, unit_bound, angle_bound) in [
+        ("sphere-rational.igs", 10.0, 1e-3f64, 10.0f64, 0.95, 25.0),
+        ("cube-bounded-surfaces.igs", 10.0, 1e-3, 10.0, 0.95, 25.0),
+        ("onera-m6-sharp-te.igs", 15.0, 5e-4, 20.0, 0.95, 0.0),
+    ] {
+        let m = geometry::iges::read_file(&shared(name)).unwrap().model;
+        let all: Vec<usize> = (0..m.faces.len()).collect();
+        let size = m.bbox().diagonal();
+        let f = field(&m, &all, theta, min * size.min(1.0), max.min(0.1 * size), 0.2);
+        let (_, q) = check(&m, &f, name);
+        assert!(q.unit >= unit_bound, "{name}: {:.3}", q.unit);
+        assert!(q.min_angle >= angle_bound, "{name}: {:.1}°", q.min_angle);
+    }
+}
+
+#[test]
+fn the_same_grid_whatever_the_thread_count() {
+    let mut faces = torus_faces(Point3::origin(), Vector3::z(), 2.0, 0.6, 0).unwrap();
+    faces.extend(box_faces(Point3::new(-4., -4., -4.), Point3::new(4., 4., 4.), 1).unwrap());
+    let m = model(faces);
+    let f = field(&m, &[0], 12.0, 0.02, 0.6, 0.2);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| surface::mesh_model(&m, &f))
+    };
+    let (a, _) = run(1).unwrap();
+    let (b, _) = run(2).unwrap();
+    assert_eq!(a, b);
+}
