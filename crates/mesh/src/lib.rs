@@ -3,6 +3,7 @@
 //!
 //! * [`surface`] — [`SurfaceMesh`]: points, triangles, the model face and tag of each triangle.
 //! * [`check`] — closed, manifold, consistently oriented shells.
+//! * [`intersect`] — self-intersections, by exact predicates.
 //! * [`quality`] — angles and metric edge lengths, as distributions.
 //! * [`write`] — `.vtu`, `.stl`, `.ugrid` (+ `.mapbc`), written atomically.
 //!
@@ -11,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod check;
+pub mod intersect;
 pub mod quality;
 pub mod surface;
 pub mod write;

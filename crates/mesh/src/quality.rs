@@ -56,10 +56,12 @@ pub fn triangle_angles(mesh: &SurfaceMesh) -> (f64, f64, Vec<f64>) {
 }
 
 /// Metric lengths of every edge: L(e) by Simpson's rule on √(eᵀMe) at the ends and the midpoint,
-/// with `length(p, e)` the metric length of vector e at point p.
+/// with `length(p, e)` the metric length of vector e at point p (edges in parallel; the
+/// order of the result is the order of [`SurfaceMesh::edges`]).
 pub fn metric_edge_lengths(mesh: &SurfaceMesh, length: impl Fn(&Point3, &crate::Vector3) -> f64 + Sync) -> Vec<f64> {
+    use rayon::prelude::*;
     mesh.edges()
-        .iter()
+        .par_iter()
         .map(|&(a, b)| {
             let (p, q) = (mesh.points[a as usize], mesh.points[b as usize]);
             let e = q - p;

@@ -26,19 +26,33 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
     let shells: Vec<Vec<u32>> =
         model.shells.iter().filter(|sh| sh.closed).map(|sh| sh.faces.iter().map(|f| f.0).collect()).collect();
     let defects = mesh::check::closed_shells(grid, &shells);
+    let t = std::time::Instant::now();
+    let crossings = mesh::intersect::self_intersections(grid, 100);
+    let check_seconds = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
     let (amin, amax, mins) = triangle_angles(grid);
     let lengths = metric_edge_lengths(grid, |p, e| field.size(p).length(e));
     let d = Distribution::of(lengths.clone());
+    let measure_seconds = t.elapsed().as_secs_f64();
     let below = |deg: f64| mins.iter().filter(|&&m| m < deg).count();
+    let mut face_min = vec![f64::INFINITY; model.faces.len()];
+    for (t, m) in mins.iter().enumerate() {
+        let f = grid.faces[t] as usize;
+        face_min[f] = face_min[f].min(*m);
+    }
     json!({
         "nodes": grid.points.len(),
         "triangles": grid.triangles.len(),
         "tetrahedra": 0,
         "prisms": 0,
         "seconds": { "geometry": s.geometry, "sizing": s.sizing, "surface": s.surface,
-                     "total": s.geometry + s.sizing + s.surface },
-        "valid": defects.is_empty(),
+                     "checks": check_seconds, "measures": measure_seconds,
+                     "total": s.geometry + s.sizing + s.surface + check_seconds + measure_seconds },
+        "valid": defects.is_empty() && crossings.is_empty(),
         "defects": defects.iter().take(20).map(|d| d.to_string()).collect::<Vec<_>>(),
+        "self_intersections": crossings.iter().take(20).map(|(a, b)| json!({
+            "triangles": [a + 1, b + 1], "faces": [grid.faces[*a] + 1, grid.faces[*b] + 1],
+        })).collect::<Vec<_>>(),
         "quality": {
             "min_angle_deg": amin,
             "max_angle_deg": amax,
@@ -54,6 +68,7 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
         },
         "faces": faces.iter().enumerate().map(|(i, f)| json!({
             "id": i + 1, "triangles": f.triangles, "interior_nodes": f.interior_nodes, "swaps": f.swaps,
+            "min_angle_deg": if face_min[i].is_finite() { json!(face_min[i]) } else { Value::Null },
         })).collect::<Vec<_>>(),
     })
 }

@@ -58,6 +58,8 @@ fn check(m: &Model, f: &SizingField, name: &str) -> (SurfaceMesh, Measures) {
     assert!(!shells.is_empty(), "{name}: no closed shell");
     let defects = mesh::check::closed_shells(&grid, &shells);
     assert!(defects.is_empty(), "{name}: {:?}", &defects[..defects.len().min(5)]);
+    let crossings = mesh::intersect::self_intersections(&grid, 10);
+    assert!(crossings.is_empty(), "{name}: triangles cross: {crossings:?}");
     // Every node of a face's triangles lies on that face's surface.
     let size = m.bbox().diagonal();
     for (fi, face) in m.faces.iter().enumerate() {
