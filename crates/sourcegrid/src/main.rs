@@ -264,7 +264,15 @@ fn render(
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Inspect { input } => inspect(&input),
-        Command::Mesh { case, output, surface_only, threads: _ } => mesh(&case, output, surface_only),
+        Command::Mesh { case, output, surface_only, threads } => {
+            if let Some(n) = threads {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n as usize)
+                    .build_global()
+                    .map_err(|e| Failure::Internal { stage: "threads", message: e.to_string() })?;
+            }
+            mesh(&case, output, surface_only)
+        }
         Command::Size { case, points, bbox } => {
             let case = Case::load(&case)?;
             let model = model::build(&case)?;

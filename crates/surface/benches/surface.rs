@@ -36,9 +36,10 @@ fn m6() -> Model {
     geometry::iges::read_file(&path).unwrap().model
 }
 
-/// Curvature sources (θ) on the faces smaller than `big`, spacing in [min, max].
-fn field(m: &Model, theta: f64, min: f64, max: f64, big: f64) -> SizingField {
-    let opts = SurfaceOptions { curvature_angle: Some(theta), ..SurfaceOptions::default() };
+/// Curvature sources (θ, and at most `uniform`) on the faces smaller than `big`, spacing in
+/// [min, max].
+fn field(m: &Model, theta: f64, uniform: f64, min: f64, max: f64, big: f64) -> SizingField {
+    let opts = SurfaceOptions { curvature_angle: Some(theta), spacing: Some(uniform), ..SurfaceOptions::default() };
     let sources = (0..m.faces.len())
         .filter(|&f| m.faces[f].surface.bbox().diagonal() < big)
         .map(|f| {
@@ -54,8 +55,8 @@ fn field(m: &Model, theta: f64, min: f64, max: f64, big: f64) -> SizingField {
 
 fn bench(c: &mut Criterion) {
     let cases = [
-        ("wing", wing(), field(&wing(), 3.0, 2e-3, 0.012, 1e9)),
-        ("onera-m6", m6(), field(&m6(), 4.0, 5e-4, 0.013, 10.0)),
+        ("wing", wing(), field(&wing(), 3.0, 0.012, 2e-3, 0.012, 1e9)),
+        ("onera-m6", m6(), field(&m6(), 4.0, 0.005, 5e-4, 20.0, 10.0)),
     ];
     let mut g = c.benchmark_group("surface");
     g.sample_size(10);

@@ -41,6 +41,10 @@ pub struct FaceGrid {
     pub swaps: usize,
 }
 
+/// Front edges whose nodes' normals make a cosine below this with the base edge's normal are
+/// not in its chart (the far side of a thin or closed surface).
+const NORMAL_FILTER: f64 = -0.1;
+
 /// Attempts per front edge before the face fails.
 const MAX_FAILS: u8 = 6;
 
@@ -162,14 +166,14 @@ impl<'a> Front<'a> {
     }
 
     /// Run the front until it is empty or stuck.
-    fn run(&mut self) -> Result<(), (usize, Point3)> {
+    fn run(&mut self, max_triangles: usize) -> Result<(), (usize, Point3)> {
         // Each step either makes a triangle or counts a failure of one edge: a front that keeps
         // growing without closing (it cannot happen on a valid face) stops at the budget.
         let budget = 64 * (self.edges.len() + 1000) + 50_000_000;
         let mut steps = 0;
         while let Some(Reverse((fails, _, k))) = self.heap.pop() {
             steps += 1;
-            if steps > budget {
+            if steps > budget || self.triangles.len() > max_triangles {
                 break;
             }
 
@@ -229,8 +233,11 @@ impl<'a> Front<'a> {
             if (e.a, e.b) == (a, b) {
                 continue;
             }
-            // The other side of a thin or closed surface is not in this chart.
-            if self.nodes[e.a as usize].n.dot(&n) < 0.3 || self.nodes[e.b as usize].n.dot(&n) < 0.3 {
+            // The other side of a thin or closed surface is not in this chart; edges turned by
+            // less than a right angle stay in it (as obstacles, even if distorted: blocking a
+            // candidate is safe, overlooking an edge is not).
+            if self.nodes[e.a as usize].n.dot(&n) < NORMAL_FILTER || self.nodes[e.b as usize].n.dot(&n) < NORMAL_FILTER
+            {
                 continue;
             }
             near.push((e.a, e.b));
@@ -422,7 +429,19 @@ pub fn mesh_face(model: &Model, f: usize, nodes: &EdgeNodes, field: &SizingField
     if front.alive() == 0 {
         seed(&mut front);
     }
-    front.run().map_err(|(open, p)| SurfaceError::Stuck { face: f + 1, open, x: p.x, y: p.y, z: p.z })?;
+    // A front that passes through itself keeps making triangles over the same area: stop it at
+    // 16 times the count the face's area allows at its shortest front edge.
+    let shortest = front
+        .map
+        .keys()
+        .map(|&(a, b)| (front.nodes[a as usize].p - front.nodes[b as usize].p).norm())
+        .fold(f64::INFINITY, f64::min);
+    let max_triangles = if shortest.is_finite() && shortest > 0.0 {
+        (16.0 * face.area / (0.433 * shortest * shortest)).min(1e9) as usize + 10_000
+    } else {
+        usize::MAX
+    };
+    front.run(max_triangles).map_err(|(open, p)| SurfaceError::Stuck { face: f + 1, open, x: p.x, y: p.y, z: p.z })?;
     let mut grid = FaceGrid {
         points: front.nodes.iter().map(|n| n.p).collect(),
         global: front.nodes.iter().map(|n| n.global).collect(),
