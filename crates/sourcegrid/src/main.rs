@@ -167,8 +167,25 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool) -> Result
     );
     let out = output.unwrap_or_else(|| case.folder().join("out"));
     let t2 = std::time::Instant::now();
-    let (grid, faces) = surface::mesh_model(&model, &field)
-        .map_err(|e| Failure::Internal { stage: "surface grid", message: e.to_string() })?;
+    // Progress on a terminal only (quiet when stderr is a file or a pipe).
+    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let progress = |done: usize, all: usize| {
+        if terminal {
+            eprint!("\rsurface grid: {done}/{all} faces");
+        }
+    };
+    let result = surface::mesh_model_with(&model, &field, &progress);
+    if terminal {
+        eprintln!();
+    }
+    let (grid, faces) = result.map_err(|e| match e {
+        // The model cannot be meshed (an open loop, a zero-area face): bad input, exit 2.
+        surface::SurfaceError::Geometry { .. } => Failure::Input(InputError::file(
+            &case.path,
+            format!("the geometry cannot be meshed: {e} (face numbers as `sourcegrid inspect` lists them)"),
+        )),
+        _ => Failure::Internal { stage: "surface grid", message: e.to_string() },
+    })?;
     let surface_seconds = t2.elapsed().as_secs_f64();
     eprintln!(
         "surface grid: {} nodes, {} triangles, {:.2} s",

@@ -370,17 +370,40 @@ pub fn mesh_face(model: &Model, f: usize, nodes: &EdgeNodes, field: &SizingField
     let face = &model.faces[f];
     let mut front = Front::new(&face.surface, field);
     let mut local: HashMap<u32, u32> = HashMap::new();
-    // The loops as cycles of global nodes.
+    let size = model.bbox().diagonal();
+    if !(face.area > 1e-14 * size * size) {
+        return Err(SurfaceError::Geometry {
+            face: f + 1,
+            message: format!("the face has zero area ({:e})", face.area),
+        });
+    }
+    // The loops as cycles of global nodes; consecutive coedges must meet.
     let mut cycles: Vec<Vec<u32>> = Vec::new();
     for (li, l) in face.loops.iter().enumerate() {
         let mut cycle: Vec<u32> = Vec::new();
-        for c in &l.coedges {
+        for (ci, c) in l.coedges.iter().enumerate() {
             let list = &nodes.edges[c.edge.index()];
             let seq: Vec<u32> = if c.same_sense {
                 list.iter().map(|x| x.0).collect()
             } else {
                 list.iter().rev().map(|x| x.0).collect()
             };
+            if let (Some(&last), Some(&first)) = (cycle.last(), seq.first()) {
+                if last != first {
+                    let p = nodes.points[last as usize];
+                    return Err(SurfaceError::Geometry {
+                        face: f + 1,
+                        message: format!(
+                            "loop {} is open: coedge {} does not start where coedge {ci} ends, at ({:.6e}, {:.6e}, {:.6e})",
+                            li + 1,
+                            ci + 1,
+                            p.x,
+                            p.y,
+                            p.z
+                        ),
+                    });
+                }
+            }
             for id in seq {
                 if cycle.last() != Some(&id) {
                     cycle.push(id);
@@ -389,6 +412,11 @@ pub fn mesh_face(model: &Model, f: usize, nodes: &EdgeNodes, field: &SizingField
         }
         if cycle.len() > 1 && cycle.first() == cycle.last() {
             cycle.pop();
+        } else if cycle.len() > 1 {
+            return Err(SurfaceError::Geometry {
+                face: f + 1,
+                message: format!("loop {} is open: it does not end where it starts", li + 1),
+            });
         }
         if cycle.len() < 2 && !l.coedges.iter().all(|c| model.edges[c.edge.index()].degenerate) {
             return Err(SurfaceError::Geometry {

@@ -64,9 +64,26 @@ pub struct FaceReport {
 
 /// Mesh every face of `model` with the spacing of `field`.
 pub fn mesh_model(model: &Model, field: &SizingField) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
+    mesh_model_with(model, field, &|_, _| {})
+}
+
+/// [`mesh_model`], calling `progress(faces done, faces)` as faces finish (from any thread).
+pub fn mesh_model_with(
+    model: &Model,
+    field: &SizingField,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
     let mut nodes = edges::discretise(model, field);
-    let results: Vec<Result<front::FaceGrid, SurfaceError>> =
-        (0..model.faces.len()).into_par_iter().map(|f| front::mesh_face(model, f, &nodes, field)).collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let n = model.faces.len();
+    let results: Vec<Result<front::FaceGrid, SurfaceError>> = (0..n)
+        .into_par_iter()
+        .map(|f| {
+            let r = front::mesh_face(model, f, &nodes, field);
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
+            r
+        })
+        .collect();
     let mut mesh = SurfaceMesh {
         tags: model.tags.iter().map(|t| Tag { name: t.name.clone(), bc: t.bc }).collect(),
         ..SurfaceMesh::default()

@@ -171,3 +171,21 @@ fn the_same_grid_whatever_the_thread_count() {
     let (b, _) = run(2).unwrap();
     assert_eq!(a, b);
 }
+
+#[test]
+fn an_open_loop_is_refused_naming_the_face() {
+    // A square patch whose loop has only three of its four sides.
+    let s = geometry::Surface::bilinear(
+        Point3::new(0., 0., 0.),
+        Point3::new(1., 0., 0.),
+        Point3::new(0., 1., 0.),
+        Point3::new(1., 1., 0.),
+    );
+    let mut face = RawFace::untrimmed(s, 0, "plane", "test".into());
+    face.loops[0].coedges.pop();
+    let m = model(vec![face]);
+    let f = field(&m, &[0], 10.0, 0.01, 0.2, 0.2);
+    let err = surface::mesh_model(&m, &f).unwrap_err();
+    assert!(matches!(err, surface::SurfaceError::Geometry { face: 1, .. }), "{err}");
+    assert!(err.to_string().contains("face 1") && err.to_string().contains("open"), "{err}");
+}
