@@ -6,7 +6,6 @@
 //! prints a robustness comparison with curvo's own `find_closest_parameter` (skip it with
 //! `SOURCEGRID_NO_SURVEY=1`).
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -14,11 +13,7 @@ use geometry::nurbs::SurfaceProjector;
 use geometry::{Point3, Surface};
 
 fn wing_surfaces() -> Vec<Surface> {
-    let root = std::env::var_os("SOURCEGRID_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = root.join("geometry/onera-m6-sharp-te.igs");
-    assert!(path.is_file(), "{} is absent: this benchmark needs the shared ONERA M6 IGES file", path.display());
+    let path = testdata::shared_geometry("onera-m6-sharp-te.igs");
     let m = geometry::iges::read_file(&path).unwrap().model;
     m.faces.iter().filter(|f| f.kind == "nurbs").map(|f| f.surface.clone()).collect()
 }

@@ -10,19 +10,8 @@ use geometry::primitives::{cylinder_faces, sphere_faces, torus_faces, wing_faces
 use geometry::tolerance::Tolerances;
 use geometry::{Model, Point3, Tag};
 
-/// A file of `../shared/geometry` (or `$SOURCEGRID_SHARED/geometry`). Fails loudly when absent:
-/// these tests must not pass without the files they check.
 fn shared(name: &str) -> PathBuf {
-    let root = std::env::var_os("SOURCEGRID_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let p = root.join("geometry").join(name);
-    assert!(
-        p.is_file(),
-        "{} is absent: the IGES tests read the public files in ../shared/geometry beside the project (set SOURCEGRID_SHARED to their parent folder)",
-        p.display()
-    );
-    p
+    testdata::shared_geometry(name)
 }
 
 fn areas(m: &Model) -> Vec<f64> {

@@ -9,8 +9,6 @@
 //!
 //! Run: `cargo bench -p sourcegrid-sizing --bench queries`.
 
-use std::path::PathBuf;
-
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use geometry::{FaceId, Point3};
 use rayon::prelude::*;
@@ -91,11 +89,7 @@ fn analytic(c: &mut Criterion) {
 }
 
 fn m6_sources() -> Vec<Source> {
-    let root = std::env::var_os("SOURCEGRID_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = root.join("geometry/onera-m6-sharp-te.igs");
-    assert!(path.is_file(), "{} is absent: this benchmark needs the shared ONERA M6 IGES file", path.display());
+    let path = testdata::shared_geometry("onera-m6-sharp-te.igs");
     let m = geometry::iges::read_file(&path).unwrap().model;
     let bounds = Bounds { min: 1e-3, max: 0.2 };
     let opts = SurfaceOptions::default();

@@ -15,18 +15,8 @@ fn model(faces: Vec<RawFace>) -> Model {
     sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new())
 }
 
-/// A file of `../shared/geometry` (or `$SOURCEGRID_SHARED/geometry`). Fails loudly when absent.
 fn shared(name: &str) -> PathBuf {
-    let root = std::env::var_os("SOURCEGRID_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let p = root.join("geometry").join(name);
-    assert!(
-        p.is_file(),
-        "{} is absent: these tests read the public files in ../shared/geometry beside the project (set SOURCEGRID_SHARED to their parent folder)",
-        p.display()
-    );
-    p
+    testdata::shared_geometry(name)
 }
 
 /// A deterministic pseudo-random sequence in [0, 1).

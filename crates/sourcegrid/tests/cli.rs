@@ -14,14 +14,7 @@ fn root() -> PathBuf {
 }
 
 fn shared(name: &str) -> PathBuf {
-    let base = std::env::var_os("SOURCEGRID_SHARED").map(PathBuf::from).unwrap_or_else(|| root().join("../shared"));
-    let p = base.join("geometry").join(name);
-    assert!(
-        p.is_file(),
-        "{} is absent: these tests read the public IGES files in ../shared/geometry beside the project",
-        p.display()
-    );
-    p
+    testdata::shared_geometry(name)
 }
 
 fn inspect(path: &Path) -> serde_json::Value {

@@ -4,8 +4,6 @@
 //! Run: `cargo bench -p sourcegrid-surface --bench surface` (each sample meshes the whole model:
 //! ~10 samples of a few seconds per case and thread count).
 
-use std::path::PathBuf;
-
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use geometry::brep::{sew, RawFace};
 use geometry::primitives::{wing_faces, Naca4, WingSpec};
@@ -28,11 +26,7 @@ fn wing() -> Model {
 }
 
 fn m6() -> Model {
-    let root = std::env::var_os("SOURCEGRID_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = root.join("geometry/onera-m6-sharp-te.igs");
-    assert!(path.is_file(), "{} is absent: this benchmark needs the shared ONERA M6 IGES file", path.display());
+    let path = testdata::shared_geometry("onera-m6-sharp-te.igs");
     geometry::iges::read_file(&path).unwrap().model
 }
 

@@ -20,12 +20,7 @@ fn model(faces: Vec<RawFace>) -> Model {
 }
 
 fn shared(name: &str) -> PathBuf {
-    let root = std::env::var_os("SOURCEGRID_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let p = root.join("geometry").join(name);
-    assert!(p.is_file(), "{} is absent: these tests read the public IGES files in ../shared/geometry", p.display());
-    p
+    testdata::shared_geometry(name)
 }
 
 /// Curvature-based surface sources on `faces`, with the given bounds and growth.
