@@ -67,11 +67,25 @@ impl Aabb {
 
     /// Euclidean distance from `p` to the box (0 inside).
     pub fn distance(&self, p: &Point3) -> f64 {
+        self.distance_squared(p).sqrt()
+    }
+
+    /// Squared distance from `p` to the box (0 inside): for comparisons without a square root.
+    #[inline]
+    pub fn distance_squared(&self, p: &Point3) -> f64 {
         let mut s = 0.0;
         for k in 0..3 {
             let d = (self.min[k] - p[k]).max(p[k] - self.max[k]).max(0.0);
             s += d * d;
         }
-        s.sqrt()
+        s
+    }
+
+    /// Distance from `x` to the segment a–b.
+    pub fn segment_distance(x: &Point3, a: &Point3, b: &Point3) -> f64 {
+        let e = b - a;
+        let l2 = e.norm_squared();
+        let s = if l2 > 0.0 { ((x - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        (x - (a + e * s)).norm()
     }
 }

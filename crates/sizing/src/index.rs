@@ -11,7 +11,6 @@
 use geometry::{Aabb, Point3};
 
 use crate::growth::Growth;
-use crate::nearest::distance2;
 use crate::size::Bounds;
 
 /// Relative margin of the pruning test over rounding (see [`SourceIndex::min_spacing`]).
@@ -136,7 +135,7 @@ impl SourceIndex {
                 return false;
             }
             let reach_d = (best - ds0) * a / gamma;
-            distance2(reach, x) >= reach_d * reach_d
+            reach.distance_squared(x) >= reach_d * reach_d
         };
         // A balanced tree of depth D needs at most D + 1 stack slots; 64 covers any count.
         let mut stack = [0u32; 64];
@@ -161,8 +160,8 @@ impl SourceIndex {
                 }
                 Kind::Inner(l, r) => {
                     // Nearer child on top of the stack.
-                    let dl = distance2(&self.nodes[l as usize].reach, x);
-                    let dr = distance2(&self.nodes[r as usize].reach, x);
+                    let dl = self.nodes[l as usize].reach.distance_squared(x);
+                    let dr = self.nodes[r as usize].reach.distance_squared(x);
                     let (near, far) = if dl <= dr { (l, r) } else { (r, l) };
                     stack[top] = far;
                     stack[top + 1] = near;

@@ -90,8 +90,8 @@ impl PointTree {
                 }
             } else {
                 let (l, r) = (n.a, n.b);
-                let dl = distance2(&self.nodes[l as usize].bounds, x);
-                let dr = distance2(&self.nodes[r as usize].bounds, x);
+                let dl = self.nodes[l as usize].bounds.distance_squared(x);
+                let dr = self.nodes[r as usize].bounds.distance_squared(x);
                 let (near, far) = if dl <= dr { ((l, dl), (r, dr)) } else { ((r, dr), (l, dl)) };
                 stack[top] = far;
                 stack[top + 1] = near;
@@ -100,15 +100,4 @@ impl PointTree {
         }
         (best.0 != u32::MAX).then(|| (best.0 as usize, best.1.sqrt()))
     }
-}
-
-/// Squared distance from x to a box (0 inside).
-#[inline]
-pub(crate) fn distance2(b: &Aabb, x: &Point3) -> f64 {
-    let mut s = 0.0;
-    for k in 0..3 {
-        let d = (b.min[k] - x[k]).max(x[k] - b.max[k]).max(0.0);
-        s += d * d;
-    }
-    s
 }

@@ -18,7 +18,7 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
 use geometry::nurbs::SurfaceProjector;
-use geometry::{Model, Point3, Surface, Vector3};
+use geometry::{Aabb, Model, Point3, Surface, Vector3};
 use robust::{orient2d, Coord};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, AABB};
@@ -313,7 +313,7 @@ impl<'a> Front<'a> {
             let cc = chart(&pc);
             let clear = verts.iter().all(|&v| (self.nodes[v as usize].p - pc).norm() > 0.5 * delta)
                 && near.iter().all(|&(p, q)| {
-                    segment_distance(&pc, &self.nodes[p as usize].p, &self.nodes[q as usize].p) > 0.35 * delta
+                    Aabb::segment_distance(&pc, &self.nodes[p as usize].p, &self.nodes[q as usize].p) > 0.35 * delta
                 });
             if clear && valid(cc, &pc, None, &self.nodes) {
                 let nn = normal_at(self.surface, f.u, f.v);
@@ -356,13 +356,6 @@ fn on_segment(s: Coord<f64>, t: Coord<f64>, x: Coord<f64>) -> bool {
     let dot = (x.x - s.x) * (t.x - s.x) + (x.y - s.y) * (t.y - s.y);
     let len2 = (t.x - s.x).powi(2) + (t.y - s.y).powi(2);
     dot > 0.0 && dot < len2
-}
-
-fn segment_distance(x: &Point3, a: &Point3, b: &Point3) -> f64 {
-    let e = b - a;
-    let l2 = e.norm_squared();
-    let s = if l2 > 0.0 { ((x - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (x - (a + e * s)).norm()
 }
 
 /// Triangulate face `f` of `model`.
@@ -473,7 +466,7 @@ pub fn mesh_face(model: &Model, f: usize, nodes: &EdgeNodes, field: &SizingField
     let mut grid = FaceGrid {
         points: front.nodes.iter().map(|n| n.p).collect(),
         global: front.nodes.iter().map(|n| n.global).collect(),
-        triangles: front.triangles.clone(),
+        triangles: std::mem::take(&mut front.triangles),
         swaps: 0,
     };
     grid.swaps = crate::improve::improve(&mut front, &mut grid);

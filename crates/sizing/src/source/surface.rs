@@ -183,14 +183,12 @@ impl SurfaceSource {
             None => projector.samples().iter().for_each(|p| extent.grow(p)),
             Some(t) => {
                 t.boundary_points().for_each(|p| extent.grow(p));
-                let s = projector.surface();
                 for (k, p) in grid.points.iter().enumerate() {
                     let (u, v) = (grid.us[k % grid.us.len()], grid.vs[k / grid.us.len()]);
                     if t.contains(u, v) {
                         extent.grow(p);
                     }
                 }
-                let _ = s;
             }
         }
         Ok(SurfaceSource { projector, trim, grid, bounds: bbox, extent, strength: 1.0, stretch: None })

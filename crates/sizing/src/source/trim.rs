@@ -7,7 +7,7 @@
 //! face folding back towards the point inside its trims — which the sizing field accepts.
 
 use geometry::brep::Loop;
-use geometry::{Curve, Point2, Point3, Surface};
+use geometry::{Aabb, Curve, Point2, Point3, Surface};
 
 /// Samples per knot span of a trimming curve.
 const SAMPLES_PER_SPAN: usize = 8;
@@ -94,7 +94,7 @@ impl Trim {
         let mut best = (usize::MAX, 0usize, f64::INFINITY);
         for (i, piece) in self.pieces.iter().enumerate() {
             for (k, w) in piece.samples.windows(2).enumerate() {
-                let d = segment_distance(x, &w[0].1, &w[1].1);
+                let d = Aabb::segment_distance(x, &w[0].1, &w[1].1);
                 if d < best.2 {
                     best = (i, k, d);
                 }
@@ -160,11 +160,4 @@ fn crossings(poly: &[Point2], q: &Point2) -> bool {
         }
     }
     odd
-}
-
-fn segment_distance(x: &Point3, a: &Point3, b: &Point3) -> f64 {
-    let e = b - a;
-    let l2 = e.norm_squared();
-    let s = if l2 > 0.0 { ((x - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (x - (a + e * s)).norm()
 }

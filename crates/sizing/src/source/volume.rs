@@ -231,12 +231,12 @@ impl ConeSource {
         let f = self.foot(x);
         let lerp = |v: [f64; 2]| v[0] + (v[1] - v[0]) * f.t;
         let spacing = growth.spacing(lerp(self.spacing), lerp(self.strength), f.distance);
-        let (ratio, direction) = self.stretching(x, &f);
+        let (ratio, direction) = self.stretching(&f);
         Contribution { distance: f.distance, spacing, ratio, direction }
     }
 
     /// ρ and d at x (SPEC §2 "Stretching modes").
-    fn stretching(&self, _x: &Point3, f: &ConeFoot) -> (f64, Vector3) {
+    fn stretching(&self, f: &ConeFoot) -> (f64, Vector3) {
         let Some(st) = self.stretch else {
             return (1.0, Vector3::zeros());
         };
