@@ -270,13 +270,85 @@ fn fuzz_grid_readers() {
     let files = format::write(&grid, Format::Cogsg, &dir, "cube").unwrap();
     let _ = std::fs::remove_file(dir.join("cube.bc"));
     let grid = format::read(&files[0]).unwrap();
+    // A mixed grid: two prisms on the unit square, a pyramid on their top.
+    let mixed = format::parse(
+        Format::Ugrid(mesh::format::ugrid::Encoding::Ascii),
+        b"9 6 4 0 1 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n0.5 0.5 1.5\n\
+          1 4 2\n1 3 4\n5 6 9\n6 8 9\n8 7 9\n7 5 9\n1 2 6 5\n2 4 8 6\n4 3 7 8\n3 1 5 7\n\
+          1\n1\n2\n2\n2\n2\n3\n3\n3\n3\n6 5 9 7 8\n1 2 4 5 6 8\n1 4 3 5 8 7\n",
+    )
+    .unwrap();
     for name in NAMES {
         let f = Format::from_name(name).unwrap();
-        let written = format::write(&grid, f, &dir, "cube").unwrap();
-        let seeds = vec![std::fs::read(&written[0]).unwrap()];
+        let mut seeds = Vec::new();
+        for (g, stem) in [(&grid, "cube"), (&mixed, "mixed")] {
+            if let Ok(written) = format::write(g, f, &dir, stem) {
+                seeds.push(std::fs::read(&written[0]).unwrap());
+            }
+        }
+        if name == "vtu" {
+            let ascii = seeds.clone();
+            for s in &ascii {
+                seeds.push(vtu_binary(s, false));
+                seeds.push(vtu_binary(s, true));
+            }
+        }
+        for (k, s) in seeds.iter().enumerate() {
+            if let Err(e) = format::parse(f, s) {
+                panic!("grid-{name}: seed {k} does not read: {e:?}");
+            }
+        }
         fuzz(&format!("grid-{name}"), &seeds, &|b| {
             let _ = format::parse(f, b);
         });
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `vtu` (ASCII, as the project writes it) with every DataArray in base64 binary, as VTK writes
+/// it: a UInt32 byte count then the values, or with `zlib` one compressed block under a
+/// `[1, n, n, compressed]` header.
+fn vtu_binary(vtu: &[u8], zlib: bool) -> Vec<u8> {
+    use base64::Engine;
+    use std::io::Write;
+    let text = String::from_utf8_lossy(vtu);
+    let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
+    let mut out = String::new();
+    let mut rest: &str = &text;
+    while let Some(i) = rest.find("<DataArray") {
+        let close = i + rest[i..].find('>').unwrap() + 1;
+        let end = close + rest[close..].find("</DataArray>").unwrap();
+        let tag = &rest[i..close];
+        let ty = tag.split("type=\"").nth(1).and_then(|t| t.split('"').next()).unwrap_or("");
+        let mut raw: Vec<u8> = Vec::new();
+        for w in rest[close..end].split_whitespace() {
+            match ty {
+                "Float64" => raw.extend(w.parse::<f64>().unwrap_or(0.0).to_le_bytes()),
+                "Int64" => raw.extend(w.parse::<i64>().unwrap_or(0).to_le_bytes()),
+                "Int32" => raw.extend(w.parse::<i32>().unwrap_or(0).to_le_bytes()),
+                _ => raw.push(w.parse::<u8>().unwrap_or(0)),
+            }
+        }
+        let body = if zlib {
+            let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+            z.write_all(&raw).unwrap();
+            let packed = z.finish().unwrap();
+            let n = raw.len() as u32;
+            let header: Vec<u8> = [1, n, n, packed.len() as u32].iter().flat_map(|x| x.to_le_bytes()).collect();
+            b64(&header) + &b64(&packed)
+        } else {
+            let mut framed = (raw.len() as u32).to_le_bytes().to_vec();
+            framed.extend(&raw);
+            b64(&framed)
+        };
+        out.push_str(&rest[..i]);
+        out.push_str(&tag.replace("format=\"ascii\"", "format=\"binary\""));
+        out.push_str(&body);
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    if zlib {
+        out = out.replacen("<VTKFile ", "<VTKFile compressor=\"vtkZLibDataCompressor\" ", 1);
+    }
+    out.into_bytes()
 }
