@@ -55,6 +55,30 @@ pub fn triangle_angles(mesh: &SurfaceMesh) -> (f64, f64, Vec<f64>) {
     (lo, hi, mins)
 }
 
+/// Angles of every triangle in the metric: each triangle mapped by `root(centroid)` (M^½, under
+/// which metric lengths are Euclidean) first; the same (min, max, per-triangle minimum) as
+/// [`triangle_angles`]. A triangle stretched as the metric asks has its metric angles near 60°.
+pub fn metric_triangle_angles(
+    mesh: &SurfaceMesh,
+    root: impl Fn(&Point3) -> nalgebra::Matrix3<f64> + Sync,
+) -> (f64, f64, Vec<f64>) {
+    use rayon::prelude::*;
+    let per: Vec<(f64, f64)> = mesh
+        .triangles
+        .par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.points[i as usize]);
+            let r = root(&Point3::from((a.coords + b.coords + c.coords) / 3.0));
+            let map = |p: &Point3| Point3::from(r * p.coords);
+            let g = angles(&map(&a), &map(&b), &map(&c));
+            (g[0].min(g[1]).min(g[2]), g[0].max(g[1]).max(g[2]))
+        })
+        .collect();
+    let lo = per.iter().map(|x| x.0).fold(f64::INFINITY, f64::min);
+    let hi = per.iter().map(|x| x.1).fold(0.0, f64::max);
+    (lo, hi, per.into_iter().map(|x| x.0).collect())
+}
+
 /// Metric lengths of every edge: L(e) by Simpson's rule on √(eᵀMe) at the ends and the midpoint,
 /// with `length(p, e)` the metric length of vector e at point p (edges in parallel; the
 /// order of the result is the order of [`SurfaceMesh::edges`]).

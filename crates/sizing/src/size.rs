@@ -37,6 +37,13 @@ impl Size {
         Matrix3::identity() * h2 + dd * (big - h2)
     }
 
+    /// M^½ = ddᵀ/H + (I − ddᵀ)/h: the map to the space where this metric is Euclidean
+    /// (|M^½ e| = √(eᵀMe), the metric length of e).
+    pub fn metric_root(&self) -> Matrix3<f64> {
+        let dd = self.direction * self.direction.transpose();
+        Matrix3::identity() / self.spacing + dd * (1.0 / self.secondary - 1.0 / self.spacing)
+    }
+
     /// √det M = 1/(h² H): metric volume per unit of model volume (a regular tetrahedron of
     /// metric edge 1 has model volume √2/12 · h²H).
     pub fn density(&self) -> f64 {

@@ -255,6 +255,11 @@ fn metric_of_a_stretched_size() {
     assert!(close((e.transpose() * m * e)[0], 4.0, 1e-12));
     assert!(close(s.length(&(d * 2.0)), 1.0, 1e-12));
     assert!(close(s.length(&Vector3::z()), 2.0, 1e-12));
+    // M^½ squared is M, and maps d to d/H, e to e/h.
+    let r = s.metric_root();
+    assert!((r * r - m).norm() < 1e-12);
+    assert!(((r * d) - d * 0.5).norm() < 1e-12);
+    assert!(((r * e) - e * 2.0).norm() < 1e-12);
 }
 
 #[test]

@@ -356,12 +356,17 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
         grid = vgrid;
     }
     report::write_all(&case, &out, &grid, &rep)?;
+    let q = &rep["quality"];
+    let in_metric = match (q["metric_angles"]["min_deg"].as_f64(), q["metric_angles"]["max_deg"].as_f64()) {
+        (Some(lo), Some(hi)) => format!(" ({lo:.1}°–{hi:.1}° in the metric)"),
+        _ => String::new(),
+    };
     eprintln!(
-        "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°; written to {}",
+        "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°{in_metric}; written to {}",
         rep["valid"],
-        100.0 * rep["quality"]["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap_or(0.0),
-        rep["quality"]["min_angle_deg"].as_f64().unwrap_or(0.0),
-        rep["quality"]["max_angle_deg"].as_f64().unwrap_or(0.0),
+        100.0 * q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap_or(0.0),
+        q["min_angle_deg"].as_f64().unwrap_or(0.0),
+        q["max_angle_deg"].as_f64().unwrap_or(0.0),
         out.display()
     );
     Ok(())

@@ -5,7 +5,9 @@
 use std::path::Path;
 
 use geometry::Model;
-use mesh::quality::{fraction_in_unit_range, metric_edge_lengths, triangle_angles, Distribution};
+use mesh::quality::{
+    fraction_in_unit_range, metric_edge_lengths, metric_triangle_angles, triangle_angles, Distribution,
+};
 use mesh::SurfaceMesh;
 use serde_json::{json, Value};
 use sizing::SizingField;
@@ -45,6 +47,16 @@ pub fn surface_measures(grid: &SurfaceMesh, shells: &[Vec<u32>], field: Option<&
     if let Some(field) = field {
         let lengths = metric_edge_lengths(grid, |p, e| field.size(p).length(e));
         quality["metric_edge_length"] = distribution(lengths);
+        // On a stretched field the model's angles say little: the metric's say whether the
+        // triangles are stretched as asked.
+        if field.is_anisotropic() {
+            let (lo, hi, mins) = metric_triangle_angles(grid, |p| field.size(p).metric_root());
+            quality["metric_angles"] = json!({
+                "min_deg": lo,
+                "max_deg": hi,
+                "triangles_below_25_deg": mins.iter().filter(|&&m| m < 25.0).count(),
+            });
+        }
     }
     let measure_seconds = t.elapsed().as_secs_f64();
     SurfaceMeasures {

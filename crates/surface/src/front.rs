@@ -20,6 +20,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use geometry::nurbs::SurfaceProjector;
 use geometry::{Aabb, Model, Point3, Surface, Vector3};
+use nalgebra::{Matrix2, Vector2};
 use robust::{orient2d, Coord};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, AABB};
@@ -237,17 +238,36 @@ impl<'a> Front<'a> {
         let n = n.normalize();
         let e1 = (ab - n * n.dot(&ab)).normalize();
         let e2 = n.cross(&e1);
-        let h = self.field.size(&m).length(&e2).recip(); // spacing across ab, in the metric
-        let delta = h.clamp(0.6 * len, 1.6 * len);
-        let height = (delta * delta - 0.25 * len * len).max(0.0).sqrt();
-        let ideal = m + e2 * height;
-        // Nearby front edges and nodes.
-        let reach = (2.0 + fails as f64) * delta + len;
-        let env = AABB::from_corners([m.x - reach, m.y - reach, m.z - reach], [m.x + reach, m.y + reach, m.z + reach]);
         let chart = |p: &Point3| -> Coord<f64> {
             let d = p - m;
             Coord { x: d.dot(&e1), y: d.dot(&e2) }
         };
+        let (ca, cb) = (chart(&pa), chart(&pb));
+        // The metric at m, M = RᵀR with R = M^½, and its restriction to the chart,
+        // G = [Re₁ Re₂]ᵀ[Re₁ Re₂]. Distances below are metric lengths |R(p − q)|; the ideal apex
+        // makes abc equilateral in G: at metric height √(δ² − ℓ²/4) from the middle of ab, along
+        // the G-unit vector G-orthogonal to ab on its left (rot90(G·w) for w = b − a).
+        let size = self.field.size(&m);
+        let root = size.metric_root();
+        let (r1, r2) = (root * e1, root * e2);
+        let g = Matrix2::new(r1.dot(&r1), r1.dot(&r2), r1.dot(&r2), r2.dot(&r2));
+        let w = Vector2::new(cb.x - ca.x, cb.y - ca.y);
+        let ell = w.dot(&(g * w)).sqrt();
+        let gw = g * w;
+        let across = Vector2::new(-gw.y, gw.x);
+        let across = across / across.dot(&(g * across)).sqrt();
+        // δ, the metric side asked (1), clamped to [0.6, 1.6]·ℓ so that the triangle stays shaped.
+        let delta = 1f64.clamp(0.6 * ell, 1.6 * ell);
+        let height = (delta * delta - 0.25 * ell * ell).max(0.0).sqrt();
+        let apex = Vector2::new(0.5 * (ca.x + cb.x), 0.5 * (ca.y + cb.y)) + across * height;
+        let ideal = m + e1 * apex.x + e2 * apex.y;
+        let metric = |d: Vector3| (root * d).norm();
+        let to_metric = |p: &Point3| Point3::from(root * (p - m));
+        // Nearby front edges and nodes: within the search's metric reach, in model units at the
+        // metric's longest spacing.
+        let longest = size.spacing.max(size.secondary);
+        let reach = (2.0 + fails as f64) * delta * longest + len;
+        let env = AABB::from_corners([m.x - reach, m.y - reach, m.z - reach], [m.x + reach, m.y + reach, m.z + reach]);
         let mut near: Vec<(u32, u32)> = Vec::new();
         for bx in self.tree.locate_in_envelope_intersecting(&env) {
             let e = &self.edges[bx.data as usize];
@@ -267,7 +287,6 @@ impl<'a> Front<'a> {
         let mut verts: Vec<u32> = near.iter().flat_map(|&(p, q)| [p, q]).filter(|&v| v != a && v != b).collect();
         verts.sort_unstable();
         verts.dedup();
-        let (ca, cb) = (chart(&pa), chart(&pb));
         let valid = |c: Coord<f64>, pc: &Point3, cid: Option<u32>, nodes: &[Node]| -> bool {
             if orient2d(ca, cb, c) <= 0.0 {
                 return false;
@@ -305,15 +324,18 @@ impl<'a> Front<'a> {
             }
             true
         };
+        // Shape in the metric: 4√3·area / Σ side², 1 for an equilateral triangle.
+        let (qa, qb) = (to_metric(&pa), to_metric(&pb));
         let quality = |pc: &Point3| -> f64 {
-            let (x, y, z) = ((pb - pa).norm_squared(), (pc - pb).norm_squared(), (pa - pc).norm_squared());
-            let area = (pb - pa).cross(&(pc - pa)).norm() * 0.5;
+            let qc = to_metric(pc);
+            let (x, y, z) = ((qb - qa).norm_squared(), (qc - qb).norm_squared(), (qa - qc).norm_squared());
+            let area = (qb - qa).cross(&(qc - qa)).norm() * 0.5;
             4.0 * 3f64.sqrt() * area / (x + y + z)
         };
         // 1. Front nodes near the ideal point, nearest first.
         let mut close: Vec<(f64, u32)> = verts
             .iter()
-            .map(|&v| ((self.nodes[v as usize].p - ideal).norm(), v))
+            .map(|&v| (metric(self.nodes[v as usize].p - ideal), v))
             .filter(|(d, _)| *d < 0.7 * delta)
             .collect();
         close.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
@@ -326,15 +348,17 @@ impl<'a> Front<'a> {
         // 2. A new node at the ideal point, on the surface, not too near the front.
         let (ua, va) = (self.nodes[a as usize].u, self.nodes[a as usize].v);
         let mut f = self.proj.project_from(&ideal, ua, va);
-        if (f.point - ideal).norm() > 0.5 * delta {
+        if metric(f.point - ideal) > 0.5 * delta {
             f = self.proj.project(&ideal);
         }
         let pc = f.point;
-        if (pc - ideal).norm() < 0.5 * delta && fails < 3 {
+        if metric(pc - ideal) < 0.5 * delta && fails < 3 {
             let cc = chart(&pc);
-            let clear = verts.iter().all(|&v| (self.nodes[v as usize].p - pc).norm() > 0.5 * delta)
+            let qc = to_metric(&pc);
+            let clear = verts.iter().all(|&v| metric(self.nodes[v as usize].p - pc) > 0.5 * delta)
                 && near.iter().all(|&(p, q)| {
-                    Aabb::segment_distance(&pc, &self.nodes[p as usize].p, &self.nodes[q as usize].p) > 0.35 * delta
+                    let (qp, qq) = (to_metric(&self.nodes[p as usize].p), to_metric(&self.nodes[q as usize].p));
+                    Aabb::segment_distance(&qc, &qp, &qq) > 0.35 * delta
                 });
             if clear && valid(cc, &pc, None, &self.nodes) {
                 let nn = normal_at(self.surface, f.u, f.v);

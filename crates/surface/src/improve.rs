@@ -1,15 +1,50 @@
 //! Improvement of a face's triangles: edge swaps that raise the smaller of the two triangles'
 //! minimum angles, then smoothing of the interior nodes towards their neighbours' centroid,
 //! projected back on the surface, kept only where no triangle folds. Boundary nodes never move.
+//!
+//! Angles are measured in the metric: on a stretched field the points are mapped by M^½ (the
+//! mean of the nodes' roots) first, so that a triangle equilateral in the metric — a needle in
+//! the model — is kept as good. On an isotropic field M^½ is a scaling and angles are the model's.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+
+use geometry::Point3;
+use nalgebra::Matrix3;
 
 use crate::front::{normal_at, FaceGrid, Front};
 
 /// Smallest angle of triangle abc (radians).
-fn min_angle(a: &geometry::Point3, b: &geometry::Point3, c: &geometry::Point3) -> f64 {
+fn min_angle(a: &Point3, b: &Point3, c: &Point3) -> f64 {
     let g = mesh::quality::angles(a, b, c);
     g[0].min(g[1]).min(g[2])
+}
+
+/// M^½ at each node, or none when the field is isotropic.
+struct Roots(Option<Vec<Matrix3<f64>>>);
+
+impl Roots {
+    fn new(front: &Front) -> Roots {
+        Roots(
+            front
+                .field
+                .is_anisotropic()
+                .then(|| front.nodes.iter().map(|n| front.field.size(&n.p).metric_root()).collect()),
+        )
+    }
+
+    /// The mean root of `nodes` (the identity when isotropic).
+    fn mean(&self, nodes: &[u32]) -> Matrix3<f64> {
+        match &self.0 {
+            None => Matrix3::identity(),
+            Some(r) => nodes.iter().map(|&v| r[v as usize]).sum::<Matrix3<f64>>() / nodes.len() as f64,
+        }
+    }
+}
+
+/// Smallest metric angle of triangle abc under the map `root`.
+fn metric_min_angle(root: &Matrix3<f64>, a: &Point3, b: &Point3, c: &Point3) -> f64 {
+    let map = |p: &Point3| Point3::from(root * p.coords);
+    min_angle(&map(a), &map(b), &map(c))
 }
 
 /// Improve `grid` (the triangles of `front`); returns the number of swaps.
@@ -28,6 +63,7 @@ pub(crate) fn improve(front: &mut Front, grid: &mut FaceGrid) -> usize {
 }
 
 fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
+    let roots = Roots::new(front);
     let mut count = 0;
     for _ in 0..4 {
         let mut edge_tris: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
@@ -40,6 +76,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
         let mut keys: Vec<_> = edge_tris.iter().filter(|(_, v)| v.len() == 2).map(|(k, _)| *k).collect();
         keys.sort_unstable();
         let mut touched = vec![false; grid.triangles.len()];
+        let mut made: HashSet<(u32, u32)> = HashSet::new();
         let mut changed = 0;
         for (a, b) in keys {
             let ts = &edge_tris[&(a, b)];
@@ -49,7 +86,9 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
             }
             let opp = |t: usize| *grid.triangles[t].iter().find(|&&v| v != a && v != b).unwrap();
             let (c, d) = (opp(t1), opp(t2));
-            if c == d {
+            // c–d must not be an edge already (it is around a node of degree 3: the swap would
+            // lay a second pair of triangles over the same nodes).
+            if c == d || edge_tris.contains_key(&(c.min(d), c.max(d))) || made.contains(&(c.min(d), c.max(d))) {
                 continue;
             }
             // Orient: t1 = (x, y, c) with x→y its direction along the edge.
@@ -57,8 +96,10 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
             let k = (0..3).find(|&k| tri[k] != a && tri[k] != b).unwrap();
             let (x, y) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
             let p = |i: u32| front.nodes[i as usize].p;
-            let before = min_angle(&p(x), &p(y), &p(c)).min(min_angle(&p(y), &p(x), &p(d)));
-            let after = min_angle(&p(c), &p(x), &p(d)).min(min_angle(&p(d), &p(y), &p(c)));
+            let r = roots.mean(&[x, y, c, d]);
+            let angle = |i: u32, j: u32, k: u32| metric_min_angle(&r, &p(i), &p(j), &p(k));
+            let before = angle(x, y, c).min(angle(y, x, d));
+            let after = angle(c, x, d).min(angle(d, y, c));
             if after <= before + 1e-9 {
                 continue;
             }
@@ -75,6 +116,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
                 grid.triangles[t2] = n2;
                 touched[t1] = true;
                 touched[t2] = true;
+                made.insert((c.min(d), c.max(d)));
                 changed += 1;
             }
         }
@@ -87,6 +129,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
 }
 
 fn smooth_pass(front: &mut Front, grid: &mut FaceGrid) {
+    let roots = Roots::new(front);
     let n = front.nodes.len();
     let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut incident: Vec<Vec<usize>> = vec![Vec::new(); n];
@@ -111,12 +154,13 @@ fn smooth_pass(front: &mut Front, grid: &mut FaceGrid) {
             incident[i]
                 .iter()
                 .map(|&t| {
-                    let [a, b, c] = grid.triangles[t].map(|v| front.nodes[v as usize].p);
+                    let tri = grid.triangles[t];
+                    let [a, b, c] = tri.map(|v| front.nodes[v as usize].p);
                     let tn = (b - a).cross(&(c - a));
                     if tn.dot(&front.nodes[i].n) <= 0.3 * tn.norm() {
                         -1.0
                     } else {
-                        min_angle(&a, &b, &c)
+                        metric_min_angle(&roots.mean(&tri), &a, &b, &c)
                     }
                 })
                 .fold(f64::INFINITY, f64::min)

@@ -184,3 +184,41 @@ fn an_open_loop_is_refused_naming_the_face() {
     assert!(matches!(err, surface::SurfaceError::Geometry { face: 1, .. }), "{err}");
     assert!(err.to_string().contains("face 1") && err.to_string().contains("open"), "{err}");
 }
+
+/// Paper Figs. 5 and 10f: a stretched field gives triangles stretched along its direction. One
+/// point source stretched 6× along d = (2, 1, 0)/√5 and h clamped to 0.1 make the field
+/// uniform: h = 0.1 across d, H = 0.6 along it, everywhere. On the box's top and bottom faces
+/// (d in their plane) a triangle equilateral in the metric has model area √3/4·hH, so the face
+/// holds about A/(0.433·hH) of them, 6× fewer than isotropic, each with its longest edge near d.
+#[test]
+fn stretched_field_gives_triangles_stretched_along_it() {
+    use sizing::{Direction, PointSource, Stretch};
+    let m = model(box_faces(Point3::new(0., 0., 0.), Point3::new(3., 2., 1.), 1).unwrap());
+    let d = Vector3::new(2.0, 1.0, 0.0).normalize();
+    let (h, ratio) = (0.1, 6.0);
+    let stretch = Some(Stretch { ratio, direction: Direction::Fixed(d) });
+    let source = Source::Point(PointSource { center: Point3::new(1.5, 1.0, 0.5), spacing: h, strength: 1.0, stretch });
+    let f = SizingField::new(SizingParams::new(h, h), vec![source]).unwrap();
+    let s = f.size(&Point3::new(0.0, 2.0, 1.0));
+    assert!((s.spacing - h).abs() < 1e-12 && (s.secondary - ratio * h).abs() < 1e-12, "{s:?}");
+    let (grid, q) = check(&m, &f, "stretched box");
+    assert!(q.unit >= 0.95, "{:.3} of edges in the unit range", q.unit);
+    // Angles in the metric (the points mapped by M^½, under which the field is isotropic).
+    let (metric_min, _, _) = mesh::quality::metric_triangle_angles(&grid, |p| f.size(p).metric_root());
+    assert!(metric_min >= 20.0, "metric min angle {metric_min:.1}°");
+    // Top and bottom: counts and alignment.
+    let normal_z: Vec<usize> =
+        (0..grid.triangles.len()).filter(|&t| grid.normal(t).normalize().z.abs() > 0.99).collect();
+    let expected = 2.0 * 6.0 / (0.25 * 3f64.sqrt() * h * ratio * h);
+    let count = normal_z.len() as f64;
+    assert!((count / expected - 1.0).abs() < 0.2, "{count} triangles on top and bottom, {expected:.0} expected");
+    let aligned = normal_z
+        .iter()
+        .filter(|&&t| {
+            let p = grid.triangles[t].map(|v| grid.points[v as usize]);
+            let longest = (0..3).map(|k| p[(k + 1) % 3] - p[k]).max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap();
+            longest.normalize().dot(&d).abs() > 30f64.to_radians().cos()
+        })
+        .count();
+    assert!(aligned as f64 >= 0.9 * count, "{aligned} of {count} triangles have their longest edge within 30° of d");
+}
