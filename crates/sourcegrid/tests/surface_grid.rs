@@ -64,3 +64,49 @@ fn surface_files_read_back_by_meshio() {
         assert!(!p.to_string_lossy().ends_with(".part"), "{}", p.display());
     }
 }
+
+/// Paper Fig. 5 (`examples/ripple.toml`): a curvature source on a rippled top, stretched 6×
+/// along the crests (the surface's v = y). Its triangles are long along y — the longest edge of
+/// every one within 30° of y, where isotropic triangles point anywhere — and the top holds about
+/// 6× fewer of them than with the same source unstretched (the metric's area per triangle is
+/// √3/4·hH: H = 6h where the stretched source decides, less near the plate's isotropic sides).
+#[test]
+fn rippled_surface_is_refined_across_the_crests_only() {
+    let out_dir = std::env::temp_dir().join(format!("sourcegrid-ripple-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    std::fs::create_dir_all(&out_dir).unwrap();
+    std::fs::copy(root().join("examples/ripple.igs"), out_dir.join("ripple.igs")).unwrap();
+    let text = std::fs::read_to_string(root().join("examples/ripple.toml")).unwrap();
+    let plain = text.replace("stretch = { ratio = 6.0, along = \"v\" }", "");
+    assert_ne!(plain, text, "the example's stretching line changed");
+    let mut measured = Vec::new();
+    for (name, case_text) in [("stretched", text), ("isotropic", plain)] {
+        let case = out_dir.join(format!("{name}.toml"));
+        std::fs::write(&case, case_text).unwrap();
+        let out_sub = out_dir.join(name);
+        let out = bin().arg("mesh").arg(&case).arg("--surface-only").arg("-o").arg(&out_sub).output().unwrap();
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out_sub.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["valid"], true, "{name}: {report}");
+        let unit = report["quality"]["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap();
+        assert!(unit >= 0.9, "{name}: {unit} of edges in the unit range");
+        let grid = mesh::format::read(&out_sub.join(format!("{name}.vtu"))).unwrap().surface;
+        let top: Vec<usize> = (0..grid.triangles.len()).filter(|&t| grid.faces[t] == 0).collect();
+        let along_y = top
+            .iter()
+            .filter(|&&t| {
+                let p = grid.triangles[t].map(|v| grid.points[v as usize]);
+                let e = (0..3).map(|k| p[(k + 1) % 3] - p[k]).max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap();
+                e.y.abs() > 30f64.to_radians().cos() * e.norm()
+            })
+            .count();
+        measured.push((top.len() as f64, along_y as f64 / top.len() as f64));
+    }
+    let [(stretched, aligned), (isotropic, random)] = [measured[0], measured[1]];
+    assert!(aligned >= 0.9, "{aligned} of the stretched top's triangles along y");
+    assert!(random < 0.6, "{random} of the isotropic top's triangles along y");
+    let ratio = isotropic / stretched;
+    assert!((4.0..=7.0).contains(&ratio), "{isotropic} isotropic vs {stretched} stretched triangles: {ratio:.2}");
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
