@@ -299,8 +299,9 @@ impl<'a> Generator<'a> {
         let reach = radius * target * map.longest();
         // Every front face any candidate tetrahedron or new point could meet: one query of the
         // box around the face and the ideal point, widened by the reach.
-        let lo = [0, 1, 2].map(|k| pa[k].min(pb[k]).min(pc[k]).min(ideal[k]) - reach);
-        let hi = [0, 1, 2].map(|k| pa[k].max(pb[k]).max(pc[k]).max(ideal[k]) + reach);
+        let reach = [0, 1, 2].map(|k| reach.min(radius * target * map.extent(k)));
+        let lo = [0, 1, 2].map(|k| pa[k].min(pb[k]).min(pc[k]).min(ideal[k]) - reach[k]);
+        let hi = [0, 1, 2].map(|k| pa[k].max(pb[k]).max(pc[k]).max(ideal[k]) + reach[k]);
         let mut near = std::mem::take(&mut self.near);
         self.front.near(lo, hi, &mut near);
         // Candidates: front nodes near the ideal point on the unmeshed side of the face.

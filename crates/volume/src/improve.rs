@@ -23,6 +23,14 @@ const PASSES: usize = 6;
 /// Largest ring of an edge that edge removal handles.
 const MAX_RING: usize = 7;
 
+/// Nodes whose worst tetrahedron stays below this (sin 20°) after the tries get the compass
+/// search too (it moves nodes for shape alone, so it is kept to the few that need it).
+const BAD: f64 = 0.342;
+
+/// The compass search of the smoothing: first step (× the mean edge around the node) and rounds.
+const COMPASS_STEP: f64 = 0.1;
+const COMPASS_ROUNDS: usize = 10;
+
 /// A change must raise the worst quality by at least this.
 const GAIN: f64 = 1e-6;
 
@@ -261,9 +269,11 @@ impl Grid<'_> {
         false
     }
 
-    /// Move interior node v to where its worst tetrahedron is best among a few tries: the mean
-    /// of its neighbours, the mean of the regular apices over its opposite faces, and steps
-    /// towards them.
+    /// Move interior node v to where its worst tetrahedron is best: first among a few tries —
+    /// the mean of its neighbours, the mean of the regular apices over its opposite faces, and
+    /// steps towards them — then, if its worst is still below [`BAD`], by a compass search from
+    /// there (steps along ±x, ±y, ±z, halved when none helps: the worst quality is not smooth,
+    /// so no gradient).
     fn smooth(&mut self, v: u32) -> bool {
         if self.fixed[v as usize] {
             return false;
@@ -275,6 +285,7 @@ impl Grid<'_> {
         let mut mean = [0.0; 3];
         let mut apex = [0.0; 3];
         let mut n = 0.0;
+        let mut scale = 0.0;
         for &t in &ball {
             let x = self.tets[t as usize];
             // The face opposite v, turned so that v is on its positive side.
@@ -293,6 +304,7 @@ impl Grid<'_> {
                 mean[i] += g[i];
             }
             n += 1.0;
+            scale += edge;
         }
         let (mean, apex) = (mean.map(|x| x / n), apex.map(|x| x / n));
         let mut best = (now, home);
@@ -304,6 +316,26 @@ impl Grid<'_> {
                 if q > best.0 + GAIN {
                     best = (q, x);
                 }
+            }
+        }
+        let mut step = COMPASS_STEP * scale / n;
+        let rounds = if best.0 < BAD { COMPASS_ROUNDS } else { 0 };
+        for _ in 0..rounds {
+            let mut moved = false;
+            for axis in 0..3 {
+                for sign in [-1.0, 1.0] {
+                    let mut x = best.1;
+                    x[axis] += sign * step;
+                    self.points[v as usize] = x;
+                    let q = worst(self);
+                    if q > best.0 + GAIN {
+                        best = (q, x);
+                        moved = true;
+                    }
+                }
+            }
+            if !moved {
+                step *= 0.5;
             }
         }
         self.points[v as usize] = best.1;

@@ -33,6 +33,12 @@ impl Map {
         self.h.min(self.big_h)
     }
 
+    /// Half the width along axis k of the box around the unit metric ball {e : |Te| ≤ 1}:
+    /// √((M⁻¹)ₖₖ) = √(h² + (H² − h²) dₖ²), with M⁻¹ = h²(I − ddᵀ) + H²ddᵀ.
+    pub fn extent(&self, k: usize) -> f64 {
+        (self.h * self.h + (self.big_h * self.big_h - self.h * self.h) * self.d[k] * self.d[k]).sqrt()
+    }
+
     /// T e.
     #[inline]
     pub fn map(&self, e: &P) -> P {
@@ -67,6 +73,17 @@ mod tests {
         let back = m.unmap(&te);
         for k in 0..3 {
             assert!((back[k] - e[k]).abs() < 1e-14);
+        }
+        // The box of the unit metric ball: no unit metric vector reaches past it, and the
+        // ellipsoid touches it (at M⁻¹eₖ/√(M⁻¹)ₖₖ).
+        for k in 0..3 {
+            let mut e = [0.0; 3];
+            e[k] = 1.0;
+            let minv = m.unmap(&m.unmap(&e)); // T⁻¹T⁻ᵀ = M⁻¹ (T symmetric)
+            let touch = minv.map(|x| x / minv[k].sqrt());
+            let t = m.map(&touch);
+            assert!((dot(&t, &t) - 1.0).abs() < 1e-12);
+            assert!((touch[k] - m.extent(k)).abs() < 1e-12);
         }
         // Along d a unit metric step is H long; across it, h.
         let along = m.unmap(&[d.x, d.y, d.z]);
