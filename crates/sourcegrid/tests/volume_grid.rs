@@ -113,3 +113,74 @@ fn onera_m6_in_its_far_field() {
     let chordal = 800.0 / 400.0 * 2.0 * std::f64::consts::PI * 1e4;
     assert!(v < exact && exact - v < chordal, "{v} vs {exact} ± {chordal}");
 }
+
+/// The gallery's capsule (`examples/capsule.toml`, coarser: θ = 25°, wake spacing 0.15 → 0.6,
+/// Γ = 0.3): valid as meshio reads it, the domain's volume that of the box minus the body of
+/// revolution (π∫r²dx over the profile, computed here from the shapes' definitions), the count
+/// within 15 % of `estimate`, the least dihedral at least 15°.
+#[test]
+fn capsule_with_its_wake() {
+    let out_dir = std::env::temp_dir().join(format!("sourcegrid-capsule-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    std::fs::create_dir_all(&out_dir).unwrap();
+    std::fs::copy(root().join("examples/capsule.igs"), out_dir.join("capsule.igs")).unwrap();
+    let text = std::fs::read_to_string(root().join("examples/capsule.toml")).unwrap();
+    let small = text
+        .replace("curvature_angle = 12.0", "curvature_angle = 25.0")
+        .replace("spacing = [0.06, 0.3]", "spacing = [0.15, 0.6]")
+        .replace("growth = 0.15", "growth = 0.3");
+    assert_eq!(small.matches("25.0").count() + small.matches("0.15, 0.6").count(), 2, "the example changed");
+    let case = out_dir.join("capsule.toml");
+    std::fs::write(&case, small).unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{report}");
+    let q = &report["quality"];
+    assert!(q["min_dihedral_deg"].as_f64().unwrap() >= 15.0, "{q}");
+    assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
+    let tets = report["tetrahedra"].as_f64().unwrap();
+    let est = bin().arg("estimate").arg(&case).output().unwrap();
+    assert!(est.status.success(), "{}", String::from_utf8_lossy(&est.stderr));
+    let est: serde_json::Value = serde_json::from_slice(&est.stdout).unwrap();
+    let predicted = est["tetrahedra"].as_f64().unwrap();
+    assert!((predicted / tets - 1.0).abs() < 0.15, "estimate {predicted} vs {tets} tetrahedra");
+    // The profile (examples/capsule.toml's comment, the geometry example's constants): shield
+    // radius 2.4 from the nose at x = 0, shoulder radius 0.1 tangent to it where r = 1, back
+    // cone of 33° down to r = 0.2.
+    let (rn, rs, big_r, theta, apex) = (2.4f64, 0.1f64, 1.0f64, 33f64.to_radians(), 0.2f64);
+    let phi = ((big_r - rs) / (rn - rs)).asin();
+    let (cx, cy) = (rn - (rn - rs) * phi.cos(), (rn - rs) * phi.sin());
+    let (x1, x2) = (rn * (1.0 - phi.cos()), cx + rs * theta.sin());
+    let r2 = cy + rs * theta.cos();
+    let x3 = x2 + (r2 - apex) / theta.tan();
+    let r = |x: f64| -> f64 {
+        if x <= x1 {
+            (rn * rn - (rn - x) * (rn - x)).max(0.0).sqrt()
+        } else if x <= x2 {
+            cy + (rs * rs - (x - cx) * (x - cx)).max(0.0).sqrt()
+        } else {
+            r2 + (apex - r2) * (x - x2) / (x3 - x2)
+        }
+    };
+    // π∫r²dx by the midpoint rule on a fine grid of each piece.
+    let piece = |a: f64, b: f64| -> f64 {
+        let n = 20_000;
+        (0..n).map(|i| r(a + (b - a) * (i as f64 + 0.5) / n as f64).powi(2)).sum::<f64>() * (b - a) / n as f64
+    };
+    let body = std::f64::consts::PI * (piece(0.0, x1) + piece(x1, x2) + piece(x2, x3));
+    let exact = 16.0 * 8.0 * 8.0 - body;
+    for file in ["capsule.ugrid", "capsule.vtu"] {
+        let m = common::independent("check_volume.py", &out_dir.join(file));
+        assert_eq!(m["tetrahedra"], report["tetrahedra"], "{file}: {m}");
+        assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{file}: {m}");
+        assert_eq!(m["boundary_is_surface"], true, "{file}: {m}");
+        assert_eq!(m["outward_faces"], report["triangles"], "{file}: {m}");
+        // The body's inscribed polyhedron: the domain is larger than exact by at most a few
+        // percent of the body (chordal error at θ = 25°: (1 − cos 12.5°) ≈ 2.4 % of each radius).
+        let v = m["volume"].as_f64().unwrap();
+        assert!(v > exact && v - exact < 0.05 * body, "{file}: {v} vs {exact} (body {body})");
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
