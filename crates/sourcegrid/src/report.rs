@@ -233,6 +233,7 @@ pub fn volume(
     let i = &vr.improve;
     rep["improve"] = json!({
         "face_swaps": i.face_swaps, "edge_removals": i.edge_removals, "moves": i.moves,
+        "edge_splits": i.edge_splits,
         "seconds": vr.seconds.1,
     });
 }

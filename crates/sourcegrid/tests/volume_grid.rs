@@ -184,3 +184,25 @@ fn capsule_with_its_wake() {
     }
     let _ = std::fs::remove_dir_all(&out_dir);
 }
+
+/// The ripple (`examples/ripple.toml`, paper Fig. 5) in its box: near the ripple's inflection
+/// lines two surface triangles are almost coplanar, and the front closed the edge between them
+/// with one flat tetrahedron of four boundary nodes (0.03°) that no move or reconnection could
+/// mend; the improvement now splits an interior edge under it. Valid as meshio reads it, and no
+/// tetrahedron below 12°.
+#[test]
+fn ripple_volume_grid_has_no_flat_tetrahedra() {
+    let out_dir = std::env::temp_dir().join(format!("sourcegrid-ripple-volume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let out = bin().arg("mesh").arg(root().join("examples/ripple.toml")).arg("-o").arg(&out_dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{report}");
+    assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 12.0, "{}", report["quality"]);
+    let m = common::independent("check_volume.py", &out_dir.join("ripple.vtu"));
+    assert_eq!(m["tetrahedra"], report["tetrahedra"], "{m}");
+    assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{m}");
+    assert_eq!(m["boundary_is_surface"], true, "{m}");
+    let _ = std::fs::remove_dir_all(&out_dir);
+}

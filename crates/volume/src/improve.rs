@@ -43,6 +43,9 @@ pub struct ImproveStats {
     pub edge_removals: usize,
     /// Node moves.
     pub moves: usize,
+    /// Interior edges split (at a new node, then smoothed) under tetrahedra with every node on
+    /// the boundary.
+    pub edge_splits: usize,
 }
 
 /// The least sine of the dihedral angles of (a, b, c, d): sin θ at edge ij = 3V·l_ij / (2 A A'),
@@ -86,7 +89,20 @@ struct Grid<'a> {
 
 const DEAD: u32 = u32::MAX;
 
-impl Grid<'_> {
+impl<'a> Grid<'a> {
+    /// The grid of `tets` on `points`, the first `fixed` of them on the boundary.
+    fn new(points: &'a mut Vec<P>, tets: &'a mut Vec<[u32; 4]>, fixed: usize) -> Grid<'a> {
+        let n = points.len();
+        let mut ball = vec![Vec::new(); n];
+        for (t, x) in tets.iter().enumerate() {
+            for v in x {
+                ball[*v as usize].push(t as u32);
+            }
+        }
+        let fixed = (0..n).map(|v| v < fixed).collect();
+        Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default() }
+    }
+
     fn q(&self, t: [u32; 4]) -> f64 {
         let p = t.map(|v| &self.points[v as usize]);
         quality(p[0], p[1], p[2], p[3])
@@ -269,6 +285,51 @@ impl Grid<'_> {
         false
     }
 
+    /// True when the tetrahedra `around` edge ab close a ring about it (every face through ab
+    /// shared by two of them): the edge is interior, not on the boundary.
+    fn ring_closed(&self, a: u32, b: u32, around: &[u32]) -> bool {
+        let mut others: Vec<u32> =
+            around.iter().flat_map(|&t| self.tets[t as usize].into_iter().filter(move |&v| v != a && v != b)).collect();
+        others.sort_unstable();
+        others.chunks(2).all(|c| c.len() == 2 && c[0] == c[1]) && others.windows(3).all(|w| w[0] != w[2])
+    }
+
+    /// Split interior edge ab at its middle, a new free node, and smooth that node: the cure for
+    /// a flat tetrahedron whose four nodes are all on the boundary (two boundary faces meeting at
+    /// an edge that no other tetrahedron holds, over a nearly flat part of the surface), which no
+    /// move and no reconnection reaches. Kept only when the worst of the new tetrahedra beats the
+    /// worst of the old ones; otherwise undone.
+    fn split_edge(&mut self, a: u32, b: u32) -> bool {
+        let around = self.around(a, b);
+        if around.len() < 3 || !self.ring_closed(a, b, &around) {
+            return false;
+        }
+        let old: Vec<[u32; 4]> = around.iter().map(|&t| self.tets[t as usize]).collect();
+        let old_q = around.iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
+        let (pa, pb) = (self.points[a as usize], self.points[b as usize]);
+        let q = self.points.len() as u32;
+        self.points.push([0, 1, 2].map(|k| 0.5 * (pa[k] + pb[k])));
+        self.ball.push(Vec::new());
+        self.fixed.push(false);
+        let halves: Vec<[u32; 4]> = old
+            .iter()
+            .flat_map(|x| [x.map(|v| if v == b { q } else { v }), x.map(|v| if v == a { q } else { v })])
+            .collect();
+        self.replace(&around, &halves);
+        self.smooth(q);
+        let new_q = self.ball[q as usize].iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
+        if new_q > old_q + GAIN && new_q > 0.0 {
+            self.stats.edge_splits += 1;
+            return true;
+        }
+        let made = self.ball[q as usize].clone();
+        self.replace(&made, &old);
+        self.points.pop();
+        self.ball.pop();
+        self.fixed.pop();
+        false
+    }
+
     /// Move interior node v to where its worst tetrahedron is best: first among a few tries —
     /// the mean of its neighbours, the mean of the regular apices over its opposite faces, and
     /// steps towards them — then, if its worst is still below [`BAD`], by a compass search from
@@ -350,15 +411,7 @@ impl Grid<'_> {
 /// Improve the grid in place; nodes below `fixed` (the boundary) do not move. Tetrahedra
 /// keep their count up to the swaps' changes; the result has no dead entries.
 pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize) -> ImproveStats {
-    let n = points.len();
-    let mut ball = vec![Vec::new(); n];
-    for (t, x) in tets.iter().enumerate() {
-        for v in x {
-            ball[*v as usize].push(t as u32);
-        }
-    }
-    let fixed = (0..n).map(|v| v < fixed).collect();
-    let mut g = Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default() };
+    let mut g = Grid::new(points, tets, fixed);
     for _ in 0..PASSES {
         let mut changed = 0;
         let poor: Vec<u32> =
@@ -377,6 +430,25 @@ pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize) -> I
         for v in nodes {
             if g.smooth(v) {
                 changed += 1;
+            }
+        }
+        // Flat tetrahedra with no free node: split one of their interior edges.
+        let stuck: Vec<u32> = (0..g.tets.len() as u32)
+            .filter(|&t| {
+                let x = g.tets[t as usize];
+                x[0] != DEAD && x.iter().all(|&v| g.fixed[v as usize]) && g.q_of(t) < BAD
+            })
+            .collect();
+        for t in stuck {
+            let x = g.tets[t as usize];
+            if x[0] == DEAD || g.q_of(t) >= BAD {
+                continue;
+            }
+            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                if g.split_edge(x[i], x[j]) {
+                    changed += 1;
+                    break;
+                }
             }
         }
         if changed == 0 {
@@ -405,5 +477,68 @@ mod tests {
         assert!((q - (1.0f64 / 3f64.sqrt()).acos().sin()).abs() < 1e-12, "{q}");
         // Inverted.
         assert_eq!(quality(&[0.0; 3], &[0.0, 1.0, 0.0], &[1.0, 0.0, 0.0], &[0.0, 0.0, 1.0]), -1.0);
+    }
+
+    /// A pyramid over a nearly flat base quad (a valley of depth 1e-3 along p0–p3), cut by the
+    /// base's flat tetrahedron p0 p1 p2 p3 and two tetrahedra to the apex: every node is on the
+    /// boundary, so none can move; splitting the interior diagonal p1–p2 and lifting the new
+    /// node inside mends it.
+    #[test]
+    fn a_flat_tetrahedron_on_boundary_nodes_is_split_away() {
+        let mut points: Vec<P> =
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, -1e-3], [0.5, 0.5, 1.0]];
+        let positive = |t: [u32; 4], p: &[P]| {
+            let [a, b, c, d] = t.map(|v| p[v as usize]);
+            if orient(&a, &b, &c, &d) > 0.0 {
+                t
+            } else {
+                [t[1], t[0], t[2], t[3]]
+            }
+        };
+        let mut tets: Vec<[u32; 4]> = [[0, 1, 2, 3], [0, 1, 2, 4], [1, 2, 3, 4]].map(|t| positive(t, &points)).to_vec();
+        let volume = |p: &[P], t: &[[u32; 4]]| -> f64 {
+            t.iter()
+                .map(|x| {
+                    let [a, b, c, d] = x.map(|v| p[v as usize]);
+                    dot(&sub(&b, &a), &cross(&sub(&c, &a), &sub(&d, &a))) / 6.0
+                })
+                .sum()
+        };
+        let boundary = |t: &[[u32; 4]]| -> Vec<[u32; 3]> {
+            let mut faces: Vec<[u32; 3]> = t
+                .iter()
+                .flat_map(|x| [[x[0], x[1], x[2]], [x[0], x[1], x[3]], [x[0], x[2], x[3]], [x[1], x[2], x[3]]])
+                .map(|mut f| {
+                    f.sort_unstable();
+                    f
+                })
+                .collect();
+            faces.sort_unstable();
+            let mut once = Vec::new();
+            for (k, f) in faces.iter().enumerate() {
+                if (k == 0 || faces[k - 1] != *f) && faces.get(k + 1) != Some(f) {
+                    once.push(*f);
+                }
+            }
+            once
+        };
+        let (v0, b0) = (volume(&points, &tets), boundary(&tets));
+        let worst = |p: &[P], t: &[[u32; 4]]| {
+            t.iter().map(|x| x.map(|v| p[v as usize])).map(|[a, b, c, d]| quality(&a, &b, &c, &d)).fold(1.0, f64::min)
+        };
+        assert!(worst(&points, &tets) < 0.01);
+        // (Edge removal would mend this one too — 3-2 on p1–p2 — so the split is called alone.)
+        {
+            let mut g = Grid::new(&mut points, &mut tets, 5);
+            assert!(!g.split_edge(0, 1), "p0–p1 is on the boundary");
+            assert!(g.split_edge(1, 2));
+            assert_eq!(g.stats.edge_splits, 1);
+        }
+        assert_eq!((points.len(), tets.len()), (6, 6));
+        // The same region: its volume and its boundary faces; every tetrahedron positive and
+        // far from flat (the pyramid's own corners bound what is possible).
+        assert!((volume(&points, &tets) - v0).abs() < 1e-12, "{} vs {v0}", volume(&points, &tets));
+        assert_eq!(boundary(&tets), b0);
+        assert!(worst(&points, &tets) > 0.2, "{}", worst(&points, &tets));
     }
 }
