@@ -2,7 +2,8 @@
 //! Shewchuk 2002; Klingner & Shewchuk 2007): local reconnection — 2-3 face swaps and edge
 //! removal (the m tetrahedra around an interior edge replaced by the 2(m − 2) of the best
 //! triangulation of its ring, found by dynamic programming) — and smoothing of interior nodes,
-//! in passes over the poor tetrahedra only.
+//! in passes over the poor tetrahedra only; under a flat tetrahedron whose nodes are all on the
+//! boundary (none can move), an interior edge is split at a new node.
 //!
 //! The objective is the least sine of a tetrahedron's six dihedral angles (0 for a sliver or a
 //! needle, sin 70.53° ≈ 0.943 for the regular one; negative when inverted): it sees both too
@@ -408,8 +409,8 @@ impl<'a> Grid<'a> {
     }
 }
 
-/// Improve the grid in place; nodes below `fixed` (the boundary) do not move. Tetrahedra
-/// keep their count up to the swaps' changes; the result has no dead entries.
+/// Improve the grid in place; nodes below `fixed` (the boundary) do not move. Edge splits
+/// append nodes to `points`; the result has no dead entries.
 pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize) -> ImproveStats {
     let mut g = Grid::new(points, tets, fixed);
     for _ in 0..PASSES {
