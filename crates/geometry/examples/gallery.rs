@@ -1,5 +1,6 @@
 //! Writes the IGES models of the gallery's cases that the primitives cannot make:
-//! `ripple.igs` (paper Fig. 5) and `capsule.igs` (the stand-in for the Apollo LAV of Figs. 12–13).
+//! `ripple.igs` (paper Fig. 5), `capsule.igs` (the stand-in for the Apollo LAV of Figs. 12–13)
+//! and `wing-body.igs` (the sonic-boom wing–body of Figs. 16–17).
 //!
 //! `cargo run -p sourcegrid-geometry --example gallery -- examples`
 //!
@@ -15,6 +16,13 @@
 //! the body is widest (radius 1), a back cone of half-angle 33° tangent to the shoulder, and a flat
 //! apex disk of radius 0.2. Every profile piece is revolved exactly (rational quadratic around);
 //! consecutive pieces share their circles. Far field: a box.
+//!
+//! **Wing–body.** A half model on the symmetry plane y = 0 without a boolean union: a
+//! slab-sided fuselage (x ∈ [0, 10], half-width 0.5, z ∈ [−0.5, 0.5]) whose flat side y = 0.5
+//! carries the root of a swept NACA 0012 wing (root chord 3 at x = 4, tip chord 1, span 4, 45°
+//! leading-edge sweep) as a hole, so the wing's root section is an edge shared by the wing and
+//! the fuselage side. The symmetry plane has the fuselage's section as a hole; the far field is
+//! the half box y ≥ 0 that leaves room below the body for the boom's waves.
 
 use geometry::brep::{sew, RawFace};
 use geometry::primitives::box_faces;
@@ -33,6 +41,7 @@ fn main() {
     let dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| ".".into()));
     write(&dir.join("ripple.igs"), ripple(), &["ripple", "plate", "farfield"]);
     write(&dir.join("capsule.igs"), capsule(), &["shield", "shoulder", "backshell", "apex", "farfield"]);
+    write(&dir.join("wing-body.igs"), wing_body(), &["fuselage", "wing", "symmetry", "farfield"]);
 }
 
 /// Sew `faces` (tags index `tags`), check every shell is closed, write IGES.
@@ -158,5 +167,67 @@ fn capsule() -> Vec<RawFace> {
         apex,
     ];
     all.extend(box_faces(Point3::new(-4.0, -4.0, -4.0), Point3::new(12.0, 4.0, 4.0), 4).expect("a box"));
+    all
+}
+
+/// The half wing–body (tags 0 fuselage, 1 wing, 2 symmetry plane) in its half far-field box (3).
+fn wing_body() -> Vec<RawFace> {
+    use geometry::brep::planar_face;
+    use geometry::primitives::{wing_faces, Naca4, WingSpec};
+    use geometry::Curve;
+    const LENGTH: f64 = 10.0;
+    const HALF_WIDTH: f64 = 0.5;
+    const HALF_HEIGHT: f64 = 0.5;
+    let (lo, hi) = (Point3::new(0.0, 0.0, -HALF_HEIGHT), Point3::new(LENGTH, HALF_WIDTH, HALF_HEIGHT));
+    // The fuselage: a box without its y = 0 side (the symmetry plane) and its y = W side (the
+    // wing's root goes through it); box_faces lists x−, x+, y−, y+, z−, z+.
+    let mut body = box_faces(lo, hi, 0).expect("a box");
+    body.remove(3);
+    body.remove(2);
+    let spec = WingSpec {
+        section: Naca4::parse("0012").expect("a NACA section"),
+        root_chord: 3.0,
+        tip_chord: 1.0,
+        span: 4.0,
+        sweep_deg: 45.0,
+        origin: [4.0, HALF_WIDTH, 0.0],
+    };
+    let mut wing = wing_faces(&spec, 1).expect("a wing");
+    // wing_faces lists upper, lower, root cap, tip cap: the root cap's loop becomes the hole.
+    let root = wing.remove(2);
+    let hole: Vec<Curve> = root.loops[0].coedges.iter().map(|c| c.curve.clone().expect("a model curve")).collect();
+    let rectangle = |y: f64, a: (f64, f64), b: (f64, f64)| -> Vec<Curve> {
+        let c = [(a.0, a.1), (b.0, a.1), (b.0, b.1), (a.0, b.1)].map(|(x, z)| Point3::new(x, y, z));
+        (0..4).map(|k| Curve::line(c[k], c[(k + 1) % 4])).collect()
+    };
+    let section = rectangle(HALF_WIDTH, (0.0, -HALF_HEIGHT), (LENGTH, HALF_HEIGHT));
+    let side = planar_face(
+        Point3::new(0.0, HALF_WIDTH, 0.0),
+        Vector3::x(),
+        Vector3::z(),
+        vec![section, hole],
+        0,
+        "plane",
+        "fuselage side".into(),
+    )
+    .expect("the fuselage side");
+    let (f0, f1) = (Point3::new(-6.0, 0.0, -16.0), Point3::new(26.0, 12.0, 8.0));
+    let plane = planar_face(
+        Point3::origin(),
+        Vector3::x(),
+        Vector3::z(),
+        vec![rectangle(0.0, (f0.x, f0.z), (f1.x, f1.z)), rectangle(0.0, (0.0, -HALF_HEIGHT), (LENGTH, HALF_HEIGHT))],
+        2,
+        "plane",
+        "symmetry plane".into(),
+    )
+    .expect("the symmetry plane");
+    let mut farfield = box_faces(f0, f1, 3).expect("a box");
+    farfield.remove(2);
+    let mut all = body;
+    all.push(side);
+    all.extend(wing);
+    all.push(plane);
+    all.extend(farfield);
     all
 }

@@ -91,8 +91,9 @@ fn rippled_surface_is_refined_across_the_crests_only() {
         assert_eq!(report["valid"], true, "{name}: {report}");
         let unit = report["quality"]["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap();
         assert!(unit >= 0.9, "{name}: {unit} of edges in the unit range");
-        let grid = mesh::format::read(&out_sub.join(format!("{name}.vtu"))).unwrap().surface;
-        let top: Vec<usize> = (0..grid.triangles.len()).filter(|&t| grid.faces[t] == 0).collect();
+        let grid = mesh::format::read(&out_sub.join(format!("{name}.ugrid"))).unwrap().surface; // names: .mapbc
+        let ripple = grid.tags.iter().position(|t| t.name == "ripple").unwrap() as u32;
+        let top: Vec<usize> = (0..grid.triangles.len()).filter(|&t| grid.tag_of[t] == ripple).collect();
         let along_y = top
             .iter()
             .filter(|&&t| {

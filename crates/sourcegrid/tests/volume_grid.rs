@@ -206,3 +206,64 @@ fn ripple_volume_grid_has_no_flat_tetrahedra() {
     assert_eq!(m["boundary_is_surface"], true, "{m}");
     let _ = std::fs::remove_dir_all(&out_dir);
 }
+
+/// The gallery's wing–body (`examples/wing-body.toml`, paper Figs. 16–17), coarser (Mach-angle
+/// sources 0.3 → 0.8, fuselage 0.2, θ = 20°, Γ = 0.3): valid as meshio reads it, and the
+/// symmetry plane's triangles inside the Mach-angle cylinders stretched along the wave
+/// direction (cos 30°, 0, −sin 30°) — Fig. 17's triangulation of the symmetry plane.
+#[test]
+fn wing_body_with_mach_angle_sources() {
+    let out_dir = std::env::temp_dir().join(format!("sourcegrid-wing-body-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    std::fs::create_dir_all(&out_dir).unwrap();
+    std::fs::copy(root().join("examples/wing-body.igs"), out_dir.join("wing-body.igs")).unwrap();
+    let text = std::fs::read_to_string(root().join("examples/wing-body.toml")).unwrap();
+    let small = text
+        .replace("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]")
+        .replace("spacing = 0.12", "spacing = 0.2")
+        .replace("curvature_angle = 12.0", "curvature_angle = 20.0")
+        .replace("growth = 0.2", "growth = 0.3");
+    assert_eq!(small.matches("[0.3, 0.8]").count(), 3, "the example's Mach-angle sources changed");
+    let case = out_dir.join("wing-body.toml");
+    std::fs::write(&case, small).unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{report}");
+    assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 10.0, "{}", report["quality"]);
+    let m = common::independent("check_volume.py", &out_dir.join("wing-body.vtu"));
+    assert_eq!(m["tetrahedra"], report["tetrahedra"], "{m}");
+    assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{m}");
+    assert_eq!(m["boundary_is_surface"], true, "{m}");
+    // The symmetry plane (tag "symmetry"): triangles whose centroid is within a Mach-angle
+    // cylinder (radius 1 about the segments of the case) and the direction of their longest edge.
+    let grid = mesh::format::read(&out_dir.join("wing-body.ugrid")).unwrap().surface; // names from the .mapbc
+    let symmetry = grid.tags.iter().position(|t| t.name == "symmetry").unwrap() as u32;
+    let d = mesh::Vector3::new(30f64.to_radians().cos(), 0.0, -30f64.to_radians().sin());
+    let axes = [(0.0, 13.86), (4.0, 17.86), (10.0, 23.86)]
+        .map(|(x0, x1)| (mesh::Point3::new(x0, 0.0, -1.0), mesh::Point3::new(x1, 0.0, -9.0)));
+    let inside = |c: &mesh::Point3| {
+        axes.iter().any(|(a, b)| {
+            let ab = b - a;
+            let s = ((c - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+            (c - (a + ab * s)).norm() < 1.0
+        })
+    };
+    let (mut n, mut along) = (0, 0);
+    for (t, tri) in grid.triangles.iter().enumerate() {
+        let p = tri.map(|v| grid.points[v as usize]);
+        let c = mesh::Point3::from((p[0].coords + p[1].coords + p[2].coords) / 3.0);
+        if grid.tag_of[t] != symmetry || !inside(&c) {
+            continue;
+        }
+        n += 1;
+        let e = (0..3).map(|k| p[(k + 1) % 3] - p[k]).max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap();
+        if e.dot(&d).abs() > 30f64.to_radians().cos() * e.norm() {
+            along += 1;
+        }
+    }
+    assert!(n > 100, "{n} symmetry-plane triangles in the Mach-angle sources");
+    assert!(along as f64 >= 0.8 * n as f64, "{along} of {n} along the Mach direction");
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
