@@ -138,10 +138,34 @@ fn check_measures_a_grid_from_gmsh_against_a_case() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let grid = dir.join("peer.msh");
-    python("make_gmsh_grid.py", &[grid.as_os_str(), "0.4".as_ref()]);
+    let binary = dir.join("peer-binary.msh");
+    python("make_gmsh_grid.py", &[grid.as_os_str(), "0.4".as_ref(), binary.as_os_str()]);
     let g = independent("read_gmsh.py", &grid);
     let case: PathBuf = root().join("examples/sphere-in-box.toml");
     let c = check(&grid, Some(&case));
+    // The same grid written by Gmsh in binary (`-bin`): the same counts; the same volume and
+    // angles to the 16 digits Gmsh's ASCII coordinates keep.
+    assert!(std::fs::read(&binary).unwrap().windows(5).any(|w| w == b"4.1 1"), "not a binary .msh");
+    let b = check(&binary, Some(&case));
+    for key in ["valid", "nodes", "tetrahedra", "triangles", "boundary_triangles_turned"] {
+        assert_eq!(b[key], c[key], "{key}: binary {} vs ASCII {}", b[key], c[key]);
+    }
+    let near = |x: &serde_json::Value, y: &serde_json::Value| {
+        (x.as_f64().unwrap() - y.as_f64().unwrap()).abs() <= 1e-12 * y.as_f64().unwrap().abs().max(1.0)
+    };
+    assert!(near(&b["volume"], &c["volume"]), "{} vs {}", b["volume"], c["volume"]);
+    for key in ["min_dihedral_deg", "max_dihedral_deg"] {
+        assert!(near(&b["quality"][key], &c["quality"][key]), "{key}: {} vs {}", b["quality"][key], c["quality"][key]);
+    }
+    // Cut inside its $Nodes body, the binary file is bad input naming the file.
+    let bytes = std::fs::read(&binary).unwrap();
+    let at = bytes.windows(6).position(|w| w == b"$Nodes").unwrap() + 200;
+    let cut = dir.join("cut.msh");
+    std::fs::write(&cut, &bytes[..at]).unwrap();
+    let out = bin().arg("check").arg(&cut).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("cut.msh") && (err.contains("the file ends") || err.contains("cannot hold")), "{err}");
     assert_eq!(c["valid"], true, "{}", c["defects"]);
     assert_eq!(c["nodes"], g["nodes"]);
     assert_eq!(c["tetrahedra"], g["elements"]["3"]["4"]);

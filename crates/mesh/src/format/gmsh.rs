@@ -5,12 +5,14 @@
 //! bottom turned towards its top, a pyramid's base towards its apex). The reader takes both
 //! versions' faces and cells (points and lines are skipped), tagging each face by its physical
 //! group (4.1: its surface entity's first physical group, else the entity) with the group's
-//! name.
+//! name. The reader also takes binary 4.1 (`gmsh -bin`: headers and names in ASCII, section
+//! bodies in binary with 4-byte `int`, 8-byte `size_t` and `double`, either byte order, told by
+//! the `1` after the format line); the same parsing reads both, through [`Msh`].
 
 use std::collections::HashMap;
 use std::io::{self, Write};
 
-use super::values::{clip, count, Bad, Tokens, Values};
+use super::values::{clip, count, Bad, Binary, Tokens, Values};
 use crate::{Point3, VolumeMesh};
 
 /// The entity (dim, tag) each node is written on: the surface of its first triangle, else
@@ -236,7 +238,7 @@ struct Gathered {
 }
 
 impl Gathered {
-    fn node(&mut self, t: &Tokens, tag: i64, p: Point3) -> Result<(), Bad> {
+    fn node(&mut self, t: &dyn Values, tag: i64, p: Point3) -> Result<(), Bad> {
         let tag = u64::try_from(tag).map_err(|_| t.bad(format!("node tag {tag} is negative")))?;
         if self.index.insert(tag, self.points.len() as u32).is_some() {
             return Err(t.bad(format!("node {tag} is given twice")));
@@ -246,7 +248,7 @@ impl Gathered {
         Ok(())
     }
 
-    fn element(&mut self, t: &Tokens, tag: i64, ty: i64, nodes: &[i64], id: i64) -> Result<(), Bad> {
+    fn element(&mut self, t: &dyn Values, tag: i64, ty: i64, nodes: &[i64], id: i64) -> Result<(), Bad> {
         let tag = tag as u64;
         let n = |k: usize| nodes[k] as u64;
         match ty {
@@ -317,25 +319,157 @@ impl Gathered {
     }
 }
 
-/// Read a `.msh` (4.1 or 2.2, ASCII).
+/// The values of a 4.1 section body: ASCII tokens, or binary.
+trait Msh: Values {
+    /// A `size_t` field (counts and tags): an integer in ASCII, 8 bytes in binary.
+    fn size(&mut self, what: &str) -> Result<i64, Bad>;
+
+    /// A `size_t` count: not negative, and room for `n` items of `ints` integers and `reals`
+    /// reals in the rest of the file.
+    fn size_count(&mut self, ints: u64, reals: u64, what: &str) -> Result<usize, Bad> {
+        let n = self.size(what)?;
+        if n < 0 {
+            return Err(self.bad(format!("{what}: {n} is negative")));
+        }
+        self.room(n as u64, ints, reals, what)
+    }
+}
+
+impl Msh for Tokens<'_> {
+    fn size(&mut self, what: &str) -> Result<i64, Bad> {
+        self.int(what)
+    }
+}
+
+impl Msh for Binary<'_> {
+    fn size(&mut self, what: &str) -> Result<i64, Bad> {
+        let v = self.u64(what)?;
+        i64::try_from(v).map_err(|_| self.bad(format!("{what}: {v} is too large")))
+    }
+}
+
+/// `$Entities` (4.1): the first physical group of every surface entity.
+fn entities(t: &mut dyn Msh, g: &mut Gathered) -> Result<(), Bad> {
+    let counts = [t.size("points")?, t.size("curves")?, t.size("surfaces")?, t.size("volumes")?];
+    for (dim, &n) in counts.iter().enumerate() {
+        let n = t.room(n.max(0) as u64, 4, 0, "entities")?;
+        for _ in 0..n {
+            let tag = t.int("an entity tag")?;
+            for _ in 0..if dim == 0 { 3 } else { 6 } {
+                t.real("an entity's bounding box")?;
+            }
+            let np = t.size_count(1, 0, "the number of physical tags")?;
+            let groups: Vec<i64> = (0..np).map(|_| t.int("a physical tag")).collect::<Result<_, _>>()?;
+            if dim == 2 {
+                if let Some(&first) = groups.first() {
+                    g.surface_group.insert(tag, first);
+                }
+            }
+            if dim > 0 {
+                let nb = t.size_count(1, 0, "the number of bounding entities")?;
+                for _ in 0..nb {
+                    t.int("a bounding entity")?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `$Nodes` (4.1): blocks of node tags, then their coordinates.
+fn nodes(t: &mut dyn Msh, g: &mut Gathered) -> Result<(), Bad> {
+    let blocks = t.size_count(4, 0, "the number of node blocks")?;
+    let total = t.size("the number of nodes")?;
+    t.room(total.max(0) as u64, 1, 3, "the number of nodes")?;
+    t.size("the smallest node tag")?;
+    t.size("the largest node tag")?;
+    for _ in 0..blocks {
+        t.int("the block's entity dimension")?;
+        t.int("the block's entity tag")?;
+        if t.int("the parametric flag")? != 0 {
+            return Err(t.bad("parametric nodes are not read".into()));
+        }
+        let n = t.size_count(1, 3, "the block's node count")?;
+        let tags: Vec<i64> = (0..n).map(|_| t.size("a node tag")).collect::<Result<_, _>>()?;
+        for tag in tags {
+            let p = Point3::new(t.real("x")?, t.real("y")?, t.real("z")?);
+            g.node(t, tag, p)?;
+        }
+    }
+    Ok(())
+}
+
+/// `$Elements` (4.1): blocks of one type on one entity; faces take the entity's group.
+fn elements(t: &mut dyn Msh, g: &mut Gathered) -> Result<(), Bad> {
+    let blocks = t.size_count(4, 0, "the number of element blocks")?;
+    t.size("the number of elements")?;
+    t.size("the smallest element tag")?;
+    t.size("the largest element tag")?;
+    for _ in 0..blocks {
+        let dim = t.int("the block's entity dimension")?;
+        let entity = t.int("the block's entity tag")?;
+        let ty = t.int("the block's element type")?;
+        let k = nodes_of(ty).ok_or_else(|| t.bad(format!("unknown Gmsh element type {ty}")))?;
+        let n = t.size_count(1 + k as u64, 0, "the block's element count")?;
+        let id = if dim == 2 { g.surface_group.get(&entity).copied().unwrap_or(entity) } else { 0 };
+        let mut nodes = vec![0i64; k];
+        for _ in 0..n {
+            let tag = t.size("an element tag")?;
+            for x in nodes.iter_mut() {
+                *x = t.size("an element's node")?;
+            }
+            g.element(t, tag, ty, &nodes, id)?;
+        }
+    }
+    Ok(())
+}
+
+/// Read a `.msh` (4.1 ASCII or binary, 2.2 ASCII).
 pub fn read(bytes: &[u8]) -> Result<VolumeMesh, Bad> {
     let mut t = Tokens::new(bytes);
     t.expect("$MeshFormat")?;
     let version = t.word("the format version")?;
     let binary = t.int("the file type")?;
-    let _size = t.int("the data size")?;
-    if binary != 0 {
-        return Err(Bad::at(
-            t.line(),
-            "a binary .msh: only ASCII .msh files are read (gmsh -save_all -format msh41 -bin 0)",
-        ));
-    }
+    let size = t.int("the data size")?;
     let v4 = match version {
         "4.1" => true,
         v if v.starts_with("2.") => false,
         v => return Err(Bad::at(t.line(), format!("format version {}: only 4.1 and 2.2 are read", clip(v)))),
     };
+    // Binary: the byte order from the integer 1 on the next line.
+    let big = match binary {
+        0 => None,
+        1 if !v4 => return Err(Bad::at(t.line(), "a binary 2.2 .msh: binary files are read in format 4.1")),
+        1 if size != 8 => {
+            return Err(Bad::at(t.line(), format!("data size {size}: binary .msh files are read with 8-byte size_t")))
+        }
+        1 => {
+            t.rest_of_line();
+            let one: [u8; 4] = t.rest().get(..4).and_then(|b| b.try_into().ok()).unwrap_or_default();
+            t.advance(4);
+            match (i32::from_le_bytes(one), i32::from_be_bytes(one)) {
+                (1, _) => Some(false),
+                (_, 1) => Some(true),
+                _ => return Err(Bad::at(t.line(), "a binary .msh without the integer 1 that tells its byte order")),
+            }
+        }
+        b => return Err(Bad::at(t.line(), format!("file type {b}: 0 (ASCII) or 1 (binary)"))),
+    };
     t.skip_past("$EndMeshFormat")?;
+    // A 4.1 section body, ASCII or binary, then its end line.
+    let body =
+        |t: &mut Tokens, end: &str, g: &mut Gathered, f: &dyn Fn(&mut dyn Msh, &mut Gathered) -> Result<(), Bad>| {
+            match big {
+                None => f(t, g)?,
+                Some(big) => {
+                    t.rest_of_line();
+                    let mut b = Binary::new(t.rest(), big);
+                    f(&mut b, g)?;
+                    t.advance(b.consumed());
+                }
+            }
+            t.expect(end)
+        };
     let mut g = Gathered::default();
     while let Some(section) = t.next_token() {
         match section {
@@ -349,76 +483,9 @@ pub fn read(bytes: &[u8]) -> Result<VolumeMesh, Bad> {
                 }
                 t.expect("$EndPhysicalNames")?;
             }
-            "$Entities" if v4 => {
-                let counts = [t.int("points")?, t.int("curves")?, t.int("surfaces")?, t.int("volumes")?];
-                for (dim, &n) in counts.iter().enumerate() {
-                    let n = t.room(n.max(0) as u64, 4, 0, "entities")?;
-                    for _ in 0..n {
-                        let tag = t.int("an entity tag")?;
-                        for _ in 0..if dim == 0 { 3 } else { 6 } {
-                            t.real("an entity's bounding box")?;
-                        }
-                        let np = count(&mut t, 1, 0, "the number of physical tags")?;
-                        let groups: Vec<i64> = (0..np).map(|_| t.int("a physical tag")).collect::<Result<_, _>>()?;
-                        if dim == 2 {
-                            if let Some(&first) = groups.first() {
-                                g.surface_group.insert(tag, first);
-                            }
-                        }
-                        if dim > 0 {
-                            let nb = count(&mut t, 1, 0, "the number of bounding entities")?;
-                            for _ in 0..nb {
-                                t.int("a bounding entity")?;
-                            }
-                        }
-                    }
-                }
-                t.expect("$EndEntities")?;
-            }
-            "$Nodes" if v4 => {
-                let blocks = count(&mut t, 4, 0, "the number of node blocks")?;
-                let total = t.int("the number of nodes")?;
-                t.room(total.max(0) as u64, 1, 3, "the number of nodes")?;
-                t.int("the smallest node tag")?;
-                t.int("the largest node tag")?;
-                for _ in 0..blocks {
-                    t.int("the block's entity dimension")?;
-                    t.int("the block's entity tag")?;
-                    if t.int("the parametric flag")? != 0 {
-                        return Err(t.bad("parametric nodes are not read".into()));
-                    }
-                    let n = count(&mut t, 1, 3, "the block's node count")?;
-                    let tags: Vec<i64> = (0..n).map(|_| t.int("a node tag")).collect::<Result<_, _>>()?;
-                    for tag in tags {
-                        let p = Point3::new(t.real("x")?, t.real("y")?, t.real("z")?);
-                        g.node(&t, tag, p)?;
-                    }
-                }
-                t.expect("$EndNodes")?;
-            }
-            "$Elements" if v4 => {
-                let blocks = count(&mut t, 4, 0, "the number of element blocks")?;
-                t.int("the number of elements")?;
-                t.int("the smallest element tag")?;
-                t.int("the largest element tag")?;
-                for _ in 0..blocks {
-                    let dim = t.int("the block's entity dimension")?;
-                    let entity = t.int("the block's entity tag")?;
-                    let ty = t.int("the block's element type")?;
-                    let k = nodes_of(ty).ok_or_else(|| t.bad(format!("unknown Gmsh element type {ty}")))?;
-                    let n = count(&mut t, 1 + k as u64, 0, "the block's element count")?;
-                    let id = if dim == 2 { g.surface_group.get(&entity).copied().unwrap_or(entity) } else { 0 };
-                    let mut nodes = vec![0i64; k];
-                    for _ in 0..n {
-                        let tag = t.int("an element tag")?;
-                        for x in nodes.iter_mut() {
-                            *x = t.int("an element's node")?;
-                        }
-                        g.element(&t, tag, ty, &nodes, id)?;
-                    }
-                }
-                t.expect("$EndElements")?;
-            }
+            "$Entities" if v4 => body(&mut t, "$EndEntities", &mut g, &entities)?,
+            "$Nodes" if v4 => body(&mut t, "$EndNodes", &mut g, &nodes)?,
+            "$Elements" if v4 => body(&mut t, "$EndElements", &mut g, &elements)?,
             "$Nodes" => {
                 let n = count(&mut t, 1, 3, "the number of nodes")?;
                 for _ in 0..n {

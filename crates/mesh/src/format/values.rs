@@ -88,6 +88,16 @@ impl<'a> Tokens<'a> {
         (self.pos > start).then(|| std::str::from_utf8(&self.text[start..self.pos]).unwrap_or("\u{fffd}"))
     }
 
+    /// The bytes after the current position (a binary section body after its header line).
+    pub fn rest(&self) -> &'a [u8] {
+        &self.text[self.pos..]
+    }
+
+    /// Move past `n` bytes read elsewhere (a binary section body); the line count stays.
+    pub fn advance(&mut self, n: usize) {
+        self.pos = (self.pos + n).min(self.text.len());
+    }
+
     /// The next token, which must exist.
     pub fn word(&mut self, what: &str) -> Result<&'a str, Bad> {
         self.next_token().ok_or_else(|| Bad::at(self.line, format!("the file ends where {what} was expected")))
@@ -186,6 +196,17 @@ impl<'a> Binary<'a> {
             .ok_or_else(|| Bad::new(format!("the file ends at byte {} where {what} was expected", self.pos)))?;
         self.pos += N;
         Ok(s.try_into().expect("slice of N bytes"))
+    }
+
+    /// Bytes read so far.
+    pub fn consumed(&self) -> usize {
+        self.pos
+    }
+
+    /// The next 8-byte unsigned integer (a C `size_t` on 64-bit machines).
+    pub fn u64(&mut self, what: &str) -> Result<u64, Bad> {
+        let b = self.take::<8>(what)?;
+        Ok(if self.big { u64::from_be_bytes(b) } else { u64::from_le_bytes(b) })
     }
 
     /// The next 4-byte integer.

@@ -1,7 +1,8 @@
 """Make a grid with Gmsh (another mesher): a sphere of radius 1 in the box [-4, 4]^3, sized by
-the law h = min(H0 + 0.15 max(r - 1, 0), 0.8), written as .msh 4.1 ASCII.
+the law h = min(H0 + 0.15 max(r - 1, 0), 0.8), written as .msh 4.1 ASCII, and the same grid
+as binary .msh 4.1 when a second path is given.
 
-Usage: python3 make_gmsh_grid.py OUT.msh H0
+Usage: python3 make_gmsh_grid.py OUT.msh H0 [OUT-BINARY.msh]
 """
 import sys
 
@@ -22,4 +23,7 @@ for k in ("MeshSizeExtendFromBoundary", "MeshSizeFromPoints", "MeshSizeFromCurva
 gmsh.model.mesh.generate(3)
 gmsh.option.setNumber("Mesh.Binary", 0)
 gmsh.write(sys.argv[1])
+if len(sys.argv) > 3:
+    gmsh.option.setNumber("Mesh.Binary", 1)
+    gmsh.write(sys.argv[3])
 gmsh.finalize()
