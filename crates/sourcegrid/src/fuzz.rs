@@ -286,6 +286,10 @@ fn fuzz_grid_readers() {
                 seeds.push(std::fs::read(&written[0]).unwrap());
             }
         }
+        if name == "msh" {
+            seeds.push(msh_binary(&grid, false));
+            seeds.push(msh_binary(&grid, true));
+        }
         if name == "vtu" {
             let ascii = seeds.clone();
             for s in &ascii {
@@ -351,4 +355,57 @@ fn vtu_binary(vtu: &[u8], zlib: bool) -> Vec<u8> {
         out = out.replacen("<VTKFile ", "<VTKFile compressor=\"vtkZLibDataCompressor\" ", 1);
     }
     out.into_bytes()
+}
+
+/// `grid` (triangles and tetrahedra) as binary Gmsh 4.1, in either byte order: one node block,
+/// a triangle block on surface 1 and a tetrahedron block on volume 1 (no $Entities: faces then
+/// take their entity as tag).
+fn msh_binary(grid: &mesh::VolumeMesh, big: bool) -> Vec<u8> {
+    let int = |x: i32| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    let size = |x: u64| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    let real = |x: f64| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    let mut b: Vec<u8> = b"$MeshFormat\n4.1 1 8\n".to_vec();
+    b.extend(int(1));
+    b.extend(b"\n$EndMeshFormat\n$Nodes\n");
+    let n = grid.surface.points.len() as u64;
+    for x in [1, n, 1, n] {
+        b.extend(size(x));
+    }
+    for x in [3, 1, 0] {
+        b.extend(int(x));
+    }
+    b.extend(size(n));
+    for k in 1..=n {
+        b.extend(size(k));
+    }
+    for p in &grid.surface.points {
+        for c in [p.x, p.y, p.z] {
+            b.extend(real(c));
+        }
+    }
+    b.extend(b"\n$EndNodes\n$Elements\n");
+    let (nt, nc) = (grid.surface.triangles.len() as u64, grid.tets.len() as u64);
+    for x in [2, nt + nc, 1, nt + nc] {
+        b.extend(size(x));
+    }
+    let mut tag = 0u64;
+    let blocks: [(i32, i32, Vec<Vec<u32>>); 2] = [
+        (2, 2, grid.surface.triangles.iter().map(|t| t.to_vec()).collect()),
+        (3, 4, grid.tets.iter().map(|t| t.to_vec()).collect()),
+    ];
+    for (dim, ty, cells) in blocks {
+        for x in [dim, 1, ty] {
+            b.extend(int(x));
+        }
+        b.extend(size(cells.len() as u64));
+        for c in cells {
+            tag += 1;
+            b.extend(size(tag));
+            for v in c {
+                b.extend(size(v as u64 + 1));
+            }
+        }
+    }
+    b.extend(b"\n$EndElements\n");
+    b
 }
