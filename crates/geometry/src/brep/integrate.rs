@@ -14,6 +14,8 @@
 //! own centre: a face far from the coordinates' origin keeps its derivatives' digits (their
 //! control points' common offset cancels in every difference otherwise).
 
+use std::cell::Cell;
+
 use super::model::{Face, Loop};
 use crate::quadrature::gauss8;
 use crate::{Point3, Vector3};
@@ -77,12 +79,29 @@ fn gauss_pair(a: f64, b: f64, f: &mut dyn FnMut(f64) -> Pair) -> Pair {
     s.map(|v| v * h)
 }
 
-/// Bisections one face's integral may make in all (a garbled face's integrand may never meet
-/// the tolerance; a valid one needs a few hundred).
-const MAX_BISECTIONS: u32 = 1 << 14;
+/// Surface evaluations one face's refinement may spend (a garbled face's integrand may never
+/// meet the tolerance). The shared files' faces need up to 280 k; a hole of 100 segments across
+/// a cylinder's seam (the IGES tests) 8.3 M. About 2.5 s at worst, the same bound as the
+/// 16 384 bisections it replaces.
+const MAX_EVALUATIONS: u64 = 1 << 24;
+
+/// Boundary pieces (spans of the trimming curves) one face is integrated over, and knot spans
+/// one inner integral crosses: beyond these, every k-th break is kept (the shared files' faces
+/// have at most 708 pieces; a garbled curve may claim tens of thousands of knots).
+const MAX_PIECES: usize = 1024;
+const MAX_INNER_SPANS: usize = 256;
+
+/// Every k-th of `breaks` so that at most `max` are left.
+fn thinned(breaks: Vec<f64>, max: usize) -> Vec<f64> {
+    if breaks.len() <= max {
+        return breaks;
+    }
+    let k = breaks.len().div_ceil(max);
+    breaks.into_iter().step_by(k).collect()
+}
 
 /// Adaptive bisection until both components agree between levels within `tol`, at most
-/// `depth` levels deep and `budget` bisections in all.
+/// `depth` levels deep and until `spent` reaches [`MAX_EVALUATIONS`].
 fn adaptive_pair(
     a: f64,
     b: f64,
@@ -90,7 +109,7 @@ fn adaptive_pair(
     f: &mut dyn FnMut(f64) -> Pair,
     tol: Pair,
     depth: u32,
-    budget: &mut u32,
+    spent: &Cell<u64>,
 ) -> Pair {
     let m = 0.5 * (a + b);
     let left = gauss_pair(a, m, f);
@@ -98,12 +117,11 @@ fn adaptive_pair(
     let both = add(left, right);
     let converged = (0..K).all(|k| (both[k] - whole[k]).abs() <= tol[k]);
     // A non-finite integrand cannot converge: stop refining (the face is reported by its area).
-    if depth == 0 || *budget == 0 || converged || !both.iter().all(|v| v.is_finite()) {
+    if depth == 0 || spent.get() > MAX_EVALUATIONS || converged || !both.iter().all(|v| v.is_finite()) {
         return both;
     }
-    *budget -= 1;
     let half = tol.map(|t| 0.5 * t);
-    add(adaptive_pair(a, m, left, f, half, depth - 1, budget), adaptive_pair(m, b, right, f, half, depth - 1, budget))
+    add(adaptive_pair(a, m, left, f, half, depth - 1, spent), adaptive_pair(m, b, right, f, half, depth - 1, spent))
 }
 
 /// The integrals of `f` over the trimmed domain; `size` is the face's extent (it scales the
@@ -113,14 +131,16 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
     let ((u0, _), (v0, _)) = s.domain();
     let (bu, bv) = s.breaks();
     let along_u = bu.len() <= bv.len();
+    let spent = Cell::new(0u64);
     // Inner integral F (along u) or G (along v), span by span, two 8-point rules per span.
     let inner = |u: f64, v: f64| -> Pair {
         let (a, b) = if along_u { (u0, u) } else { (v0, v) };
         let (lo, hi) = (a.min(b), a.max(b));
         let mut cuts = vec![lo];
         // Knots (of the neighbouring periods too, where a loop is unwrapped across a seam).
-        cuts.extend(s.breaks_between(along_u, lo, hi));
+        cuts.extend(thinned(s.breaks_between(along_u, lo, hi), MAX_INNER_SPANS));
         cuts.push(hi);
+        spent.set(spent.get() + 16 * (cuts.len() as u64 - 1));
         let mut sum = [0.0; K];
         for w in cuts.windows(2) {
             let m = 0.5 * (w[0] + w[1]);
@@ -166,11 +186,13 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
     }
     let mut pieces: Vec<(&crate::nurbs::Curve, f64, f64, Pair)> = Vec::new();
     let mut scale = [0.0f64; K];
-    let curves = loops.iter().flat_map(|lp| lp.coedges.iter().map(|ce| &ce.pcurve)).chain(gaps.iter());
+    let curves: Vec<&crate::nurbs::Curve> =
+        loops.iter().flat_map(|lp| lp.coedges.iter().map(|ce| &ce.pcurve)).chain(gaps.iter()).collect();
+    let curve_count = curves.len().max(1);
     for c in curves {
         let (t0, t1) = c.range();
         let mut cuts = vec![t0];
-        cuts.extend(c.breaks());
+        cuts.extend(thinned(c.breaks(), (MAX_PIECES / curve_count).max(1)));
         cuts.push(t1);
         for w in cuts.windows(2) {
             let est = gauss_pair(w[0], w[1], &mut |t| outer(c, t));
@@ -188,9 +210,65 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
     let floor = [0.0, scale[0] * size, scale[0], scale[0], scale[0]];
     let tol: Pair = std::array::from_fn(|k| share * scale[k].max(floor[k]).max(1e-300));
     let mut total = [0.0; K];
-    let mut budget = MAX_BISECTIONS;
+    spent.set(0);
     for (c, a, b, est) in pieces {
-        total = add(total, adaptive_pair(a, b, est, &mut |t| outer(c, t), tol, 14, &mut budget));
+        total = add(total, adaptive_pair(a, b, est, &mut |t| outer(c, t), tol, 14, &spent));
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brep::model::{Coedge, EdgeId};
+    use crate::nurbs::Curve;
+    use crate::Surface;
+    use std::cell::Cell;
+
+    #[test]
+    fn thinned_keeps_at_most_max_breaks_from_the_first() {
+        let b: Vec<f64> = (0..10_000).map(|k| k as f64).collect();
+        let t = thinned(b.clone(), 1024);
+        assert!(t.len() <= 1024 && t.len() > 512, "{}", t.len());
+        assert_eq!(t[0], 0.0);
+        assert!(t.windows(2).all(|w| w[1] - w[0] == 10.0));
+        assert_eq!(thinned(b[..100].to_vec(), 1024).len(), 100);
+    }
+
+    /// The unit square of a plane, its bottom side a polyline of 20 000 segments (a trimming
+    /// curve claiming as many knot spans, as a garbled file may): the area stays 1 and the
+    /// integrand is evaluated a bounded number of times (the fuzz input that took 7 s made
+    /// 15 364 boundary pieces).
+    #[test]
+    fn a_trimming_curve_of_many_spans_costs_a_bounded_work() {
+        let s = Surface::bilinear(
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+            Point3::new(1.0, 1.0, 0.0),
+        );
+        let n = 20_000;
+        let bottom: Vec<Point3> = (0..=n).map(|k| Point3::new(k as f64 / n as f64, 0.0, 0.0)).collect();
+        let c = |a: (f64, f64), b: (f64, f64)| Curve::line(Point3::new(a.0, a.1, 0.0), Point3::new(b.0, b.1, 0.0));
+        let pcurves = [
+            Curve::polyline(&bottom).unwrap(),
+            c((1.0, 0.0), (1.0, 1.0)),
+            c((1.0, 1.0), (0.0, 1.0)),
+            c((0.0, 1.0), (0.0, 0.0)),
+        ];
+        assert!(pcurves[0].breaks().len() >= n - 1);
+        let coedges = pcurves.into_iter().map(|pcurve| Coedge { edge: EdgeId(0), same_sense: true, pcurve }).collect();
+        let loops = [Loop { coedges }];
+        let calls = Cell::new(0u64);
+        let r = integrate(&s, &loops, 1.0, &|_p: &Point3, su: &Vector3, sv: &Vector3| {
+            calls.set(calls.get() + 1);
+            let n = su.cross(sv);
+            [n.norm(), 0.0, n.x, n.y, n.z]
+        });
+        assert!((r[0] - 1.0).abs() < 1e-9, "area {}", r[0]);
+        // First estimates: at most MAX_PIECES + 3 pieces × 8 points × one span's 16 points;
+        // then the refinement's budget.
+        let bound = (MAX_PIECES as u64 + 3) * 8 * 16 + MAX_EVALUATIONS + 64 * 16;
+        assert!(calls.get() <= bound, "{} evaluations", calls.get());
+    }
 }
