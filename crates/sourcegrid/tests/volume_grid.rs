@@ -7,6 +7,39 @@ mod common;
 
 use common::{bin, root};
 
+/// `sourcegrid mesh` on `examples/NAME.toml` (its IGES copied beside it) with the case text
+/// changed by `edits` (each must apply, so that a changed example fails here, not silently):
+/// the output folder and the report, which must say valid.
+fn mesh_example(name: &str, edits: &[(&str, &str)]) -> (std::path::PathBuf, serde_json::Value) {
+    let out_dir = std::env::temp_dir().join(format!("sourcegrid-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    std::fs::create_dir_all(&out_dir).unwrap();
+    std::fs::copy(root().join(format!("examples/{name}.igs")), out_dir.join(format!("{name}.igs"))).unwrap();
+    let mut text = std::fs::read_to_string(root().join(format!("examples/{name}.toml"))).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "examples/{name}.toml no longer has `{from}`");
+        text = text.replace(from, to);
+    }
+    let case = out_dir.join(format!("{name}.toml"));
+    std::fs::write(&case, text).unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
+    assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{name}: {report}");
+    (out_dir, report)
+}
+
+/// meshio's reading of `file`: the report's tetrahedra, every one positive, the boundary the
+/// surface grid; returns the measures.
+fn read_back(file: &std::path::Path, report: &serde_json::Value) -> serde_json::Value {
+    let m = common::independent("check_volume.py", file);
+    assert_eq!(m["tetrahedra"], report["tetrahedra"], "{}: {m}", file.display());
+    assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{}: {m}", file.display());
+    assert_eq!(m["boundary_is_surface"], true, "{}: {m}", file.display());
+    m
+}
+
 #[test]
 fn volume_files_read_back_by_meshio() {
     let out_dir = std::env::temp_dir().join(format!("sourcegrid-volume-{}", std::process::id()));
@@ -120,23 +153,15 @@ fn onera_m6_in_its_far_field() {
 /// within 15 % of `estimate`, the least dihedral at least 15°.
 #[test]
 fn capsule_with_its_wake() {
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-capsule-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
-    std::fs::create_dir_all(&out_dir).unwrap();
-    std::fs::copy(root().join("examples/capsule.igs"), out_dir.join("capsule.igs")).unwrap();
-    let text = std::fs::read_to_string(root().join("examples/capsule.toml")).unwrap();
-    let small = text
-        .replace("curvature_angle = 12.0", "curvature_angle = 25.0")
-        .replace("spacing = [0.06, 0.3]", "spacing = [0.15, 0.6]")
-        .replace("growth = 0.15", "growth = 0.3");
-    assert_eq!(small.matches("25.0").count() + small.matches("0.15, 0.6").count(), 2, "the example changed");
+    let (out_dir, report) = mesh_example(
+        "capsule",
+        &[
+            ("curvature_angle = 12.0", "curvature_angle = 25.0"),
+            ("spacing = [0.06, 0.3]", "spacing = [0.15, 0.6]"),
+            ("growth = 0.15", "growth = 0.3"),
+        ],
+    );
     let case = out_dir.join("capsule.toml");
-    std::fs::write(&case, small).unwrap();
-    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["valid"], true, "{report}");
     let q = &report["quality"];
     assert!(q["min_dihedral_deg"].as_f64().unwrap() >= 15.0, "{q}");
     assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
@@ -172,10 +197,7 @@ fn capsule_with_its_wake() {
     let body = std::f64::consts::PI * (piece(0.0, x1) + piece(x1, x2) + piece(x2, x3));
     let exact = 16.0 * 8.0 * 8.0 - body;
     for file in ["capsule.ugrid", "capsule.vtu"] {
-        let m = common::independent("check_volume.py", &out_dir.join(file));
-        assert_eq!(m["tetrahedra"], report["tetrahedra"], "{file}: {m}");
-        assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{file}: {m}");
-        assert_eq!(m["boundary_is_surface"], true, "{file}: {m}");
+        let m = read_back(&out_dir.join(file), &report);
         assert_eq!(m["outward_faces"], report["triangles"], "{file}: {m}");
         // The body's inscribed polyhedron: the domain is larger than exact by at most a few
         // percent of the body (chordal error at θ = 25°: (1 − cos 12.5°) ≈ 2.4 % of each radius).
@@ -192,18 +214,9 @@ fn capsule_with_its_wake() {
 /// tetrahedron below 12°.
 #[test]
 fn ripple_volume_grid_has_no_flat_tetrahedra() {
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-ripple-volume-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
-    let out = bin().arg("mesh").arg(root().join("examples/ripple.toml")).arg("-o").arg(&out_dir).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["valid"], true, "{report}");
+    let (out_dir, report) = mesh_example("ripple", &[]);
     assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 12.0, "{}", report["quality"]);
-    let m = common::independent("check_volume.py", &out_dir.join("ripple.vtu"));
-    assert_eq!(m["tetrahedra"], report["tetrahedra"], "{m}");
-    assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{m}");
-    assert_eq!(m["boundary_is_surface"], true, "{m}");
+    read_back(&out_dir.join("ripple.vtu"), &report);
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 
@@ -213,29 +226,17 @@ fn ripple_volume_grid_has_no_flat_tetrahedra() {
 /// direction (cos 30°, 0, −sin 30°) — Fig. 17's triangulation of the symmetry plane.
 #[test]
 fn wing_body_with_mach_angle_sources() {
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-wing-body-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
-    std::fs::create_dir_all(&out_dir).unwrap();
-    std::fs::copy(root().join("examples/wing-body.igs"), out_dir.join("wing-body.igs")).unwrap();
-    let text = std::fs::read_to_string(root().join("examples/wing-body.toml")).unwrap();
-    let small = text
-        .replace("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]")
-        .replace("spacing = 0.12", "spacing = 0.2")
-        .replace("curvature_angle = 12.0", "curvature_angle = 20.0")
-        .replace("growth = 0.2", "growth = 0.3");
-    assert_eq!(small.matches("[0.3, 0.8]").count(), 3, "the example's Mach-angle sources changed");
-    let case = out_dir.join("wing-body.toml");
-    std::fs::write(&case, small).unwrap();
-    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["valid"], true, "{report}");
+    let (out_dir, report) = mesh_example(
+        "wing-body",
+        &[
+            ("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]"),
+            ("spacing = 0.12", "spacing = 0.2"),
+            ("curvature_angle = 12.0", "curvature_angle = 20.0"),
+            ("growth = 0.2", "growth = 0.3"),
+        ],
+    );
     assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 10.0, "{}", report["quality"]);
-    let m = common::independent("check_volume.py", &out_dir.join("wing-body.vtu"));
-    assert_eq!(m["tetrahedra"], report["tetrahedra"], "{m}");
-    assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{m}");
-    assert_eq!(m["boundary_is_surface"], true, "{m}");
+    read_back(&out_dir.join("wing-body.vtu"), &report);
     // The symmetry plane (tag "symmetry"): triangles whose centroid is within a Mach-angle
     // cylinder (radius 1 about the segments of the case) and the direction of their longest edge.
     let grid = mesh::format::read(&out_dir.join("wing-body.ugrid")).unwrap().surface; // names from the .mapbc
