@@ -49,21 +49,23 @@ fn metric_min_angle(root: &Matrix3<f64>, a: &Point3, b: &Point3, c: &Point3) -> 
 
 /// Improve `grid` (the triangles of `front`); returns the number of swaps.
 pub(crate) fn improve(front: &mut Front, grid: &mut FaceGrid) -> usize {
+    // One sizing query per node for all the passes (smoothing moves nodes by a fraction of an
+    // edge: the metric there is the one of their first place, to first order).
+    let roots = Roots::new(front);
     let mut swaps = 0;
     for _ in 0..3 {
-        let s = swap_pass(front, grid);
+        let s = swap_pass(front, grid, &roots);
         swaps += s;
-        smooth_pass(front, grid);
+        smooth_pass(front, grid, &roots);
         if s == 0 {
             break;
         }
     }
-    swap_pass(front, grid);
+    swap_pass(front, grid, &roots);
     swaps
 }
 
-fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
-    let roots = Roots::new(front);
+fn swap_pass(front: &Front, grid: &mut FaceGrid, roots: &Roots) -> usize {
     let mut count = 0;
     for _ in 0..4 {
         let mut edge_tris: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
@@ -128,8 +130,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid) -> usize {
     count
 }
 
-fn smooth_pass(front: &mut Front, grid: &mut FaceGrid) {
-    let roots = Roots::new(front);
+fn smooth_pass(front: &mut Front, grid: &mut FaceGrid, roots: &Roots) {
     let n = front.nodes.len();
     let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut incident: Vec<Vec<usize>> = vec![Vec::new(); n];
