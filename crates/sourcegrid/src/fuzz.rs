@@ -130,8 +130,11 @@ fn findings() -> PathBuf {
 /// The input being run: since when, its seed, its bytes, and whether the run is over.
 type Current = (Instant, u64, Vec<u8>, bool);
 
-/// Longest time one input may take before it counts as a hang.
-const HANG: Duration = Duration::from_secs(20);
+/// Longest time one input may take before it counts as a hang. Wall-clock: a fuzzer run under
+/// `nice` beside other work gets a small share of a core, so a garbled IGES face whose integral
+/// spends its whole budget (3 s of CPU) took more than the 20 s this was; a true hang still
+/// ends here.
+const HANG: Duration = Duration::from_secs(60);
 
 /// Fuzz `target` from `seeds` for the budget; panics (the test fails) on a finding. A watchdog
 /// thread saves an input that runs longer than [`HANG`] and ends the process (a hang cannot be
