@@ -55,9 +55,16 @@ pub fn triangle_angles(mesh: &SurfaceMesh) -> (f64, f64, Vec<f64>) {
     (lo, hi, mins)
 }
 
-/// Angles of every triangle in the metric: each triangle mapped by `root(centroid)` (M^½, under
-/// which metric lengths are Euclidean) first; the same (min, max, per-triangle minimum) as
-/// [`triangle_angles`]. A triangle stretched as the metric asks has its metric angles near 60°.
+/// The angles of triangle (a, b, c) in a metric, degrees: those of the triangle mapped by its
+/// root `root` = M^½ (under which metric lengths are Euclidean).
+pub fn angles_in(root: &nalgebra::Matrix3<f64>, a: &Point3, b: &Point3, c: &Point3) -> [f64; 3] {
+    let map = |p: &Point3| Point3::from(root * p.coords);
+    angles(&map(a), &map(b), &map(c))
+}
+
+/// Angles of every triangle in the metric ([`angles_in`] with `root(centroid)`); the same
+/// (min, max, per-triangle minimum) as [`triangle_angles`]. A triangle stretched as the metric
+/// asks has its metric angles near 60°.
 pub fn metric_triangle_angles(
     mesh: &SurfaceMesh,
     root: impl Fn(&Point3) -> nalgebra::Matrix3<f64> + Sync,
@@ -68,9 +75,7 @@ pub fn metric_triangle_angles(
         .par_iter()
         .map(|t| {
             let [a, b, c] = t.map(|i| mesh.points[i as usize]);
-            let r = root(&Point3::from((a.coords + b.coords + c.coords) / 3.0));
-            let map = |p: &Point3| Point3::from(r * p.coords);
-            let g = angles(&map(&a), &map(&b), &map(&c));
+            let g = angles_in(&root(&Point3::from((a.coords + b.coords + c.coords) / 3.0)), &a, &b, &c);
             (g[0].min(g[1]).min(g[2]), g[0].max(g[1]).max(g[2]))
         })
         .collect();

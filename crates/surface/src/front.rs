@@ -261,7 +261,7 @@ impl<'a> Front<'a> {
         let height = (delta * delta - 0.25 * ell * ell).max(0.0).sqrt();
         let apex = Vector2::new(0.5 * (ca.x + cb.x), 0.5 * (ca.y + cb.y)) + across * height;
         let ideal = m + e1 * apex.x + e2 * apex.y;
-        let metric = |d: Vector3| (root * d).norm();
+        let metric = |d: Vector3| size.length(&d);
         let to_metric = |p: &Point3| Point3::from(root * (p - m));
         // Nearby front edges and nodes: within the search's metric reach, in model units at the
         // metric's longest spacing.

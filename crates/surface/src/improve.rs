@@ -13,9 +13,12 @@ use nalgebra::Matrix3;
 
 use crate::front::{normal_at, FaceGrid, Front};
 
-/// Smallest angle of triangle abc (radians).
-fn min_angle(a: &Point3, b: &Point3, c: &Point3) -> f64 {
-    let g = mesh::quality::angles(a, b, c);
+/// Smallest angle of triangle abc (degrees), in the metric of `root` when the field has one.
+fn min_angle(root: Option<&Matrix3<f64>>, a: &Point3, b: &Point3, c: &Point3) -> f64 {
+    let g = match root {
+        None => mesh::quality::angles(a, b, c),
+        Some(r) => mesh::quality::angles_in(r, a, b, c),
+    };
     g[0].min(g[1]).min(g[2])
 }
 
@@ -32,19 +35,10 @@ impl Roots {
         )
     }
 
-    /// The mean root of `nodes` (the identity when isotropic).
-    fn mean(&self, nodes: &[u32]) -> Matrix3<f64> {
-        match &self.0 {
-            None => Matrix3::identity(),
-            Some(r) => nodes.iter().map(|&v| r[v as usize]).sum::<Matrix3<f64>>() / nodes.len() as f64,
-        }
+    /// The mean root of `nodes` (none when isotropic: the model's angles are the metric's).
+    fn mean(&self, nodes: &[u32]) -> Option<Matrix3<f64>> {
+        self.0.as_ref().map(|r| nodes.iter().map(|&v| r[v as usize]).sum::<Matrix3<f64>>() / nodes.len() as f64)
     }
-}
-
-/// Smallest metric angle of triangle abc under the map `root`.
-fn metric_min_angle(root: &Matrix3<f64>, a: &Point3, b: &Point3, c: &Point3) -> f64 {
-    let map = |p: &Point3| Point3::from(root * p.coords);
-    min_angle(&map(a), &map(b), &map(c))
 }
 
 /// Improve `grid` (the triangles of `front`); returns the number of swaps.
@@ -99,7 +93,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid, roots: &Roots) -> usize {
             let (x, y) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
             let p = |i: u32| front.nodes[i as usize].p;
             let r = roots.mean(&[x, y, c, d]);
-            let angle = |i: u32, j: u32, k: u32| metric_min_angle(&r, &p(i), &p(j), &p(k));
+            let angle = |i: u32, j: u32, k: u32| min_angle(r.as_ref(), &p(i), &p(j), &p(k));
             let before = angle(x, y, c).min(angle(y, x, d));
             let after = angle(c, x, d).min(angle(d, y, c));
             if after <= before + 1e-9 {
@@ -161,7 +155,7 @@ fn smooth_pass(front: &mut Front, grid: &mut FaceGrid, roots: &Roots) {
                     if tn.dot(&front.nodes[i].n) <= 0.3 * tn.norm() {
                         -1.0
                     } else {
-                        metric_min_angle(&roots.mean(&tri), &a, &b, &c)
+                        min_angle(roots.mean(&tri).as_ref(), &a, &b, &c)
                     }
                 })
                 .fold(f64::INFINITY, f64::min)

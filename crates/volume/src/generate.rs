@@ -296,10 +296,10 @@ impl<'a> Generator<'a> {
             let up = map.unmap(&n.map(|x| x * height));
             [0, 1, 2].map(|k| g[k] + up[k])
         };
-        let reach = radius * target * map.longest();
         // Every front face any candidate tetrahedron or new point could meet: one query of the
-        // box around the face and the ideal point, widened by the reach.
-        let reach = [0, 1, 2].map(|k| reach.min(radius * target * map.extent(k)));
+        // box around the face and the ideal point, widened by the reach — per axis, the box of
+        // the metric ball of radius `radius · target`.
+        let reach = [0, 1, 2].map(|k| radius * target * map.extent(k));
         let lo = [0, 1, 2].map(|k| pa[k].min(pb[k]).min(pc[k]).min(ideal[k]) - reach[k]);
         let hi = [0, 1, 2].map(|k| pa[k].max(pb[k]).max(pc[k]).max(ideal[k]) + reach[k]);
         let mut near = std::mem::take(&mut self.near);

@@ -23,11 +23,6 @@ impl Map {
         Map { d, h: size.spacing, big_h: size.secondary }
     }
 
-    /// The largest model-space length of a unit metric vector: max(h, H).
-    pub fn longest(&self) -> f64 {
-        self.h.max(self.big_h)
-    }
-
     /// The shortest: min(h, H).
     pub fn shortest(&self) -> f64 {
         self.h.min(self.big_h)
