@@ -81,8 +81,8 @@ fn gauss_pair(a: f64, b: f64, f: &mut dyn FnMut(f64) -> Pair) -> Pair {
 
 /// Surface evaluations one face's refinement may spend (a garbled face's integrand may never
 /// meet the tolerance). The shared files' faces need up to 280 k; a hole of 100 segments across
-/// a cylinder's seam (the IGES tests) 8.3 M. About 2.5 s at worst, the same bound as the
-/// 16 384 bisections it replaces.
+/// a cylinder's seam (the IGES tests) 8.3 M. About 3 s at worst (a garbled fuzz input: 3.1 s),
+/// the same bound as the 16 384 bisections it replaces.
 const MAX_EVALUATIONS: u64 = 1 << 24;
 
 /// Boundary pieces (spans of the trimming curves) one face is integrated over, and knot spans
@@ -223,7 +223,6 @@ mod tests {
     use crate::brep::model::{Coedge, EdgeId};
     use crate::nurbs::Curve;
     use crate::Surface;
-    use std::cell::Cell;
 
     #[test]
     fn thinned_keeps_at_most_max_breaks_from_the_first() {
