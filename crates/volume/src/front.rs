@@ -17,6 +17,15 @@ use crate::predicates::P;
 /// The R-tree entry of a front face.
 type Entry = GeomWithData<Rectangle<P>, u32>;
 
+/// R-tree node sizes for the front.
+pub struct Params;
+impl rstar::RTreeParams for Params {
+    const MIN_SIZE: usize = 5;
+    const MAX_SIZE: usize = 12;
+    const REINSERTION_COUNT: usize = 3;
+    type DefaultInsertionStrategy = rstar::RStarInsertionStrategy;
+}
+
 /// A face of the front.
 #[derive(Clone, Copy, Debug)]
 pub struct Face {
@@ -57,11 +66,10 @@ pub enum Added {
 }
 
 /// The front.
-#[derive(Default)]
 pub struct Front {
     faces: Vec<Face>,
     by_nodes: HashMap<[u32; 3], u32>,
-    tree: RTree<Entry>,
+    tree: RTree<Entry, Params>,
     heap: BinaryHeap<Reverse<(u8, u64, u32)>>,
     live: usize,
 }
@@ -78,6 +86,18 @@ fn area2(p: [&P; 3]) -> f64 {
     let v = [p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]];
     let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
     n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+}
+
+impl Default for Front {
+    fn default() -> Front {
+        Front {
+            faces: Vec::new(),
+            by_nodes: HashMap::new(),
+            tree: RTree::new_with_params(),
+            heap: BinaryHeap::new(),
+            live: 0,
+        }
+    }
 }
 
 impl Front {

@@ -59,24 +59,23 @@ pub fn quality(a: &P, b: &P, c: &P, d: &P) -> f64 {
     let (ab, ac, ad) = (sub(b, a), sub(c, a), sub(d, a));
     let v6 = dot(&ab, &cross(&ac, &ad)); // 6V
     let (bc, bd, cd) = (sub(c, b), sub(d, b), sub(d, c));
-    let area2 = |u: &P, w: &P| {
+    // Squares throughout, one root at the end: f² = |2A|², l² = |e|².
+    let area2_sq = |u: &P, w: &P| {
         let n = cross(u, w);
-        dot(&n, &n).sqrt()
-    }; // twice the area
-    let (fa, fb, fc, fd) = (area2(&bc, &bd), area2(&ac, &ad), area2(&ab, &ad), area2(&ab, &ac));
-    let len = |u: &P| dot(u, u).sqrt();
+        dot(&n, &n)
+    };
+    let (fa, fb, fc, fd) = (area2_sq(&bc, &bd), area2_sq(&ac, &ad), area2_sq(&ab, &ad), area2_sq(&ab, &ac));
     // Edge ij lies on the two faces not opposite i or j: e.g. ab on the faces opposite c and d.
-    // sin θ = 3V l / (2 A A') = (6V/2) l / ((2A)(2A')/2) = v6 · l / (fA fA')... with 2A = f:
-    // 3V l/(2 A A') = (v6/2) l / (2 (f/2)(f'/2)) = v6 · l / (f f').
+    // With f = 2A: sin θ = 3V l / (2 A A') = (v6/2) l / (2 (f/2)(f'/2)) = v6 · l / (f f').
     let s = [
-        len(&ab) / (fc * fd),
-        len(&ac) / (fb * fd),
-        len(&ad) / (fb * fc),
-        len(&bc) / (fa * fd),
-        len(&bd) / (fa * fc),
-        len(&cd) / (fa * fb),
+        dot(&ab, &ab) / (fc * fd),
+        dot(&ac, &ac) / (fb * fd),
+        dot(&ad, &ad) / (fb * fc),
+        dot(&bc, &bc) / (fa * fd),
+        dot(&bd, &bd) / (fa * fc),
+        dot(&cd, &cd) / (fa * fb),
     ];
-    v6 * s.iter().copied().fold(f64::INFINITY, f64::min)
+    v6 * s.iter().copied().fold(f64::INFINITY, f64::min).sqrt()
 }
 
 struct Grid<'a> {
