@@ -154,6 +154,33 @@ pub fn tet_shapes(mesh: &crate::VolumeMesh) -> (f64, f64, Vec<f64>, Vec<f64>) {
     (lo, hi, per.iter().map(|x| x.0).collect(), per.iter().map(|x| x.2).collect())
 }
 
+/// Dihedral angles of every tetrahedron in a metric: those of the tetrahedron mapped by M̄^½,
+/// M̄ the mean of `metric(v)` at its four nodes (under which a tetrahedron the metric asks for is
+/// regular). The same (min, max, per-tetrahedron minimum) as [`tet_shapes`] gives in model
+/// space; on a stretched field the model-space angles of good cells are small by design.
+pub fn tet_metric_dihedrals(
+    mesh: &crate::VolumeMesh,
+    metric: impl Fn(u32) -> nalgebra::Matrix3<f64> + Sync,
+) -> (f64, f64, Vec<f64>) {
+    use rayon::prelude::*;
+    let per: Vec<(f64, f64)> = (0..mesh.tets.len())
+        .into_par_iter()
+        .map(|t| {
+            let m = mesh.tets[t].iter().map(|&v| metric(v)).sum::<nalgebra::Matrix3<f64>>() / 4.0;
+            let eig = nalgebra::SymmetricEigen::new(m);
+            let root = eig.eigenvectors
+                * nalgebra::Matrix3::from_diagonal(&eig.eigenvalues.map(|x| x.max(0.0).sqrt()))
+                * eig.eigenvectors.transpose();
+            let p = mesh.tet_points(t).map(|x| Point3::from(root * x.coords));
+            let d = dihedral_angles(&p);
+            (d.iter().copied().fold(f64::INFINITY, f64::min), d.iter().copied().fold(0.0, f64::max))
+        })
+        .collect();
+    let lo = per.iter().map(|x| x.0).fold(f64::INFINITY, f64::min);
+    let hi = per.iter().map(|x| x.1).fold(0.0, f64::max);
+    (lo, hi, per.into_iter().map(|x| x.0).collect())
+}
+
 /// Metric lengths of every edge of a tetrahedral grid by the trapezoidal rule on the metric at
 /// its two nodes, L(ab) = (√(eᵀM_a e) + √(eᵀM_b e))/2, with `length(v, e)` the metric length of
 /// vector e at node v (order of [`crate::VolumeMesh::edges`]). One sizing query per node rather

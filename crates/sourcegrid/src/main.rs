@@ -361,8 +361,20 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
         (Some(lo), Some(hi)) => format!(" ({lo:.1}°–{hi:.1}° in the metric)"),
         _ => String::new(),
     };
+    // Volume grids: the tetrahedra's dihedral angles too (in the metric on stretched fields).
+    let v = q;
+    let dihedral = match (v["min_dihedral_deg"].as_f64(), v["max_dihedral_deg"].as_f64()) {
+        (Some(lo), Some(hi)) => {
+            let m = match (v["metric_dihedral"]["min_deg"].as_f64(), v["metric_dihedral"]["max_deg"].as_f64()) {
+                (Some(a), Some(b)) => format!(" ({a:.1}°–{b:.1}° in the metric)"),
+                _ => String::new(),
+            };
+            format!("; dihedral angles {lo:.1}°–{hi:.1}°{m}")
+        }
+        _ => String::new(),
+    };
     eprintln!(
-        "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°{in_metric}; written to {}",
+        "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°{in_metric}{dihedral}; written to {}",
         rep["valid"],
         100.0 * q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap_or(0.0),
         q["min_angle_deg"].as_f64().unwrap_or(0.0),

@@ -187,6 +187,15 @@ pub fn volume_measures(
         };
         let lengths = mesh::quality::tet_metric_edge_lengths(grid, |v, e| sizes[v as usize].length(e));
         q["metric_edge_length"] = distribution(lengths);
+        // Stretched cells are thin in model space by design: their shape is seen in the metric.
+        if field.is_anisotropic() {
+            let (lo, hi, mins) = mesh::quality::tet_metric_dihedrals(grid, |v| sizes[v as usize].metric());
+            q["metric_dihedral"] = json!({
+                "min_deg": lo,
+                "max_deg": hi,
+                "tetrahedra_below_15_deg": mins.iter().filter(|&&m| m < 15.0).count(),
+            });
+        }
     }
     (defects, q, check_seconds, t.elapsed().as_secs_f64())
 }
@@ -234,6 +243,7 @@ pub fn volume(
     rep["improve"] = json!({
         "face_swaps": i.face_swaps, "edge_removals": i.edge_removals, "moves": i.moves,
         "edge_splits": i.edge_splits,
+        "edge_collapses": i.edge_collapses,
         "seconds": vr.seconds.1,
     });
 }

@@ -215,7 +215,11 @@ fn capsule_with_its_wake() {
 #[test]
 fn ripple_volume_grid_has_no_flat_tetrahedra() {
     let (out_dir, report) = mesh_example("ripple", &[]);
-    assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 12.0, "{}", report["quality"]);
+    // Stretched 6× along the ripple: shape is judged in the metric, and the edges have the
+    // metric's unit length (the issue asks 80 % on stretched cases).
+    let q = &report["quality"];
+    assert!(q["metric_dihedral"]["min_deg"].as_f64().unwrap() >= 12.0, "{q}");
+    assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
     read_back(&out_dir.join("ripple.vtu"), &report);
     let _ = std::fs::remove_dir_all(&out_dir);
 }
@@ -235,7 +239,9 @@ fn wing_body_with_mach_angle_sources() {
             ("growth = 0.2", "growth = 0.3"),
         ],
     );
-    assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 10.0, "{}", report["quality"]);
+    let q = &report["quality"];
+    assert!(q["metric_dihedral"]["min_deg"].as_f64().unwrap() >= 10.0, "{q}");
+    assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
     read_back(&out_dir.join("wing-body.vtu"), &report);
     // The symmetry plane (tag "symmetry"): triangles whose centroid is within a Mach-angle
     // cylinder (radius 1 about the segments of the case) and the direction of their longest edge.

@@ -11,7 +11,18 @@
 //! it raises the worst value of the tetrahedra it touches. Boundary nodes never move and
 //! boundary faces are never swapped, so the boundary stays exactly the surface grid. Every
 //! tetrahedron a change makes is positive by the exact `orient3d`.
+//!
+//! On a stretched field the objective is measured after the metric map (the mean of the four
+//! nodes' tensors, [`quality_in`]), and the grid is first adapted to the metric: edges shorter
+//! than 1/√2 are collapsed (a free node merged into its neighbour, or both into the middle;
+//! only under the link condition, so the grid stays a manifold) and edges longer than 1.5 split,
+//! in rounds with the shape improvement between them (after MMG3D's local remeshing, Dobrzynski
+//! & Frey 2008). The front grades its cells from the surface's, so without this it makes a
+//! stretched field's cells far too short along the stretching (docs/volume.md).
 
+use sizing::SizingField;
+
+use crate::metric::Tensor;
 use crate::predicates::{orient, P};
 use crate::vector::{cross, dot, sub};
 
@@ -35,6 +46,27 @@ const COMPASS_ROUNDS: usize = 10;
 /// A change must raise the worst quality by at least this.
 const GAIN: f64 = 1e-6;
 
+/// Stretched fields: edges shorter than this in the metric (1/√2, the lower end of the unit
+/// range) are collapsed, ...
+const SHORT: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// ... unless a new edge would be longer than this in the metric (√2, its upper end), ...
+const LONG: f64 = 2.0;
+
+/// ... or a new tetrahedron's metric quality would fall below both the old worst and this
+/// (sin 20°).
+const COLLAPSE_FLOOR: f64 = 0.342;
+
+/// Edges longer than this in the metric are split.
+const SPLIT: f64 = 1.5;
+
+/// Rounds of adaptation and shape improvement on stretched fields (each round's smoothing
+/// makes room for more collapses: the short edges fall from 30 % to 8 % over three on Fig. 10).
+const ADAPT_ROUNDS: usize = 3;
+
+/// Passes of collapses over the short edges (with splits of the long ones) in one round.
+const COLLAPSE_PASSES: usize = 6;
+
 /// What the improvement did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ImproveStats {
@@ -47,6 +79,9 @@ pub struct ImproveStats {
     /// Interior edges split (at a new node, then smoothed) under tetrahedra with every node on
     /// the boundary.
     pub edge_splits: usize,
+    /// Edges collapsed because they were short in a stretched metric (a free node merged into
+    /// its neighbour).
+    pub edge_collapses: usize,
 }
 
 /// The least sine of the dihedral angles of (a, b, c, d): sin θ at edge ij = 3V·l_ij / (2 A A'),
@@ -78,6 +113,31 @@ pub fn quality(a: &P, b: &P, c: &P, d: &P) -> f64 {
     v6 * s.iter().copied().fold(f64::INFINITY, f64::min).sqrt()
 }
 
+/// [`quality`] after the metric map T of `m` (M = TᵀT): edges measured by eᵀMe, the faces'
+/// doubled areas by nᵀ adj(M) n ([`Tensor::adjugate`]), the volume scaled by √det M — the
+/// dihedral angles the tetrahedron has where the metric is Euclidean. With M = I it is
+/// [`quality`].
+pub fn quality_in(a: &P, b: &P, c: &P, d: &P, m: &Tensor) -> f64 {
+    if orient(a, b, c, d) <= 0.0 {
+        return -1.0;
+    }
+    let adj = m.adjugate();
+    let (ab, ac, ad) = (sub(b, a), sub(c, a), sub(d, a));
+    let v6 = dot(&ab, &cross(&ac, &ad)) * m.det().sqrt();
+    let (bc, bd, cd) = (sub(c, b), sub(d, b), sub(d, c));
+    let f2 = |u: &P, w: &P| adj.quad(&cross(u, w));
+    let (fa, fb, fc, fd) = (f2(&bc, &bd), f2(&ac, &ad), f2(&ab, &ad), f2(&ab, &ac));
+    let s = [
+        m.quad(&ab) / (fc * fd),
+        m.quad(&ac) / (fb * fd),
+        m.quad(&ad) / (fb * fc),
+        m.quad(&bc) / (fa * fd),
+        m.quad(&bd) / (fa * fc),
+        m.quad(&cd) / (fa * fb),
+    ];
+    v6 * s.iter().copied().fold(f64::INFINITY, f64::min).sqrt()
+}
+
 struct Grid<'a> {
     points: &'a mut Vec<P>,
     tets: &'a mut Vec<[u32; 4]>,
@@ -85,13 +145,17 @@ struct Grid<'a> {
     fixed: Vec<bool>,
     free: Vec<u32>,
     stats: ImproveStats,
+    /// The metric at each node on a stretched field (empty when isotropic: shape is then
+    /// measured in model space, where it is the same up to scale).
+    metric: Vec<Tensor>,
+    field: &'a SizingField,
 }
 
 const DEAD: u32 = u32::MAX;
 
 impl<'a> Grid<'a> {
     /// The grid of `tets` on `points`, the first `fixed` of them on the boundary.
-    fn new(points: &'a mut Vec<P>, tets: &'a mut Vec<[u32; 4]>, fixed: usize) -> Grid<'a> {
+    fn new(points: &'a mut Vec<P>, tets: &'a mut Vec<[u32; 4]>, fixed: usize, field: &'a SizingField) -> Grid<'a> {
         let n = points.len();
         let mut ball = vec![Vec::new(); n];
         for (t, x) in tets.iter().enumerate() {
@@ -100,12 +164,245 @@ impl<'a> Grid<'a> {
             }
         }
         let fixed = (0..n).map(|v| v < fixed).collect();
-        Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default() }
+        let metric = if field.is_anisotropic() {
+            use rayon::prelude::*;
+            points.par_iter().map(|p| tensor_at(field, p)).collect()
+        } else {
+            Vec::new()
+        };
+        Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default(), metric, field }
     }
 
     fn q(&self, t: [u32; 4]) -> f64 {
         let p = t.map(|v| &self.points[v as usize]);
-        quality(p[0], p[1], p[2], p[3])
+        if self.metric.is_empty() {
+            quality(p[0], p[1], p[2], p[3])
+        } else {
+            let m = Tensor::mean(&t.map(|v| self.metric[v as usize]));
+            quality_in(p[0], p[1], p[2], p[3], &m)
+        }
+    }
+
+    /// A new node at x (free).
+    fn push_node(&mut self, x: P) -> u32 {
+        self.points.push(x);
+        self.ball.push(Vec::new());
+        self.fixed.push(false);
+        if !self.metric.is_empty() {
+            self.metric.push(tensor_at(self.field, &x));
+        }
+        self.points.len() as u32 - 1
+    }
+
+    /// Undo the last [`Grid::push_node`].
+    fn pop_node(&mut self) {
+        self.points.pop();
+        self.ball.pop();
+        self.fixed.pop();
+        if !self.metric.is_empty() {
+            self.metric.pop();
+        }
+    }
+
+    /// The metric length of edge ab by the trapezoidal rule on its ends' metrics (as
+    /// `sourcegrid check` measures it).
+    fn metric_length(&self, a: u32, b: u32) -> f64 {
+        let e = sub(&self.points[b as usize], &self.points[a as usize]);
+        0.5 * (self.metric[a as usize].quad(&e).sqrt() + self.metric[b as usize].quad(&e).sqrt())
+    }
+
+    /// The nodes joined to v by an edge, sorted.
+    fn neighbours(&self, v: u32) -> Vec<u32> {
+        let mut n: Vec<u32> =
+            self.ball[v as usize].iter().flat_map(|&t| self.tets[t as usize]).filter(|&u| u != v).collect();
+        n.sort_unstable();
+        n.dedup();
+        n
+    }
+
+    /// The faces opposite v in its tetrahedra, and their edges, as sorted node sets: the link
+    /// of v.
+    fn link(&self, v: u32) -> (Vec<[u32; 3]>, Vec<[u32; 2]>) {
+        let mut faces = Vec::new();
+        let mut edges = Vec::new();
+        for &t in &self.ball[v as usize] {
+            let x = self.tets[t as usize];
+            let mut f = [0u32; 3];
+            let mut k = 0;
+            for u in x {
+                if u != v {
+                    f[k] = u;
+                    k += 1;
+                }
+            }
+            f.sort_unstable();
+            faces.push(f);
+            edges.extend([[f[0], f[1]], [f[0], f[2]], [f[1], f[2]]]);
+        }
+        faces.sort_unstable();
+        edges.sort_unstable();
+        edges.dedup();
+        (faces, edges)
+    }
+
+    /// Collapse edge (keep, gone): the free node `gone` merges into `keep`, the tetrahedra
+    /// around the edge vanish and the others of `gone` take `keep` in its place. Taken only when
+    /// the link condition holds (Lk(keep) ∩ Lk(gone) = Lk(edge): the grid stays a manifold,
+    /// Dey et al. 1999), every new tetrahedron is positive (exact `orient3d`), no new edge is
+    /// longer than [`LONG`] in the metric, and the new worst quality is at least the lower of
+    /// the old worst and [`COLLAPSE_FLOOR`].
+    fn collapse(&mut self, keep: u32, gone: u32) -> bool {
+        if self.fixed[gone as usize] {
+            return false;
+        }
+        let around = self.around(keep, gone);
+        if around.is_empty() {
+            return false;
+        }
+        // The link condition, on vertices, edges and faces.
+        let mut ring: Vec<u32> =
+            around.iter().flat_map(|&t| self.tets[t as usize]).filter(|&u| u != keep && u != gone).collect();
+        ring.sort_unstable();
+        ring.dedup();
+        let (nk, ng) = (self.neighbours(keep), self.neighbours(gone));
+        let common: Vec<u32> = nk.iter().copied().filter(|u| *u != gone && ng.binary_search(u).is_ok()).collect();
+        if common != ring {
+            return false;
+        }
+        let (fk, ek) = self.link(keep);
+        let (fg, eg) = self.link(gone);
+        if fk.iter().any(|f| fg.binary_search(f).is_ok()) {
+            return false;
+        }
+        let mut ring_edges: Vec<[u32; 2]> = around
+            .iter()
+            .map(|&t| {
+                let x = self.tets[t as usize];
+                let mut e = [0u32; 2];
+                let mut k = 0;
+                for u in x {
+                    if u != keep && u != gone {
+                        e[k] = u;
+                        k += 1;
+                    }
+                }
+                e.sort_unstable();
+                e
+            })
+            .collect();
+        ring_edges.sort_unstable();
+        if ek.iter().any(|e| eg.binary_search(e).is_ok() && ring_edges.binary_search(e).is_err()) {
+            return false;
+        }
+        // New edges keep–u stay within the unit range's upper end.
+        if ng.iter().any(|&u| u != keep && nk.binary_search(&u).is_err() && self.metric_length(keep, u) > LONG) {
+            return false;
+        }
+        let old: Vec<u32> = self.ball[gone as usize].clone();
+        let new: Vec<[u32; 4]> = old
+            .iter()
+            .filter(|t| !around.contains(t))
+            .map(|&t| self.tets[t as usize].map(|u| if u == gone { keep } else { u }))
+            .collect();
+        // A free `keep` may move to the edge's middle: both balls change then.
+        let home = self.points[keep as usize];
+        let mid = [0, 1, 2].map(|k| 0.5 * (home[k] + self.points[gone as usize][k]));
+        let kept: Vec<u32> = self.ball[keep as usize].iter().copied().filter(|t| !around.contains(t)).collect();
+        let old_q = old.iter().chain(&kept).map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
+        let mut best: Option<(f64, P)> = None;
+        let places: &[P] = if self.fixed[keep as usize] { &[home] } else { &[mid, home] };
+        for &x in places {
+            self.points[keep as usize] = x;
+            let q =
+                new.iter().map(|&t| self.q(t)).chain(kept.iter().map(|&t| self.q_of(t))).fold(f64::INFINITY, f64::min);
+            if q > 0.0 && q >= old_q.min(COLLAPSE_FLOOR) && best.is_none_or(|b| q > b.0) {
+                best = Some((q, x));
+            }
+        }
+        let Some((_, x)) = best else {
+            self.points[keep as usize] = home;
+            return false;
+        };
+        self.points[keep as usize] = x;
+        if !self.metric.is_empty() {
+            self.metric[keep as usize] = tensor_at(self.field, &x);
+        }
+        self.replace(&old, &new);
+        self.stats.edge_collapses += 1;
+        true
+    }
+
+    /// Adapt to the metric: collapse the edges shorter than [`SHORT`], shortest first, then split
+    /// those longer than [`SPLIT`], in passes until a pass does neither. A stretched field asks
+    /// for far fewer nodes than a front grading from an isotropic surface makes (docs/volume.md);
+    /// this takes the surplus away (after Dobrzynski & Frey 2008, MMG3D's local operators).
+    fn adapt(&mut self) {
+        for _ in 0..COLLAPSE_PASSES {
+            let mut edges: Vec<(f64, u32, u32)> = Vec::new();
+            for x in self.tets.iter() {
+                if x[0] == DEAD {
+                    continue;
+                }
+                for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                    let (a, b) = (x[i].min(x[j]), x[i].max(x[j]));
+                    if !(self.fixed[a as usize] && self.fixed[b as usize]) {
+                        edges.push((0.0, a, b));
+                    }
+                }
+            }
+            edges.sort_unstable_by_key(|e| (e.1, e.2));
+            edges.dedup_by_key(|e| (e.1, e.2));
+            for e in &mut edges {
+                e.0 = self.metric_length(e.1, e.2);
+            }
+            edges.retain(|e| e.0 < SHORT);
+            edges.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            let before = self.stats.edge_collapses;
+            for &(_, a, b) in &edges {
+                if self.ball[a as usize].is_empty()
+                    || self.ball[b as usize].is_empty()
+                    || self.metric_length(a, b) >= SHORT
+                {
+                    continue;
+                }
+                if !self.collapse(a, b) {
+                    self.collapse(b, a);
+                }
+            }
+            let splits = self.split_long();
+            if self.stats.edge_collapses == before && splits == 0 {
+                break;
+            }
+        }
+    }
+
+    /// Split the edges longer than [`LONG`] in the metric at their middles, longest first;
+    /// only interior edges (their ring closed), each kept when its new worst quality is at
+    /// least the lower of the old worst and [`COLLAPSE_FLOOR`]. Returns how many.
+    fn split_long(&mut self) -> usize {
+        let mut edges: Vec<(f64, u32, u32)> = Vec::new();
+        for x in self.tets.iter() {
+            if x[0] == DEAD {
+                continue;
+            }
+            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                edges.push((0.0, x[i].min(x[j]), x[i].max(x[j])));
+            }
+        }
+        edges.sort_unstable_by_key(|e| (e.1, e.2));
+        edges.dedup_by_key(|e| (e.1, e.2));
+        for e in &mut edges {
+            e.0 = self.metric_length(e.1, e.2);
+        }
+        edges.retain(|e| e.0 > SPLIT);
+        edges.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+        let mut n = 0;
+        for &(_, a, b) in &edges {
+            if self.split_edge(a, b, Some(COLLAPSE_FLOOR)) {
+                n += 1;
+            }
+        }
+        n
     }
 
     fn q_of(&self, t: u32) -> f64 {
@@ -299,7 +596,7 @@ impl<'a> Grid<'a> {
     /// an edge that no other tetrahedron holds, over a nearly flat part of the surface), which no
     /// move and no reconnection reaches. Kept only when the worst of the new tetrahedra beats the
     /// worst of the old ones; otherwise undone.
-    fn split_edge(&mut self, a: u32, b: u32) -> bool {
+    fn split_edge(&mut self, a: u32, b: u32, floor: Option<f64>) -> bool {
         let around = self.around(a, b);
         if around.len() < 3 || !self.ring_closed(a, b, &around) {
             return false;
@@ -307,26 +604,27 @@ impl<'a> Grid<'a> {
         let old: Vec<[u32; 4]> = around.iter().map(|&t| self.tets[t as usize]).collect();
         let old_q = around.iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
         let (pa, pb) = (self.points[a as usize], self.points[b as usize]);
-        let q = self.points.len() as u32;
-        self.points.push([0, 1, 2].map(|k| 0.5 * (pa[k] + pb[k])));
-        self.ball.push(Vec::new());
-        self.fixed.push(false);
+        let q = self.push_node([0, 1, 2].map(|k| 0.5 * (pa[k] + pb[k])));
         let halves: Vec<[u32; 4]> = old
             .iter()
             .flat_map(|x| [x.map(|v| if v == b { q } else { v }), x.map(|v| if v == a { q } else { v })])
             .collect();
         self.replace(&around, &halves);
-        self.smooth(q);
+        if floor.is_none() {
+            self.smooth(q);
+        }
         let new_q = self.ball[q as usize].iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
-        if new_q > old_q + GAIN && new_q > 0.0 {
+        let good = match floor {
+            None => new_q > old_q + GAIN,
+            Some(f) => new_q >= old_q.min(f),
+        };
+        if good && new_q > 0.0 {
             self.stats.edge_splits += 1;
             return true;
         }
         let made = self.ball[q as usize].clone();
         self.replace(&made, &old);
-        self.points.pop();
-        self.ball.pop();
-        self.fixed.pop();
+        self.pop_node();
         false
     }
 
@@ -408,55 +706,101 @@ impl<'a> Grid<'a> {
     }
 }
 
-/// Improve the grid in place; nodes below `fixed` (the boundary) do not move. Edge splits
-/// append nodes to `points`; the result has no dead entries.
-pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize) -> ImproveStats {
-    let mut g = Grid::new(points, tets, fixed);
-    for _ in 0..PASSES {
-        let mut changed = 0;
-        let poor: Vec<u32> =
-            (0..g.tets.len() as u32).filter(|&t| g.tets[t as usize][0] != DEAD && g.q_of(t) < POOR).collect();
-        for &t in &poor {
-            if g.tets[t as usize][0] != DEAD && g.q_of(t) < POOR && g.reconnect(t) {
-                changed += 1;
-            }
-        }
-        let mut nodes: Vec<u32> = (0..g.tets.len() as u32)
-            .filter(|&t| g.tets[t as usize][0] != DEAD && g.q_of(t) < POOR)
-            .flat_map(|t| g.tets[t as usize])
-            .collect();
-        nodes.sort_unstable();
-        nodes.dedup();
-        for v in nodes {
-            if g.smooth(v) {
-                changed += 1;
-            }
-        }
-        // Flat tetrahedra with no free node: split one of their interior edges.
-        let stuck: Vec<u32> = (0..g.tets.len() as u32)
-            .filter(|&t| {
-                let x = g.tets[t as usize];
-                x[0] != DEAD && x.iter().all(|&v| g.fixed[v as usize]) && g.q_of(t) < BAD
-            })
-            .collect();
-        for t in stuck {
-            let x = g.tets[t as usize];
-            if x[0] == DEAD || g.q_of(t) >= BAD {
-                continue;
-            }
-            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-                if g.split_edge(x[i], x[j]) {
+impl Grid<'_> {
+    /// Passes of reconnection and smoothing over the poor tetrahedra, and splits under flat
+    /// ones on boundary nodes alone, until a pass changes nothing.
+    fn passes(&mut self) {
+        for _ in 0..PASSES {
+            let mut changed = 0;
+            let poor: Vec<u32> = (0..self.tets.len() as u32)
+                .filter(|&t| self.tets[t as usize][0] != DEAD && self.q_of(t) < POOR)
+                .collect();
+            for &t in &poor {
+                if self.tets[t as usize][0] != DEAD && self.q_of(t) < POOR && self.reconnect(t) {
                     changed += 1;
-                    break;
                 }
             }
+            let mut nodes: Vec<u32> = (0..self.tets.len() as u32)
+                .filter(|&t| self.tets[t as usize][0] != DEAD && self.q_of(t) < POOR)
+                .flat_map(|t| self.tets[t as usize])
+                .collect();
+            nodes.sort_unstable();
+            nodes.dedup();
+            for v in nodes {
+                if self.smooth(v) {
+                    changed += 1;
+                }
+            }
+            // Flat tetrahedra with no free node: split one of their interior edges.
+            let stuck: Vec<u32> = (0..self.tets.len() as u32)
+                .filter(|&t| {
+                    let x = self.tets[t as usize];
+                    x[0] != DEAD && x.iter().all(|&v| self.fixed[v as usize]) && self.q_of(t) < BAD
+                })
+                .collect();
+            for t in stuck {
+                let x = self.tets[t as usize];
+                if x[0] == DEAD || self.q_of(t) >= BAD {
+                    continue;
+                }
+                for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                    if self.split_edge(x[i], x[j], None) {
+                        changed += 1;
+                        break;
+                    }
+                }
+            }
+            if changed == 0 {
+                break;
+            }
         }
-        if changed == 0 {
-            break;
+    }
+}
+
+/// The metric tensor of the field at x.
+fn tensor_at(field: &SizingField, x: &P) -> Tensor {
+    Tensor::of(&field.size(&geometry::Point3::new(x[0], x[1], x[2])))
+}
+
+/// Improve the grid in place; nodes below `fixed` (the boundary) do not move. On a stretched
+/// field, shape is measured in the metric and short edges are collapsed first. Edge splits
+/// append nodes to `points`, collapses remove some: the result has no dead entries (nodes
+/// below `fixed` keep their numbers).
+pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, field: &SizingField) -> ImproveStats {
+    let mut g = Grid::new(points, tets, fixed, field);
+    if g.metric.is_empty() {
+        g.passes();
+    } else {
+        // Stretched: adapt to the metric (collapses and splits), improve shape in it, and again
+        // while the adaptation still finds work.
+        for _ in 0..ADAPT_ROUNDS {
+            let before = (g.stats.edge_collapses, g.stats.edge_splits);
+            g.adapt();
+            let changed = (g.stats.edge_collapses, g.stats.edge_splits) != before;
+            g.passes();
+            if !changed {
+                break;
+            }
         }
     }
     let stats = g.stats.clone();
     g.tets.retain(|x| x[0] != DEAD);
+    if stats.edge_collapses > 0 {
+        // Number the nodes that are left in order; those below `fixed` are all left.
+        let mut new_id = vec![u32::MAX; g.points.len()];
+        let mut kept = 0u32;
+        for (v, id) in new_id.iter_mut().enumerate() {
+            if v < fixed || !g.ball[v].is_empty() {
+                *id = kept;
+                g.points[kept as usize] = g.points[v];
+                kept += 1;
+            }
+        }
+        g.points.truncate(kept as usize);
+        for x in g.tets.iter_mut() {
+            *x = x.map(|v| new_id[v as usize]);
+        }
+    }
     stats
 }
 
@@ -477,6 +821,27 @@ mod tests {
         assert!((q - (1.0f64 / 3f64.sqrt()).acos().sin()).abs() < 1e-12, "{q}");
         // Inverted.
         assert_eq!(quality(&[0.0; 3], &[0.0, 1.0, 0.0], &[1.0, 0.0, 0.0], &[0.0, 0.0, 1.0]), -1.0);
+    }
+
+    /// A tetrahedron regular after the metric map (built by T⁻¹ from a regular one) has the
+    /// regular quality in that metric, and a poor one in model space; the same in model space
+    /// with the identity metric.
+    #[test]
+    fn metric_quality_is_the_quality_after_the_map() {
+        use crate::metric::Map;
+        use sizing::Size;
+        let d = geometry::Vector3::new(1.0, 1.0, 0.0) / 2f64.sqrt();
+        let size = Size { spacing: 0.1, secondary: 0.8, direction: d };
+        let (map, m) = (Map::of(&size), Tensor::of(&size));
+        let s = 1.0 / 2f64.sqrt();
+        let regular = [[1.0, 0.0, -s], [-1.0, 0.0, -s], [0.0, 1.0, s], [0.0, -1.0, s]];
+        let [a, b, c, e] = regular.map(|x| map.unmap(&x));
+        let (a, b) = if orient(&a, &b, &c, &e) > 0.0 { (a, b) } else { (b, a) };
+        let best = (1.0f64 / 3.0).acos().sin();
+        assert!((quality_in(&a, &b, &c, &e, &m) - best).abs() < 1e-9, "{}", quality_in(&a, &b, &c, &e, &m));
+        assert!(quality(&a, &b, &c, &e) < 0.3, "{}", quality(&a, &b, &c, &e));
+        let id = Tensor([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+        assert!((quality_in(&a, &b, &c, &e, &id) - quality(&a, &b, &c, &e)).abs() < 1e-12);
     }
 
     /// A pyramid over a nearly flat base quad (a valley of depth 1e-3 along p0–p3), cut by the
@@ -529,9 +894,10 @@ mod tests {
         assert!(worst(&points, &tets) < 0.01);
         // (Edge removal would mend this one too — 3-2 on p1–p2 — so the split is called alone.)
         {
-            let mut g = Grid::new(&mut points, &mut tets, 5);
-            assert!(!g.split_edge(0, 1), "p0–p1 is on the boundary");
-            assert!(g.split_edge(1, 2));
+            let field = sizing::SizingField::new(sizing::SizingParams::new(1.0, 1.0), Vec::new()).unwrap();
+            let mut g = Grid::new(&mut points, &mut tets, 5, &field);
+            assert!(!g.split_edge(0, 1, None), "p0–p1 is on the boundary");
+            assert!(g.split_edge(1, 2, None));
             assert_eq!(g.stats.edge_splits, 1);
         }
         assert_eq!((points.len(), tets.len()), (6, 6));

@@ -133,7 +133,7 @@ pub fn fill(
     g.run_limited(progress, max_tetrahedra)?;
     let (mut pts, mut tets, stats) = g.finish(nb);
     let t1 = std::time::Instant::now();
-    let improved = improve::improve(&mut pts, &mut tets, nb);
+    let improved = improve::improve(&mut pts, &mut tets, nb, field);
     let seconds = (t1.duration_since(t0).as_secs_f64(), t1.elapsed().as_secs_f64());
     let base = points.len() as u32;
     let tets = tets

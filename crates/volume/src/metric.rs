@@ -49,6 +49,57 @@ impl Map {
     }
 }
 
+/// The metric M itself, symmetric: [m₀₀, m₁₁, m₂₂, m₀₁, m₀₂, m₁₂]. Where a map at one place
+/// is not enough (a tetrahedron's quality from its four nodes' sizes), tensors are averaged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tensor(pub [f64; 6]);
+
+impl Tensor {
+    /// M = (I − ddᵀ)/h² + ddᵀ/H² of a size.
+    pub fn of(size: &Size) -> Tensor {
+        let d = [size.direction.x, size.direction.y, size.direction.z];
+        let (a, b) = (1.0 / (size.spacing * size.spacing), 1.0 / (size.secondary * size.secondary));
+        let c = b - a;
+        Tensor([
+            a + c * d[0] * d[0],
+            a + c * d[1] * d[1],
+            a + c * d[2] * d[2],
+            c * d[0] * d[1],
+            c * d[0] * d[2],
+            c * d[1] * d[2],
+        ])
+    }
+
+    /// eᵀ M e: the squared metric length of e.
+    #[inline]
+    pub fn quad(&self, e: &P) -> f64 {
+        let m = &self.0;
+        m[0] * e[0] * e[0]
+            + m[1] * e[1] * e[1]
+            + m[2] * e[2] * e[2]
+            + 2.0 * (m[3] * e[0] * e[1] + m[4] * e[0] * e[2] + m[5] * e[1] * e[2])
+    }
+
+    /// det M.
+    pub fn det(&self) -> f64 {
+        let [a, b, c, d, e, f] = self.0;
+        a * (b * c - f * f) - d * (d * c - f * e) + e * (d * f - b * e)
+    }
+
+    /// The adjugate det(M)·M⁻¹ (symmetric): for T with M = TᵀT, |Tu × Tv|² = nᵀ adj(M) n with
+    /// n = u × v, so areas after the map need no root of M.
+    pub fn adjugate(&self) -> Tensor {
+        let [a, b, c, d, e, f] = self.0;
+        Tensor([b * c - f * f, a * c - e * e, a * b - d * d, e * f - d * c, d * f - b * e, d * e - a * f])
+    }
+
+    /// The mean of some tensors.
+    pub fn mean(ms: &[Tensor]) -> Tensor {
+        let n = ms.len() as f64;
+        Tensor(std::array::from_fn(|k| ms.iter().map(|m| m.0[k]).sum::<f64>() / n))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -83,5 +134,24 @@ mod tests {
         // Along d a unit metric step is H long; across it, h.
         let along = m.unmap(&[d.x, d.y, d.z]);
         assert!((dot(&along, &along).sqrt() - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tensor_is_the_map_squared() {
+        let d = Vector3::new(2.0, -1.0, 2.0) / 3.0;
+        let size = Size { spacing: 0.2, secondary: 1.4, direction: d };
+        let (m, t) = (Map::of(&size), Tensor::of(&size));
+        let (u, v) = ([0.3, -0.2, 0.5], [-0.1, 0.7, 0.2]);
+        let tu = m.map(&u);
+        assert!((t.quad(&u) - dot(&tu, &tu)).abs() < 1e-12 * dot(&tu, &tu));
+        // det M = 1/(h⁴H²), the eigenvalues 1/h², 1/h², 1/H².
+        let det = 1.0 / (0.2f64.powi(4) * 1.4 * 1.4);
+        assert!((t.det() - det).abs() < 1e-12 * det);
+        // |Tu × Tv|² = nᵀ adj(M) n.
+        let tv = m.map(&v);
+        let c = crate::vector::cross(&tu, &tv);
+        let n = crate::vector::cross(&u, &v);
+        let want = dot(&c, &c);
+        assert!((t.adjugate().quad(&n) - want).abs() < 1e-12 * want);
     }
 }
