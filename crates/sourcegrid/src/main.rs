@@ -417,7 +417,7 @@ fn estimate(case_path: &Path) -> Result<(), Failure> {
         "cells": e.cells,
         "anisotropic": field.is_anisotropic(),
         "note": if field.is_anisotropic() {
-            "stretched sources: this counts what the field asks; today's front does not reach the stretching and makes several times more (docs/volume.md)"
+            "stretched sources: this counts what the field asks; the adapted grids came 12-14 % below it in free space and 27-29 % below where the sources meet surfaces (docs/estimate.md)"
         } else {
             "fitted on isotropic grids: within a few percent on the examples (docs/estimate.md)"
         },
