@@ -127,14 +127,31 @@ fn findings() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/fuzz-findings")
 }
 
-/// The input being run: since when, its seed, its bytes, and whether the run is over.
-type Current = (Instant, u64, Vec<u8>, bool);
+/// The input being run: since when (wall clock, and the fuzzing thread's CPU time), its seed,
+/// its bytes, and whether the run is over.
+type Current = (Instant, Option<Duration>, u64, Vec<u8>, bool);
 
-/// Longest time one input may take before it counts as a hang. Wall-clock: a fuzzer run under
-/// `nice` beside other work gets a small share of a core, so a garbled IGES face whose integral
-/// spends its whole budget (3 s of CPU) took more than the 20 s this was; a true hang still
-/// ends here.
-const HANG: Duration = Duration::from_secs(60);
+/// Longest CPU time one input may take before it counts as a hang. CPU time, not wall clock: a
+/// fuzzer run under `nice` beside other work gets a small share of a core, so a garbled IGES face
+/// whose integral spends its whole budget (3–5 s of CPU) took over a minute of wall clock.
+const HANG: Duration = Duration::from_secs(20);
+
+/// Longest wall-clock time, where the CPU time cannot be read (not Linux) or the input waits
+/// without running.
+const HANG_WALL: Duration = Duration::from_secs(600);
+
+/// The `schedstat` file of the calling thread (Linux): its first field is the thread's time on
+/// a CPU, in nanoseconds.
+fn thread_schedstat() -> Option<PathBuf> {
+    let task = std::fs::read_link("/proc/thread-self").ok()?;
+    Some(Path::new("/proc").join(task).join("schedstat"))
+}
+
+/// CPU time from a `schedstat` file.
+fn cpu_time(schedstat: &Path) -> Option<Duration> {
+    let text = std::fs::read_to_string(schedstat).ok()?;
+    Some(Duration::from_nanos(text.split_whitespace().next()?.parse().ok()?))
+}
 
 /// Fuzz `target` from `seeds` for the budget; panics (the test fails) on a finding. A watchdog
 /// thread saves an input that runs longer than [`HANG`] and ends the process (a hang cannot be
@@ -143,20 +160,31 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], target: &dyn Fn(&[u8])) -> usize {
     use std::sync::{Arc, Mutex};
     assert!(!seeds.is_empty(), "{name}: no seeds");
     let until = Instant::now() + budget();
-    let current: Arc<Mutex<Current>> = Arc::new(Mutex::new((Instant::now(), 0, Vec::new(), false)));
+    let current: Arc<Mutex<Current>> = Arc::new(Mutex::new((Instant::now(), None, 0, Vec::new(), false)));
     let watch = Arc::clone(&current);
     let label = name.to_string();
+    let schedstat = thread_schedstat();
+    let clock = schedstat.clone();
     std::thread::spawn(move || loop {
         std::thread::sleep(Duration::from_millis(500));
         let c = watch.lock().unwrap_or_else(|e| e.into_inner());
-        if c.3 {
+        if c.4 {
             return;
         }
-        if c.0.elapsed() > HANG {
+        let cpu = match (c.1, clock.as_deref().and_then(cpu_time)) {
+            (Some(start), Some(now)) => now.saturating_sub(start),
+            _ => Duration::ZERO,
+        };
+        if cpu > HANG || c.0.elapsed() > HANG_WALL {
             let _ = std::fs::create_dir_all(findings());
-            let file = findings().join(format!("{label}-{:x}-hang.bin", c.1));
-            let _ = std::fs::write(&file, &c.2);
-            eprintln!("{label}: an input ran over {HANG:?}; saved as {} (seed {:#x})", file.display(), c.1);
+            let file = findings().join(format!("{label}-{:x}-hang.bin", c.2));
+            let _ = std::fs::write(&file, &c.3);
+            eprintln!(
+                "{label}: an input ran {cpu:?} of CPU, {:?} of wall clock; saved as {} (seed {:#x})",
+                c.0.elapsed(),
+                file.display(),
+                c.2
+            );
             std::process::exit(101);
         }
     });
@@ -171,7 +199,7 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], target: &dyn Fn(&[u8])) -> usize {
         }
         {
             let mut c = current.lock().unwrap_or_else(|e| e.into_inner());
-            *c = (Instant::now(), seed, input.clone(), false);
+            *c = (Instant::now(), schedstat.as_deref().and_then(cpu_time), seed, input.clone(), false);
         }
         let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| target(&input)));
         if result.is_err() {
@@ -182,7 +210,7 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], target: &dyn Fn(&[u8])) -> usize {
         }
         iterations += 1;
     }
-    current.lock().unwrap_or_else(|e| e.into_inner()).3 = true;
+    current.lock().unwrap_or_else(|e| e.into_inner()).4 = true;
     eprintln!("fuzz {name}: {iterations} inputs, no finding");
     iterations
 }
@@ -199,6 +227,24 @@ fn files(dir: &Path, ext: &str) -> Vec<PathBuf> {
         .unwrap_or_default();
     v.sort();
     v
+}
+
+/// The watchdog's clock is the fuzzing thread's CPU time: it advances while the thread works
+/// (on Linux, where it can be read), whatever else the machine runs.
+#[test]
+fn the_watchdog_clock_is_cpu_time() {
+    let Some(file) = thread_schedstat() else { return };
+    let start = cpu_time(&file).expect("schedstat reads");
+    let wall = Instant::now();
+    let mut x = 0u64;
+    while cpu_time(&file).unwrap() < start + Duration::from_millis(20) && wall.elapsed() < Duration::from_secs(30) {
+        x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+    }
+    std::hint::black_box(x);
+    let spent = cpu_time(&file).unwrap() - start;
+    assert!(spent >= Duration::from_millis(20), "{spent:?} of CPU in {:?}", wall.elapsed());
+    // It is this thread's time: no more than the wall clock that passed.
+    assert!(spent <= wall.elapsed() + Duration::from_millis(10), "{spent:?} in {:?}", wall.elapsed());
 }
 
 #[test]
