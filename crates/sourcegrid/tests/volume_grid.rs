@@ -274,3 +274,52 @@ fn wing_body_with_mach_angle_sources() {
     assert!(along as f64 >= 0.8 * n as f64, "{along} of {n} along the Mach direction");
     let _ = std::fs::remove_dir_all(&out_dir);
 }
+
+/// Paper Fig. 10 at a small size (`docs/cases/fig10-cone-*.toml` with twice the spacing): a
+/// conical source in free space, isotropic and stretched tangentially 8×. The stretched grid
+/// is adapted to the metric: valid, ≥ 85 % unit edges (the issue asks 80 % on stretched cases),
+/// least dihedral ≥ 15° in the metric, several times fewer tetrahedra than the isotropic grid at
+/// the same primary spacing (the paper: 8.4×), within 35 % of what `estimate` says the field
+/// asks (26 % below it at this size, 12 % at the full size); and the same bytes on one thread
+/// and two.
+#[test]
+fn a_stretched_cone_source_in_free_space() {
+    let dir = std::env::temp_dir().join(format!("sourcegrid-fig10-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = |stretch: &str| {
+        format!(
+            "[geometry]\nfarfield = {{ kind = \"box\", min = [-3, -5, -5], max = [15, 5, 5], tag = \"farfield\" }}\n\
+             [sizing]\ngrowth = 0.2\nmin_spacing = 0.02\nmax_spacing = 3.0\n\
+             [[source]]\nkind = \"cone\"\nend1 = [0, 0, 0]\nend2 = [10, 0, 0]\nradius = [0.3, 2.5]\n\
+             spacing = [0.16, 0.6]\n{stretch}\n[output]\nformats = [\"ugrid\"]\n"
+        )
+    };
+    let run = |name: &str, text: &str, threads: &str| -> (std::path::PathBuf, serde_json::Value) {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = dir.join(format!("{name}-{threads}"));
+        let o = bin().arg("mesh").arg(&path).args(["--threads", threads]).arg("-o").arg(&out).output().unwrap();
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["valid"], true, "{name}: {report}");
+        (out.join(format!("{name}.ugrid")), report)
+    };
+    let (_, iso) = run("iso", &case(""), "1");
+    let stretched = case("stretch = { ratio = 8.0, mode = \"tangential\" }");
+    let (one, r) = run("tangential", &stretched, "1");
+    let (two, _) = run("tangential", &stretched, "2");
+    assert!(std::fs::read(&one).unwrap() == std::fs::read(&two).unwrap(), "1 and 2 threads differ");
+    let q = &r["quality"];
+    assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
+    assert!(q["metric_dihedral"]["min_deg"].as_f64().unwrap() >= 15.0, "{q}");
+    let (n_iso, n) = (iso["tetrahedra"].as_f64().unwrap(), r["tetrahedra"].as_f64().unwrap());
+    assert!(n_iso >= 4.0 * n, "{n_iso} isotropic against {n} stretched");
+    let est = bin().arg("estimate").arg(dir.join("tangential.toml")).output().unwrap();
+    let est: serde_json::Value = serde_json::from_slice(&est.stdout).unwrap();
+    let predicted = est["tetrahedra"].as_f64().unwrap();
+    assert!((n - predicted).abs() <= 0.35 * predicted, "{n} made, {predicted} predicted");
+    read_back(&one, &r);
+    let _ = std::fs::remove_dir_all(&dir);
+}
