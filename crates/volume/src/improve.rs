@@ -50,7 +50,9 @@ const GAIN: f64 = 1e-6;
 /// range) are collapsed, ...
 const SHORT: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
-/// ... unless a new edge would be longer than this in the metric (√2, its upper end), ...
+/// ... unless a new edge would be longer than this in the metric (past the unit range's upper
+/// end, √2: held to √2 it refused 301 819 collapses on Fig. 10 against 41 213 at 2; the splits
+/// at [`SPLIT`] mend the overshoot), ...
 const LONG: f64 = 2.0;
 
 /// ... or a new tetrahedron's metric quality would fall below both the old worst and this
@@ -76,11 +78,11 @@ pub struct ImproveStats {
     pub edge_removals: usize,
     /// Node moves.
     pub moves: usize,
-    /// Interior edges split (at a new node, then smoothed) under tetrahedra with every node on
-    /// the boundary.
+    /// Interior edges split at a new node: under tetrahedra with every node on the boundary, and
+    /// on stretched fields where they are long in the metric.
     pub edge_splits: usize,
     /// Edges collapsed because they were short in a stretched metric (a free node merged into
-    /// its neighbour).
+    /// its neighbour, or both moved to the middle).
     pub edge_collapses: usize,
 }
 
@@ -338,24 +340,9 @@ impl<'a> Grid<'a> {
     /// this takes the surplus away (after Dobrzynski & Frey 2008, MMG3D's local operators).
     fn adapt(&mut self) {
         for _ in 0..COLLAPSE_PASSES {
-            let mut edges: Vec<(f64, u32, u32)> = Vec::new();
-            for x in self.tets.iter() {
-                if x[0] == DEAD {
-                    continue;
-                }
-                for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-                    let (a, b) = (x[i].min(x[j]), x[i].max(x[j]));
-                    if !(self.fixed[a as usize] && self.fixed[b as usize]) {
-                        edges.push((0.0, a, b));
-                    }
-                }
-            }
-            edges.sort_unstable_by_key(|e| (e.1, e.2));
-            edges.dedup_by_key(|e| (e.1, e.2));
-            for e in &mut edges {
-                e.0 = self.metric_length(e.1, e.2);
-            }
-            edges.retain(|e| e.0 < SHORT);
+            // Shortest first; an edge between two boundary nodes cannot go.
+            let mut edges = self.metric_edges(|l| l < SHORT);
+            edges.retain(|&(_, a, b)| !(self.fixed[a as usize] && self.fixed[b as usize]));
             edges.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
             let before = self.stats.edge_collapses;
             for &(_, a, b) in &edges {
@@ -376,25 +363,25 @@ impl<'a> Grid<'a> {
         }
     }
 
-    /// Split the edges longer than [`LONG`] in the metric at their middles, longest first;
+    /// The edges of the live tetrahedra whose metric length passes `keep`, as (length, a, b)
+    /// with a < b, in node order.
+    fn metric_edges(&self, keep: impl Fn(f64) -> bool) -> Vec<(f64, u32, u32)> {
+        let mut edges: Vec<(u32, u32)> = Vec::new();
+        for x in self.tets.iter().filter(|x| x[0] != DEAD) {
+            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                edges.push((x[i].min(x[j]), x[i].max(x[j])));
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        edges.into_iter().map(|(a, b)| (self.metric_length(a, b), a, b)).filter(|e| keep(e.0)).collect()
+    }
+
+    /// Split the edges longer than [`SPLIT`] in the metric at their middles, longest first;
     /// only interior edges (their ring closed), each kept when its new worst quality is at
     /// least the lower of the old worst and [`COLLAPSE_FLOOR`]. Returns how many.
     fn split_long(&mut self) -> usize {
-        let mut edges: Vec<(f64, u32, u32)> = Vec::new();
-        for x in self.tets.iter() {
-            if x[0] == DEAD {
-                continue;
-            }
-            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-                edges.push((0.0, x[i].min(x[j]), x[i].max(x[j])));
-            }
-        }
-        edges.sort_unstable_by_key(|e| (e.1, e.2));
-        edges.dedup_by_key(|e| (e.1, e.2));
-        for e in &mut edges {
-            e.0 = self.metric_length(e.1, e.2);
-        }
-        edges.retain(|e| e.0 > SPLIT);
+        let mut edges = self.metric_edges(|l| l > SPLIT);
         edges.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
         let mut n = 0;
         for &(_, a, b) in &edges {
