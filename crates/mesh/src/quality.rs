@@ -207,3 +207,28 @@ fn simpson(p: &Point3, q: &Point3, length: &impl Fn(&Point3, &crate::Vector3) ->
     let m = nalgebra::center(p, q);
     (length(p, &e) + 4.0 * length(&m, &e) + length(q, &e)) / 6.0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tetrahedron regular after the map of a constant metric (built by M^-½ from the regular
+    /// one) has every metric dihedral angle acos(1/3); in model space it is far from that.
+    #[test]
+    fn metric_dihedrals_of_a_tetrahedron_regular_in_the_metric() {
+        // M = diag(1/h², 1/h², 1/H²) rotated: eigenvalues 100, 100, 1/4 about the axis (1, 1, 0)/√2.
+        let d = crate::Vector3::new(1.0, 1.0, 0.0).normalize();
+        let m = nalgebra::Matrix3::identity() * 100.0 + d * d.transpose() * (0.25 - 100.0);
+        let inv_root = nalgebra::Matrix3::identity() * 0.1 + d * d.transpose() * (2.0 - 0.1);
+        let s = 1.0 / 2f64.sqrt();
+        let regular = [[1.0, 0.0, -s], [-1.0, 0.0, -s], [0.0, 1.0, s], [0.0, -1.0, s]];
+        let points = regular.map(|x| Point3::from(inv_root * crate::Vector3::from(x))).to_vec();
+        let surface = SurfaceMesh { points, ..SurfaceMesh::default() };
+        let grid = crate::VolumeMesh::tetrahedral(surface, vec![[0, 1, 2, 3]]);
+        let (lo, hi, _) = tet_metric_dihedrals(&grid, |_| m);
+        let want = (1.0f64 / 3.0).acos().to_degrees();
+        assert!((lo - want).abs() < 1e-9 && (hi - want).abs() < 1e-9, "{lo} {hi} vs {want}");
+        let (lo, _, _, _) = tet_shapes(&grid);
+        assert!(lo < 30.0, "{lo}");
+    }
+}
