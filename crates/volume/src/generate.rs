@@ -22,7 +22,7 @@ use sizing::{Size, SizingField};
 
 use crate::front::{key, Added, Front};
 use crate::metric::Map;
-use crate::predicates::{inward_faces, orient, orient_sign, segment_meets_triangle, tet_holds, P};
+use crate::predicates::{apart, inward_faces, orient, segment_meets_triangle, tet_holds, P};
 use crate::vector::{cross, dist, dot, sub};
 use mesh::quality::mean_ratio;
 
@@ -180,36 +180,6 @@ fn separated(planes: &[(P, P); 4], tri: [&P; 3]) -> bool {
         tri.iter().all(|v| {
             let d = sub(v, p);
             dot(n, &d) > 1e-10 * scale * (d[0].abs() + d[1].abs() + d[2].abs())
-        })
-    })
-}
-
-/// Exact: a plane through a face of one of them leaves the other strictly on its far side but
-/// for nodes they share, so tetrahedron `tet` (nodes `tet_ids`, positive) and triangle `tri`
-/// (nodes `tri_ids`, not degenerate) meet at most in a shared node or a shared edge — the
-/// contacts the front allows. False says nothing: the full tests decide.
-///
-/// Either the triangle's plane, with every node of the tetrahedron that is not the triangle's
-/// strictly on one side (the tetrahedron then meets the plane only in shared nodes, which span a
-/// node or an edge of both); or a face plane of the tetrahedron with every node of the triangle
-/// strictly outside, except nodes of that face (the triangle then meets the closed tetrahedron
-/// only in those, again a shared node or edge).
-fn apart(tet: [&P; 4], tet_ids: [u32; 4], tri: [&P; 3], tri_ids: [u32; 3]) -> bool {
-    let mut side = 0i8;
-    let by_tri_plane = (0..4).filter(|&i| !tri_ids.contains(&tet_ids[i])).all(|i| {
-        let s = orient_sign(tri[0], tri[1], tri[2], tet[i]);
-        let same = s != 0 && (side == 0 || s == side);
-        side = s;
-        same
-    });
-    if by_tri_plane {
-        return true;
-    }
-    inward_faces([0, 1, 2, 3]).iter().any(|f| {
-        let f_ids = f.map(|i| tet_ids[i as usize]);
-        let [a, b, c] = f.map(|i| tet[i as usize]);
-        (0..3).all(|j| {
-            f_ids.contains(&tri_ids[j]) || (!tet_ids.contains(&tri_ids[j]) && orient_sign(a, b, c, tri[j]) < 0)
         })
     })
 }
@@ -905,96 +875,5 @@ impl<'a> Generator<'a> {
             }));
         }
         (points, tets, self.stats)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    /// The full contact test, independent of `apart`: an edge of either crosses the other
-    /// (anywhere but shared nodes), or a triangle node that is not the tetrahedron's lies in it.
-    fn meets(tet: [&P; 4], tet_ids: [u32; 4], tri: [&P; 3], tri_ids: [u32; 3]) -> bool {
-        let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
-        let tet_edges = pairs
-            .iter()
-            .any(|&(i, j)| segment_meets_triangle([tet[i], tet[j]], [tet_ids[i], tet_ids[j]], tri, tri_ids));
-        let tri_edges = (0..3).any(|s| {
-            let (i, j) = (s, (s + 1) % 3);
-            inward_faces([0, 1, 2, 3]).iter().any(|f| {
-                let fp = f.map(|k| tet[k as usize]);
-                let fi = f.map(|k| tet_ids[k as usize]);
-                segment_meets_triangle([tri[i], tri[j]], [tri_ids[i], tri_ids[j]], fp, fi)
-            })
-        });
-        let inside = (0..3).any(|s| !tet_ids.contains(&tri_ids[s]) && tet_holds(tet, tri[s]));
-        tet_edges || tri_edges || inside
-    }
-
-    const T: [P; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    const IDS: [u32; 4] = [0, 1, 2, 3];
-
-    fn tet() -> [&'static P; 4] {
-        [&T[0], &T[1], &T[2], &T[3]]
-    }
-
-    #[test]
-    fn apart_sees_the_contacts_the_front_allows() {
-        assert!(orient(&T[0], &T[1], &T[2], &T[3]) > 0.0);
-        // Beyond the base plane z = 0, sharing node 0: apart.
-        let (u, w) = ([2.0, 2.0, -1.0], [-1.0, 2.0, -1.0]);
-        assert!(apart(tet(), IDS, [&T[0], &u, &w], [0, 10, 11]));
-        // Folded outward about the shared edge 0–1: apart.
-        let u = [0.5, -1.0, 0.5];
-        assert!(apart(tet(), IDS, [&T[0], &T[1], &u], [0, 1, 10]));
-        // Folded into the tetrahedron about that edge: not apart, and it does meet.
-        let u = [0.3, 0.3, 0.3];
-        assert!(!apart(tet(), IDS, [&T[0], &T[1], &u], [0, 1, 10]));
-        assert!(meets(tet(), IDS, [&T[0], &T[1], &u], [0, 1, 10]));
-        // Through the middle: not apart.
-        let (a, b, c) = ([-1.0, -1.0, 0.2], [3.0, -1.0, 0.2], [-1.0, 3.0, 0.2]);
-        assert!(!apart(tet(), IDS, [&a, &b, &c], [10, 11, 12]));
-        assert!(meets(tet(), IDS, [&a, &b, &c], [10, 11, 12]));
-    }
-
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(4096))]
-
-        /// On a small integer lattice (many coplanar and collinear cases, all exact in floats):
-        /// whenever `apart` says apart, the full test finds no contact. (Draws that make no
-        /// tetrahedron or no triangle pass without a test.)
-        #[test]
-        fn apart_never_hides_a_contact(
-            t in proptest::array::uniform4(proptest::array::uniform3(-2i32..=2)),
-            tri in proptest::array::uniform3((0u32..7, proptest::array::uniform3(-2i32..=2))),
-        ) {
-            let mut t = t.map(|p| p.map(f64::from));
-            let o = orient(&t[0], &t[1], &t[2], &t[3]);
-            if o == 0.0 {
-                return Ok(());
-            }
-            if o < 0.0 {
-                t.swap(0, 1);
-            }
-            // A triangle node is one of the tetrahedron's (choice < 4) or its own.
-            let ids = [0, 1, 2].map(|s| if tri[s].0 < 4 { tri[s].0 } else { 10 + s as u32 });
-            if ids[0] == ids[1] || ids[1] == ids[2] || ids[0] == ids[2] {
-                return Ok(());
-            }
-            if ids.iter().filter(|&&v| v < 4).count() >= 3 {
-                return Ok(());
-            }
-            let pts = [0, 1, 2].map(|s| if ids[s] < 4 { t[ids[s] as usize] } else { tri[s].1.map(f64::from) });
-            let n = cross(&sub(&pts[1], &pts[0]), &sub(&pts[2], &pts[0]));
-            if n == [0.0; 3] {
-                return Ok(());
-            }
-            let tet = [&t[0], &t[1], &t[2], &t[3]];
-            let tri = [&pts[0], &pts[1], &pts[2]];
-            if apart(tet, IDS, tri, ids) {
-                prop_assert!(!meets(tet, IDS, tri, ids), "apart, yet they meet: {t:?} {pts:?} {ids:?}");
-            }
-        }
     }
 }
