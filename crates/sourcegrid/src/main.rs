@@ -362,10 +362,9 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
         _ => String::new(),
     };
     // Volume grids: the tetrahedra's dihedral angles too (in the metric on stretched fields).
-    let v = q;
-    let dihedral = match (v["min_dihedral_deg"].as_f64(), v["max_dihedral_deg"].as_f64()) {
+    let dihedral = match (q["min_dihedral_deg"].as_f64(), q["max_dihedral_deg"].as_f64()) {
         (Some(lo), Some(hi)) => {
-            let m = match (v["metric_dihedral"]["min_deg"].as_f64(), v["metric_dihedral"]["max_deg"].as_f64()) {
+            let m = match (q["metric_dihedral"]["min_deg"].as_f64(), q["metric_dihedral"]["max_deg"].as_f64()) {
                 (Some(a), Some(b)) => format!(" ({a:.1}°–{b:.1}° in the metric)"),
                 _ => String::new(),
             };

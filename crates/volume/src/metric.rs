@@ -55,7 +55,9 @@ impl Map {
 pub struct Tensor(pub [f64; 6]);
 
 impl Tensor {
-    /// M = (I − ddᵀ)/h² + ddᵀ/H² of a size.
+    /// M = (I − ddᵀ)/h² + ddᵀ/H² of a size: [`Size::metric`]'s six entries, evaluated here
+    /// without the 3 × 3 product (taking them from `Size::metric` rounds differently and moves
+    /// the stretched grids of docs/volume.md by a few tetrahedra).
     pub fn of(size: &Size) -> Tensor {
         let d = [size.direction.x, size.direction.y, size.direction.z];
         let (a, b) = (1.0 / (size.spacing * size.spacing), 1.0 / (size.secondary * size.secondary));
