@@ -58,6 +58,16 @@ const GRADING: (f64, f64) = (0.6, 1.6);
 /// gives up there.
 const MAX_REOPEN: u8 = 24;
 
+/// At most this many candidate nodes beyond half an edge of the ideal point are tried, the
+/// best shaped first. A long metric ball that reaches a dense part of the front holds tens of
+/// thousands (the wing–body at ratio 20: 35 000 against 40 000 front faces), each costing a
+/// full contact test; none of the documented grids has a face with more than this.
+const FAR_CANDIDATES: usize = 1024;
+
+/// Past this many faces in a step's query, each candidate tetrahedron queries the index for
+/// its own box.
+const OWN_QUERY: usize = 256;
+
 /// A node id that is not yet a node: the ideal point under test.
 const NEW: u32 = u32::MAX;
 
@@ -341,7 +351,7 @@ impl<'a> Generator<'a> {
         let mut order: Vec<u32> = cand.iter().filter(|c| close(c.1)).map(|c| c.1).collect();
         let n_close = order.len();
         order.push(NEW);
-        order.extend(cand.iter().filter(|c| !close(c.1)).map(|c| c.1));
+        order.extend(cand.iter().filter(|c| !close(c.1)).map(|c| c.1).take(FAR_CANDIDATES));
         self.cand = cand;
         let mut built = false;
         for &v in &order {
@@ -441,6 +451,16 @@ impl<'a> Generator<'a> {
         let tet = [&pa, &pb, &pc, x];
         let tet_ids = [base[0], base[1], base[2], q];
         let planes = outward_planes(tet);
+        // Where the step's query holds many faces (a stretched metric's long ball), ask the
+        // index for the tetrahedron's own box instead of scanning them all: the same faces pass
+        // the box test either way, so the answer is the same.
+        let mut own = Vec::new();
+        let near = if near.len() > OWN_QUERY {
+            self.front.near(lo, hi, &mut own);
+            &own
+        } else {
+            near
+        };
         near.iter().all(|&f| {
             let face = self.front.face(f);
             if f == base_id || !face.meets(&lo, &hi) {
