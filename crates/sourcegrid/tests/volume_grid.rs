@@ -99,7 +99,7 @@ fn volume_files_read_back_by_meshio() {
 #[test]
 fn onera_m6_in_its_far_field() {
     // The shared ONERA M6 IGES (wing, symmetry plane, far-field half sphere of radius 100) with
-    // the example's tags and a coarser surface source (θ = 20°, Γ = 0.3) to keep the test short.
+    // the example's tags and sources, coarser (θ = 20°, Γ = 0.3) to keep the test short.
     let out_dir = std::env::temp_dir().join(format!("sourcegrid-m6-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out_dir);
     std::fs::create_dir_all(&out_dir).unwrap();
@@ -117,6 +117,11 @@ fn onera_m6_in_its_far_field() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["valid"], true, "{}", report["defects"]);
+    // The example resolves the blunt trailing edge's base (one cell across it): no needle
+    // triangles there, so the tetrahedra reach the shape bound of issue #5 everywhere, on the
+    // layers' top as well (6.1° without that source in the full example).
+    let q = &report["quality"];
+    assert!(q["min_dihedral_deg"].as_f64().unwrap() >= 15.0, "{q}");
     // The example grows prism layers on the wing (first height 1e-5, growth 1.2, 30 layers);
     // both files are read back, the layer columns measured from the double-precision VTU
     // (meshio reads ASCII UGRID coordinates as float32, too coarse for 1e-5 heights).
