@@ -202,3 +202,57 @@ fn fast_derivatives_of_high_degree_equal_curvos() {
         }
     }
 }
+
+/// Found by `projection_of_a_surface_point_returns_it` in CI: a rational bilinear patch (C⁰
+/// across its knot lines, weights 0.5–1.7) whose point at (0.9037, 0.3157), just below the knot
+/// line v = 0.328, was projected to a local minimum 0.0226 away in the span above it.
+#[test]
+fn projection_finds_a_point_beside_a_knot_line_of_a_bilinear_patch() {
+    // Homogeneous control points [wx, wy, wz, w], u-major as the failure printed them.
+    let h: [[[f64; 4]; 5]; 4] = [
+        [
+            [0.0, 0.0, 0.0, 0.5],
+            [0.0, 0.125, 0.0, 0.5],
+            [0.0, 0.25, 0.0, 0.5],
+            [0.0, 0.375, 0.0, 0.5],
+            [0.0, 0.5, 0.0, 0.5],
+        ],
+        [
+            [1.0 / 6.0, 0.0, 0.0, 0.5],
+            [1.0 / 6.0, 0.125, 0.0, 0.5],
+            [1.0 / 6.0, 0.25, 0.0, 0.5],
+            [1.0 / 6.0, 0.375, 0.0, 0.5],
+            [1.0 / 6.0, 0.5, 0.0, 0.5],
+        ],
+        [
+            [1.0 / 3.0, 0.0, 0.0, 0.5],
+            [1.0 / 3.0, 0.125, -0.16701346598589134, 0.5],
+            [1.0 / 3.0, 0.25, 0.0, 0.5],
+            [1.0 / 3.0, 0.375, 0.0, 0.5],
+            [1.0 / 3.0, 0.5, 0.0, 0.5],
+        ],
+        [
+            [1.6974069107727445, 0.0, 0.6066081403773959, 1.6974069107727445],
+            [1.2722754859625114, 0.31806887149062785, -0.2512668536607716, 1.2722754859625114],
+            [0.5, 0.25, 0.1330457648515844, 0.5],
+            [0.5, 0.375, 0.0, 0.5],
+            [0.5, 0.5, 0.0, 0.5],
+        ],
+    ];
+    let (nu, nv) = (4, 5);
+    let mut pts = Vec::new();
+    let mut ws = Vec::new();
+    for j in 0..nv {
+        for row in h.iter().take(nu) {
+            let [x, y, z, w] = row[j];
+            pts.push(Point3::new(x / w, y / w, z / w));
+            ws.push(w);
+        }
+    }
+    let uk = vec![0.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0, 1.0];
+    let vk = vec![0.0, 0.0, 0.3279934706261374, 0.5, 0.75, 1.0, 1.0];
+    let s = Surface::from_raw((1, 1), (uk, vk), (nu, nv), &ws, &pts).unwrap();
+    let x = s.point(0.9036954041033599, 0.3157171776892567);
+    let proj = SurfaceProjector::new(&s).project(&x);
+    assert!(proj.distance < 1e-9, "distance {} -> ({}, {})", proj.distance, proj.u, proj.v);
+}

@@ -40,6 +40,11 @@ const BLOCK: usize = 4;
 /// Newton starts from local minima of the sampled distance, at most.
 const MAX_STARTS: usize = 4;
 
+/// The least turn of the normal across a knot line (radians, as the sine) that makes it a
+/// crease for the projection's starts; a G¹ join (the rational sphere's double knots) turns by
+/// rounding only.
+const CREASE: f64 = 1e-6;
+
 /// Newton starts from the nearest samples (besides the local minima).
 const NEAREST_STARTS: usize = 2;
 
@@ -258,13 +263,17 @@ impl<'a> SurfaceProjector<'a> {
         let mut ran: Vec<usize> = Vec::with_capacity(starts.len());
         for &(idx, d2) in &starts {
             // A start only matters when its sample could still beat the current result, and
-            // when it is not a neighbour of a sample already started from (the same basin).
+            // when it is not a neighbour of a sample already started from (the same basin) —
+            // unless a crease of the surface runs between them: across a knot line where the
+            // surface is only C⁰, the neighbour's basin is another one.
             if let Some(r) = &result {
                 if d2.sqrt() > 1.5 * r.distance + 1e-12 * self.size {
                     continue;
                 }
             }
-            let near = |o: &usize| (o % nu).abs_diff(idx % nu) <= 1 && (o / nu).abs_diff(idx / nu) <= 1;
+            let near = |o: &usize| {
+                (o % nu).abs_diff(idx % nu) <= 1 && (o / nu).abs_diff(idx / nu) <= 1 && !self.crease_between(*o, idx)
+            };
             if ran.iter().any(near) {
                 continue;
             }
@@ -282,6 +291,35 @@ impl<'a> SurfaceProjector<'a> {
                 SurfaceProjection { u, v, point: self.points[best_idx], distance: sample_distance }
             }
         }
+    }
+
+    /// A crease (the normal turning by more than [`CREASE`] radians) on an interior knot line
+    /// between samples a and b, or through either: the one-sided normals just before and after
+    /// each such line, at the samples' mean other parameter. A degenerate normal (a pole) is no
+    /// crease.
+    fn crease_between(&self, a: usize, b: usize) -> bool {
+        let nu = self.us.len();
+        let (ua, ub, va, vb) = (self.us[a % nu], self.us[b % nu], self.vs[a / nu], self.vs[b / nu]);
+        let turns = |p: (f64, f64), q: (f64, f64)| {
+            let (dp, dq) = (self.surface.derivatives(p.0, p.1), self.surface.derivatives(q.0, q.1));
+            let (np, nq) = (dp.su.cross(&dp.sv), dq.su.cross(&dq.sv));
+            let scale = np.norm() * nq.norm();
+            scale > 0.0 && (np.cross(&nq).norm() > CREASE * scale || np.dot(&nq) < 0.0)
+        };
+        let lines = |cuts: &[f64], s: f64, t: f64| -> Vec<(f64, f64)> {
+            let (lo, hi) = (s.min(t), s.max(t));
+            cuts[1..cuts.len() - 1]
+                .iter()
+                .filter(|&&c| c >= lo && c <= hi)
+                .map(|&c| {
+                    let e = 1e-9 * (cuts[cuts.len() - 1] - cuts[0]);
+                    (c - e, c + e)
+                })
+                .collect()
+        };
+        let (mu, mv) = (0.5 * (ua + ub), 0.5 * (va + vb));
+        lines(&self.cuts.0, ua, ub).into_iter().any(|(l, r)| turns((l, mv), (r, mv)))
+            || lines(&self.cuts.1, va, vb).into_iter().any(|(l, r)| turns((mu, l), (mu, r)))
     }
 
     /// Projection of `x` starting Newton from a given parameter guess (for marching along a curve,
