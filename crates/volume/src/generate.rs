@@ -60,8 +60,9 @@ const MAX_REOPEN: u8 = 24;
 
 /// At most this many candidate nodes beyond half an edge of the ideal point are tried, the
 /// best shaped first. A long metric ball that reaches a dense part of the front holds tens of
-/// thousands (the wing–body at ratio 20: 35 000 against 40 000 front faces), each costing a
-/// full contact test; none of the documented grids has a face with more than this.
+/// thousands (the wing–body at ratio 20: 35 715 against 50 374 front faces), each costing a
+/// full contact test; the documented grids checked (Fig. 10, ripple, cone, wing–body,
+/// sphere-in-box) are the same with and without the bound.
 const FAR_CANDIDATES: usize = 1024;
 
 /// Past this many faces in a step's query, each candidate tetrahedron queries the index for

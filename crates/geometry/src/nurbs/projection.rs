@@ -306,16 +306,10 @@ impl<'a> SurfaceProjector<'a> {
             let scale = np.norm() * nq.norm();
             scale > 0.0 && (np.cross(&nq).norm() > CREASE * scale || np.dot(&nq) < 0.0)
         };
+        // Just before and just after each interior knot line in [s, t] (1e-9 of the domain).
         let lines = |cuts: &[f64], s: f64, t: f64| -> Vec<(f64, f64)> {
-            let (lo, hi) = (s.min(t), s.max(t));
-            cuts[1..cuts.len() - 1]
-                .iter()
-                .filter(|&&c| c >= lo && c <= hi)
-                .map(|&c| {
-                    let e = 1e-9 * (cuts[cuts.len() - 1] - cuts[0]);
-                    (c - e, c + e)
-                })
-                .collect()
+            let (lo, hi, e) = (s.min(t), s.max(t), 1e-9 * (cuts[cuts.len() - 1] - cuts[0]));
+            cuts[1..cuts.len() - 1].iter().filter(|&&c| c >= lo && c <= hi).map(|&c| (c - e, c + e)).collect()
         };
         let (mu, mv) = (0.5 * (ua + ub), 0.5 * (va + vb));
         lines(&self.cuts.0, ua, ub).into_iter().any(|(l, r)| turns((l, mv), (r, mv)))
