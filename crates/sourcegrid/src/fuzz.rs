@@ -8,7 +8,8 @@
 //! CI runs each target for a couple of seconds; long runs:
 //! `SOURCEGRID_FUZZ_SECONDS=900 cargo test --release -p sourcegrid --bin sourcegrid fuzz -- --nocapture`
 //! (seconds per target; the seed of each iteration is printed with any finding; set
-//! `SOURCEGRID_FUZZ_SEED` (hex) to a new start so that a run does not repeat an earlier one).
+//! `SOURCEGRID_FUZZ_SEED` (hex) to a new start so that a run does not repeat an earlier one;
+//! `SOURCEGRID_FUZZ_READERS=su2,stl` fuzzes only those grid readers).
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -120,6 +121,15 @@ fn first_seed() -> u64 {
 fn budget() -> Duration {
     let s = std::env::var("SOURCEGRID_FUZZ_SECONDS").ok().and_then(|s| s.parse::<f64>().ok()).unwrap_or(2.0);
     Duration::from_secs_f64(s)
+}
+
+/// Whether the grid reader `name` is fuzzed in this run: `SOURCEGRID_FUZZ_READERS` (a comma-separated
+/// list of format names, e.g. `su2,stl`, so that two runs can share the readers between them), else all.
+fn chosen_reader(name: &str) -> bool {
+    match std::env::var("SOURCEGRID_FUZZ_READERS") {
+        Ok(list) => list.split(',').any(|n| n.trim() == name),
+        Err(_) => true,
+    }
 }
 
 /// Where findings are saved.
@@ -327,7 +337,7 @@ fn fuzz_grid_readers() {
           1\n1\n2\n2\n2\n2\n3\n3\n3\n3\n6 5 9 7 8\n1 2 4 5 6 8\n1 4 3 5 8 7\n",
     )
     .unwrap();
-    for name in NAMES {
+    for name in NAMES.iter().filter(|n| chosen_reader(n)) {
         let f = Format::from_name(name).unwrap();
         let mut seeds = Vec::new();
         for (g, stem) in [(&grid, "cube"), (&mixed, "mixed")] {
@@ -335,11 +345,11 @@ fn fuzz_grid_readers() {
                 seeds.push(std::fs::read(&written[0]).unwrap());
             }
         }
-        if name == "msh" {
+        if *name == "msh" {
             seeds.push(msh_binary(&grid, false));
             seeds.push(msh_binary(&grid, true));
         }
-        if name == "vtu" {
+        if *name == "vtu" {
             let ascii = seeds.clone();
             for s in &ascii {
                 seeds.push(vtu_binary(s, false));

@@ -1,8 +1,8 @@
 //! Broken and hostile inputs through the binary (issue #8): every one is answered with exit
 //! status 2 and a message naming the file (and the line, where the file has lines), quickly and
 //! in little memory — measured by `tests/independent/measure.py` from the kernel's rusage of
-//! that run alone. The bounds are the issue's (200 MB) and a generous 5 s for the debug build
-//! the tests use (release answers each in well under a second).
+//! that run alone. The bounds are the issue's: a second (of CPU time, which a loaded machine
+//! does not stretch; the wall clock gets a generous 5 s) and 200 MB.
 
 mod common;
 
@@ -13,7 +13,10 @@ use geometry::iges::{IgesWriter, Value};
 
 /// Peak memory allowed per broken input (MB).
 const MEMORY_MB: f64 = 200.0;
-/// Time allowed per broken input in the debug build (s).
+/// CPU time allowed per broken input (s).
+const CPU_SECONDS: f64 = 1.0;
+/// Wall-clock time allowed per broken input (s): the CPU bound stretched by a busy machine
+/// (the tests run beside each other).
 const SECONDS: f64 = 5.0;
 
 struct Run {
@@ -37,6 +40,11 @@ fn refused(args: &[&std::ffi::OsStr], file: &Path, line: Option<usize>) -> Run {
     assert!(r.stderr.contains(&want), "{name}: the message must name {want}: {}", r.stderr);
     assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
     let (s, mb) = (v["seconds"].as_f64().unwrap(), v["max_rss_mb"].as_f64().unwrap());
+    let cpu = v["cpu_seconds"].as_f64().unwrap();
+    if std::env::var_os("SOURCEGRID_SHOW_COST").is_some() {
+        eprintln!("{name}: {cpu:.3} s CPU, {s:.3} s, {mb:.0} MB");
+    }
+    assert!(cpu < CPU_SECONDS, "{name}: {cpu:.2} s of CPU");
     assert!(s < SECONDS, "{name}: {s:.2} s");
     assert!(mb < MEMORY_MB, "{name}: {mb:.0} MB");
     r

@@ -71,9 +71,18 @@ pub struct Front {
     faces: Vec<Face>,
     by_nodes: HashMap<[u32; 3], u32>,
     tree: RTree<Entry, Params>,
+    /// Entries of the tree whose faces have left the front.
+    dead: usize,
     heap: BinaryHeap<Reverse<(u8, u64, u32)>>,
     live: usize,
 }
+
+/// The tree is built again from the live faces when it holds more entries of faces that left
+/// than this fraction of the live ones (and at least [`REBUILD_LEAST`]): removing an entry from
+/// an R-tree costs a descent and a condensation (rstar: a fifth of the front's time on
+/// sphere-in-box), a bulk load of the live faces a fraction of that per face.
+const REBUILD_DEAD: f64 = 0.25;
+const REBUILD_LEAST: usize = 4096;
 
 /// The box of a triangle.
 pub fn bbox(p: [&P; 3]) -> Rectangle<P> {
@@ -95,6 +104,7 @@ impl Default for Front {
             faces: Vec::new(),
             by_nodes: HashMap::new(),
             tree: RTree::new_with_params(),
+            dead: 0,
             heap: BinaryHeap::new(),
             live: 0,
         }
@@ -146,11 +156,23 @@ impl Front {
         debug_assert!(f.alive);
         f.alive = false;
         let nodes = f.nodes;
-        let b = Rectangle::from_corners(f.lo, f.hi);
         self.by_nodes.remove(&key(nodes));
-        let removed = self.tree.remove(&GeomWithData::new(b, id));
-        debug_assert!(removed.is_some());
         self.live -= 1;
+        self.dead += 1;
+        if self.dead >= REBUILD_LEAST && self.dead as f64 > REBUILD_DEAD * self.live as f64 {
+            let mut ids: Vec<u32> = self.by_nodes.values().copied().collect();
+            ids.sort_unstable();
+            let faces = &self.faces;
+            let entries: Vec<Entry> = ids
+                .into_iter()
+                .map(|id| {
+                    let f = &faces[id as usize];
+                    GeomWithData::new(Rectangle::from_corners(f.lo, f.hi), id)
+                })
+                .collect();
+            self.tree = RTree::bulk_load_with_params(entries);
+            self.dead = 0;
+        }
     }
 
     /// Queue face `id` again with a higher class.
@@ -175,7 +197,57 @@ impl Front {
     /// Live faces whose boxes meet the box [lo, hi], in a deterministic order.
     pub fn near(&self, lo: P, hi: P, out: &mut Vec<u32>) {
         out.clear();
-        out.extend(self.tree.locate_in_envelope_intersecting(&AABB::from_corners(lo, hi)).map(|e| e.data));
+        let faces = &self.faces;
+        out.extend(
+            self.tree
+                .locate_in_envelope_intersecting(&AABB::from_corners(lo, hi))
+                .map(|e| e.data)
+                .filter(|&id| faces[id as usize].alive),
+        );
         out.sort_unstable();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Faces leave the tree lazily and the tree is rebuilt past REBUILD_DEAD: whatever has been
+    /// added and removed, `near` returns exactly the live faces whose boxes meet the query, as a
+    /// scan of all faces finds them.
+    #[test]
+    fn near_finds_the_live_faces_across_rebuilds() {
+        // A row of small triangles along x, one per unit, on distinct nodes.
+        let n = 3 * REBUILD_LEAST;
+        let points: Vec<P> = (0..n)
+            .flat_map(|i| {
+                let x = i as f64;
+                [[x, 0.0, 0.0], [x + 0.5, 0.0, 0.0], [x, 0.5, 0.25]]
+            })
+            .collect();
+        let mut front = Front::default();
+        for i in 0..n as u32 {
+            assert_eq!(front.add([3 * i, 3 * i + 1, 3 * i + 2], 0, &points), Added::Opened(i));
+        }
+        // Remove two of every three, then close some of the rest by adding them reversed.
+        for i in (0..n as u32).filter(|i| i % 3 != 0) {
+            front.remove(i);
+        }
+        for i in (0..n as u32).filter(|i| i % 9 == 0) {
+            assert_eq!(front.add([3 * i + 1, 3 * i, 3 * i + 2], 0, &points), Added::Closed);
+        }
+        assert_eq!(front.len(), (0..n).filter(|i| i % 3 == 0 && i % 9 != 0).count());
+        let mut got = Vec::new();
+        for (lo, hi) in [([-1.0, -1.0, -1.0], [1e9, 1.0, 1.0]), ([100.2, 0.1, 0.0], [130.0, 0.2, 0.3])] {
+            front.near(lo, hi, &mut got);
+            let want: Vec<u32> = (0..n as u32)
+                .filter(|&i| {
+                    let f = front.face(i);
+                    f.alive && f.meets(&lo, &hi)
+                })
+                .collect();
+            assert!(!want.is_empty());
+            assert_eq!(got, want);
+        }
     }
 }

@@ -1,5 +1,5 @@
-"""Run a command and print JSON: its exit status, wall seconds, peak resident memory (MB, from
-the kernel's rusage of that child alone) and standard error.
+"""Run a command and print JSON: its exit status, wall seconds, CPU seconds and peak resident
+memory (MB), both from the kernel's rusage of that child alone, and standard error.
 
 Usage: python3 measure.py PROGRAM ARGS...
 """
@@ -16,6 +16,7 @@ _, status, usage = os.wait4(p.pid, 0)
 print(json.dumps({
     "status": os.waitstatus_to_exitcode(status),
     "seconds": time.time() - t,
+    "cpu_seconds": usage.ru_utime + usage.ru_stime,
     "max_rss_mb": usage.ru_maxrss / 1024.0,
     "stderr": err.decode("utf-8", "replace"),
 }))
