@@ -182,16 +182,31 @@ fn outward_planes(t: [&P; 4]) -> [(P, P); 4] {
     [[a, c, b], [a, b, d], [a, d, c], [b, c, d]].map(|[p, q, r]| (*p, cross(&sub(q, p), &sub(r, p))))
 }
 
-/// A float filter before the exact tests: the triangle lies wholly and clearly outside one face
-/// plane of the tetrahedron, so they cannot meet. The margin (10⁻¹⁰ relative) is far above the
-/// rounding of the plane's evaluation; anything nearer goes to the exact predicates.
-fn separated(planes: &[(P, P); 4], tri: [&P; 3]) -> bool {
-    planes.iter().any(|(p, n)| {
+/// The tetrahedron's nodes (indices 0–3) on each plane of [`outward_planes`].
+const PLANE_NODES: [[usize; 3]; 4] = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+
+/// A float filter before the exact tests: one face plane of the tetrahedron (nodes `tet_ids`)
+/// has the triangle (nodes `tri_ids`) wholly and clearly outside it, but for nodes of that
+/// face, which lie on it — so they meet at most in those shared nodes, a contact the front
+/// allows (the float form of [`apart`]'s second test). The margin (10⁻¹⁰ relative) is far
+/// above the rounding of the plane's evaluation; anything nearer goes to the exact predicates.
+fn separated(planes: &[(P, P); 4], tet_ids: [u32; 4], tri: [&P; 3], tri_ids: [u32; 3]) -> bool {
+    planes.iter().zip(PLANE_NODES).any(|((p, n), on)| {
         let scale = n[0].abs() + n[1].abs() + n[2].abs();
-        tri.iter().all(|v| {
+        let mut outside = 0;
+        let clear = tri.iter().zip(tri_ids).all(|(v, id)| {
+            if on.iter().any(|&i| tet_ids[i] == id) {
+                return true;
+            }
+            if tet_ids.contains(&id) {
+                return false;
+            }
             let d = sub(v, p);
+            outside += 1;
             dot(n, &d) > 1e-10 * scale * (d[0].abs() + d[1].abs() + d[2].abs())
-        })
+        });
+        // (A triangle on the face's own nodes is that face, not apart from it.)
+        clear && outside > 0
     })
 }
 
@@ -472,7 +487,7 @@ impl<'a> Generator<'a> {
                 return true;
             }
             let fp = fnodes.map(|v| &self.points[v as usize]);
-            if separated(&planes, fp) {
+            if separated(&planes, tet_ids, fp, fnodes) {
                 return true;
             }
             if apart(tet, tet_ids, fp, fnodes) {
@@ -896,5 +911,39 @@ impl<'a> Generator<'a> {
             }));
         }
         (points, tets, self.stats)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The float filter agrees with the exact test where it answers: a triangle hinged on an
+    /// edge or a node of the tetrahedron and folded away from it is apart; folded into it, or
+    /// holding the opposite node, or being one of its faces, it is not said to be.
+    #[test]
+    fn separated_allows_shared_nodes_only_on_the_plane_of_their_face() {
+        let (o, x, y, z) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+        let tet = [&o, &x, &y, &z];
+        assert!(orient(&o, &x, &y, &z) > 0.0);
+        let ids = [10, 11, 12, 13];
+        let planes = outward_planes(tet);
+        // Below the face o, x, y (z < 0), hinged on the edge o–x.
+        let below = [0.3, 0.4, -0.2];
+        assert!(separated(&planes, ids, [&o, &x, &below], [10, 11, 99]));
+        assert!(apart(tet, ids, [&o, &x, &below], [10, 11, 99]));
+        // Hinged on o only.
+        let below2 = [0.5, -0.1, -0.3];
+        assert!(separated(&planes, ids, [&o, &below2, &below], [10, 98, 99]));
+        // Folded into the tetrahedron: not apart.
+        let inside = [0.2, 0.2, 0.2];
+        assert!(!separated(&planes, ids, [&o, &x, &inside], [10, 11, 99]));
+        assert!(!apart(tet, ids, [&o, &x, &inside], [10, 11, 99]));
+        // Holding the opposite node z, or being the face o, x, y itself.
+        assert!(!separated(&planes, ids, [&o, &x, &z], [10, 11, 13]));
+        assert!(!separated(&planes, ids, [&o, &y, &x], [10, 12, 11]));
+        // A node on the plane but not shared (another id): not clearly outside.
+        let on_plane = [0.3, 0.3, 0.0];
+        assert!(!separated(&planes, ids, [&o, &x, &on_plane], [10, 11, 99]));
     }
 }
