@@ -22,7 +22,7 @@ use sizing::{Size, SizingField};
 
 use crate::front::{key, Added, Front};
 use crate::metric::Map;
-use crate::predicates::{apart, inward_faces, orient, segment_meets_triangle, tet_holds, P};
+use crate::predicates::{apart, inward_faces, positive, segment_meets_triangle, tet_holds, P};
 use crate::vector::{cross, dist, dot, sub};
 use mesh::quality::mean_ratio;
 
@@ -446,7 +446,7 @@ impl<'a> Generator<'a> {
     /// `near`: a superset of the front faces whose boxes meet the tetrahedron's.
     fn tet_fits(&self, near: &[u32], base_id: u32, base: [u32; 3], q: u32, x: &P) -> bool {
         let [pa, pb, pc] = base.map(|v| self.points[v as usize]);
-        if orient(&pa, &pb, &pc, x) <= 0.0 {
+        if !positive(&pa, &pb, &pc, x) {
             return false;
         }
         let sides = side_faces(base, q);
@@ -676,7 +676,7 @@ impl<'a> Generator<'a> {
                     continue;
                 }
                 let [a, b, c] = f.map(|v| self.points[v as usize]);
-                if orient(&a, &b, &c, x) <= 0.0 {
+                if !positive(&a, &b, &c, x) {
                     return -1.0;
                 }
                 worst = worst.min(mean_ratio([sub(&b, &a), sub(&c, &a), sub(x, &a)]));
@@ -917,6 +917,7 @@ impl<'a> Generator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::predicates::orient;
 
     /// The float filter agrees with the exact test where it answers: a triangle hinged on an
     /// edge or a node of the tetrahedron and folded away from it is apart; folded into it, or

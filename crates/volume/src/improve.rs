@@ -10,7 +10,8 @@
 //! small and too large dihedral angles, which is what solvers feel. A change is taken only when
 //! it raises the worst value of the tetrahedra it touches. Boundary nodes never move and
 //! boundary faces are never swapped, so the boundary stays exactly the surface grid. Every
-//! tetrahedron a change makes is positive by the exact `orient3d`.
+//! tetrahedron a change makes is positive by the exact sign of `orient3d` (settled in floats
+//! where the sign is sure: `predicates::positive`).
 //!
 //! On a stretched field the objective is measured after the metric map (the mean of the four
 //! nodes' tensors, [`quality_in`]), and the grid is first adapted to the metric: edges shorter
@@ -23,7 +24,7 @@
 use sizing::SizingField;
 
 use crate::metric::Tensor;
-use crate::predicates::{orient, P};
+use crate::predicates::{positive, P};
 use crate::vector::{cross, dot, sub};
 
 /// Tetrahedra with a least dihedral sine below this are worked on (sin 35°).
@@ -90,7 +91,7 @@ pub struct ImproveStats {
 /// A and A' the areas of the two faces that meet at the edge. Negative when not positive
 /// (the exact sign decides).
 pub fn quality(a: &P, b: &P, c: &P, d: &P) -> f64 {
-    if orient(a, b, c, d) <= 0.0 {
+    if !positive(a, b, c, d) {
         return -1.0;
     }
     let (ab, ac, ad) = (sub(b, a), sub(c, a), sub(d, a));
@@ -120,7 +121,7 @@ pub fn quality(a: &P, b: &P, c: &P, d: &P) -> f64 {
 /// dihedral angles the tetrahedron has where the metric is Euclidean. With M = I it is
 /// [`quality`].
 pub fn quality_in(a: &P, b: &P, c: &P, d: &P, m: &Tensor) -> f64 {
-    if orient(a, b, c, d) <= 0.0 {
+    if !positive(a, b, c, d) {
         return -1.0;
     }
     let adj = m.adjugate();
@@ -447,13 +448,12 @@ impl<'a> Grid<'a> {
         let e = *tu.iter().find(|v| !f.contains(v)).unwrap();
         // Orient the face so that d is on its positive side.
         let [a, b, c] = f;
-        let (a, b, c) = if orient(
+        let (a, b, c) = if positive(
             &self.points[a as usize],
             &self.points[b as usize],
             &self.points[c as usize],
             &self.points[d as usize],
-        ) > 0.0
-        {
+        ) {
             (a, b, c)
         } else {
             (a, c, b)
@@ -484,7 +484,7 @@ impl<'a> Grid<'a> {
             let o: Vec<u32> = x.iter().copied().filter(|&v| v != a && v != b).collect();
             let (u, v) = (o[0], o[1]);
             let p = |k: u32| &self.points[k as usize];
-            if orient(p(a), p(b), p(u), p(v)) > 0.0 {
+            if positive(p(a), p(b), p(u), p(v)) {
                 next.push((u, v));
             } else {
                 next.push((v, u));
@@ -794,6 +794,7 @@ pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, fiel
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::predicates::orient;
 
     #[test]
     fn quality_is_the_least_dihedral_sine() {

@@ -30,6 +30,33 @@ pub fn orient(a: &P, b: &P, c: &P, d: &P) -> f64 {
     -orient3d(c3(a), c3(b), c3(c), c3(d))
 }
 
+/// Six times the signed volume in floats, (b − a)·((c − a) × (d − a)), with whether its sign
+/// is exact: the rounding of the three differences, the cross and the dot products stays below
+/// 8ε·|b − a|₁|c − a|₁|d − a|₁ (ε = 2⁻⁵³; each product and difference off by at most ε of its
+/// size), so a value beyond [`FILTER`] times that product has the exact sign.
+#[inline]
+pub fn volume6(a: &P, b: &P, c: &P, d: &P) -> (f64, bool) {
+    let (ab, ac, ad) = ([0, 1, 2].map(|k| b[k] - a[k]), [0, 1, 2].map(|k| c[k] - a[k]), [0, 1, 2].map(|k| d[k] - a[k]));
+    let n = [ac[1] * ad[2] - ac[2] * ad[1], ac[2] * ad[0] - ac[0] * ad[2], ac[0] * ad[1] - ac[1] * ad[0]];
+    let v = ab[0] * n[0] + ab[1] * n[1] + ab[2] * n[2];
+    let norm1 = |e: &P| e[0].abs() + e[1].abs() + e[2].abs();
+    (v, v.abs() > FILTER * norm1(&ab) * norm1(&ac) * norm1(&ad))
+}
+
+/// The float filter's bound on a volume's relative rounding: 10⁻¹⁴, about 50× the 8ε that
+/// the rounding reaches at worst.
+pub const FILTER: f64 = 1e-14;
+
+/// [`orient`] is positive: settled by [`volume6`] in floats where its sign is sure, by the
+/// exact predicate otherwise (the same answer either way, at a fraction of the cost).
+#[inline]
+pub fn positive(a: &P, b: &P, c: &P, d: &P) -> bool {
+    match volume6(a, b, c, d) {
+        (v, true) => v > 0.0,
+        _ => orient(a, b, c, d) > 0.0,
+    }
+}
+
 /// The exact sign of [`orient`].
 #[inline]
 pub fn orient_sign(a: &P, b: &P, c: &P, d: &P) -> i8 {
@@ -267,6 +294,28 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(4096))]
+
+        /// The filtered test answers as the exact one: on a lattice (zero volumes throughout),
+        /// and near it (a node moved by a few units in the last place, volumes of either sign
+        /// far below the rounding of the coordinates).
+        #[test]
+        fn positive_is_the_exact_sign(
+            t in proptest::array::uniform4(proptest::array::uniform3(-3i32..=3)),
+            nudge in proptest::array::uniform3(-4i64..=4),
+            scale in prop_oneof![Just(1.0), Just(1e-9), Just(1e9), Just(0.1)],
+            offset in prop_oneof![Just(0.0), Just(1e6), Just(-3.7)],
+        ) {
+            let mut t = t.map(|p| p.map(|x| f64::from(x) * scale + offset));
+            for k in 0..3 {
+                t[3][k] += nudge[k] as f64 * f64::EPSILON * t[3][k].abs().max(f64::MIN_POSITIVE);
+            }
+            let [a, b, c, d] = &t;
+            prop_assert_eq!(positive(a, b, c, d), orient(a, b, c, d) > 0.0);
+            let (v, sure) = volume6(a, b, c, d);
+            if sure {
+                prop_assert_eq!(v > 0.0, orient(a, b, c, d) > 0.0);
+            }
+        }
 
         /// On a small integer lattice (many coplanar and collinear cases, all exact in floats):
         /// whenever `apart` says apart, the full test finds no contact. (Draws that make no
