@@ -57,10 +57,13 @@ pub fn positive(a: &P, b: &P, c: &P, d: &P) -> bool {
     }
 }
 
-/// The exact sign of [`orient`].
+/// The exact sign of [`orient`] (from [`volume6`] where its sign is sure).
 #[inline]
 pub fn orient_sign(a: &P, b: &P, c: &P, d: &P) -> i8 {
-    sign(orient(a, b, c, d))
+    match volume6(a, b, c, d) {
+        (v, true) => sign(v),
+        _ => sign(orient(a, b, c, d)),
+    }
 }
 
 /// The faces of a positive tetrahedron [a, b, c, d], each oriented so that the fourth node is
@@ -159,7 +162,10 @@ fn coplanar_segment_meets(seg: [&P; 2], shared: [bool; 2], tri: [&P; 3]) -> bool
 /// Node x lies in the closed positive tetrahedron `tet` (given by its four points).
 pub fn tet_holds(tet: [&P; 4], x: &P) -> bool {
     let [a, b, c, d] = tet;
-    orient(a, b, c, x) >= 0.0 && orient(a, d, b, x) >= 0.0 && orient(a, c, d, x) >= 0.0 && orient(b, d, c, x) >= 0.0
+    orient_sign(a, b, c, x) >= 0
+        && orient_sign(a, d, b, x) >= 0
+        && orient_sign(a, c, d, x) >= 0
+        && orient_sign(b, d, c, x) >= 0
 }
 
 /// Exact: a plane through a face of one of them leaves the other strictly on its far side but
@@ -311,6 +317,7 @@ mod tests {
             }
             let [a, b, c, d] = &t;
             prop_assert_eq!(positive(a, b, c, d), orient(a, b, c, d) > 0.0);
+            prop_assert_eq!(orient_sign(a, b, c, d), sign(orient(a, b, c, d)));
             let (v, sure) = volume6(a, b, c, d);
             if sure {
                 prop_assert_eq!(v > 0.0, orient(a, b, c, d) > 0.0);
