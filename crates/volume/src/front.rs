@@ -79,8 +79,8 @@ pub struct Front {
 
 /// The tree is built again from the live faces when it holds more entries of faces that left
 /// than this fraction of the live ones (and at least [`REBUILD_LEAST`]): removing an entry from
-/// an R-tree costs a descent and a condensation (rstar: a fifth of the front's time on
-/// sphere-in-box), a bulk load of the live faces a fraction of that per face.
+/// an R-tree costs a descent and a condensation (rstar: 12 % of the run on sphere-in-box), a
+/// bulk load of the live faces a fraction of that per face.
 const REBUILD_DEAD: f64 = 0.25;
 const REBUILD_LEAST: usize = 4096;
 

@@ -32,8 +32,9 @@ pub fn orient(a: &P, b: &P, c: &P, d: &P) -> f64 {
 
 /// Six times the signed volume in floats, (b − a)·((c − a) × (d − a)), with whether its sign
 /// is exact: the rounding of the three differences, the cross and the dot products stays below
-/// 8ε·|b − a|₁|c − a|₁|d − a|₁ (ε = 2⁻⁵³; each product and difference off by at most ε of its
-/// size), so a value beyond [`FILTER`] times that product has the exact sign.
+/// 7ε times the permanent Σ|·| of the determinant's terms (ε = 2⁻⁵³; Shewchuk 1997, the static
+/// bound of `orient3d`'s first stage), which is at most |b − a|₁|c − a|₁|d − a|₁ — so a value
+/// beyond [`FILTER`] times that product has the exact sign.
 #[inline]
 pub fn volume6(a: &P, b: &P, c: &P, d: &P) -> (f64, bool) {
     let (ab, ac, ad) = ([0, 1, 2].map(|k| b[k] - a[k]), [0, 1, 2].map(|k| c[k] - a[k]), [0, 1, 2].map(|k| d[k] - a[k]));
@@ -43,18 +44,15 @@ pub fn volume6(a: &P, b: &P, c: &P, d: &P) -> (f64, bool) {
     (v, v.abs() > FILTER * norm1(&ab) * norm1(&ac) * norm1(&ad))
 }
 
-/// The float filter's bound on a volume's relative rounding: 10⁻¹⁴, about 50× the 8ε that
-/// the rounding reaches at worst.
+/// The float filter's bound on a volume's relative rounding: 10⁻¹⁴ ≈ 90ε, over 12× the 7ε
+/// the rounding can reach.
 pub const FILTER: f64 = 1e-14;
 
 /// [`orient`] is positive: settled by [`volume6`] in floats where its sign is sure, by the
 /// exact predicate otherwise (the same answer either way, at a fraction of the cost).
 #[inline]
 pub fn positive(a: &P, b: &P, c: &P, d: &P) -> bool {
-    match volume6(a, b, c, d) {
-        (v, true) => v > 0.0,
-        _ => orient(a, b, c, d) > 0.0,
-    }
+    orient_sign(a, b, c, d) > 0
 }
 
 /// The exact sign of [`orient`] (from [`volume6`] where its sign is sure).
