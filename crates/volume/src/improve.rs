@@ -24,7 +24,7 @@
 use sizing::SizingField;
 
 use crate::metric::Tensor;
-use crate::predicates::{positive, P};
+use crate::predicates::{positive, positive_volume6, P};
 use crate::vector::{cross, dot, sub};
 
 /// Tetrahedra with a least dihedral sine below this are worked on (sin 35°).
@@ -91,11 +91,8 @@ pub struct ImproveStats {
 /// A and A' the areas of the two faces that meet at the edge. Negative when not positive
 /// (the exact sign decides).
 pub fn quality(a: &P, b: &P, c: &P, d: &P) -> f64 {
-    if !positive(a, b, c, d) {
-        return -1.0;
-    }
+    let Some(v6) = positive_volume6(a, b, c, d) else { return -1.0 }; // 6V
     let (ab, ac, ad) = (sub(b, a), sub(c, a), sub(d, a));
-    let v6 = dot(&ab, &cross(&ac, &ad)); // 6V
     let (bc, bd, cd) = (sub(c, b), sub(d, b), sub(d, c));
     // Squares throughout, one root at the end: f² = |2A|², l² = |e|².
     let area2_sq = |u: &P, w: &P| {
@@ -121,12 +118,10 @@ pub fn quality(a: &P, b: &P, c: &P, d: &P) -> f64 {
 /// dihedral angles the tetrahedron has where the metric is Euclidean. With M = I it is
 /// [`quality`].
 pub fn quality_in(a: &P, b: &P, c: &P, d: &P, m: &Tensor) -> f64 {
-    if !positive(a, b, c, d) {
-        return -1.0;
-    }
+    let Some(v6) = positive_volume6(a, b, c, d) else { return -1.0 };
+    let v6 = v6 * m.det().sqrt();
     let adj = m.adjugate();
     let (ab, ac, ad) = (sub(b, a), sub(c, a), sub(d, a));
-    let v6 = dot(&ab, &cross(&ac, &ad)) * m.det().sqrt();
     let (bc, bd, cd) = (sub(c, b), sub(d, b), sub(d, c));
     let f2 = |u: &P, w: &P| adj.quad(&cross(u, w));
     let (fa, fb, fc, fd) = (f2(&bc, &bd), f2(&ac, &ad), f2(&ab, &ad), f2(&ab, &ac));

@@ -10,6 +10,8 @@
 
 use robust::{orient2d, orient3d, Coord, Coord3D};
 
+use crate::vector::{cross, dot, sub};
+
 /// A point as the predicates take it.
 pub type P = [f64; 3];
 
@@ -36,23 +38,32 @@ pub fn orient(a: &P, b: &P, c: &P, d: &P) -> f64 {
 /// bound of `orient3d`'s first stage), which is at most |b − a|₁|c − a|₁|d − a|₁ — so a value
 /// beyond [`FILTER`] times that product has the exact sign.
 #[inline]
-pub fn volume6(a: &P, b: &P, c: &P, d: &P) -> (f64, bool) {
-    let (ab, ac, ad) = ([0, 1, 2].map(|k| b[k] - a[k]), [0, 1, 2].map(|k| c[k] - a[k]), [0, 1, 2].map(|k| d[k] - a[k]));
-    let n = [ac[1] * ad[2] - ac[2] * ad[1], ac[2] * ad[0] - ac[0] * ad[2], ac[0] * ad[1] - ac[1] * ad[0]];
-    let v = ab[0] * n[0] + ab[1] * n[1] + ab[2] * n[2];
+fn volume6(a: &P, b: &P, c: &P, d: &P) -> (f64, bool) {
+    let (ab, ac, ad) = (sub(b, a), sub(c, a), sub(d, a));
+    let v = dot(&ab, &cross(&ac, &ad));
     let norm1 = |e: &P| e[0].abs() + e[1].abs() + e[2].abs();
     (v, v.abs() > FILTER * norm1(&ab) * norm1(&ac) * norm1(&ad))
 }
 
 /// The float filter's bound on a volume's relative rounding: 10⁻¹⁴ ≈ 90ε, over 12× the 7ε
 /// the rounding can reach.
-pub const FILTER: f64 = 1e-14;
+const FILTER: f64 = 1e-14;
 
 /// [`orient`] is positive: settled by [`volume6`] in floats where its sign is sure, by the
 /// exact predicate otherwise (the same answer either way, at a fraction of the cost).
 #[inline]
 pub fn positive(a: &P, b: &P, c: &P, d: &P) -> bool {
     orient_sign(a, b, c, d) > 0
+}
+
+/// The float six-fold volume (b − a)·((c − a) × (d − a)) when [`orient`] is positive (the
+/// exact sign decides), else `None`: for measures that need the volume after the test.
+#[inline]
+pub fn positive_volume6(a: &P, b: &P, c: &P, d: &P) -> Option<f64> {
+    match volume6(a, b, c, d) {
+        (v, true) => (v > 0.0).then_some(v),
+        (v, false) => (orient(a, b, c, d) > 0.0).then_some(v),
+    }
 }
 
 /// The exact sign of [`orient`] (from [`volume6`] where its sign is sure).
@@ -316,6 +327,7 @@ mod tests {
             let [a, b, c, d] = &t;
             prop_assert_eq!(positive(a, b, c, d), orient(a, b, c, d) > 0.0);
             prop_assert_eq!(orient_sign(a, b, c, d), sign(orient(a, b, c, d)));
+            prop_assert_eq!(positive_volume6(a, b, c, d).is_some(), orient(a, b, c, d) > 0.0);
             let (v, sure) = volume6(a, b, c, d);
             if sure {
                 prop_assert_eq!(v > 0.0, orient(a, b, c, d) > 0.0);
