@@ -569,7 +569,8 @@ fn a_hole_across_the_seam_of_a_periodic_surface() {
     // The same hole centred away from the seam and across it must remove the same area.
     let away = cylinder_with_hole(PI);
     let across = cylinder_with_hole(0.0);
-    assert!(rel(across, away) < 1e-8, "{across} vs {away}");
+    // (4·10⁻¹³ measured; 10⁻⁸ while the refinement shared its tolerance piece by piece.)
+    assert!(rel(across, away) < 1e-11, "{across} vs {away}");
     // A circle of radius 0.5 (= 2 × 0.25 rad of arc, and 0.5 in z) on the unrolled side: the
     // polygon of 100 sides removes its area to ~7e-4 (2π²/3n²).
     let full = 2.0 * PI * 2.0 * 3.0;

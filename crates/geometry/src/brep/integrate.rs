@@ -7,7 +7,8 @@
 //! ```
 //!
 //! (Green: ∮ M dv = ∬ ∂M/∂u). The inner integral runs knot span by knot span with Gauss–Legendre
-//! rules; the outer one follows each trimming curve with adaptive quadrature. With the integrand
+//! rules; the outer one follows each trimming curve with globally adaptive quadrature (the piece
+//! of largest error bisected first, one tolerance for the whole boundary). With the integrand
 //! |S_u × S_v| this is the face's area, exact up to quadrature error (≈1e-10 relative) for any trim.
 //! When the u direction has more knot spans than v, the roles swap (∬ f = −∮ G du).
 //! Area, enclosed-volume term and vector area come out of one pass, on the surface moved to its
@@ -80,16 +81,22 @@ fn gauss_pair(a: f64, b: f64, f: &mut dyn FnMut(f64) -> Pair) -> Pair {
 }
 
 /// Surface evaluations one face's refinement may spend (a garbled face's integrand may never
-/// meet the tolerance). The shared files' faces need up to 280 k; a hole of 100 segments across
-/// a cylinder's seam (the IGES tests) 8.3 M. About 3 s at worst (a garbled fuzz input: 3.1 s),
-/// the same bound as the 16 384 bisections it replaces.
-const MAX_EVALUATIONS: u64 = 1 << 24;
+/// meet the tolerance): the refinement stops there with what it has, the error spread evenly by
+/// the global queue. A hole of 100 segments across a cylinder's seam (the IGES tests) reaches
+/// 4·10⁻¹³ with it; the shared files' faces need at most 205 k. About 0.6 s at worst.
+const MAX_EVALUATIONS: u64 = 1 << 21;
 
 /// Boundary pieces (spans of the trimming curves) one face is integrated over, and knot spans
-/// one inner integral crosses: beyond these, every k-th break is kept (the shared files' faces
-/// have at most 708 pieces; a garbled curve may claim tens of thousands of knots).
-const MAX_PIECES: usize = 1024;
+/// one inner integral crosses: beyond these, every k-th break is kept. Real files stay below
+/// (the shared files' faces have at most 708 pieces, the seam test's 1 605); a garbled curve
+/// may claim tens of thousands of knots, and each piece costs a first estimate outside the
+/// refinement's budget.
+const MAX_PIECES: usize = 2048;
 const MAX_INNER_SPANS: usize = 256;
+
+/// Bisections of one boundary piece at most: below 2⁻³⁰ of its length a piece is not split
+/// again (its integrand is not smooth there at any scale).
+const MAX_DEPTH: u8 = 30;
 
 /// Every k-th of `breaks` so that at most `max` are left.
 fn thinned(breaks: Vec<f64>, max: usize) -> Vec<f64> {
@@ -100,28 +107,105 @@ fn thinned(breaks: Vec<f64>, max: usize) -> Vec<f64> {
     breaks.into_iter().step_by(k).collect()
 }
 
-/// Adaptive bisection until both components agree between levels within `tol`, at most
-/// `depth` levels deep and until `spent` reaches [`MAX_EVALUATIONS`].
-fn adaptive_pair(
+/// One interval of a boundary piece under refinement: its halves' sum (the value) and the
+/// difference from the rule over the whole interval (the error estimate).
+struct Interval {
+    curve: usize,
     a: f64,
     b: f64,
-    whole: Pair,
-    f: &mut dyn FnMut(f64) -> Pair,
+    depth: u8,
+    /// G(a, m) and G(m, b): the rules over the halves, kept for the children.
+    halves: [Pair; 2],
+    error: Pair,
+}
+
+impl Interval {
+    fn value(&self) -> Pair {
+        add(self.halves[0], self.halves[1])
+    }
+}
+
+/// Globally adaptive quadrature (as QUADPACK's QAG, with the 8-point Gauss rule on each half
+/// against the rule on the whole as the error estimate): the interval of largest error,
+/// relative to each component's tolerance, is bisected until the estimates' sum is within
+/// `tol` for every component, or the budget of [`MAX_EVALUATIONS`] is spent. One tolerance
+/// for the whole boundary, spent where the error is: with a share of it per piece, refined
+/// depth first, the seam test's faces took 2²⁴ evaluations to agree to 10⁻⁸; this way 2²¹
+/// give 4·10⁻¹³, and a budget that runs out leaves the error even, not the last pieces
+/// unrefined.
+fn adaptive_sum(
+    initial: Vec<(usize, f64, f64, Pair)>,
+    f: &mut dyn FnMut(usize, f64) -> Pair,
     tol: Pair,
-    depth: u32,
     spent: &Cell<u64>,
 ) -> Pair {
-    let m = 0.5 * (a + b);
-    let left = gauss_pair(a, m, f);
-    let right = gauss_pair(m, b, f);
-    let both = add(left, right);
-    let converged = (0..K).all(|k| (both[k] - whole[k]).abs() <= tol[k]);
-    // A non-finite integrand cannot converge: stop refining (the face is reported by its area).
-    if depth == 0 || spent.get() > MAX_EVALUATIONS || converged || !both.iter().all(|v| v.is_finite()) {
-        return both;
+    let split = |curve: usize, a: f64, b: f64, whole: Pair, depth: u8, f: &mut dyn FnMut(usize, f64) -> Pair| {
+        let m = 0.5 * (a + b);
+        let halves = [gauss_pair(a, m, &mut |t| f(curve, t)), gauss_pair(m, b, &mut |t| f(curve, t))];
+        let sum = add(halves[0], halves[1]);
+        let error = std::array::from_fn(|k| {
+            let e = (sum[k] - whole[k]).abs();
+            // A non-finite integrand cannot converge: the piece is not refined (the face is
+            // reported by its area).
+            if e.is_finite() && depth < MAX_DEPTH {
+                e
+            } else {
+                0.0
+            }
+        });
+        Interval { curve, a, b, depth, halves, error }
+    };
+    // The priority of an interval: its largest error relative to the component's tolerance.
+    let weight = |e: &Pair| (0..K).map(|k| e[k] / tol[k]).fold(0.0, f64::max);
+    let mut intervals: Vec<Interval> = Vec::with_capacity(initial.len());
+    let mut queue = std::collections::BinaryHeap::new();
+    let mut total_error = [0.0; K];
+    for (curve, a, b, whole) in initial {
+        let i = split(curve, a, b, whole, 0, f);
+        total_error = add(total_error, i.error);
+        queue.push((Priority(weight(&i.error)), std::cmp::Reverse(intervals.len())));
+        intervals.push(i);
     }
-    let half = tol.map(|t| 0.5 * t);
-    add(adaptive_pair(a, m, left, f, half, depth - 1, spent), adaptive_pair(m, b, right, f, half, depth - 1, spent))
+    let mut leaf = vec![true; intervals.len()];
+    while (0..K).any(|k| total_error[k] > tol[k]) && spent.get() <= MAX_EVALUATIONS {
+        let Some((Priority(w), std::cmp::Reverse(worst))) = queue.pop() else { break };
+        if !(w > 0.0) {
+            break;
+        }
+        let (curve, a, b, depth, halves, error) = {
+            let i = &intervals[worst];
+            (i.curve, i.a, i.b, i.depth, i.halves, i.error)
+        };
+        leaf[worst] = false;
+        let m = 0.5 * (a + b);
+        total_error = add(total_error, error.map(|e| -e));
+        for (x0, x1, whole) in [(a, m, halves[0]), (m, b, halves[1])] {
+            let child = split(curve, x0, x1, whole, depth + 1, f);
+            total_error = add(total_error, child.error);
+            queue.push((Priority(weight(&child.error)), std::cmp::Reverse(intervals.len())));
+            intervals.push(child);
+            leaf.push(true);
+        }
+    }
+    intervals.iter().zip(&leaf).filter(|(_, &l)| l).fold([0.0; K], |s, (i, _)| add(s, i.value()))
+}
+
+/// A total order on the error weights (finite by construction), for the queue.
+#[derive(Clone, Copy, PartialEq)]
+struct Priority(f64);
+
+impl Eq for Priority {}
+
+impl PartialOrd for Priority {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Priority {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
 }
 
 /// The integrals of `f` over the trimmed domain; `size` is the face's extent (it scales the
@@ -184,12 +268,12 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
             }
         }
     }
-    let mut pieces: Vec<(&crate::nurbs::Curve, f64, f64, Pair)> = Vec::new();
+    let mut pieces: Vec<(usize, f64, f64, Pair)> = Vec::new();
     let mut scale = [0.0f64; K];
     let curves: Vec<&crate::nurbs::Curve> =
         loops.iter().flat_map(|lp| lp.coedges.iter().map(|ce| &ce.pcurve)).chain(gaps.iter()).collect();
     let curve_count = curves.len().max(1);
-    for c in curves {
+    for (i, c) in curves.iter().enumerate() {
         let (t0, t1) = c.range();
         let mut cuts = vec![t0];
         cuts.extend(thinned(c.breaks(), (MAX_PIECES / curve_count).max(1)));
@@ -199,22 +283,17 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
             for k in 0..K {
                 scale[k] += est[k].abs();
             }
-            pieces.push((c, w[0], w[1], est));
+            pieces.push((i, w[0], w[1], est));
         }
     }
-    // The error budget is shared among the pieces.
-    let share = 1e-12 / pieces.len().max(1) as f64;
     // Each component to its own scale, but the volume term (about the face's centre) at least
     // to area × size and the vector area at least to the area: those may cancel to nothing,
     // and rounding then sets their digits, not the quadrature.
     let floor = [0.0, scale[0] * size, scale[0], scale[0], scale[0]];
-    let tol: Pair = std::array::from_fn(|k| share * scale[k].max(floor[k]).max(1e-300));
-    let mut total = [0.0; K];
+    let tol: Pair = std::array::from_fn(|k| 1e-12 * scale[k].max(floor[k]).max(1e-300));
+    // The refinement's budget counts from here (the first estimates are bounded by the pieces).
     spent.set(0);
-    for (c, a, b, est) in pieces {
-        total = add(total, adaptive_pair(a, b, est, &mut |t| outer(c, t), tol, 14, &spent));
-    }
-    total
+    adaptive_sum(pieces, &mut |i, t| outer(curves[i], t), tol, &spent)
 }
 
 #[cfg(test)]
@@ -232,6 +311,36 @@ mod tests {
         assert_eq!(t[0], 0.0);
         assert!(t.windows(2).all(|w| w[1] - w[0] == 10.0));
         assert_eq!(thinned(b[..100].to_vec(), 1024).len(), 100);
+    }
+
+    /// ∫₋₁¹ √|t| dt = 4/3 over 3 000 pieces, the singular one in the middle: the global queue
+    /// refines there alone, past the 14 levels a piece could take before, and meets the
+    /// tolerance (the other components, polynomials, are exact after the first split).
+    #[test]
+    fn global_refinement_spends_where_the_error_is() {
+        let n = 3000;
+        let calls = Cell::new(0u64);
+        let f = |t: f64| -> Pair { [t.abs().sqrt(), 0.0, 1.0, t, t * t] };
+        let pieces: Vec<(usize, f64, f64, Pair)> = (0..n)
+            .map(|i| {
+                let (a, b) = (-1.0 + 2.0 * i as f64 / n as f64, -1.0 + 2.0 * (i + 1) as f64 / n as f64);
+                (0, a, b, gauss_pair(a, b, &mut |t| f(t)))
+            })
+            .collect();
+        let tol = [1e-12; K];
+        let r = adaptive_sum(
+            pieces,
+            &mut |_, t| {
+                calls.set(calls.get() + 1);
+                f(t)
+            },
+            tol,
+            &calls,
+        );
+        assert!((r[0] - 4.0 / 3.0).abs() < 1e-12, "{}", r[0] - 4.0 / 3.0);
+        assert!((r[2] - 2.0).abs() < 1e-13 && r[3].abs() < 1e-13 && (r[4] - 2.0 / 3.0).abs() < 1e-13, "{r:?}");
+        // The first split of every piece (3 000 × 16), then the singular piece's refinement.
+        assert!(calls.get() < 3000 * 16 + 2_000, "{} evaluations", calls.get());
     }
 
     /// The unit square of a plane, its bottom side a polyline of 20 000 segments (a trimming
@@ -265,9 +374,9 @@ mod tests {
             [n.norm(), 0.0, n.x, n.y, n.z]
         });
         assert!((r[0] - 1.0).abs() < 1e-9, "area {}", r[0]);
-        // First estimates: at most MAX_PIECES + 3 pieces × 8 points × one span's 16 points;
-        // then the refinement's budget.
-        let bound = (MAX_PIECES as u64 + 3) * 8 * 16 + MAX_EVALUATIONS + 64 * 16;
+        // First estimates and their first split: at most MAX_PIECES + 3 pieces × (8 + 16)
+        // points × one span's 16 points; then the refinement's budget.
+        let bound = (MAX_PIECES as u64 + 3) * 24 * 16 + MAX_EVALUATIONS + 64 * 16;
         assert!(calls.get() <= bound, "{} evaluations", calls.get());
     }
 }
