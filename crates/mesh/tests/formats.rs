@@ -4,8 +4,6 @@
 //! the same tagged triangles — and its volume the cube's, 1. Broken files are refused with
 //! the line (text formats) and what is wrong.
 
-use std::path::PathBuf;
-
 use mesh::format::{self, Format, NAMES};
 use mesh::{Point3, SurfaceMesh, Tag, VolumeMesh};
 
@@ -71,11 +69,8 @@ fn tagged(grid: &VolumeMesh) -> Vec<(String, [u32; 3])> {
     v
 }
 
-fn folder(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sourcegrid-formats-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn folder(name: &str) -> testdata::Scratch {
+    testdata::Scratch::new(&format!("formats-{name}"))
 }
 
 #[test]

@@ -62,17 +62,11 @@ fn inspect_of_a_case_gives_its_primitives_and_tags() {
 
 #[test]
 fn every_example_runs_the_geometry_stage() {
+    let out_dir = testdata::Scratch::new("examples");
     for entry in std::fs::read_dir(root().join("examples")).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "toml") {
-            let out = bin()
-                .arg("mesh")
-                .arg(&p)
-                .arg("--surface-only")
-                .arg("-o")
-                .arg(std::env::temp_dir().join("sourcegrid-test-out"))
-                .output()
-                .unwrap();
+            let out = bin().arg("mesh").arg(&p).arg("--surface-only").arg("-o").arg(&out_dir).output().unwrap();
             let err = String::from_utf8_lossy(&out.stderr);
             assert!(out.status.success(), "{}: {err}", p.display());
             assert!(err.contains("closed"), "{err}");
@@ -84,8 +78,7 @@ fn every_example_runs_the_geometry_stage() {
 /// Run `args` on a case file holding `text`; expect exit status 2 and a message with
 /// `file:line:` and every one of `wants`.
 fn refused(text: &str, line: usize, wants: &[&str]) {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-bad-{}-{}", std::process::id(), line));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testdata::Scratch::new(&format!("bad-{}", line));
     let path = dir.join(format!("case{}.toml", wants.join("").len()));
     std::fs::write(&path, text).unwrap();
     let out = bin().arg("inspect").arg(&path).output().unwrap();
@@ -189,8 +182,7 @@ fn bad_case_files_name_the_line_and_the_key() {
 
 #[test]
 fn bad_iges_files_are_refused_naming_the_line() {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-bad-iges-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testdata::Scratch::new("bad-iges");
     let good = std::fs::read_to_string(shared("sphere-rational.igs")).unwrap();
     let lines: Vec<&str> = good.lines().collect();
     let truncated = dir.join("truncated.igs");

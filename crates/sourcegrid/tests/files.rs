@@ -45,8 +45,7 @@ fn close(a: &Value, b: &Value, tolerance: f64) -> bool {
 
 #[test]
 fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-files-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = testdata::Scratch::new("files");
     let rep = mesh_every_format(&dir);
     assert_eq!(rep["valid"], true);
     let out = dir.join("out");
@@ -134,9 +133,7 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
 
 #[test]
 fn check_measures_a_grid_from_gmsh_against_a_case() {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-peer-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testdata::Scratch::new("peer");
     let grid = dir.join("peer.msh");
     let binary = dir.join("peer-binary.msh");
     python("make_gmsh_grid.py", &[grid.as_os_str(), "0.4".as_ref(), binary.as_os_str()]);
@@ -185,8 +182,7 @@ fn check_measures_a_grid_from_gmsh_against_a_case() {
 
 #[test]
 fn a_broken_grid_file_is_bad_input_with_its_line() {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-broken-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testdata::Scratch::new("broken");
     let p = dir.join("broken.ugrid");
     std::fs::write(&p, "3 1 0 0 0 0 0\n0 0 0\n1 0 zero\n0 1 0\n1 2 3\n1\n").unwrap();
     let out = bin().arg("check").arg(&p).output().unwrap();
@@ -200,8 +196,7 @@ fn a_broken_grid_file_is_bad_input_with_its_line() {
 
 #[test]
 fn one_and_two_threads_give_byte_identical_files() {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-threads-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = testdata::Scratch::new("threads");
     mesh_every_format(&dir);
     let case = dir.join("ball.toml");
     let mut seen = Vec::new();

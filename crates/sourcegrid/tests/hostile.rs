@@ -50,11 +50,8 @@ fn refused(args: &[&std::ffi::OsStr], file: &Path, line: Option<usize>) -> Run {
     r
 }
 
-fn folder(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sourcegrid-hostile-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn folder(name: &str) -> testdata::Scratch {
+    testdata::Scratch::new(&format!("hostile-{name}"))
 }
 
 #[test]

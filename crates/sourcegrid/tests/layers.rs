@@ -7,13 +7,10 @@ mod common;
 
 use common::bin;
 use serde_json::Value;
-use std::path::PathBuf;
 
 /// Mesh a case text in a fresh folder; the folder and the report.
-fn mesh(name: &str, text: &str) -> (PathBuf, Value) {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-layers-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+fn mesh(name: &str, text: &str) -> (testdata::Scratch, Value) {
+    let dir = testdata::Scratch::new(&format!("layers-{name}"));
     let case = dir.join(format!("{name}.toml"));
     std::fs::write(&case, text).unwrap();
     let out = bin().arg("mesh").arg(&case).arg("-o").arg(&dir).output().unwrap();
@@ -285,9 +282,7 @@ fn half_model(dir: &std::path::Path, name: &str, body: Vec<geometry::brep::RawFa
 /// plane (the plane triangulated again, quadrilateral sides on it, every column of a node on
 /// the plane staying in it).
 fn half_model_case(name: &str, body: Vec<geometry::brep::RawFace>, base: geometry::Curve, exact: f64) {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-layers-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testdata::Scratch::new(&format!("layers-{name}"));
     let text = half_model(&dir, name, body, base);
     let case = dir.join(format!("{name}.toml"));
     std::fs::write(&case, text).unwrap();
@@ -384,9 +379,7 @@ fn layered_files_are_the_same_on_one_and_two_threads() {
     // Layers, the plane triangulated again around their feet, the inviscid front: byte-identical
     // files whatever the thread count.
     use geometry::{Curve, Point3, Surface, Vector3};
-    let dir = std::env::temp_dir().join(format!("sourcegrid-layers-threads-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testdata::Scratch::new("layers-threads");
     let arc = Curve::arc(Point3::origin(), Vector3::x(), Vector3::z(), 1.0, 0.0, std::f64::consts::FRAC_PI_2).unwrap();
     let dome = Surface::revolve(&arc, &Point3::origin(), &Vector3::z(), 2.0 * std::f64::consts::PI).unwrap();
     let body = vec![geometry::brep::RawFace::untrimmed(dome, 0, "sphere", "hemisphere".into())];

@@ -9,10 +9,8 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sourcegrid"))
 }
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sourcegrid-size-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn dir(name: &str) -> testdata::Scratch {
+    testdata::Scratch::new(&format!("size-{name}"))
 }
 
 const HEADER: &str = "x,y,z,spacing,secondary_spacing,dx,dy,dz,m11,m12,m13,m22,m23,m33";

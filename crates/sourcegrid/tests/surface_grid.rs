@@ -8,8 +8,7 @@ use common::{bin, root};
 
 #[test]
 fn surface_files_read_back_by_meshio() {
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-surface-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
+    let out_dir = testdata::Scratch::new("surface");
     let case_text = std::fs::read_to_string(root().join("examples/sphere-in-box.toml"))
         .unwrap()
         .replace("formats = [\"ugrid\", \"vtu\"]", "formats = [\"ugrid\", \"vtu\", \"stl\"]");
@@ -72,9 +71,7 @@ fn surface_files_read_back_by_meshio() {
 /// √3/4·hH: H = 6h where the stretched source decides, less near the plate's isotropic sides).
 #[test]
 fn rippled_surface_is_refined_across_the_crests_only() {
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-ripple-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
-    std::fs::create_dir_all(&out_dir).unwrap();
+    let out_dir = testdata::Scratch::new("ripple");
     std::fs::copy(root().join("examples/ripple.igs"), out_dir.join("ripple.igs")).unwrap();
     let text = std::fs::read_to_string(root().join("examples/ripple.toml")).unwrap();
     let plain = text.replace("stretch = { ratio = 6.0, along = \"v\" }", "");

@@ -10,10 +10,8 @@ use common::{bin, root};
 /// `sourcegrid mesh` on `examples/NAME.toml` (its IGES copied beside it) with the case text
 /// changed by `edits` (each must apply, so that a changed example fails here, not silently):
 /// the output folder and the report, which must say valid.
-fn mesh_example(name: &str, edits: &[(&str, &str)]) -> (std::path::PathBuf, serde_json::Value) {
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
-    std::fs::create_dir_all(&out_dir).unwrap();
+fn mesh_example(name: &str, edits: &[(&str, &str)]) -> (testdata::Scratch, serde_json::Value) {
+    let out_dir = testdata::Scratch::new(name);
     std::fs::copy(root().join(format!("examples/{name}.igs")), out_dir.join(format!("{name}.igs"))).unwrap();
     let mut text = std::fs::read_to_string(root().join(format!("examples/{name}.toml"))).unwrap();
     for (from, to) in edits {
@@ -42,8 +40,7 @@ fn read_back(file: &std::path::Path, report: &serde_json::Value) -> serde_json::
 
 #[test]
 fn volume_files_read_back_by_meshio() {
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-volume-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
+    let out_dir = testdata::Scratch::new("volume");
     // The sphere-in-box example, coarser (Δs₀ 0.2 on the sphere, Γ 0.3) to keep the test short.
     let case_text = std::fs::read_to_string(root().join("examples/sphere-in-box.toml"))
         .unwrap()
@@ -100,9 +97,7 @@ fn volume_files_read_back_by_meshio() {
 fn onera_m6_in_its_far_field() {
     // The shared ONERA M6 IGES (wing, symmetry plane, far-field half sphere of radius 100) with
     // the example's tags and sources, coarser (θ = 20°, Γ = 0.3) to keep the test short.
-    let out_dir = std::env::temp_dir().join(format!("sourcegrid-m6-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out_dir);
-    std::fs::create_dir_all(&out_dir).unwrap();
+    let out_dir = testdata::Scratch::new("m6");
     let iges = testdata::shared_geometry("onera-m6-sharp-te.igs");
     let case_text = std::fs::read_to_string(root().join("examples/onera-m6.toml"))
         .unwrap()
@@ -289,9 +284,7 @@ fn wing_body_with_mach_angle_sources() {
 /// and two.
 #[test]
 fn a_stretched_cone_source_in_free_space() {
-    let dir = std::env::temp_dir().join(format!("sourcegrid-fig10-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testdata::Scratch::new("fig10");
     let case = |stretch: &str| {
         format!(
             "[geometry]\nfarfield = {{ kind = \"box\", min = [-3, -5, -5], max = [15, 5, 5], tag = \"farfield\" }}\n\
