@@ -122,6 +122,11 @@ impl Front {
         self.live == 0
     }
 
+    /// The faces on the front now, in the order they joined it.
+    pub fn live(&self) -> impl Iterator<Item = &Face> {
+        self.faces.iter().filter(|f| f.alive)
+    }
+
     /// Face `id`.
     pub fn face(&self, id: u32) -> &Face {
         &self.faces[id as usize]

@@ -20,6 +20,8 @@
 
 use sizing::{Size, SizingField};
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use crate::front::{key, Added, Front};
 use crate::metric::Map;
 use crate::predicates::{apart, inward_faces, positive, segment_meets_triangle, tet_holds, P};
@@ -128,6 +130,10 @@ pub struct Generator<'a> {
     reopened: Vec<(P, f64, u8)>,
     pub(crate) stats: FrontStats,
     near: Vec<u32>,
+    /// The half-space this generator keeps to, when the front is decomposed ([`decomposed`]).
+    side: Option<Side>,
+    /// The face under way was deferred: its query reaches past `side`.
+    deferred: bool,
     cand: Vec<(f64, u32)>,
     /// `seen[v] == stamp`: node v is already a candidate of the current attempt.
     seen: Vec<u32>,
@@ -210,6 +216,56 @@ fn separated(planes: &[(P, P); 4], tet_ids: [u32; 4], tri: [&P; 3], tri_ids: [u3
     })
 }
 
+/// A half-space x_axis < plane (`below`) or x_axis > plane: a generator of a decomposed front
+/// advances only the faces whose whole query box — every face, node and new point its step
+/// could meet — lies strictly inside it, so that two generators on the two sides never see
+/// each other's faces or nodes.
+#[derive(Clone, Copy, Debug)]
+struct Side {
+    axis: usize,
+    plane: f64,
+    below: bool,
+}
+
+impl Side {
+    fn holds(&self, lo: &P, hi: &P) -> bool {
+        if self.below {
+            hi[self.axis] < self.plane
+        } else {
+            lo[self.axis] > self.plane
+        }
+    }
+}
+
+/// Fronts of at least this many faces are decomposed ([`decomposed`]); smaller ones run as one.
+pub const DECOMPOSE_FACES: usize = 4096;
+
+/// The advancing front from boundary triangles `faces` (unmeshed side positive) on `points`,
+/// decomposed while the front has at least `min_faces` faces ([`Generator::split_run`]: two
+/// halves advanced apart, in parallel, up to the slab between them), then finished as one
+/// (with closure). Each half's run depends only on its faces, so the grid is the same whatever
+/// the number of threads. `progress(tetrahedra, open faces)` is called now and then.
+pub fn decomposed<'a>(
+    points: Vec<P>,
+    faces: &[[u32; 3]],
+    field: &'a SizingField,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    max_tetrahedra: usize,
+    min_faces: usize,
+) -> Result<Generator<'a>, FrontError> {
+    let mut g = Generator::new(points, faces, field);
+    while g.front.len() >= min_faces.max(2) {
+        let (made, open) = (g.stats.made, g.front.len());
+        g.split_run(progress, max_tetrahedra)?;
+        // A slab thinner than the steps' reach: the halves could take little of it.
+        if 4 * (g.stats.made - made) < open {
+            break;
+        }
+    }
+    g.run_limited(progress, max_tetrahedra)?;
+    Ok(g)
+}
+
 /// The faces opposite the base, as they join the front: [a, b, q], [b, c, q], [c, a, q].
 #[inline]
 fn side_faces([a, b, c]: [u32; 3], q: u32) -> [[u32; 3]; 3] {
@@ -239,6 +295,8 @@ impl<'a> Generator<'a> {
             cand: Vec::new(),
             seen: vec![0; n],
             stamp: 0,
+            side: None,
+            deferred: false,
         };
         if !field.is_anisotropic() {
             use rayon::prelude::*;
@@ -248,6 +306,123 @@ impl<'a> Generator<'a> {
             g.front.add(*f, 0, &g.points);
         }
         g
+    }
+
+    /// Advance the front in two halves apart: the plane through the median of the live faces'
+    /// centroids, across the axis along which they spread most, splits it; each half (the
+    /// faces that reach its side; a face across the plane goes to both) is advanced by its own
+    /// generator on a copy of the nodes, in parallel, taking only the steps whose query lies
+    /// strictly on its side ([`Side`]), so the two never meet. Their nodes and tetrahedra are
+    /// then appended to this one's (the first half's new nodes, then the second's) and the
+    /// front becomes the faces both left, each once: the slab between the halves.
+    pub fn split_run(
+        &mut self,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        max_tetrahedra: usize,
+    ) -> Result<(), FrontError> {
+        let faces: Vec<([u32; 3], u8)> = self.front.live().map(|f| (f.nodes, f.class)).collect();
+        let centres: Vec<P> = faces
+            .iter()
+            .map(|(f, _)| [0, 1, 2].map(|k| f.iter().map(|&v| self.points[v as usize][k]).sum::<f64>() / 3.0))
+            .collect();
+        let n = centres.len() as f64;
+        let spread = |k: usize| {
+            let mean = centres.iter().map(|c| c[k]).sum::<f64>() / n;
+            centres.iter().map(|c| (c[k] - mean) * (c[k] - mean)).sum::<f64>()
+        };
+        let axis = (0..3).fold(0, |best, k| if spread(k) > spread(best) { k } else { best });
+        let mut along: Vec<f64> = centres.iter().map(|c| c[axis]).collect();
+        let mid = along.len() / 2;
+        let plane = *along.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let points = &self.points;
+        let reaches = |f: &[u32; 3], below: bool| {
+            f.iter().any(|&v| if below { points[v as usize][axis] <= plane } else { points[v as usize][axis] >= plane })
+        };
+        let part = |below: bool| -> Generator<'a> {
+            let n = points.len();
+            let mut g = Generator {
+                points: points.clone(),
+                tets: Vec::new(),
+                ball: vec![Vec::new(); n],
+                spacing: self.spacing.clone(),
+                front: Front::default(),
+                field: self.field,
+                reopened: Vec::new(),
+                stats: FrontStats::default(),
+                near: Vec::new(),
+                cand: Vec::new(),
+                seen: vec![0; n],
+                stamp: 0,
+                side: Some(Side { axis, plane, below }),
+                deferred: false,
+            };
+            for (f, class) in faces.iter().filter(|(f, _)| reaches(f, below)) {
+                g.front.add(*f, *class, &g.points);
+            }
+            g
+        };
+        let (mut a, mut b) = (part(true), part(false));
+        // Progress of the two together.
+        let base = self.stats.made - self.stats.removed;
+        let made = [AtomicUsize::new(0), AtomicUsize::new(0)];
+        let open = [AtomicUsize::new(0), AtomicUsize::new(0)];
+        let report = |k: usize, m: usize, o: usize| {
+            made[k].store(m, Ordering::Relaxed);
+            open[k].store(o, Ordering::Relaxed);
+            progress(
+                base + made[0].load(Ordering::Relaxed) + made[1].load(Ordering::Relaxed),
+                open[0].load(Ordering::Relaxed) + open[1].load(Ordering::Relaxed),
+            );
+        };
+        let limit = max_tetrahedra.saturating_sub(base);
+        let (ra, rb) = rayon::join(
+            || a.run_limited(&|m, o| report(0, m, o), limit),
+            || b.run_limited(&|m, o| report(1, m, o), limit),
+        );
+        ra?;
+        rb?;
+        if a.stats.made + b.stats.made > limit {
+            return Err(FrontError::TooLarge { limit: max_tetrahedra });
+        }
+        let n = self.points.len();
+        let offset = (a.points.len() - n) as u32;
+        self.points.extend_from_slice(&a.points[n..]);
+        self.points.extend_from_slice(&b.points[n..]);
+        if !self.spacing.is_empty() {
+            self.spacing.extend_from_slice(&a.spacing[n..]);
+            self.spacing.extend_from_slice(&b.spacing[n..]);
+        }
+        self.seen.resize(self.points.len(), 0);
+        self.ball.resize(self.points.len(), Vec::new());
+        for (part, shift) in [(&a, 0), (&b, offset)] {
+            for t in &part.tets {
+                let t = t.map(|v| if (v as usize) < n { v } else { v + shift });
+                let id = self.tets.len() as u32;
+                for v in t {
+                    self.ball[v as usize].push(id);
+                }
+                self.tets.push(t);
+            }
+            let s = &part.stats;
+            self.stats.made += s.made;
+            self.stats.connected += s.connected;
+            self.stats.demoted += s.demoted;
+        }
+        let left: Vec<([u32; 3], u8)> = a
+            .front
+            .live()
+            .map(|f| (f.nodes, f.class))
+            .chain(b.front.live().map(|f| (f.nodes.map(|v| if (v as usize) < n { v } else { v + offset }), f.class)))
+            .collect();
+        self.front = Front::default();
+        for (nodes, class) in left {
+            // A face across the plane was given to both halves and left by both.
+            if self.front.find(nodes).is_some_and(|id| same_turn(self.front.face(id).nodes, nodes)) {
+                continue;
+            }
+            self.front.add(nodes, class, &self.points);
+        }
+        Ok(())
     }
 
     /// Run until the front is empty. `progress(tetrahedra, open faces)` is called now and then.
@@ -268,12 +443,20 @@ impl<'a> Generator<'a> {
                 }
             }
             let f = *self.front.face(id);
+            self.deferred = false;
             if self.advance(id, f.nodes, f.class as usize) {
+                continue;
+            }
+            if self.deferred {
+                // It stays on the front, out of the queue: the merged run takes it.
                 continue;
             }
             if (f.class as usize) + 1 < CLASSES.len() {
                 self.front.demote(id, &self.points);
                 self.stats.demoted += 1;
+            } else if self.side.is_some() {
+                // Closure waits for the merged run, which sees both halves.
+                continue;
             } else {
                 if !self.fill_pocket(id) {
                     self.open_cavity(f.nodes)?;
@@ -331,6 +514,10 @@ impl<'a> Generator<'a> {
         let clear = clearance * target * map.shortest();
         let lo = [0, 1, 2].map(|k| pa[k].min(pb[k]).min(pc[k]).min(ideal[k] - reach[k].max(clear)).min(g[k] - clear));
         let hi = [0, 1, 2].map(|k| pa[k].max(pb[k]).max(pc[k]).max(ideal[k] + reach[k].max(clear)).max(g[k] + clear));
+        if self.side.is_some_and(|s| !s.holds(&lo, &hi)) {
+            self.deferred = true;
+            return false;
+        }
         let mut near = std::mem::take(&mut self.near);
         self.front.near(lo, hi, &mut near);
         // Candidates: front nodes near the ideal point on the unmeshed side of the face.

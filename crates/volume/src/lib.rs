@@ -73,7 +73,7 @@ pub struct VolumeReport {
 pub fn mesh_volume(
     surface: &SurfaceMesh,
     field: &SizingField,
-    progress: &dyn Fn(usize, usize),
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
     mesh_volume_limited(surface, field, progress, usize::MAX)
 }
@@ -83,12 +83,28 @@ pub fn mesh_volume(
 pub fn mesh_volume_limited(
     surface: &SurfaceMesh,
     field: &SizingField,
-    progress: &dyn Fn(usize, usize),
+    progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
     let boundary = oriented(surface)?;
     let Filled { interior, tetrahedra: tets, report } =
         fill(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra)?;
+    let mut grid = VolumeMesh::tetrahedral(boundary, tets);
+    grid.surface.points.extend(interior);
+    Ok((grid, report))
+}
+
+/// [`mesh_volume`] with the front decomposed while it has at least `decompose_faces` faces
+/// ([`generate::decomposed`]; [`mesh_volume`] uses [`generate::DECOMPOSE_FACES`]): for tests
+/// of the decomposition on small grids, and for tuning.
+pub fn mesh_volume_decomposed(
+    surface: &SurfaceMesh,
+    field: &SizingField,
+    decompose_faces: usize,
+) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
+    let boundary = oriented(surface)?;
+    let Filled { interior, tetrahedra: tets, report } =
+        fill_with(&boundary.points, &boundary.triangles, field, &|_, _| {}, usize::MAX, decompose_faces)?;
     let mut grid = VolumeMesh::tetrahedral(boundary, tets);
     grid.surface.points.extend(interior);
     Ok((grid, report))
@@ -112,8 +128,19 @@ pub fn fill(
     points: &[mesh::Point3],
     faces: &[[u32; 3]],
     field: &SizingField,
-    progress: &dyn Fn(usize, usize),
+    progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
+) -> Result<Filled, VolumeError> {
+    fill_with(points, faces, field, progress, max_tetrahedra, generate::DECOMPOSE_FACES)
+}
+
+fn fill_with(
+    points: &[mesh::Point3],
+    faces: &[[u32; 3]],
+    field: &SizingField,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    max_tetrahedra: usize,
+    decompose_faces: usize,
 ) -> Result<Filled, VolumeError> {
     // The front's nodes, in their order: the generator numbers them first and keeps them fixed.
     let mut ids: Vec<u32> = faces.iter().flatten().copied().collect();
@@ -128,9 +155,8 @@ pub fn fill(
     let inward: Vec<[u32; 3]> =
         faces.iter().map(|f| f.map(|v| local[v as usize])).map(|f| [f[0], f[2], f[1]]).collect();
     let nb = ids.len();
-    let mut g = generate::Generator::new(front_points, &inward, field);
     let t0 = std::time::Instant::now();
-    g.run_limited(progress, max_tetrahedra)?;
+    let g = generate::decomposed(front_points, &inward, field, progress, max_tetrahedra, decompose_faces)?;
     let (mut pts, mut tets, stats) = g.finish(nb);
     let t1 = std::time::Instant::now();
     let improved = improve::improve(&mut pts, &mut tets, nb, field);
@@ -189,7 +215,7 @@ pub fn mesh_layered(
     field: &SizingField,
     spec: &layers::LayerSpec,
     remesh: &Remesh,
-    progress: &dyn Fn(usize, usize),
+    progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
 ) -> Result<(VolumeMesh, LayeredReport), VolumeError> {
     let t0 = std::time::Instant::now();
