@@ -147,10 +147,6 @@ struct Grid<'a> {
     /// measured in model space, where it is the same up to scale).
     metric: Vec<Tensor>,
     field: &'a SizingField,
-    /// Split an interior edge under a flat tetrahedron whose nodes are all fixed (off in a half
-    /// of [`improve_decomposed`], where the nodes shared with the other half are fixed only
-    /// until the whole grid's pass).
-    split_stuck: bool,
 }
 
 const DEAD: u32 = u32::MAX;
@@ -172,17 +168,7 @@ impl<'a> Grid<'a> {
         } else {
             Vec::new()
         };
-        Grid {
-            points,
-            tets,
-            ball,
-            fixed,
-            free: Vec::new(),
-            stats: ImproveStats::default(),
-            metric,
-            field,
-            split_stuck: true,
-        }
+        Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default(), metric, field }
     }
 
     fn q(&self, t: [u32; 4]) -> f64 {
@@ -731,7 +717,7 @@ impl Grid<'_> {
             let stuck: Vec<u32> = (0..self.tets.len() as u32)
                 .filter(|&t| {
                     let x = self.tets[t as usize];
-                    self.split_stuck && x[0] != DEAD && x.iter().all(|&v| self.fixed[v as usize]) && self.q_of(t) < BAD
+                    x[0] != DEAD && x.iter().all(|&v| self.fixed[v as usize]) && self.q_of(t) < BAD
                 })
                 .collect();
             for t in stuck {
@@ -763,19 +749,7 @@ fn tensor_at(field: &SizingField, x: &P) -> Tensor {
 /// append nodes to `points`, collapses remove some: the result has no dead entries (nodes
 /// below `fixed` keep their numbers).
 pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, field: &SizingField) -> ImproveStats {
-    improve_with(points, tets, fixed, field, true)
-}
-
-/// [`improve`], the splits under flat tetrahedra of fixed nodes on or off.
-fn improve_with(
-    points: &mut Vec<P>,
-    tets: &mut Vec<[u32; 4]>,
-    fixed: usize,
-    field: &SizingField,
-    split_stuck: bool,
-) -> ImproveStats {
     let mut g = Grid::new(points, tets, fixed, field);
-    g.split_stuck = split_stuck;
     if g.metric.is_empty() {
         g.passes();
     } else {
@@ -810,113 +784,6 @@ fn improve_with(
         }
     }
     stats
-}
-
-/// Grids of at least this many tetrahedra are improved in two halves at once first
-/// ([`improve_decomposed`]).
-pub const DECOMPOSE_TETS: usize = 65_536;
-
-/// [`improve`] in two halves at once, then as one: the plane through the median of the
-/// tetrahedra's centroids, across the axis along which they spread most, splits the grid; each
-/// half (the tetrahedra whose centroid lies on its side) is improved as a grid of its own, with
-/// the nodes it shares with the other half fixed as well as the boundary's — so both keep their
-/// common faces, and neither changes anything the other sees — in parallel; then the whole grid
-/// is improved once more (the poor tetrahedra left are those at the common faces, which could
-/// not change). Grids of fewer than `min_tets` tetrahedra are improved as one. Each half's run
-/// depends only on its tetrahedra: the grid is the same whatever the number of threads. The
-/// nodes are numbered again: the boundary's first (unchanged), then the shared ones, then each
-/// half's free nodes.
-pub fn improve_decomposed(
-    points: &mut Vec<P>,
-    tets: &mut Vec<[u32; 4]>,
-    fixed: usize,
-    field: &SizingField,
-    min_tets: usize,
-) -> ImproveStats {
-    if tets.len() < min_tets.max(2) {
-        return improve(points, tets, fixed, field);
-    }
-    let centres: Vec<P> =
-        tets.iter().map(|t| [0, 1, 2].map(|k| t.iter().map(|&v| points[v as usize][k]).sum::<f64>() / 4.0)).collect();
-    let n = centres.len() as f64;
-    let spread = |k: usize| {
-        let mean = centres.iter().map(|c| c[k]).sum::<f64>() / n;
-        centres.iter().map(|c| (c[k] - mean) * (c[k] - mean)).sum::<f64>()
-    };
-    let axis = (0..3).fold(0, |best, k| if spread(k) > spread(best) { k } else { best });
-    let mut along: Vec<f64> = centres.iter().map(|c| c[axis]).collect();
-    let mid = along.len() / 2;
-    let plane = *along.select_nth_unstable_by(mid, f64::total_cmp).1;
-    // Which halves use each node: 1 the lower, 2 the upper, 3 both.
-    let side: Vec<u8> = centres.iter().map(|c| if c[axis] < plane { 1 } else { 2 }).collect();
-    let mut used = vec![0u8; points.len()];
-    for (t, x) in tets.iter().enumerate() {
-        for &v in x {
-            used[v as usize] |= side[t];
-        }
-    }
-    let held = |v: usize| v < fixed || used[v] == 3;
-    // A half as a grid of its own: its held nodes first (in order), then its free ones.
-    struct Half {
-        points: Vec<P>,
-        tets: Vec<[u32; 4]>,
-        held: usize,
-        global: Vec<u32>,
-    }
-    let half = |bit: u8| -> Half {
-        let mut global: Vec<u32> =
-            (0..points.len()).filter(|&v| used[v] & bit != 0 && held(v)).map(|v| v as u32).collect();
-        let held_count = global.len();
-        global.extend((0..points.len()).filter(|&v| used[v] == bit && !held(v)).map(|v| v as u32));
-        let mut local = vec![u32::MAX; points.len()];
-        for (l, &g) in global.iter().enumerate() {
-            local[g as usize] = l as u32;
-        }
-        let tets =
-            tets.iter().zip(&side).filter(|(_, &s)| s == bit).map(|(t, _)| t.map(|v| local[v as usize])).collect();
-        Half { points: global.iter().map(|&g| points[g as usize]).collect(), tets, held: held_count, global }
-    };
-    let (mut lower, mut upper) = (half(1), half(2));
-    let (a, b) = rayon::join(
-        || improve_with(&mut lower.points, &mut lower.tets, lower.held, field, false),
-        || improve_with(&mut upper.points, &mut upper.tets, upper.held, field, false),
-    );
-    // Number the nodes again: the boundary's, the shared ones, the lower half's free nodes, the
-    // upper half's.
-    let mut renumber = vec![u32::MAX; points.len()];
-    let mut merged: Vec<P> = points[..fixed].to_vec();
-    for (v, r) in renumber.iter_mut().enumerate() {
-        if v < fixed {
-            *r = v as u32;
-        } else if used[v] == 3 {
-            *r = merged.len() as u32;
-            merged.push(points[v]);
-        }
-    }
-    let mut all: Vec<[u32; 4]> = Vec::with_capacity(lower.tets.len() + upper.tets.len());
-    for h in [&lower, &upper] {
-        let base = merged.len() as u32;
-        merged.extend_from_slice(&h.points[h.held..]);
-        all.extend(h.tets.iter().map(|t| {
-            t.map(|l| {
-                if (l as usize) < h.held {
-                    renumber[h.global[l as usize] as usize]
-                } else {
-                    base + l - h.held as u32
-                }
-            })
-        }));
-    }
-    *points = merged;
-    *tets = all;
-    let c = improve(points, tets, fixed, field);
-    ImproveStats {
-        face_swaps: a.face_swaps + b.face_swaps + c.face_swaps,
-        edge_removals: a.edge_removals + b.edge_removals + c.edge_removals,
-        moves: a.moves + b.moves + c.moves,
-        edge_splits: a.edge_splits + b.edge_splits + c.edge_splits,
-        edge_collapses: a.edge_collapses + b.edge_collapses + c.edge_collapses,
-    }
 }
 
 #[cfg(test)]

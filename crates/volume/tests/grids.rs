@@ -51,15 +51,14 @@ struct Measures {
 
 /// Mesh surface and volume and check everything that must always hold.
 fn check(m: &Model, f: &SizingField, name: &str) -> (VolumeMesh, Measures) {
-    check_with(m, f, name, volume::generate::DECOMPOSE_FACES, volume::improve::DECOMPOSE_TETS)
+    check_with(m, f, name, volume::generate::DECOMPOSE_FACES)
 }
 
-/// [`check`] with the front decomposed from `faces` faces and the improvement from `tets`
-/// tetrahedra.
-fn check_with(m: &Model, f: &SizingField, name: &str, faces: usize, tets: usize) -> (VolumeMesh, Measures) {
+/// [`check`] with the front decomposed from `decompose_faces` faces.
+fn check_with(m: &Model, f: &SizingField, name: &str, decompose_faces: usize) -> (VolumeMesh, Measures) {
     let (surface, _) = surface::mesh_model(m, f).unwrap_or_else(|e| panic!("{name}: {e}"));
     let (grid, report) =
-        volume::mesh_volume_decomposed(&surface, f, faces, tets).unwrap_or_else(|e| panic!("{name}: {e}"));
+        volume::mesh_volume_decomposed(&surface, f, decompose_faces).unwrap_or_else(|e| panic!("{name}: {e}"));
     let defects = mesh::check::tetrahedra(&grid, 10);
     assert!(defects.is_empty(), "{name}: {defects:?}");
     // The boundary is the surface grid: same nodes (numbers and places), same triangles.
@@ -103,8 +102,8 @@ fn sphere_in_a_box() {
 }
 
 /// The front decomposed down to small slabs (from 200 faces: three or four levels of halves
-/// on this grid) and the improvement in halves still give a valid grid of the domain's volume
-/// and shape, and the same grid on one thread as on two.
+/// on this grid) still gives a valid grid of the domain's volume and shape, and the same grid
+/// on one thread as on two.
 #[test]
 fn a_decomposed_front_is_valid_and_the_same_on_any_number_of_threads() {
     let mut faces = sphere_faces(Point3::origin(), 1.0, 0).unwrap();
@@ -113,7 +112,7 @@ fn a_decomposed_front_is_valid_and_the_same_on_any_number_of_threads() {
     let f = field(&m, &[0], Some(0.15), 0.05, 1.0, 0.3);
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| check_with(&m, &f, &format!("decomposed, {threads} threads"), 200, 2000))
+        pool.install(|| check_with(&m, &f, &format!("decomposed, {threads} threads"), 200))
     };
     let (one, q) = on(1);
     let exact = 216.0 - 4.0 / 3.0 * std::f64::consts::PI;
@@ -124,7 +123,7 @@ fn a_decomposed_front_is_valid_and_the_same_on_any_number_of_threads() {
     let (two, _) = on(2);
     assert_eq!(one, two);
     // And it is a decomposed grid: not the one the undivided front makes.
-    let (whole, _) = check_with(&m, &f, "undivided", usize::MAX, usize::MAX);
+    let (whole, _) = check_with(&m, &f, "undivided", usize::MAX);
     assert_ne!(one.tets, whole.tets);
 }
 
