@@ -281,27 +281,13 @@ fn same_turn(f: [u32; 3], g: [u32; 3]) -> bool {
 impl<'a> Generator<'a> {
     /// A front from boundary triangles `faces` (unmeshed side positive) on `points`.
     pub fn new(points: Vec<P>, faces: &[[u32; 3]], field: &'a SizingField) -> Generator<'a> {
-        let n = points.len();
-        let mut g = Generator {
-            points,
-            tets: Vec::new(),
-            ball: vec![Vec::new(); n],
-            spacing: Vec::new(),
-            front: Front::default(),
-            field,
-            reopened: Vec::new(),
-            stats: FrontStats::default(),
-            near: Vec::new(),
-            cand: Vec::new(),
-            seen: vec![0; n],
-            stamp: 0,
-            side: None,
-            deferred: false,
-        };
-        if !field.is_anisotropic() {
+        let spacing = if field.is_anisotropic() {
+            Vec::new()
+        } else {
             use rayon::prelude::*;
-            g.spacing = g.points.par_iter().map(|p| field.spacing(&geometry::Point3::new(p[0], p[1], p[2]))).collect();
-        }
+            points.par_iter().map(|p| field.spacing(&geometry::Point3::new(p[0], p[1], p[2]))).collect()
+        };
+        let mut g = Generator::bare(points, spacing, field, None);
         for f in faces {
             g.front.add(*f, 0, &g.points);
         }
@@ -339,23 +325,8 @@ impl<'a> Generator<'a> {
             f.iter().any(|&v| if below { points[v as usize][axis] <= plane } else { points[v as usize][axis] >= plane })
         };
         let part = |below: bool| -> Generator<'a> {
-            let n = points.len();
-            let mut g = Generator {
-                points: points.clone(),
-                tets: Vec::new(),
-                ball: vec![Vec::new(); n],
-                spacing: self.spacing.clone(),
-                front: Front::default(),
-                field: self.field,
-                reopened: Vec::new(),
-                stats: FrontStats::default(),
-                near: Vec::new(),
-                cand: Vec::new(),
-                seen: vec![0; n],
-                stamp: 0,
-                side: Some(Side { axis, plane, below }),
-                deferred: false,
-            };
+            let mut g =
+                Generator::bare(points.clone(), self.spacing.clone(), self.field, Some(Side { axis, plane, below }));
             for (f, class) in faces.iter().filter(|(f, _)| reaches(f, below)) {
                 g.front.add(*f, *class, &g.points);
             }
@@ -423,6 +394,27 @@ impl<'a> Generator<'a> {
             self.front.add(nodes, class, &self.points);
         }
         Ok(())
+    }
+
+    /// No tetrahedron and an empty front on `points` (with their spacings, when isotropic).
+    fn bare(points: Vec<P>, spacing: Vec<f64>, field: &'a SizingField, side: Option<Side>) -> Generator<'a> {
+        let n = points.len();
+        Generator {
+            points,
+            tets: Vec::new(),
+            ball: vec![Vec::new(); n],
+            spacing,
+            front: Front::default(),
+            field,
+            reopened: Vec::new(),
+            stats: FrontStats::default(),
+            near: Vec::new(),
+            cand: Vec::new(),
+            seen: vec![0; n],
+            stamp: 0,
+            side,
+            deferred: false,
+        }
     }
 
     /// Run until the front is empty. `progress(tetrahedra, open faces)` is called now and then.
