@@ -17,6 +17,11 @@
 //! threshold). Past the last class, [`Generator::open_cavity`] removes the tetrahedra around the
 //! face (one layer more each time the same place is stuck again), and the front re-meshes the
 //! cavity — the closure ladder of docs/volume.md.
+//!
+//! A large front is first advanced in halves ([`decomposed`], [`Generator::split_run`]): two
+//! generators on the two sides of a plane, in parallel, each taking only the steps whose query
+//! stays strictly on its side, then merged; the slab between them is split again or finished
+//! as one.
 
 use sizing::{Size, SizingField};
 

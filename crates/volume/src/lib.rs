@@ -7,7 +7,7 @@
 //! * [`vector`] — point arithmetic on `[f64; 3]`.
 //! * [`metric`] — the local map T of the sizing metric (M = TᵀT).
 //! * [`front`] — the front: oriented faces by node set, by place and by turn.
-//! * [`generate`] — the advancing front and its closure ladder.
+//! * [`generate`] — the advancing front, its decomposition into halves and its closure ladder.
 //! * [`improve`] — face swaps, edge removal and smoothing of the poor tetrahedra.
 //! * [`estimate`] — predicted tetrahedron and node counts from the field alone.
 //!
