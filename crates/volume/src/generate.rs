@@ -303,7 +303,7 @@ impl<'a> Generator<'a> {
     /// centroids, across the axis along which they spread most, splits it; each half (the
     /// faces that reach its side; a face across the plane goes to both) is advanced by its own
     /// generator on a copy of the nodes, in parallel, taking only the steps whose query lies
-    /// strictly on its side ([`Side`]), so the two never meet. Their nodes and tetrahedra are
+    /// strictly on its side (`Side`), so the two never meet. Their nodes and tetrahedra are
     /// then appended to this one's (the first half's new nodes, then the second's) and the
     /// front becomes the faces both left, each once: the slab between the halves.
     pub fn split_run(
