@@ -86,12 +86,7 @@ pub fn mesh_volume_limited(
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    let boundary = oriented(surface)?;
-    let Filled { interior, tetrahedra: tets, report } =
-        fill(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra)?;
-    let mut grid = VolumeMesh::tetrahedral(boundary, tets);
-    grid.surface.points.extend(interior);
-    Ok((grid, report))
+    mesh_volume_with(surface, field, progress, max_tetrahedra, generate::DECOMPOSE_FACES)
 }
 
 /// [`mesh_volume`] with the front decomposed while it has at least `decompose_faces` faces
@@ -102,9 +97,19 @@ pub fn mesh_volume_decomposed(
     field: &SizingField,
     decompose_faces: usize,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
+    mesh_volume_with(surface, field, &|_, _| {}, usize::MAX, decompose_faces)
+}
+
+fn mesh_volume_with(
+    surface: &SurfaceMesh,
+    field: &SizingField,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    max_tetrahedra: usize,
+    decompose_faces: usize,
+) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
     let boundary = oriented(surface)?;
     let Filled { interior, tetrahedra: tets, report } =
-        fill_with(&boundary.points, &boundary.triangles, field, &|_, _| {}, usize::MAX, decompose_faces)?;
+        fill_with(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra, decompose_faces)?;
     let mut grid = VolumeMesh::tetrahedral(boundary, tets);
     grid.surface.points.extend(interior);
     Ok((grid, report))

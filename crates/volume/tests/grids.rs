@@ -81,21 +81,31 @@ fn check_with(m: &Model, f: &SizingField, name: &str, decompose_faces: usize) ->
     (grid, Measures { unit, min_dihedral, volume: v })
 }
 
-#[test]
-fn sphere_in_a_box() {
+/// The unit sphere in the box [−3, 3]³, h = 0.15 on the sphere.
+fn sphere_in_box() -> (Model, SizingField) {
     let mut faces = sphere_faces(Point3::origin(), 1.0, 0).unwrap();
     faces.extend(box_faces(Point3::new(-3., -3., -3.), Point3::new(3., 3., 3.), 1).unwrap());
     let m = model(faces);
     let f = field(&m, &[0], Some(0.15), 0.05, 1.0, 0.3);
-    let (grid, q) = check(&m, &f, "sphere in a box");
-    // Box minus ball, to the chordal error of the sphere's triangles: the inscribed polyhedron
-    // misses a shell at most (√2h)²/8r = h²/4r thick (edges up to √2h) over the area 4πr²
-    // (r = 1, h = 0.15).
+    (m, f)
+}
+
+/// The measures [`sphere_in_box`]'s grid must reach. Box minus ball, to the chordal error of the
+/// sphere's triangles: the inscribed polyhedron misses a shell at most (√2h)²/8r = h²/4r thick
+/// (edges up to √2h) over the area 4πr² (r = 1, h = 0.15).
+fn assert_sphere_in_box(q: &Measures) {
     let exact = 216.0 - 4.0 / 3.0 * std::f64::consts::PI;
     let chordal = 0.15f64.powi(2) / 4.0 * 4.0 * std::f64::consts::PI;
     assert!(q.volume > exact && q.volume - exact < chordal, "{} vs {exact} (chordal {chordal})", q.volume);
     assert!(q.unit >= UNIT, "{}", q.unit);
     assert!(q.min_dihedral >= 15.0, "{}", q.min_dihedral);
+}
+
+#[test]
+fn sphere_in_a_box() {
+    let (m, f) = sphere_in_box();
+    let (grid, q) = check(&m, &f, "sphere in a box");
+    assert_sphere_in_box(&q);
     // The same input gives the same grid.
     let (again, _) = check(&m, &f, "sphere in a box, again");
     assert_eq!(grid, again);
@@ -106,20 +116,13 @@ fn sphere_in_a_box() {
 /// on one thread as on two.
 #[test]
 fn a_decomposed_front_is_valid_and_the_same_on_any_number_of_threads() {
-    let mut faces = sphere_faces(Point3::origin(), 1.0, 0).unwrap();
-    faces.extend(box_faces(Point3::new(-3., -3., -3.), Point3::new(3., 3., 3.), 1).unwrap());
-    let m = model(faces);
-    let f = field(&m, &[0], Some(0.15), 0.05, 1.0, 0.3);
+    let (m, f) = sphere_in_box();
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| check_with(&m, &f, &format!("decomposed, {threads} threads"), 200))
     };
     let (one, q) = on(1);
-    let exact = 216.0 - 4.0 / 3.0 * std::f64::consts::PI;
-    let chordal = 0.15f64.powi(2) / 4.0 * 4.0 * std::f64::consts::PI;
-    assert!(q.volume > exact && q.volume - exact < chordal, "{} vs {exact} (chordal {chordal})", q.volume);
-    assert!(q.unit >= UNIT, "{}", q.unit);
-    assert!(q.min_dihedral >= 15.0, "{}", q.min_dihedral);
+    assert_sphere_in_box(&q);
     let (two, _) = on(2);
     assert_eq!(one, two);
     // And it is a decomposed grid: not the one the undivided front makes.
