@@ -2,30 +2,15 @@
 //!
 //! A front face [a, b, c] has the unmeshed region on its positive side (see
 //! [`crate::predicates::orient`]). Faces are found by their node set (a hash map), by place (an
-//! R-tree of their boxes) and by turn (a heap on (class, size), smallest first, after Löhner &
+//! octree of their boxes, [`crate::boxtree`]) and by turn (a heap on (class, size), smallest first, after Löhner &
 //! Parikh 1988). A face that fails is queued again with a higher class; the class is carried by
 //! the face so that a reopened region starts afresh.
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
-use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{RTree, AABB};
-
+use crate::boxtree::BoxTree;
 use crate::predicates::P;
-
-/// The R-tree entry of a front face.
-type Entry = GeomWithData<Rectangle<P>, u32>;
-
-/// R-tree node sizes for the front: 5–12 children (rstar's default is 3–6); about 5 % faster
-/// on sphere-in-box, the same grid.
-struct Params;
-impl rstar::RTreeParams for Params {
-    const MIN_SIZE: usize = 5;
-    const MAX_SIZE: usize = 12;
-    const REINSERTION_COUNT: usize = 3;
-    type DefaultInsertionStrategy = rstar::RStarInsertionStrategy;
-}
 
 /// A face of the front.
 #[derive(Clone, Copy, Debug)]
@@ -70,25 +55,16 @@ pub enum Added {
 pub struct Front {
     faces: Vec<Face>,
     by_nodes: HashMap<[u32; 3], u32>,
-    tree: RTree<Entry, Params>,
-    /// Entries of the tree whose faces have left the front.
-    dead: usize,
+    tree: BoxTree,
     heap: BinaryHeap<Reverse<(u8, u64, u32)>>,
     live: usize,
 }
 
-/// The tree is built again from the live faces when it holds more entries of faces that left
-/// than this fraction of the live ones (and at least [`REBUILD_LEAST`]): removing an entry from
-/// an R-tree costs a descent and a condensation (rstar: 12 % of the run on sphere-in-box), a
-/// bulk load of the live faces a fraction of that per face.
-const REBUILD_DEAD: f64 = 0.25;
-const REBUILD_LEAST: usize = 4096;
-
-/// The box of a triangle.
-pub fn bbox(p: [&P; 3]) -> Rectangle<P> {
+/// The box of a triangle: lowest and highest corners.
+pub fn bbox(p: [&P; 3]) -> (P, P) {
     let lo = [0, 1, 2].map(|k| p[0][k].min(p[1][k]).min(p[2][k]));
     let hi = [0, 1, 2].map(|k| p[0][k].max(p[1][k]).max(p[2][k]));
-    Rectangle::from_corners(lo, hi)
+    (lo, hi)
 }
 
 fn area2(p: [&P; 3]) -> f64 {
@@ -98,20 +74,19 @@ fn area2(p: [&P; 3]) -> f64 {
     n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
 }
 
-impl Default for Front {
-    fn default() -> Front {
+impl Front {
+    /// An empty front for a region whose nodes lie about `points` (the index's root cube holds
+    /// them; faces beyond it are found all the same).
+    pub fn around(points: &[P]) -> Front {
         Front {
             faces: Vec::new(),
             by_nodes: HashMap::new(),
-            tree: RTree::new_with_params(),
-            dead: 0,
+            tree: BoxTree::around(points),
             heap: BinaryHeap::new(),
             live: 0,
         }
     }
-}
 
-impl Front {
     /// Faces on the front now.
     pub fn len(&self) -> usize {
         self.live
@@ -146,10 +121,10 @@ impl Front {
         }
         let id = self.faces.len() as u32;
         let p = nodes.map(|v| &points[v as usize]);
-        let b = bbox(p);
-        self.faces.push(Face { nodes, class, alive: true, lo: b.lower(), hi: b.upper() });
+        let (lo, hi) = bbox(p);
+        self.faces.push(Face { nodes, class, alive: true, lo, hi });
         self.by_nodes.insert(key(nodes), id);
-        self.tree.insert(GeomWithData::new(b, id));
+        self.tree.insert(id, lo, hi);
         self.heap.push(Reverse((class, area2(p).to_bits(), id)));
         self.live += 1;
         Added::Opened(id)
@@ -163,21 +138,7 @@ impl Front {
         let nodes = f.nodes;
         self.by_nodes.remove(&key(nodes));
         self.live -= 1;
-        self.dead += 1;
-        if self.dead >= REBUILD_LEAST && self.dead as f64 > REBUILD_DEAD * self.live as f64 {
-            let mut ids: Vec<u32> = self.by_nodes.values().copied().collect();
-            ids.sort_unstable();
-            let faces = &self.faces;
-            let entries: Vec<Entry> = ids
-                .into_iter()
-                .map(|id| {
-                    let f = &faces[id as usize];
-                    GeomWithData::new(Rectangle::from_corners(f.lo, f.hi), id)
-                })
-                .collect();
-            self.tree = RTree::bulk_load_with_params(entries);
-            self.dead = 0;
-        }
+        self.tree.remove(id);
     }
 
     /// Queue face `id` again with a higher class.
@@ -202,13 +163,7 @@ impl Front {
     /// Live faces whose boxes meet the box [lo, hi], in a deterministic order.
     pub fn near(&self, lo: P, hi: P, out: &mut Vec<u32>) {
         out.clear();
-        let faces = &self.faces;
-        out.extend(
-            self.tree
-                .locate_in_envelope_intersecting(&AABB::from_corners(lo, hi))
-                .map(|e| e.data)
-                .filter(|&id| faces[id as usize].alive),
-        );
+        self.tree.near(&lo, &hi, out);
         out.sort_unstable();
     }
 }
@@ -217,20 +172,19 @@ impl Front {
 mod tests {
     use super::*;
 
-    /// Faces leave the tree lazily and the tree is rebuilt past REBUILD_DEAD: whatever has been
-    /// added and removed, `near` returns exactly the live faces whose boxes meet the query, as a
-    /// scan of all faces finds them.
+    /// Whatever has been added and removed, `near` returns exactly the live faces whose boxes
+    /// meet the query, as a scan of all faces finds them.
     #[test]
-    fn near_finds_the_live_faces_across_rebuilds() {
+    fn near_finds_the_live_faces() {
         // A row of small triangles along x, one per unit, on distinct nodes.
-        let n = 3 * REBUILD_LEAST;
+        let n = 12_288;
         let points: Vec<P> = (0..n)
             .flat_map(|i| {
                 let x = i as f64;
                 [[x, 0.0, 0.0], [x + 0.5, 0.0, 0.0], [x, 0.5, 0.25]]
             })
             .collect();
-        let mut front = Front::default();
+        let mut front = Front::around(&points);
         for i in 0..n as u32 {
             assert_eq!(front.add([3 * i, 3 * i + 1, 3 * i + 2], 0, &points), Added::Opened(i));
         }

@@ -390,7 +390,7 @@ impl<'a> Generator<'a> {
             .map(|f| (f.nodes, f.class))
             .chain(b.front.live().map(|f| (f.nodes.map(|v| if (v as usize) < n { v } else { v + offset }), f.class)))
             .collect();
-        self.front = Front::default();
+        self.front = Front::around(&self.points);
         for (nodes, class) in left {
             // A face across the plane was given to both halves and left by both.
             if self.front.find(nodes).is_some_and(|id| same_turn(self.front.face(id).nodes, nodes)) {
@@ -404,12 +404,13 @@ impl<'a> Generator<'a> {
     /// No tetrahedron and an empty front on `points` (with their spacings, when isotropic).
     fn bare(points: Vec<P>, spacing: Vec<f64>, field: &'a SizingField, side: Option<Side>) -> Generator<'a> {
         let n = points.len();
+        let front = Front::around(&points);
         Generator {
             points,
             tets: Vec::new(),
             ball: vec![Vec::new(); n],
             spacing,
-            front: Front::default(),
+            front,
             field,
             reopened: Vec::new(),
             stats: FrontStats::default(),

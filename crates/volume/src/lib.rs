@@ -6,6 +6,7 @@
 //! * [`predicates`] — exact orientation and segment/triangle/tetrahedron tests.
 //! * [`vector`] — point arithmetic on `[f64; 3]`.
 //! * [`metric`] — the local map T of the sizing metric (M = TᵀT).
+//! * [`boxtree`] — an octree of boxes changed one at a time: the front's index by place.
 //! * [`front`] — the front: oriented faces by node set, by place and by turn.
 //! * [`generate`] — the advancing front, its decomposition into halves and its closure ladder.
 //! * [`improve`] — face swaps, edge removal and smoothing of the poor tetrahedra.
@@ -16,6 +17,7 @@
 //! [`fill`] (the faces the layers slide along triangulated again by the caller's [`Remesh`]).
 #![warn(missing_docs)]
 
+pub mod boxtree;
 pub mod estimate;
 pub mod front;
 pub mod generate;
