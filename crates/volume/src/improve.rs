@@ -147,6 +147,10 @@ struct Grid<'a> {
     /// measured in model space, where it is the same up to scale).
     metric: Vec<Tensor>,
     field: &'a SizingField,
+    /// Each tetrahedron's quality as last computed, NaN where a change may have altered it
+    /// (a new tetrahedron, a moved node's): the passes' scans over the whole grid read these
+    /// ([`Grid::refresh`]) instead of computing every tetrahedron again.
+    qual: Vec<f64>,
 }
 
 const DEAD: u32 = u32::MAX;
@@ -168,7 +172,36 @@ impl<'a> Grid<'a> {
         } else {
             Vec::new()
         };
-        Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default(), metric, field }
+        let qual = vec![f64::NAN; tets.len()];
+        Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default(), metric, field, qual }
+    }
+
+    /// Compute the qualities marked stale (in parallel: each is a function of its tetrahedron
+    /// alone, so the values do not depend on the threads).
+    fn refresh(&mut self) {
+        use rayon::prelude::*;
+        let stale: Vec<u32> = (0..self.tets.len() as u32)
+            .filter(|&t| self.qual[t as usize].is_nan() && self.tets[t as usize][0] != DEAD)
+            .collect();
+        let values: Vec<f64> = stale.par_iter().map(|&t| self.q_of(t)).collect();
+        for (t, q) in stale.into_iter().zip(values) {
+            self.qual[t as usize] = q;
+        }
+    }
+
+    /// The tetrahedra of v's ball have changed (v moved, or its metric did).
+    fn stale(&mut self, v: u32) {
+        for &t in &self.ball[v as usize] {
+            self.qual[t as usize] = f64::NAN;
+        }
+    }
+
+    /// The live tetrahedra whose quality is below `bound`, by the stored qualities.
+    fn below(&mut self, bound: f64) -> Vec<u32> {
+        self.refresh();
+        (0..self.tets.len() as u32)
+            .filter(|&t| self.tets[t as usize][0] != DEAD && self.qual[t as usize] < bound)
+            .collect()
     }
 
     fn q(&self, t: [u32; 4]) -> f64 {
@@ -326,6 +359,7 @@ impl<'a> Grid<'a> {
             self.metric[keep as usize] = tensor_at(self.field, &x);
         }
         self.replace(&old, &new);
+        self.stale(keep);
         self.stats.edge_collapses += 1;
         true
     }
@@ -405,10 +439,12 @@ impl<'a> Grid<'a> {
             let t = match self.free.pop() {
                 Some(t) => {
                     self.tets[t as usize] = *n;
+                    self.qual[t as usize] = f64::NAN;
                     t
                 }
                 None => {
                     self.tets.push(*n);
+                    self.qual.push(f64::NAN);
                     self.tets.len() as u32 - 1
                 }
             };
@@ -621,6 +657,19 @@ impl<'a> Grid<'a> {
         }
         let ball = self.ball[v as usize].clone();
         let worst = |g: &Self| ball.iter().map(|&t| g.q_of(t)).fold(f64::INFINITY, f64::min);
+        // The worst quality of the ball when it beats `bound`, None as soon as one tetrahedron
+        // does not (a trial is only ever compared with the best so far).
+        let beats = |g: &Self, bound: f64| {
+            let mut w = f64::INFINITY;
+            for &t in &ball {
+                let q = g.q_of(t);
+                if q <= bound {
+                    return None;
+                }
+                w = w.min(q);
+            }
+            Some(w)
+        };
         let now = worst(self);
         let home = self.points[v as usize];
         let mut mean = [0.0; 3];
@@ -653,8 +702,7 @@ impl<'a> Grid<'a> {
             for w in [1.0, 0.5, 0.25] {
                 let x = [0, 1, 2].map(|i| home[i] + w * (target[i] - home[i]));
                 self.points[v as usize] = x;
-                let q = worst(self);
-                if q > best.0 + GAIN {
+                if let Some(q) = beats(self, best.0 + GAIN) {
                     best = (q, x);
                 }
             }
@@ -668,8 +716,7 @@ impl<'a> Grid<'a> {
                     let mut x = best.1;
                     x[axis] += sign * step;
                     self.points[v as usize] = x;
-                    let q = worst(self);
-                    if q > best.0 + GAIN {
+                    if let Some(q) = beats(self, best.0 + GAIN) {
                         best = (q, x);
                         moved = true;
                     }
@@ -681,6 +728,7 @@ impl<'a> Grid<'a> {
         }
         self.points[v as usize] = best.1;
         if best.1 != home {
+            self.stale(v);
             self.stats.moves += 1;
             return true;
         }
@@ -694,18 +742,14 @@ impl Grid<'_> {
     fn passes(&mut self) {
         for _ in 0..PASSES {
             let mut changed = 0;
-            let poor: Vec<u32> = (0..self.tets.len() as u32)
-                .filter(|&t| self.tets[t as usize][0] != DEAD && self.q_of(t) < POOR)
-                .collect();
+            let poor: Vec<u32> = self.below(POOR);
             for &t in &poor {
                 if self.tets[t as usize][0] != DEAD && self.q_of(t) < POOR && self.reconnect(t) {
                     changed += 1;
                 }
             }
-            let mut nodes: Vec<u32> = (0..self.tets.len() as u32)
-                .filter(|&t| self.tets[t as usize][0] != DEAD && self.q_of(t) < POOR)
-                .flat_map(|t| self.tets[t as usize])
-                .collect();
+            let poor: Vec<u32> = self.below(POOR);
+            let mut nodes: Vec<u32> = poor.iter().flat_map(|&t| self.tets[t as usize]).collect();
             nodes.sort_unstable();
             nodes.dedup();
             for v in nodes {
@@ -714,12 +758,9 @@ impl Grid<'_> {
                 }
             }
             // Flat tetrahedra with no free node: split one of their interior edges.
-            let stuck: Vec<u32> = (0..self.tets.len() as u32)
-                .filter(|&t| {
-                    let x = self.tets[t as usize];
-                    x[0] != DEAD && x.iter().all(|&v| self.fixed[v as usize]) && self.q_of(t) < BAD
-                })
-                .collect();
+            let flat: Vec<u32> = self.below(BAD);
+            let stuck: Vec<u32> =
+                flat.into_iter().filter(|&t| self.tets[t as usize].iter().all(|&v| self.fixed[v as usize])).collect();
             for t in stuck {
                 let x = self.tets[t as usize];
                 if x[0] == DEAD || self.q_of(t) >= BAD {
