@@ -151,6 +151,23 @@ struct Grid<'a> {
     /// (a new tetrahedron, a moved node's): the passes' scans over the whole grid read these
     /// ([`Grid::refresh`]) instead of computing every tetrahedron again.
     qual: Vec<f64>,
+    /// Split an interior edge under a flat tetrahedron whose nodes are all fixed (off in a half
+    /// of [`improve_decomposed`], where the nodes shared with the other half are fixed only
+    /// until the closing pass).
+    split_stuck: bool,
+    /// Where to work (a mask of nodes: only tetrahedra and edges with a node in it; none:
+    /// everywhere): the closing pass of [`improve_decomposed`] works at the shared nodes.
+    zone: Option<Vec<bool>>,
+    /// Retrying only what may now succeed: a clock that ticks at every change; for each node
+    /// the tick at which a tetrahedron holding it, or a neighbour's position, last changed;
+    /// for each tetrahedron and node the tick of its last failed reconnection or smoothing. A
+    /// failed try changes nothing and depends only on the tetrahedra at the nodes it looks at
+    /// — the rings of the tetrahedron's edges and its face neighbours (all holding one of its
+    /// nodes), a node's ball —, so until one of those nodes is touched the try fails again.
+    clock: u64,
+    touched: Vec<u64>,
+    reconnect_failed: Vec<u64>,
+    smooth_failed: Vec<u64>,
 }
 
 const DEAD: u32 = u32::MAX;
@@ -173,7 +190,46 @@ impl<'a> Grid<'a> {
             Vec::new()
         };
         let qual = vec![f64::NAN; tets.len()];
-        Grid { points, tets, ball, fixed, free: Vec::new(), stats: ImproveStats::default(), metric, field, qual }
+        let tets_len = tets.len();
+        Grid {
+            points,
+            tets,
+            ball,
+            fixed,
+            free: Vec::new(),
+            stats: ImproveStats::default(),
+            metric,
+            field,
+            qual,
+            split_stuck: true,
+            zone: None,
+            clock: 1,
+            touched: vec![1; n],
+            reconnect_failed: vec![0; tets_len],
+            smooth_failed: vec![0; n],
+        }
+    }
+
+    /// A change at the nodes of `nodes`: a new tick for each of them.
+    fn touch(&mut self, nodes: &[u32]) {
+        for &v in nodes {
+            self.touched[v as usize] = self.clock;
+        }
+    }
+
+    /// Every node of v's ball is touched (v moved, or its metric changed).
+    fn touch_ball(&mut self, v: u32) {
+        self.clock += 1;
+        for i in 0..self.ball[v as usize].len() {
+            let t = self.ball[v as usize][i];
+            let x = self.tets[t as usize];
+            self.touch(&x);
+        }
+    }
+
+    /// Tetrahedron t (or edge: any node list) has a node in the zone.
+    fn in_zone(&self, nodes: &[u32]) -> bool {
+        self.zone.as_ref().is_none_or(|z| nodes.iter().any(|&v| z.get(v as usize).copied().unwrap_or(false)))
     }
 
     /// Compute the qualities marked stale (in parallel: each is a function of its tetrahedron
@@ -189,14 +245,16 @@ impl<'a> Grid<'a> {
         }
     }
 
-    /// The tetrahedra of v's ball have changed (v moved, or its metric did).
+    /// The tetrahedra of v's ball have changed (v moved, or its metric did): their qualities are
+    /// stale and their nodes touched.
     fn stale(&mut self, v: u32) {
         for &t in &self.ball[v as usize] {
             self.qual[t as usize] = f64::NAN;
         }
+        self.touch_ball(v);
     }
 
-    /// The live tetrahedra whose quality is below `bound`, by the stored qualities.
+    /// The live tetrahedra (in the zone) whose quality is below `bound`, by the stored qualities.
     fn below(&mut self, bound: f64) -> Vec<u32> {
         self.refresh();
         (0..self.tets.len() as u32)
@@ -219,6 +277,8 @@ impl<'a> Grid<'a> {
         self.points.push(x);
         self.ball.push(Vec::new());
         self.fixed.push(false);
+        self.touched.push(self.clock);
+        self.smooth_failed.push(0);
         if !self.metric.is_empty() {
             self.metric.push(tensor_at(self.field, &x));
         }
@@ -230,6 +290,8 @@ impl<'a> Grid<'a> {
         self.points.pop();
         self.ball.pop();
         self.fixed.pop();
+        self.touched.pop();
+        self.smooth_failed.pop();
         if !self.metric.is_empty() {
             self.metric.pop();
         }
@@ -393,8 +455,8 @@ impl<'a> Grid<'a> {
         }
     }
 
-    /// The edges of the live tetrahedra whose metric length passes `keep`, as (length, a, b)
-    /// with a < b, in node order.
+    /// The edges of the live tetrahedra (in the zone) whose metric length passes `keep`, as
+    /// (length, a, b) with a < b, in node order.
     fn metric_edges(&self, keep: impl Fn(f64) -> bool) -> Vec<(f64, u32, u32)> {
         let mut edges: Vec<(u32, u32)> = Vec::new();
         for x in self.tets.iter().filter(|x| x[0] != DEAD) {
@@ -404,7 +466,12 @@ impl<'a> Grid<'a> {
         }
         edges.sort_unstable();
         edges.dedup();
-        edges.into_iter().map(|(a, b)| (self.metric_length(a, b), a, b)).filter(|e| keep(e.0)).collect()
+        edges
+            .into_iter()
+            .filter(|&(a, b)| self.in_zone(&[a, b]))
+            .map(|(a, b)| (self.metric_length(a, b), a, b))
+            .filter(|e| keep(e.0))
+            .collect()
     }
 
     /// Split the edges longer than [`SPLIT`] in the metric at their middles, longest first;
@@ -428,8 +495,11 @@ impl<'a> Grid<'a> {
 
     /// Replace tetrahedra `old` by `new`.
     fn replace(&mut self, old: &[u32], new: &[[u32; 4]]) {
+        self.clock += 1;
         for &t in old {
-            for v in self.tets[t as usize] {
+            let x = self.tets[t as usize];
+            self.touch(&x);
+            for v in x {
                 self.ball[v as usize].retain(|&x| x != t);
             }
             self.tets[t as usize] = [DEAD; 4];
@@ -440,14 +510,17 @@ impl<'a> Grid<'a> {
                 Some(t) => {
                     self.tets[t as usize] = *n;
                     self.qual[t as usize] = f64::NAN;
+                    self.reconnect_failed[t as usize] = 0;
                     t
                 }
                 None => {
                     self.tets.push(*n);
                     self.qual.push(f64::NAN);
+                    self.reconnect_failed.push(0);
                     self.tets.len() as u32 - 1
                 }
             };
+            self.touch(n);
             for v in n {
                 self.ball[*v as usize].push(t);
             }
@@ -541,7 +614,11 @@ impl<'a> Grid<'a> {
             let (ri, rj, rk) = (ring[i], ring[j], ring[k]);
             self.q([ri, rj, rk, b]).min(self.q([rk, rj, ri, a]))
         };
-        // best[i][j]: the best worst quality of the polygon r_i..r_j; split[i][j] its apex.
+        // best[i][j]: the best worst quality of the polygon r_i..r_j; split[i][j] its apex. A
+        // split whose two sub-polygons already cannot beat the best so far, or the change's
+        // bar (old_q + GAIN, which the whole ring must pass), is not evaluated: its value could
+        // be neither the best nor above the bar, so the outcome is the same.
+        let bar = old_q + GAIN;
         let mut best = [[f64::INFINITY; MAX_RING]; MAX_RING];
         let mut split = [[0usize; MAX_RING]; MAX_RING];
         #[allow(clippy::needless_range_loop)] // best[i][k] and best[k][j]: the split index
@@ -550,7 +627,11 @@ impl<'a> Grid<'a> {
                 let j = i + len;
                 let mut bq = f64::NEG_INFINITY;
                 for k in i + 1..j {
-                    let v = best[i][k].min(best[k][j]).min(tri_q(i, k, j));
+                    let sub = best[i][k].min(best[k][j]);
+                    if sub <= bq || sub <= bar {
+                        continue;
+                    }
+                    let v = sub.min(tri_q(i, k, j));
                     if v > bq {
                         bq = v;
                         split[i][j] = k;
@@ -559,7 +640,7 @@ impl<'a> Grid<'a> {
                 best[i][j] = bq;
             }
         }
-        if !(best[0][m - 1] > old_q + GAIN) || best[0][m - 1] <= 0.0 {
+        if !(best[0][m - 1] > bar) || best[0][m - 1] <= 0.0 {
             return false;
         }
         let mut new = Vec::with_capacity(2 * (m - 2));
@@ -744,8 +825,16 @@ impl Grid<'_> {
             let mut changed = 0;
             let poor: Vec<u32> = self.below(POOR);
             for &t in &poor {
-                if self.tets[t as usize][0] != DEAD && self.q_of(t) < POOR && self.reconnect(t) {
-                    changed += 1;
+                let x = self.tets[t as usize];
+                if x[0] == DEAD || x.iter().all(|&v| self.touched[v as usize] <= self.reconnect_failed[t as usize]) {
+                    continue;
+                }
+                if self.q_of(t) < POOR {
+                    if self.reconnect(t) {
+                        changed += 1;
+                    } else {
+                        self.reconnect_failed[t as usize] = self.clock;
+                    }
                 }
             }
             let poor: Vec<u32> = self.below(POOR);
@@ -753,12 +842,17 @@ impl Grid<'_> {
             nodes.sort_unstable();
             nodes.dedup();
             for v in nodes {
+                if self.touched[v as usize] <= self.smooth_failed[v as usize] {
+                    continue;
+                }
                 if self.smooth(v) {
                     changed += 1;
+                } else {
+                    self.smooth_failed[v as usize] = self.clock;
                 }
             }
             // Flat tetrahedra with no free node: split one of their interior edges.
-            let flat: Vec<u32> = self.below(BAD);
+            let flat: Vec<u32> = if self.split_stuck { self.below(BAD) } else { Vec::new() };
             let stuck: Vec<u32> =
                 flat.into_iter().filter(|&t| self.tets[t as usize].iter().all(|&v| self.fixed[v as usize])).collect();
             for t in stuck {
@@ -790,7 +884,22 @@ fn tensor_at(field: &SizingField, x: &P) -> Tensor {
 /// append nodes to `points`, collapses remove some: the result has no dead entries (nodes
 /// below `fixed` keep their numbers).
 pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, field: &SizingField) -> ImproveStats {
+    improve_with(points, tets, fixed, field, true, None)
+}
+
+/// [`improve`], the splits under flat tetrahedra of fixed nodes on or off, everywhere or in a
+/// zone of nodes.
+fn improve_with(
+    points: &mut Vec<P>,
+    tets: &mut Vec<[u32; 4]>,
+    fixed: usize,
+    field: &SizingField,
+    split_stuck: bool,
+    zone: Option<Vec<bool>>,
+) -> ImproveStats {
     let mut g = Grid::new(points, tets, fixed, field);
+    g.split_stuck = split_stuck;
+    g.zone = zone;
     if g.metric.is_empty() {
         g.passes();
     } else {
@@ -825,6 +934,115 @@ pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, fiel
         }
     }
     stats
+}
+
+/// Grids of at least this many tetrahedra are improved in two halves at once first
+/// ([`improve_decomposed`]).
+pub const DECOMPOSE_TETS: usize = 65_536;
+
+/// [`improve`] in two halves at once, then where they meet. The plane through the median of
+/// the tetrahedra's centroids, across the axis along which they spread most, splits the grid;
+/// each half (the tetrahedra whose centroid lies on its side) is improved as a grid of its own,
+/// with the nodes it shares with the other half fixed as well as the boundary's — so both keep
+/// their common faces, and neither changes anything the other sees — in parallel. Then the
+/// grid is improved once more at the shared nodes only (their tetrahedra, and their edges on a
+/// stretched field): those are the ones the halves could not mend. Grids of fewer than
+/// `min_tets` tetrahedra are improved as one. Each half's run depends only on its tetrahedra,
+/// so the grid is the same whatever the number of threads. The nodes are numbered again: the
+/// boundary's first (unchanged), then the shared ones, then each half's free nodes.
+pub fn improve_decomposed(
+    points: &mut Vec<P>,
+    tets: &mut Vec<[u32; 4]>,
+    fixed: usize,
+    field: &SizingField,
+    min_tets: usize,
+) -> ImproveStats {
+    if tets.len() < min_tets.max(2) {
+        return improve(points, tets, fixed, field);
+    }
+    let centres: Vec<P> =
+        tets.iter().map(|t| [0, 1, 2].map(|k| t.iter().map(|&v| points[v as usize][k]).sum::<f64>() / 4.0)).collect();
+    let n = centres.len() as f64;
+    let spread = |k: usize| {
+        let mean = centres.iter().map(|c| c[k]).sum::<f64>() / n;
+        centres.iter().map(|c| (c[k] - mean) * (c[k] - mean)).sum::<f64>()
+    };
+    let axis = (0..3).fold(0, |best, k| if spread(k) > spread(best) { k } else { best });
+    let mut along: Vec<f64> = centres.iter().map(|c| c[axis]).collect();
+    let mid = along.len() / 2;
+    let plane = *along.select_nth_unstable_by(mid, f64::total_cmp).1;
+    // Which halves use each node: 1 the lower, 2 the upper, 3 both.
+    let side: Vec<u8> = centres.iter().map(|c| if c[axis] < plane { 1 } else { 2 }).collect();
+    let mut used = vec![0u8; points.len()];
+    for (t, x) in tets.iter().enumerate() {
+        for &v in x {
+            used[v as usize] |= side[t];
+        }
+    }
+    let held = |v: usize| v < fixed || used[v] == 3;
+    // A half as a grid of its own: its held nodes first (in order), then its free ones.
+    struct Half {
+        points: Vec<P>,
+        tets: Vec<[u32; 4]>,
+        held: usize,
+        global: Vec<u32>,
+    }
+    let half = |bit: u8| -> Half {
+        let mut global: Vec<u32> =
+            (0..points.len()).filter(|&v| used[v] & bit != 0 && held(v)).map(|v| v as u32).collect();
+        let held_count = global.len();
+        global.extend((0..points.len()).filter(|&v| used[v] == bit && !held(v)).map(|v| v as u32));
+        let mut local = vec![u32::MAX; points.len()];
+        for (l, &g) in global.iter().enumerate() {
+            local[g as usize] = l as u32;
+        }
+        let tets =
+            tets.iter().zip(&side).filter(|(_, &s)| s == bit).map(|(t, _)| t.map(|v| local[v as usize])).collect();
+        Half { points: global.iter().map(|&g| points[g as usize]).collect(), tets, held: held_count, global }
+    };
+    let (mut lower, mut upper) = (half(1), half(2));
+    let (a, b) = rayon::join(
+        || improve_with(&mut lower.points, &mut lower.tets, lower.held, field, false, None),
+        || improve_with(&mut upper.points, &mut upper.tets, upper.held, field, false, None),
+    );
+    // Number the nodes again: the boundary's, the shared ones, the lower half's free nodes, the
+    // upper half's.
+    let mut renumber = vec![u32::MAX; points.len()];
+    let mut merged: Vec<P> = points[..fixed].to_vec();
+    for (v, r) in renumber.iter_mut().enumerate() {
+        if v < fixed {
+            *r = v as u32;
+        } else if used[v] == 3 {
+            *r = merged.len() as u32;
+            merged.push(points[v]);
+        }
+    }
+    let shared = fixed..merged.len();
+    let mut all: Vec<[u32; 4]> = Vec::with_capacity(lower.tets.len() + upper.tets.len());
+    for h in [&lower, &upper] {
+        let base = merged.len() as u32;
+        merged.extend_from_slice(&h.points[h.held..]);
+        all.extend(h.tets.iter().map(|t| {
+            t.map(|l| {
+                if (l as usize) < h.held {
+                    renumber[h.global[l as usize] as usize]
+                } else {
+                    base + l - h.held as u32
+                }
+            })
+        }));
+    }
+    *points = merged;
+    *tets = all;
+    let zone: Vec<bool> = (0..points.len()).map(|v| shared.contains(&v)).collect();
+    let c = improve_with(points, tets, fixed, field, true, Some(zone));
+    ImproveStats {
+        face_swaps: a.face_swaps + b.face_swaps + c.face_swaps,
+        edge_removals: a.edge_removals + b.edge_removals + c.edge_removals,
+        moves: a.moves + b.moves + c.moves,
+        edge_splits: a.edge_splits + b.edge_splits + c.edge_splits,
+        edge_collapses: a.edge_collapses + b.edge_collapses + c.edge_collapses,
+    }
 }
 
 #[cfg(test)]

@@ -88,18 +88,24 @@ pub fn mesh_volume_limited(
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    mesh_volume_with(surface, field, progress, max_tetrahedra, generate::DECOMPOSE_FACES)
+    mesh_volume_with(surface, field, progress, max_tetrahedra, DECOMPOSE)
 }
 
+/// Where the stage works in halves: the front from [`generate::DECOMPOSE_FACES`] faces, the
+/// improvement from [`improve::DECOMPOSE_TETS`] tetrahedra.
+const DECOMPOSE: (usize, usize) = (generate::DECOMPOSE_FACES, improve::DECOMPOSE_TETS);
+
 /// [`mesh_volume`] with the front decomposed while it has at least `decompose_faces` faces
-/// ([`generate::decomposed`]; [`mesh_volume`] uses [`generate::DECOMPOSE_FACES`]): for tests
-/// of the decomposition on small grids, and for tuning.
+/// ([`generate::decomposed`]) and the improvement in halves from `decompose_tets` tetrahedra
+/// ([`improve::improve_decomposed`]); [`mesh_volume`] uses [`generate::DECOMPOSE_FACES`] and
+/// [`improve::DECOMPOSE_TETS`]. For tests of the decomposition on small grids, and for tuning.
 pub fn mesh_volume_decomposed(
     surface: &SurfaceMesh,
     field: &SizingField,
     decompose_faces: usize,
+    decompose_tets: usize,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    mesh_volume_with(surface, field, &|_, _| {}, usize::MAX, decompose_faces)
+    mesh_volume_with(surface, field, &|_, _| {}, usize::MAX, (decompose_faces, decompose_tets))
 }
 
 fn mesh_volume_with(
@@ -107,11 +113,11 @@ fn mesh_volume_with(
     field: &SizingField,
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
-    decompose_faces: usize,
+    decompose: (usize, usize),
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
     let boundary = oriented(surface)?;
     let Filled { interior, tetrahedra: tets, report } =
-        fill_with(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra, decompose_faces)?;
+        fill_with(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra, decompose)?;
     let mut grid = VolumeMesh::tetrahedral(boundary, tets);
     grid.surface.points.extend(interior);
     Ok((grid, report))
@@ -138,7 +144,7 @@ pub fn fill(
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
 ) -> Result<Filled, VolumeError> {
-    fill_with(points, faces, field, progress, max_tetrahedra, generate::DECOMPOSE_FACES)
+    fill_with(points, faces, field, progress, max_tetrahedra, DECOMPOSE)
 }
 
 fn fill_with(
@@ -147,7 +153,7 @@ fn fill_with(
     field: &SizingField,
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
-    decompose_faces: usize,
+    decompose: (usize, usize),
 ) -> Result<Filled, VolumeError> {
     // The front's nodes, in their order: the generator numbers them first and keeps them fixed.
     let mut ids: Vec<u32> = faces.iter().flatten().copied().collect();
@@ -163,10 +169,10 @@ fn fill_with(
         faces.iter().map(|f| f.map(|v| local[v as usize])).map(|f| [f[0], f[2], f[1]]).collect();
     let nb = ids.len();
     let t0 = std::time::Instant::now();
-    let g = generate::decomposed(front_points, &inward, field, progress, max_tetrahedra, decompose_faces)?;
+    let g = generate::decomposed(front_points, &inward, field, progress, max_tetrahedra, decompose.0)?;
     let (mut pts, mut tets, stats) = g.finish(nb);
     let t1 = std::time::Instant::now();
-    let improved = improve::improve(&mut pts, &mut tets, nb, field);
+    let improved = improve::improve_decomposed(&mut pts, &mut tets, nb, field, decompose.1);
     let seconds = (t1.duration_since(t0).as_secs_f64(), t1.elapsed().as_secs_f64());
     let base = points.len() as u32;
     let tets = tets

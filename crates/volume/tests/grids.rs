@@ -51,14 +51,15 @@ struct Measures {
 
 /// Mesh surface and volume and check everything that must always hold.
 fn check(m: &Model, f: &SizingField, name: &str) -> (VolumeMesh, Measures) {
-    check_with(m, f, name, volume::generate::DECOMPOSE_FACES)
+    check_with(m, f, name, volume::generate::DECOMPOSE_FACES, volume::improve::DECOMPOSE_TETS)
 }
 
-/// [`check`] with the front decomposed from `decompose_faces` faces.
-fn check_with(m: &Model, f: &SizingField, name: &str, decompose_faces: usize) -> (VolumeMesh, Measures) {
+/// [`check`] with the front decomposed from `faces` faces and the improvement from `tets`
+/// tetrahedra.
+fn check_with(m: &Model, f: &SizingField, name: &str, faces: usize, tets: usize) -> (VolumeMesh, Measures) {
     let (surface, _) = surface::mesh_model(m, f).unwrap_or_else(|e| panic!("{name}: {e}"));
     let (grid, report) =
-        volume::mesh_volume_decomposed(&surface, f, decompose_faces).unwrap_or_else(|e| panic!("{name}: {e}"));
+        volume::mesh_volume_decomposed(&surface, f, faces, tets).unwrap_or_else(|e| panic!("{name}: {e}"));
     let defects = mesh::check::tetrahedra(&grid, 10);
     assert!(defects.is_empty(), "{name}: {defects:?}");
     // The boundary is the surface grid: same nodes (numbers and places), same triangles.
@@ -112,22 +113,25 @@ fn sphere_in_a_box() {
 }
 
 /// The front decomposed down to small slabs (from 200 faces: three or four levels of halves
-/// on this grid) still gives a valid grid of the domain's volume and shape, and the same grid
-/// on one thread as on two.
+/// on this grid) and the improvement in halves still give a valid grid of the domain's volume
+/// and shape, and the same grid on one thread as on two.
 #[test]
 fn a_decomposed_front_is_valid_and_the_same_on_any_number_of_threads() {
     let (m, f) = sphere_in_box();
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| check_with(&m, &f, &format!("decomposed, {threads} threads"), 200))
+        pool.install(|| check_with(&m, &f, &format!("decomposed, {threads} threads"), 200, 2000))
     };
     let (one, q) = on(1);
     assert_sphere_in_box(&q);
     let (two, _) = on(2);
     assert_eq!(one, two);
     // And it is a decomposed grid: not the one the undivided front makes.
-    let (whole, _) = check_with(&m, &f, "undivided", usize::MAX);
+    let (whole, _) = check_with(&m, &f, "undivided", usize::MAX, usize::MAX);
     assert_ne!(one.tets, whole.tets);
+    // And the improvement did work in halves: not the grid of the same front improved whole.
+    let (improved_whole, _) = check_with(&m, &f, "improvement undivided", 200, usize::MAX);
+    assert_ne!(one.tets, improved_whole.tets);
 }
 
 #[test]
