@@ -32,7 +32,7 @@ const SPREAD: f64 = 2.0;
 const MAX_DEPTH: u32 = 40;
 
 #[derive(Clone, Debug)]
-struct Cell {
+struct Cell<T> {
     /// Lowest corner of the cell.
     corner: P,
     /// Side of the cell.
@@ -46,21 +46,22 @@ struct Cell {
     hi: P,
     /// Boxes in this cell or below it now.
     count: u32,
-    /// The boxes held in this cell, with their ids.
-    items: Vec<Item>,
+    /// The boxes held in this cell, with their ids and data.
+    items: Vec<Item<T>>,
 }
 
-/// A box held in a cell (kept in the cell's list itself: a query scans it without going back
-/// to a table).
+/// A box held in a cell with its id and the caller's data (kept in the cell's list itself: a
+/// query hands it over without going back to a table).
 #[derive(Clone, Copy, Debug)]
-struct Item {
+struct Item<T> {
     lo: P,
     hi: P,
     id: u32,
+    data: T,
 }
 
-impl Cell {
-    fn new(corner: P, side: f64, parent: u32) -> Cell {
+impl<T> Cell<T> {
+    fn new(corner: P, side: f64, parent: u32) -> Cell<T> {
         Cell {
             corner,
             side,
@@ -75,24 +76,24 @@ impl Cell {
 }
 
 /// An octree of axis-aligned boxes, each with an id (ids are small integers: the tree keeps a
-/// table indexed by id).
+/// table indexed by id) and a small datum `T` handed back by the queries.
 #[derive(Clone, Debug)]
-pub struct BoxTree {
-    cells: Vec<Cell>,
+pub struct BoxTree<T> {
+    cells: Vec<Cell<T>>,
     /// For each id: its cell and its position in the cell's list (NONE: not in the tree).
     place: Vec<(u32, u32)>,
 }
 
-impl BoxTree {
+impl<T: Copy> BoxTree<T> {
     /// An empty tree whose root is the cube of side `side` at `corner`. Boxes outside it are
     /// held (and found) all the same, in the root.
-    pub fn new(corner: P, side: f64) -> BoxTree {
+    pub fn new(corner: P, side: f64) -> BoxTree<T> {
         let side = if side > 0.0 && side.is_finite() { side } else { 1.0 };
         BoxTree { cells: vec![Cell::new(corner, side, NONE)], place: Vec::new() }
     }
 
     /// An empty tree whose root cube holds the points (widened by a tenth on each side).
-    pub fn around(points: &[P]) -> BoxTree {
+    pub fn around(points: &[P]) -> BoxTree<T> {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         for p in points {
@@ -109,8 +110,8 @@ impl BoxTree {
         BoxTree::new([0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]) - 0.5 * side), side)
     }
 
-    /// Put box [lo, hi] in the tree under `id` (which must not be in it).
-    pub fn insert(&mut self, id: u32, lo: P, hi: P) {
+    /// Put box [lo, hi] in the tree under `id` (which must not be in it), with `data`.
+    pub fn insert(&mut self, id: u32, lo: P, hi: P, data: T) {
         let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
         let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
         let mut c = 0u32;
@@ -149,7 +150,7 @@ impl BoxTree {
         debug_assert_eq!(self.place[i].0, NONE, "box {id} is in the tree already");
         let items = &mut self.cells[c as usize].items;
         self.place[i] = (c, items.len() as u32);
-        items.push(Item { lo, hi, id });
+        items.push(Item { lo, hi, id, data });
     }
 
     /// Take box `id` out of the tree (if it is there).
@@ -175,6 +176,12 @@ impl BoxTree {
     /// Append to `out` the ids of the boxes that meet [lo, hi] (closed boxes: touching counts),
     /// in no particular order.
     pub fn near(&self, lo: &P, hi: &P, out: &mut Vec<u32>) {
+        self.visit(lo, hi, |id, _, _, _| out.push(id));
+    }
+
+    /// Call `f(id, lo, hi, data)` for every box that meets [lo, hi] (closed boxes: touching
+    /// counts), in no particular order.
+    pub fn visit(&self, lo: &P, hi: &P, mut f: impl FnMut(u32, &P, &P, &T)) {
         let meets = |a: &P, b: &P| (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k]);
         let root = &self.cells[0];
         if root.count == 0 || !meets(&root.lo, &root.hi) {
@@ -183,7 +190,11 @@ impl BoxTree {
         let mut stack = vec![0u32];
         while let Some(c) = stack.pop() {
             let cell = &self.cells[c as usize];
-            out.extend(cell.items.iter().filter(|i| meets(&i.lo, &i.hi)).map(|i| i.id));
+            for i in &cell.items {
+                if meets(&i.lo, &i.hi) {
+                    f(i.id, &i.lo, &i.hi, &i.data);
+                }
+            }
             for &n in &cell.children {
                 if n != NONE {
                     let child = &self.cells[n as usize];
@@ -217,6 +228,7 @@ mod tests {
     fn near_finds_what_a_scan_finds_through_additions_and_removals() {
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
         let mut tree = BoxTree::new([0.0; 3], 10.0);
+        let mut data = Vec::new();
         let mut live: Vec<Option<(P, P)>> = Vec::new();
         let mut checked = 0;
         for round in 0..6000 {
@@ -226,7 +238,7 @@ mod tests {
                 let c = [0, 1, 2].map(|_| -2.0 + 14.0 * rng.next());
                 let e = [0, 1, 2].map(|_| size * rng.next());
                 let (lo, hi) = ([0, 1, 2].map(|k| c[k] - e[k]), [0, 1, 2].map(|k| c[k] + e[k]));
-                tree.insert(live.len() as u32, lo, hi);
+                tree.insert(live.len() as u32, lo, hi, 3 * live.len());
                 live.push(Some((lo, hi)));
             } else {
                 let i = (rng.next() * live.len() as f64) as usize;
@@ -241,6 +253,12 @@ mod tests {
                 let mut got = Vec::new();
                 tree.near(&lo, &hi, &mut got);
                 got.sort_unstable();
+                // The data come back with their ids.
+                data.clear();
+                tree.visit(&lo, &hi, |id, _, _, &d| data.push((id, d)));
+                data.sort_unstable();
+                assert!(data.iter().map(|&(id, _)| id).eq(got.iter().copied()));
+                assert!(data.iter().all(|&(id, d)| d == 3 * id as usize));
                 let want: Vec<u32> = (0..live.len() as u32)
                     .filter(|&i| live[i as usize].is_some_and(|(a, b)| (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])))
                     .collect();
@@ -255,7 +273,7 @@ mod tests {
     #[test]
     fn touching_boxes_are_found() {
         let mut tree = BoxTree::new([0.0; 3], 4.0);
-        tree.insert(7, [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]);
+        tree.insert(7, [1.0, 1.0, 1.0], [2.0, 2.0, 2.0], ());
         let mut got = Vec::new();
         tree.near(&[2.0, 0.0, 0.0], &[3.0, 3.0, 3.0], &mut got);
         assert_eq!(got, vec![7]);

@@ -35,6 +35,27 @@ impl Face {
     }
 }
 
+/// A live face found by place: its id, nodes and box.
+#[derive(Clone, Copy, Debug)]
+pub struct Near {
+    /// The face's id.
+    pub id: u32,
+    /// Its nodes, the unmeshed side positive.
+    pub nodes: [u32; 3],
+    /// Its box: lowest corner.
+    pub lo: P,
+    /// Its box: highest corner.
+    pub hi: P,
+}
+
+impl Near {
+    /// Its box meets the box [lo, hi].
+    #[inline]
+    pub fn meets(&self, lo: &P, hi: &P) -> bool {
+        (0..3).all(|k| self.lo[k] <= hi[k] && self.hi[k] >= lo[k])
+    }
+}
+
 /// The node set of a face as a key.
 #[inline]
 pub fn key(mut f: [u32; 3]) -> [u32; 3] {
@@ -55,7 +76,7 @@ pub enum Added {
 pub struct Front {
     faces: Vec<Face>,
     by_nodes: HashMap<[u32; 3], u32>,
-    tree: BoxTree,
+    tree: BoxTree<[u32; 3]>,
     heap: BinaryHeap<Reverse<(u8, u64, u32)>>,
     live: usize,
 }
@@ -124,7 +145,7 @@ impl Front {
         let (lo, hi) = bbox(p);
         self.faces.push(Face { nodes, class, alive: true, lo, hi });
         self.by_nodes.insert(key(nodes), id);
-        self.tree.insert(id, lo, hi);
+        self.tree.insert(id, lo, hi, nodes);
         self.heap.push(Reverse((class, area2(p).to_bits(), id)));
         self.live += 1;
         Added::Opened(id)
@@ -165,6 +186,16 @@ impl Front {
         out.clear();
         self.tree.near(&lo, &hi, out);
         out.sort_unstable();
+    }
+
+    /// The faces of [`Front::near`] with their nodes and boxes, read from the index itself (the
+    /// steps scan them many times, and the faces' own records lie all over memory), in the
+    /// index's order — not sorted: a deterministic order still (the index's shape follows from
+    /// the sequence of additions and removals), and the generator's uses of them depend only on
+    /// the set (every test is over all of them, and candidates are sorted by shape and id).
+    pub fn near_faces(&self, lo: P, hi: P, out: &mut Vec<Near>) {
+        out.clear();
+        self.tree.visit(&lo, &hi, |id, lo, hi, nodes| out.push(Near { id, nodes: *nodes, lo: *lo, hi: *hi }));
     }
 }
 
@@ -207,6 +238,11 @@ mod tests {
                 .collect();
             assert!(!want.is_empty());
             assert_eq!(got, want);
+            let mut faces = Vec::new();
+            front.near_faces(lo, hi, &mut faces);
+            faces.sort_unstable_by_key(|n| n.id);
+            assert!(faces.iter().map(|n| n.id).eq(want.iter().copied()));
+            assert!(faces.iter().all(|n| n.nodes == front.face(n.id).nodes && n.lo == front.face(n.id).lo));
         }
     }
 }

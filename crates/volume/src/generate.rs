@@ -27,7 +27,7 @@ use sizing::{Size, SizingField};
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use crate::front::{key, Added, Front};
+use crate::front::{key, Added, Front, Near};
 use crate::metric::Map;
 use crate::predicates::{apart, inward_faces, positive, segment_meets_triangle, tet_holds, P};
 use crate::vector::{cross, dist, dot, sub};
@@ -134,7 +134,7 @@ pub struct Generator<'a> {
     /// Places re-opened by closure: (centre, radius, times).
     reopened: Vec<(P, f64, u8)>,
     pub(crate) stats: FrontStats,
-    near: Vec<u32>,
+    near: Vec<Near>,
     /// The half-space this generator keeps to, when the front is decomposed ([`decomposed`]).
     side: Option<Side>,
     /// The face under way was deferred: its query reaches past `side`.
@@ -517,14 +517,14 @@ impl<'a> Generator<'a> {
             return false;
         }
         let mut near = std::mem::take(&mut self.near);
-        self.front.near(lo, hi, &mut near);
+        self.front.near_faces(lo, hi, &mut near);
         // Candidates: front nodes near the ideal point on the unmeshed side of the face.
         let mut cand = std::mem::take(&mut self.cand);
         cand.clear();
         self.stamp += 1;
         let normal = cross(&sub(&pb, &pa), &sub(&pc, &pa));
-        for &f in &near {
-            for v in self.front.face(f).nodes {
+        for f in &near {
+            for v in f.nodes {
                 if base.contains(&v) || self.seen[v as usize] == self.stamp {
                     continue;
                 }
@@ -614,10 +614,9 @@ impl<'a> Generator<'a> {
 
     /// The new point x keeps `clear` from every front face near it (`near`: a superset of
     /// the faces whose boxes come within `clear`).
-    fn new_point_fits(&self, near: &[u32], base: [u32; 3], x: &P, clear: f64) -> bool {
+    fn new_point_fits(&self, near: &[Near], base: [u32; 3], x: &P, clear: f64) -> bool {
         let (lo, hi) = (x.map(|c| c - clear), x.map(|c| c + clear));
-        near.iter().all(|&f| {
-            let face = self.front.face(f);
+        near.iter().all(|face| {
             if face.nodes == base || !face.meets(&lo, &hi) {
                 return true;
             }
@@ -629,7 +628,7 @@ impl<'a> Generator<'a> {
     /// Tetrahedron (base, q) — q a node, or [`NEW`] at x — is positive, and meets the front only
     /// where it should: along the base and along faces it closes.
     /// `near`: a superset of the front faces whose boxes meet the tetrahedron's.
-    fn tet_fits(&self, near: &[u32], base_id: u32, base: [u32; 3], q: u32, x: &P) -> bool {
+    fn tet_fits(&self, near: &[Near], base_id: u32, base: [u32; 3], q: u32, x: &P) -> bool {
         let [pa, pb, pc] = base.map(|v| self.points[v as usize]);
         if !positive(&pa, &pb, &pc, x) {
             return false;
@@ -657,14 +656,13 @@ impl<'a> Generator<'a> {
         // the box test either way, so the answer is the same.
         let mut own = Vec::new();
         let near = if near.len() > OWN_QUERY {
-            self.front.near(lo, hi, &mut own);
+            self.front.near_faces(lo, hi, &mut own);
             &own
         } else {
             near
         };
-        near.iter().all(|&f| {
-            let face = self.front.face(f);
-            if f == base_id || !face.meets(&lo, &hi) {
+        near.iter().all(|face| {
+            if face.id == base_id || !face.meets(&lo, &hi) {
                 return true;
             }
             let fnodes = face.nodes;
@@ -889,7 +887,7 @@ impl<'a> Generator<'a> {
             ([0, 1, 2].map(|k| lo[k].min(p[k])), [0, 1, 2].map(|k| hi[k].max(p[k])))
         });
         let mut near = std::mem::take(&mut self.near);
-        self.front.near(lo, hi, &mut near);
+        self.front.near_faces(lo, hi, &mut near);
         let fits =
             pocket.iter().zip(&faces).all(|(f, n)| n.contains(&best.1) || self.tet_fits(&near, *f, *n, best.1, &x));
         self.near = near;
@@ -962,9 +960,9 @@ impl<'a> Generator<'a> {
         let mut near = std::mem::take(&mut self.near);
         let mut built = 0;
         for _ in 0..4 * POCKET_FACES {
-            self.front.near(lo, hi, &mut near);
+            self.front.near_faces(lo, hi, &mut near);
             let faces: Vec<u32> =
-                near.iter().copied().filter(|&f| self.front.face(f).nodes.iter().all(|v| nodes.contains(v))).collect();
+                near.iter().filter(|f| f.nodes.iter().all(|v| nodes.contains(v))).map(|f| f.id).collect();
             if faces.is_empty() {
                 break;
             }
@@ -1063,9 +1061,9 @@ impl<'a> Generator<'a> {
         for &v in nodes {
             let p = self.points[v as usize];
             let h = self.spacing_of(v);
-            self.front.near(p.map(|c| c - h), p.map(|c| c + h), &mut near);
-            for &f in &near {
-                out.extend(self.front.face(f).nodes);
+            self.front.near_faces(p.map(|c| c - h), p.map(|c| c + h), &mut near);
+            for f in &near {
+                out.extend(f.nodes);
             }
         }
         self.near = near;
