@@ -100,6 +100,10 @@ enum Command {
         /// The point `x,y,z` a zoomed cut is centred on (default: the grid's centre).
         #[arg(long)]
         center: Option<String>,
+        /// With a grid file: the case it was made from, so that a cut through a stretched
+        /// field's grid is coloured by the dihedral angles in the case's metric.
+        #[arg(long)]
+        case: Option<PathBuf>,
     },
     /// Predicted node and tetrahedron counts from the sizing field alone.
     Estimate {
@@ -442,6 +446,7 @@ struct RenderOptions {
     line: Option<String>,
     view: String,
     frame: Frame,
+    case: Option<PathBuf>,
 }
 
 /// How a cut through a volume grid is framed: magnified `zoom` times about `center` (default:
@@ -456,13 +461,16 @@ fn cut_text(cut: render::field::Cut) -> String {
     format!("{}={}", ["x", "y", "z"][cut.axis], cut.value)
 }
 
-/// Draw a cut through a volume grid, framed as `frame` says.
+/// Draw a cut through a volume grid, framed as `frame` says; on a stretched `field` the
+/// tetrahedra are coloured by their dihedral angles in its metric (on an isotropic one those
+/// are the model's angles).
 fn save_cut(
     grid: &mesh::VolumeMesh,
     cut: render::field::Cut,
     frame: Frame,
     title: &str,
     output: &Path,
+    field: Option<&sizing::SizingField>,
 ) -> Result<(), Failure> {
     let mut region = geometry::Aabb::from_points(&grid.surface.points);
     if frame.zoom > 1.0 || frame.center.is_some() {
@@ -477,13 +485,37 @@ fn save_cut(
         format!("{} tetrahedra", grid.tets.len())
     };
     let label = format!("{title}: {cells}, cut {}", cut_text(cut));
-    let c = render::grid::cut_picture(grid, cut, region, &label);
+    let least = field.filter(|f| f.is_anisotropic()).map(|f| {
+        use rayon::prelude::*;
+        let metric: Vec<nalgebra::Matrix3<f64>> = grid.surface.points.par_iter().map(|p| f.size(p).metric()).collect();
+        mesh::quality::tet_metric_dihedrals(grid, |v| metric[v as usize]).2
+    });
+    let shade = match &least {
+        Some(least) => render::grid::Shade::Metric(least),
+        None => render::grid::Shade::Model,
+    };
+    let c = render::grid::cut_picture(grid, cut, region, &label, shade);
     c.save(output).map_err(|m| Failure::Internal { stage: "render", message: m })
 }
 
 /// Pictures of a grid file: its boundary from a view, or a cut through its tetrahedra.
-fn render_grid_file(input: &Path, output: &Path, cut: Option<&str>, view: &str, frame: Frame) -> Result<(), Failure> {
+fn render_grid_file(
+    input: &Path,
+    output: &Path,
+    cut: Option<&str>,
+    view: &str,
+    frame: Frame,
+    case: Option<&Path>,
+) -> Result<(), Failure> {
     let usage = |m: &str| Failure::Input(InputError::file(input, m.to_string()));
+    let field = match case {
+        Some(c) => {
+            let case = Case::load(c)?;
+            let model = model::build(&case)?;
+            Some(field::build(&case, &model, None)?)
+        }
+        None => None,
+    };
     let grid = mesh::format::read(input).map_err(InputError::from)?;
     let title = input.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     if let Some(cut) = cut {
@@ -491,7 +523,7 @@ fn render_grid_file(input: &Path, output: &Path, cut: Option<&str>, view: &str, 
         if grid.cells() == 0 {
             return Err(usage("--cut needs a volume grid; this file holds a surface only"));
         }
-        return save_cut(&grid, cut, frame, &title, output);
+        return save_cut(&grid, cut, frame, &title, output, field.as_ref());
     }
     let view = render::grid::View::parse(view).map_err(|m| usage(&format!("--view: {m}")))?;
     let label = format!("{title}: {} triangles", grid.surface.triangles.len());
@@ -500,7 +532,7 @@ fn render_grid_file(input: &Path, output: &Path, cut: Option<&str>, view: &str, 
 }
 
 fn render(input: &Path, output: &Path, o: RenderOptions) -> Result<(), Failure> {
-    let RenderOptions { cut, field_name, line, view, frame } = o;
+    let RenderOptions { cut, field_name, line, view, frame, case } = o;
     let view = view.as_str();
     if !(frame.zoom.is_finite() && frame.zoom >= 1.0) {
         return Err(InputError::file(input, "--zoom must be a number ≥ 1").into());
@@ -509,7 +541,10 @@ fn render(input: &Path, output: &Path, o: RenderOptions) -> Result<(), Failure> 
         return Err(InputError::file(input, "the input file does not exist").into());
     }
     if input.extension().is_none_or(|e| e != "toml") {
-        return render_grid_file(input, output, cut.as_deref(), view, frame);
+        return render_grid_file(input, output, cut.as_deref(), view, frame, case.as_deref());
+    }
+    if case.is_some() {
+        return Err(InputError::file(input, "--case goes with a grid file; a case file is its own case").into());
     }
     let case = Case::load(input)?;
     let model = model::build(&case)?;
@@ -536,7 +571,7 @@ fn render(input: &Path, output: &Path, o: RenderOptions) -> Result<(), Failure> 
                 .map_err(|e| Failure::Internal { stage: "surface grid", message: e.to_string() })?;
             let (vgrid, _) = volume::mesh_volume(&grid, &field, &|_, _| {})
                 .map_err(|e| Failure::Internal { stage: "volume grid", message: e.to_string() })?;
-            return save_cut(&vgrid, cut, frame, &title, output);
+            return save_cut(&vgrid, cut, frame, &title, output, Some(&field));
         }
         let view = render::grid::View::parse(view).map_err(|m| usage(&format!("--view: {m}")))?;
         let field = field::build(&case, &model, None)?;
@@ -589,7 +624,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Estimate { case } => estimate(&case),
         Command::Check { mesh, case } => check::run(&mesh, case.as_deref()),
-        Command::Render { input, output, cut, field, line, view, zoom, center } => {
+        Command::Render { input, output, cut, field, line, view, zoom, center, case } => {
             let center = match center.as_deref().map(|c| parse_point(c).ok_or(c)) {
                 Some(Err(c)) => {
                     let e = InputError::file(&input, format!("--center takes a point `x,y,z`, not `{c}`"));
@@ -598,7 +633,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 Some(Ok(p)) => Some(p),
                 None => None,
             };
-            render(&input, &output, RenderOptions { cut, field_name: field, line, view, frame: Frame { zoom, center } })
+            let o = RenderOptions { cut, field_name: field, line, view, frame: Frame { zoom, center }, case };
+            render(&input, &output, o)
         }
     }
 }

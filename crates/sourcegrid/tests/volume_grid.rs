@@ -319,5 +319,29 @@ fn a_stretched_cone_source_in_free_space() {
     let predicted = est["tetrahedra"].as_f64().unwrap();
     assert!((n - predicted).abs() <= 0.35 * predicted, "{n} made, {predicted} predicted");
     read_back(&one, &r);
-    let _ = std::fs::remove_dir_all(&dir);
+    // A cut through the stretched grid coloured in the case's metric is brighter (larger least
+    // dihedral angles: viridis's green rises with the value) than the same cut coloured by the
+    // model-space angles of its needles.
+    let green = |extra: &[&std::ffi::OsStr], name: &str| {
+        let png = dir.join(name);
+        let out = bin().arg("render").arg(&one).args(extra).args(["--cut", "z=0.01", "-o"]).arg(&png).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let pix = tiny_skia::Pixmap::load_png(&png).unwrap();
+        let inked: Vec<u32> = pix
+            .pixels()
+            .iter()
+            .filter(|p| {
+                let white = p.red() > 250 && p.green() > 250 && p.blue() > 250;
+                let stroke = p.red() < 40 && p.green() < 50 && p.blue() < 75; // edges, text
+                !white && !stroke
+            })
+            .map(|p| p.green() as u32)
+            .collect();
+        assert!(inked.len() > 10_000, "{name}: {} coloured pixels", inked.len());
+        inked.iter().sum::<u32>() as f64 / inked.len() as f64
+    };
+    let case_file = dir.join("tangential.toml");
+    let in_metric = green(&["--case".as_ref(), case_file.as_os_str()], "metric.png");
+    let in_model = green(&[], "model.png");
+    assert!(in_metric > in_model + 20.0, "mean green {in_metric} in the metric, {in_model} in the model");
 }

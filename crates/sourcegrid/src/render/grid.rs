@@ -105,11 +105,27 @@ const PYRAMID_EDGES: [(usize, usize); 8] = [(0, 1), (1, 2), (2, 3), (3, 0), (0, 
 /// Colour of the layer cells (prisms and pyramids) in a cut.
 const LAYER: super::canvas::Rgb = super::canvas::Rgb(150, 200, 235);
 
+/// How the tetrahedra of a cut are coloured: by their least dihedral angle (0°–70.5°, dark to
+/// yellow) in model space, or in the sizing field's metric (where the cells of a stretched
+/// field are regular when they are what it asks for).
+pub enum Shade<'a> {
+    /// The angles of the tetrahedra as they are.
+    Model,
+    /// Each tetrahedron's least dihedral angle in the metric, in degrees (one per tetrahedron).
+    Metric(&'a [f64]),
+}
+
 /// A planar cut through a volume grid: each cell the plane crosses drawn as its section (a
-/// convex polygon), tetrahedra coloured by their least dihedral angle (0°–70.5°, dark to
-/// yellow), prisms and pyramids of viscous layers light blue, framed on `region` (in the
-/// plane's two axes).
-pub fn cut_picture(grid: &mesh::VolumeMesh, cut: super::field::Cut, region: geometry::Aabb, title: &str) -> Canvas {
+/// convex polygon), tetrahedra coloured by their least dihedral angle as `shade` says,
+/// prisms and pyramids of viscous layers light blue, framed on `region` (in the plane's two
+/// axes).
+pub fn cut_picture(
+    grid: &mesh::VolumeMesh,
+    cut: super::field::Cut,
+    region: geometry::Aabb,
+    title: &str,
+    shade: Shade,
+) -> Canvas {
     const SIZE: u32 = 1000;
     let (i, j) = cut.axes();
     let k = cut.axis;
@@ -171,9 +187,14 @@ pub fn cut_picture(grid: &mesh::VolumeMesh, cut: super::field::Cut, region: geom
             c.pixmap.stroke_path(&path, &edge, &stroke, Transform::identity(), None);
         }
     };
-    for tet in &grid.tets {
-        let d = mesh::quality::dihedral_angles(&tet.map(|v| pts[v as usize]));
-        let least = d.iter().copied().fold(f64::INFINITY, f64::min);
+    for (t, tet) in grid.tets.iter().enumerate() {
+        let least = match shade {
+            Shade::Metric(least) => least[t],
+            Shade::Model => {
+                let d = mesh::quality::dihedral_angles(&tet.map(|v| pts[v as usize]));
+                d.iter().copied().fold(f64::INFINITY, f64::min)
+            }
+        };
         draw(tet, &TET_EDGES, colormap((least / 70.53).clamp(0.0, 1.0)));
     }
     for prism in &grid.prisms {
@@ -185,11 +206,17 @@ pub fn cut_picture(grid: &mesh::VolumeMesh, cut: super::field::Cut, region: geom
     c.rect(0.0, 0.0, SIZE as f32, 40.0, super::canvas::WHITE);
     c.rect(0.0, SIZE as f32 - 36.0, SIZE as f32, 36.0, super::canvas::WHITE);
     c.text(20.0, 14.0, title, 2.0, BLACK);
-    let legend = if grid.is_mixed() {
-        "tetrahedra: least dihedral angle, dark 0 deg .. yellow 70.5 deg; light blue: layer prisms, pyramids"
-    } else {
-        "colour: least dihedral angle, dark 0 deg .. yellow 70.5 deg (regular)"
+    let angle = match shade {
+        Shade::Model => "least dihedral angle",
+        Shade::Metric(_) => "least dihedral angle in the metric",
     };
-    c.text(20.0, SIZE as f32 - 26.0, legend, 1.5, BLACK);
+    let legend = if grid.is_mixed() {
+        format!("tetrahedra: {angle}, dark 0 deg .. yellow 70.5 deg; light blue: layer prisms, pyramids")
+    } else {
+        format!("colour: {angle}, dark 0 deg .. yellow 70.5 deg (regular)")
+    };
+    // As large as fits the width (the layered legend is long).
+    let scale = (1.5f32).min((SIZE as f32 - 40.0) / Canvas::text_width(&legend, 1.0));
+    c.text(20.0, SIZE as f32 - 26.0, &legend, scale, BLACK);
     c
 }
