@@ -13,8 +13,16 @@
 //! * a box is taken out of its cell's list in O(1) (swap with the last), and the counts on its
 //!   path are lowered.
 //!
+//! Boxes too large for the cells below the root's first levels go to an R-tree (`rstar`)
+//! instead (`FIRST_DEPTH`): near the root a cell would hold every large face of a region.
+//!
 //! The cells' places depend only on the root cube and the boxes, and a query returns the same
 //! set whatever the history of additions and removals; [`BoxTree::near`]'s callers sort it.
+
+use std::collections::HashMap;
+
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
 
 use crate::predicates::P;
 
@@ -27,6 +35,14 @@ const NONE: u32 = u32::MAX;
 /// and 170 boxes at 1; 12 cells and 920 boxes at 4; 7 and 2 700 at 8. 1, 2 and 4 took the same
 /// time, within the machine's noise.
 const SPREAD: f64 = 2.0;
+
+/// Boxes that would live above this depth (extent more than the root's side / (2^depth ·
+/// SPREAD)) go to an R-tree instead: a cell near the root would hold every large face of a
+/// region and every query there would scan them all. On the wing–body with Mach-angle sources
+/// stretched 20×, the symmetry plane's needles (6–17 long in a 48 root) sat in the root's cells
+/// and the scans took 71 % of the run; an R-tree bounds them tightly. Isotropic grids have few
+/// such faces (the far field's largest).
+const FIRST_DEPTH: u32 = 3;
 
 /// Deepest level of cells; a box smaller than the root's side / 2^MAX_DEPTH stays at this depth.
 const MAX_DEPTH: u32 = 40;
@@ -80,16 +96,28 @@ impl<T> Cell<T> {
 #[derive(Clone, Debug)]
 pub struct BoxTree<T> {
     cells: Vec<Cell<T>>,
-    /// For each id: its cell and its position in the cell's list (NONE: not in the tree).
+    /// For each id: its cell and its position in the cell's list (NONE: not in the tree; BIG:
+    /// in `big`).
     place: Vec<(u32, u32)>,
+    /// The large boxes (see `FIRST_DEPTH`), with their items by id.
+    big: RTree<GeomWithData<Rectangle<P>, u32>>,
+    big_items: HashMap<u32, Item<T>>,
 }
+
+/// The cell of a box held in `big`.
+const BIG: u32 = u32::MAX - 1;
 
 impl<T: Copy> BoxTree<T> {
     /// An empty tree whose root is the cube of side `side` at `corner`. Boxes outside it are
     /// held (and found) all the same, in the root.
     pub fn new(corner: P, side: f64) -> BoxTree<T> {
         let side = if side > 0.0 && side.is_finite() { side } else { 1.0 };
-        BoxTree { cells: vec![Cell::new(corner, side, NONE)], place: Vec::new() }
+        BoxTree {
+            cells: vec![Cell::new(corner, side, NONE)],
+            place: Vec::new(),
+            big: RTree::new(),
+            big_items: HashMap::new(),
+        }
     }
 
     /// An empty tree whose root cube holds the points (widened by a tenth on each side).
@@ -114,6 +142,18 @@ impl<T: Copy> BoxTree<T> {
     pub fn insert(&mut self, id: u32, lo: P, hi: P, data: T) {
         let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
         let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        let i = id as usize;
+        if self.place.len() <= i {
+            self.place.resize(i + 1, (NONE, NONE));
+        }
+        debug_assert_eq!(self.place[i].0, NONE, "box {id} is in the tree already");
+        let first = self.cells[0].side / f64::from(1u32 << FIRST_DEPTH);
+        if !(SPREAD * extent <= first) {
+            self.big.insert(GeomWithData::new(Rectangle::from_corners(lo, hi), id));
+            self.big_items.insert(id, Item { lo, hi, id, data });
+            self.place[i] = (BIG, 0);
+            return;
+        }
         let mut c = 0u32;
         let mut depth = 0;
         loop {
@@ -143,11 +183,6 @@ impl<T: Copy> BoxTree<T> {
             c = next;
             depth += 1;
         }
-        let i = id as usize;
-        if self.place.len() <= i {
-            self.place.resize(i + 1, (NONE, NONE));
-        }
-        debug_assert_eq!(self.place[i].0, NONE, "box {id} is in the tree already");
         let items = &mut self.cells[c as usize].items;
         self.place[i] = (c, items.len() as u32);
         items.push(Item { lo, hi, id, data });
@@ -157,6 +192,12 @@ impl<T: Copy> BoxTree<T> {
     pub fn remove(&mut self, id: u32) {
         let Some(&(c, slot)) = self.place.get(id as usize) else { return };
         if c == NONE {
+            return;
+        }
+        if c == BIG {
+            let item = self.big_items.remove(&id).expect("a large box has its item");
+            self.big.remove(&GeomWithData::new(Rectangle::from_corners(item.lo, item.hi), id));
+            self.place[id as usize] = (NONE, NONE);
             return;
         }
         let items = &mut self.cells[c as usize].items;
@@ -183,6 +224,12 @@ impl<T: Copy> BoxTree<T> {
     /// counts), in no particular order.
     pub fn visit(&self, lo: &P, hi: &P, mut f: impl FnMut(u32, &P, &P, &T)) {
         let meets = |a: &P, b: &P| (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k]);
+        if !self.big_items.is_empty() {
+            for e in self.big.locate_in_envelope_intersecting(&AABB::from_corners(*lo, *hi)) {
+                let i = &self.big_items[&e.data];
+                f(i.id, &i.lo, &i.hi, &i.data);
+            }
+        }
         let root = &self.cells[0];
         if root.count == 0 || !meets(&root.lo, &root.hi) {
             return;
