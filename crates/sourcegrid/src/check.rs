@@ -10,20 +10,12 @@ use std::path::Path;
 
 use serde_json::{json, Value};
 
-use crate::case::Case;
 use crate::error::{Failure, InputError};
-use crate::{field, model, report};
+use crate::{field, report};
 
 /// Read `grid_path`, measure it (with the sizing field of `case` when given) and print JSON.
 pub fn run(grid_path: &Path, case: Option<&Path>) -> Result<(), Failure> {
-    let field = match case {
-        Some(c) => {
-            let case = Case::load(c)?;
-            let model = model::build(&case)?;
-            Some(field::build(&case, &model, None)?)
-        }
-        None => None,
-    };
+    let field = case.map(field::of_case_file).transpose()?;
     if !grid_path.is_file() {
         return Err(InputError::file(grid_path, "the grid file does not exist").into());
     }

@@ -21,6 +21,14 @@ fn p3(a: [f64; 3]) -> Point3 {
     Point3::new(a[0], a[1], a[2])
 }
 
+/// The sizing field of the case file at `path` (its model built for it): for the commands that
+/// measure or draw a grid in a case's metric (`check --case`, `render --case`).
+pub fn of_case_file(path: &std::path::Path) -> Result<SizingField, crate::error::Failure> {
+    let case = Case::load(path)?;
+    let model = crate::model::build(&case)?;
+    Ok(build(&case, &model, None)?)
+}
+
 /// Build the sizing field of `case` on `model`, queried in `mode` (None: the case's choice).
 pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<SizingField, InputError> {
     use Seg::{Index as I, Key as K};

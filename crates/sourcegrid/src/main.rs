@@ -508,14 +508,7 @@ fn render_grid_file(
     case: Option<&Path>,
 ) -> Result<(), Failure> {
     let usage = |m: &str| Failure::Input(InputError::file(input, m.to_string()));
-    let field = match case {
-        Some(c) => {
-            let case = Case::load(c)?;
-            let model = model::build(&case)?;
-            Some(field::build(&case, &model, None)?)
-        }
-        None => None,
-    };
+    let field = case.map(field::of_case_file).transpose()?;
     let grid = mesh::format::read(input).map_err(InputError::from)?;
     let title = input.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     if let Some(cut) = cut {

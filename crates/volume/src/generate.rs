@@ -316,15 +316,7 @@ impl<'a> Generator<'a> {
             .iter()
             .map(|(f, _)| [0, 1, 2].map(|k| f.iter().map(|&v| self.points[v as usize][k]).sum::<f64>() / 3.0))
             .collect();
-        let n = centres.len() as f64;
-        let spread = |k: usize| {
-            let mean = centres.iter().map(|c| c[k]).sum::<f64>() / n;
-            centres.iter().map(|c| (c[k] - mean) * (c[k] - mean)).sum::<f64>()
-        };
-        let axis = (0..3).fold(0, |best, k| if spread(k) > spread(best) { k } else { best });
-        let mut along: Vec<f64> = centres.iter().map(|c| c[axis]).collect();
-        let mid = along.len() / 2;
-        let plane = *along.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let (axis, plane) = crate::vector::median_plane(&centres);
         let points = &self.points;
         let reaches = |f: &[u32; 3], below: bool| {
             f.iter().any(|&v| if below { points[v as usize][axis] <= plane } else { points[v as usize][axis] >= plane })

@@ -962,15 +962,7 @@ pub fn improve_decomposed(
     }
     let centres: Vec<P> =
         tets.iter().map(|t| [0, 1, 2].map(|k| t.iter().map(|&v| points[v as usize][k]).sum::<f64>() / 4.0)).collect();
-    let n = centres.len() as f64;
-    let spread = |k: usize| {
-        let mean = centres.iter().map(|c| c[k]).sum::<f64>() / n;
-        centres.iter().map(|c| (c[k] - mean) * (c[k] - mean)).sum::<f64>()
-    };
-    let axis = (0..3).fold(0, |best, k| if spread(k) > spread(best) { k } else { best });
-    let mut along: Vec<f64> = centres.iter().map(|c| c[axis]).collect();
-    let mid = along.len() / 2;
-    let plane = *along.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let (axis, plane) = crate::vector::median_plane(&centres);
     // Which halves use each node: 1 the lower, 2 the upper, 3 both.
     let side: Vec<u8> = centres.iter().map(|c| if c[axis] < plane { 1 } else { 2 }).collect();
     let mut used = vec![0u8; points.len()];
