@@ -155,8 +155,10 @@ struct Grid<'a> {
     /// of [`improve_decomposed`], where the nodes shared with the other half are fixed only
     /// until the closing pass).
     split_stuck: bool,
-    /// Where to work (a mask of nodes: only tetrahedra and edges with a node in it; none:
-    /// everywhere): the closing pass of [`improve_decomposed`] works at the shared nodes.
+    /// Where the adaptation works on a stretched field (a mask of nodes: only edges with a node
+    /// in it are collapsed or split; none: everywhere): the closing pass of
+    /// [`improve_decomposed`] adapts at the shared nodes only. The shape passes always look at
+    /// every poor tetrahedron.
     zone: Option<Vec<bool>>,
     /// Retrying only what may now succeed: a clock that ticks at every change; for each node
     /// the tick at which a tetrahedron holding it, or a neighbour's position, last changed;
@@ -227,7 +229,7 @@ impl<'a> Grid<'a> {
         }
     }
 
-    /// Tetrahedron t (or edge: any node list) has a node in the zone.
+    /// The edge (any node list) has a node in the zone.
     fn in_zone(&self, nodes: &[u32]) -> bool {
         self.zone.as_ref().is_none_or(|z| nodes.iter().any(|&v| z.get(v as usize).copied().unwrap_or(false)))
     }
@@ -254,7 +256,7 @@ impl<'a> Grid<'a> {
         self.touch_ball(v);
     }
 
-    /// The live tetrahedra (in the zone) whose quality is below `bound`, by the stored qualities.
+    /// The live tetrahedra whose quality is below `bound`, by the stored qualities.
     fn below(&mut self, bound: f64) -> Vec<u32> {
         self.refresh();
         (0..self.tets.len() as u32)
@@ -887,8 +889,8 @@ pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, fiel
     improve_with(points, tets, fixed, field, true, None)
 }
 
-/// [`improve`], the splits under flat tetrahedra of fixed nodes on or off, everywhere or in a
-/// zone of nodes.
+/// [`improve`], the splits under flat tetrahedra of fixed nodes on or off, the adaptation
+/// everywhere or in a zone of nodes.
 fn improve_with(
     points: &mut Vec<P>,
     tets: &mut Vec<[u32; 4]>,
@@ -945,8 +947,12 @@ pub const DECOMPOSE_TETS: usize = 65_536;
 /// each half (the tetrahedra whose centroid lies on its side) is improved as a grid of its own,
 /// with the nodes it shares with the other half fixed as well as the boundary's — so both keep
 /// their common faces, and neither changes anything the other sees — in parallel. Then the
-/// grid is improved once more at the shared nodes only (their tetrahedra, and their edges on a
-/// stretched field): those are the ones the halves could not mend. Grids of fewer than
+/// whole grid has one more round of shape passes over its poor tetrahedra (cheap: the passes
+/// retry only what a change may have mended; on a stretched field the adaptation there works
+/// only at the shared nodes' edges, which the halves could not collapse or split). That
+/// round is also why the halves' grids are better than the undivided one on stretched cases
+/// (the wing–body's least metric dihedral 19.9° against 9.4° with the round limited to the
+/// shared nodes' tetrahedra, docs/volume.md). Grids of fewer than
 /// `min_tets` tetrahedra are improved as one. Each half's run depends only on its tetrahedra,
 /// so the grid is the same whatever the number of threads. The nodes are numbered again: the
 /// boundary's first (unchanged), then the shared ones, then each half's free nodes.
