@@ -234,8 +234,13 @@ impl<T: Copy> BoxTree<T> {
         if root.count == 0 || !meets(&root.lo, &root.hi) {
             return;
         }
-        let mut stack = vec![0u32];
-        while let Some(c) = stack.pop() {
+        // Depth first: the stack holds at most 7 cells per level below the one popped, so a
+        // fixed array does (no allocation per query).
+        let mut stack = [0u32; 7 * MAX_DEPTH as usize + 8];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let c = stack[top];
             let cell = &self.cells[c as usize];
             for i in &cell.items {
                 if meets(&i.lo, &i.hi) {
@@ -246,7 +251,8 @@ impl<T: Copy> BoxTree<T> {
                 if n != NONE {
                     let child = &self.cells[n as usize];
                     if child.count > 0 && meets(&child.lo, &child.hi) {
-                        stack.push(n);
+                        stack[top] = n;
+                        top += 1;
                     }
                 }
             }

@@ -21,18 +21,6 @@ pub struct Face {
     pub class: u8,
     /// Still on the front.
     pub alive: bool,
-    /// Its box: lowest corner.
-    pub lo: P,
-    /// Its box: highest corner.
-    pub hi: P,
-}
-
-impl Face {
-    /// Its box meets the box [lo, hi].
-    #[inline]
-    pub fn meets(&self, lo: &P, hi: &P) -> bool {
-        (0..3).all(|k| self.lo[k] <= hi[k] && self.hi[k] >= lo[k])
-    }
 }
 
 /// A live face found by place: its id, nodes and box.
@@ -143,7 +131,7 @@ impl Front {
         let id = self.faces.len() as u32;
         let p = nodes.map(|v| &points[v as usize]);
         let (lo, hi) = bbox(p);
-        self.faces.push(Face { nodes, class, alive: true, lo, hi });
+        self.faces.push(Face { nodes, class, alive: true });
         self.by_nodes.insert(key(nodes), id);
         self.tree.insert(id, lo, hi, nodes);
         self.heap.push(Reverse((class, area2(p).to_bits(), id)));
@@ -233,7 +221,8 @@ mod tests {
             let want: Vec<u32> = (0..n as u32)
                 .filter(|&i| {
                     let f = front.face(i);
-                    f.alive && f.meets(&lo, &hi)
+                    let (a, b) = bbox(f.nodes.map(|v| &points[v as usize]));
+                    f.alive && (0..3).all(|k| a[k] <= hi[k] && b[k] >= lo[k])
                 })
                 .collect();
             assert!(!want.is_empty());
@@ -242,7 +231,9 @@ mod tests {
             front.near_faces(lo, hi, &mut faces);
             faces.sort_unstable_by_key(|n| n.id);
             assert!(faces.iter().map(|n| n.id).eq(want.iter().copied()));
-            assert!(faces.iter().all(|n| n.nodes == front.face(n.id).nodes && n.lo == front.face(n.id).lo));
+            assert!(faces.iter().all(|n| {
+                n.nodes == front.face(n.id).nodes && (n.lo, n.hi) == bbox(n.nodes.map(|v| &points[v as usize]))
+            }));
         }
     }
 }
