@@ -345,3 +345,43 @@ fn a_stretched_cone_source_in_free_space() {
     let in_model = green(&[], "model.png");
     assert!(in_metric > in_model + 20.0, "mean green {in_metric} in the metric, {in_model} in the model");
 }
+
+/// A case made for none of the examples (issue #5's check on unseen geometry): a torus whose
+/// axis is skewed, a cone standing in its hole along the same axis with a tip of radius 0.1,
+/// a sphere far field and a hollow sphere source. Before the closure's places stopped growing
+/// with their cavities (`generate::PLACE_RADIUS`), the front re-opened one place ever wider
+/// here — cavities of 190 000 tetrahedra — and stopped near the cone's tip. Valid as meshio
+/// reads it, and the volume that of the sphere minus the torus and the cone.
+#[test]
+fn a_cone_in_a_skewed_torus_closes() {
+    let dir = testdata::Scratch::new("cone-in-torus");
+    let case = dir.join("cone-in-torus.toml");
+    std::fs::write(
+        &case,
+        "[geometry]\nfarfield = { kind = \"sphere\", center = [0, 0, 0], radius = 6.0, tag = \"farfield\" }\n\
+         [[geometry.primitive]]\nkind = \"torus\"\ncenter = [0.3, -0.2, 0.1]\naxis = [1, 2, 3]\n\
+         major_radius = 1.5\nminor_radius = 0.25\ntag = \"ring\"\n\
+         [[geometry.primitive]]\nkind = \"cone\"\nend1 = [0.3, -0.2, 0.1]\nend2 = [1.3, 1.8, 3.1]\n\
+         radius = [0.6, 0.1]\ntag = \"cone\"\n\
+         [sizing]\ngrowth = 0.25\nmin_spacing = 0.005\nmax_spacing = 1.0\n\
+         [[source]]\nkind = \"surface\"\nfaces = \"all\"\ncurvature_angle = 12.0\n\
+         [[source]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 3.0\ninner_radius = 2.5\nspacing = 0.2\n\
+         [output]\nformats = [\"ugrid\"]\n",
+    )
+    .unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{report}");
+    assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 15.0, "{report}");
+    let m = read_back(&dir.join("cone-in-torus.ugrid"), &report);
+    // Sphere 4/3 π 6³, torus 2π² R r², cone (π/3) L (r₁² + r₁r₂ + r₂²) with L = √14; the
+    // chords of the curved surfaces cut a little off the sphere (edges up to about 1 on radius
+    // 6: a loss of about 3ρ²/4R² ≈ 0.7 % for triangles of circumradius ρ ≈ 0.6) and add to
+    // the bodies.
+    let pi = std::f64::consts::PI;
+    let exact = 4.0 / 3.0 * pi * 216.0 - 2.0 * pi * pi * 1.5 * 0.0625 - pi / 3.0 * 14f64.sqrt() * (0.36 + 0.06 + 0.01);
+    let volume = m["volume"].as_f64().unwrap();
+    assert!((volume - exact).abs() < 0.015 * exact, "volume {volume}, exact {exact}");
+}

@@ -65,6 +65,15 @@ const GRADING: (f64, f64) = (0.6, 1.6);
 /// gives up there.
 const MAX_REOPEN: u8 = 24;
 
+/// A re-opened place is the ball of this many local spacings h about the stuck face that
+/// first opened it; a later stuck face in the ball re-opens the same place, one layer wider.
+/// The ball does not grow with the cavities: when it took their reach, the ring of a wide
+/// cavity (a few h per layer) swallowed the distinct failures of its own re-meshing, each
+/// then opened wider still — a cone in a torus (issue #5's unseen-geometry check) went to
+/// cavities of 190 000 tetrahedra and stopped; with the fixed ball it closes, at most 3
+/// layers wide.
+const PLACE_RADIUS: f64 = 2.0;
+
 /// At most this many candidate nodes beyond half an edge of the ideal point are tried, the
 /// best shaped first. A long metric ball that reaches a dense part of the front holds tens of
 /// thousands (the wing–body at ratio 20: 35 715 against 50 374 front faces), each costing a
@@ -131,7 +140,7 @@ pub struct Generator<'a> {
     spacing: Vec<f64>,
     front: Front,
     field: &'a SizingField,
-    /// Places re-opened by closure: (centre, radius, times).
+    /// Places re-opened by closure: (centre, radius [`PLACE_RADIUS`]·h, times).
     reopened: Vec<(P, f64, u8)>,
     pub(crate) stats: FrontStats,
     near: Vec<Near>,
@@ -768,7 +777,7 @@ impl<'a> Generator<'a> {
     /// Closure: remove the tetrahedra around a stuck face — those touching its nodes, and one
     /// layer more for each earlier re-opening of the same place — so that the front re-meshes
     /// the cavity with room to move. Places are remembered by position (re-meshing makes new
-    /// nodes), as a ball that grows with the cavities opened in it.
+    /// nodes), as a ball of [`PLACE_RADIUS`] local spacings.
     fn open_cavity(&mut self, face: [u32; 3]) -> Result<(), FrontError> {
         let p = face.map(|v| self.points[v as usize]);
         let c = [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0);
@@ -813,20 +822,9 @@ impl<'a> Generator<'a> {
                 cavities: self.stats.cavities,
             });
         }
-        let reach = nodes
-            .iter()
-            .map(|&v| {
-                let d = sub(&self.points[v as usize], &c);
-                dot(&d, &d).sqrt()
-            })
-            .fold(2.0 * h, f64::max);
         match place {
-            Some(i) => {
-                let e = &mut self.reopened[i];
-                e.1 = e.1.max(reach);
-                e.2 += 1;
-            }
-            None => self.reopened.push((c, reach, 1)),
+            Some(i) => self.reopened[i].2 += 1,
+            None => self.reopened.push((c, PLACE_RADIUS * h, 1)),
         }
         for t in tets {
             self.remove_tet(t);
