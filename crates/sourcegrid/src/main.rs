@@ -177,6 +177,46 @@ fn layer_spec(
     })
 }
 
+/// Why a surface grid that failed its checks (SPEC §6) cannot bound a volume grid, and whether
+/// the input is to blame: triangles of two different shells that cross mean that the bodies
+/// overlap (or one crosses the far field), or come closer than the surface spacing resolves —
+/// the user's to mend (exit 2); a shell that crosses itself or is left open is the surface
+/// mesher's failure (exit 1). None when the surface grid passed.
+fn surface_failure(
+    model: &geometry::Model,
+    grid: &mesh::SurfaceMesh,
+    rep: &serde_json::Value,
+) -> Option<(String, bool)> {
+    if rep["valid"] == true {
+        return None;
+    }
+    let shell_of = |face: u64| model.shells.iter().position(|sh| sh.faces.iter().any(|f| f.0 as u64 + 1 == face));
+    if let Some(c) = rep["self_intersections"].as_array().and_then(|c| c.first()) {
+        let face = |k: usize| c["faces"][k].as_u64().unwrap_or(0);
+        let at = c["triangles"][0].as_u64().map_or([f64::NAN; 3], |t| {
+            let tri = grid.triangles[t as usize - 1].map(|v| grid.points[v as usize]);
+            [0, 1, 2].map(|k| (tri[0][k] + tri[1][k] + tri[2][k]) / 3.0)
+        });
+        let (a, b) = (face(0), face(1));
+        let shells = (shell_of(a), shell_of(b));
+        let near = format!("near ({:.6e}, {:.6e}, {:.6e})", at[0], at[1], at[2]);
+        if shells.0 != shells.1 {
+            return Some((
+                format!(
+                    "the surface grid of face {a} crosses that of face {b} {near} (report.json lists the crossing pairs): \
+                     they bound different bodies (or a body and the far field), so the bodies overlap, or come closer there than \
+                     the surface spacing resolves — move them apart, or refine the gap with a source (face numbers as \
+                     `sourcegrid inspect` lists them)"
+                ),
+                true,
+            ));
+        }
+        return Some((format!("the surface grid crosses itself between faces {a} and {b} {near} (report.json lists the crossing pairs)"), false));
+    }
+    let defect = rep["defects"].as_array().and_then(|d| d.first()).and_then(|d| d.as_str()).unwrap_or("a defect");
+    Some((format!("the surface grid is not closed: {defect}"), false))
+}
+
 fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: Limits) -> Result<(), Failure> {
     let t0 = std::time::Instant::now();
     let case = Case::load(case_path)?;
@@ -259,6 +299,18 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
     let mut rep = report::surface(&model, &field, &grid, &faces, seconds);
     let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
     if !surface_only {
+        if let Some((message, input)) = surface_failure(&model, &grid.surface, &rep) {
+            // No volume grid can have this boundary: stop here, the surface grid and the
+            // report (which lists the defects) written for diagnosis.
+            rep["volume_error"] = serde_json::json!(message);
+            report::write_all(&case, &out, &grid, &rep)?;
+            let message = format!("{message} (the surface grid and report.json are in {})", out.display());
+            return Err(if input {
+                Failure::Input(InputError::file(&case.path, message))
+            } else {
+                Failure::Internal { stage: "surface grid", message }
+            });
+        }
         let t3 = std::time::Instant::now();
         let progress = |made: usize, open: usize| {
             if terminal {

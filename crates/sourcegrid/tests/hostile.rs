@@ -118,6 +118,36 @@ fn a_spacing_far_too_fine_for_the_model_is_refused_before_meshing() {
     assert!(dir.join("out/ball.vtu").is_file(), "the surface grid is written for diagnosis");
 }
 
+/// Two bodies that overlap: their surface grids cross, and no volume grid can have that
+/// boundary. `mesh` says which faces cross and where, exit 2, before the volume stage (which
+/// used to advance out through the crossing without end); the surface grid and the report are
+/// written for diagnosis, the report saying invalid.
+#[test]
+fn overlapping_bodies_are_refused_before_the_volume() {
+    let dir = folder("overlap");
+    let p = dir.join("overlap.toml");
+    // Centres 1.0 apart, radii 0.8 and 0.3: the balls overlap by 0.1.
+    std::fs::write(
+        &p,
+        "[geometry]\nfarfield = { kind = \"box\", min = [-3, -3, -3], max = [3, 3, 3] }\n\
+         [[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 0.8\n\
+         [[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0.6, 0.0, 0.8]\nradius = 0.3\n\
+         [sizing]\ngrowth = 0.3\nmin_spacing = 0.01\nmax_spacing = 1.0\n\
+         [[source]]\nkind = \"surface\"\nfaces = \"all\"\ncurvature_angle = 20.0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let r = refused(&["mesh".as_ref(), p.as_os_str(), "-o".as_ref(), out.as_os_str()], &p, None);
+    // Faces as `inspect` numbers them: the spheres first, then the far field.
+    assert!(r.stderr.contains("face 1 crosses that of face 2"), "{}", r.stderr);
+    assert!(r.stderr.contains("overlap"), "{}", r.stderr);
+    let rep: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(rep["valid"], false);
+    assert_eq!(rep["tetrahedra"], 0);
+    assert!(!rep["self_intersections"].as_array().unwrap().is_empty(), "{rep}");
+}
+
 #[test]
 fn hostile_iges_files() {
     let dir = folder("iges");
