@@ -166,16 +166,58 @@ fn trimmed_cap_is_measured_inside_its_loop() {
 
 #[test]
 fn stretching_along_u_follows_the_tangent() {
+    // A uniform spacing, not the curvature option: nothing holds the ratio.
     let m = model(sphere_faces(Point3::origin(), 1.0, 0).unwrap());
-    let mut src =
-        SurfaceSource::from_face(&m, FaceId(0), &curvature(15.0), sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap();
+    let uniform = SurfaceOptions { curvature_angle: None, spacing: Some(0.1), ..SurfaceOptions::default() };
+    let mut src = SurfaceSource::from_face(&m, FaceId(0), &uniform, sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap();
     src.stretch = Some(Stretch { ratio: 5.0, direction: Direction::U });
     let f = SizingField::new(params(1e-6, 10.0, BoxMode::Direct), vec![Source::Surface(Box::new(src))]).unwrap();
+    assert!(f.warnings().is_empty(), "{:?}", f.warnings());
     let x = Point3::new(0.0, 1.0, 0.0) * 1.0;
     let s = f.size(&x);
     // On the equator the u (longitude) tangent at (0, 1, 0) is ±x.
     assert!((s.direction.x.abs() - 1.0).abs() < 1e-9, "{:?}", s.direction);
     assert!((s.secondary / s.spacing - 5.0).abs() < 1e-12);
+}
+
+/// With the curvature option, the stretched spacing along d is held to eq. (7) with the normal
+/// curvature along d: on a sphere (κ_d = κ_max = 1/R in every direction) the ratio falls to 1,
+/// with a warning; on a cylinder stretched along its axis (κ = 0 there) the ratio stands; a
+/// fixed direction at 60° to the cylinder's axis has κ_d = sin²60°/R (Euler), so the ratio is
+/// held to 1/sin²60° = 4/3 where 5 was asked.
+#[test]
+fn curvature_holds_the_stretching_along_a_curved_direction() {
+    let bounds = sizing::Bounds { min: 1e-6, max: 10.0 };
+    let field = |m: &Model, face: u32, direction: Direction| {
+        let mut src = SurfaceSource::from_face(m, FaceId(face), &curvature(15.0), bounds).unwrap();
+        src.stretch = Some(Stretch { ratio: 5.0, direction });
+        SizingField::new(params(1e-6, 10.0, BoxMode::Direct), vec![Source::Surface(Box::new(src))]).unwrap()
+    };
+    let sphere = model(sphere_faces(Point3::origin(), 1.0, 0).unwrap());
+    let f = field(&sphere, 0, Direction::U);
+    let s = f.size(&Point3::new(0.0, 1.0, 0.0));
+    assert!((s.secondary / s.spacing - 1.0).abs() < 1e-6, "{s:?}");
+    assert!(f.warnings().len() == 1 && f.warnings()[0].contains("curvature"), "{:?}", f.warnings());
+    // A cylinder of radius 0.5 along z: its side is the face whose grid points all lie at
+    // radius 0.5.
+    let cyl = model(
+        geometry::primitives::cylinder_faces(Point3::new(0.0, 0.0, -1.0), Point3::new(0.0, 0.0, 1.0), 0.5, 0).unwrap(),
+    );
+    let side = (0..cyl.faces.len() as u32)
+        .find(|&i| {
+            let src = SurfaceSource::from_face(&cyl, FaceId(i), &curvature(15.0), bounds).unwrap();
+            src.grid().points.iter().all(|p| ((p.x * p.x + p.y * p.y).sqrt() - 0.5).abs() < 1e-9)
+        })
+        .unwrap();
+    let x = Point3::new(0.5, 0.0, 0.2);
+    let axial = field(&cyl, side, Direction::Fixed(Vector3::z()));
+    let s = axial.size(&x);
+    assert!((s.secondary / s.spacing - 5.0).abs() < 1e-9, "{s:?}");
+    assert!(axial.warnings().is_empty(), "{:?}", axial.warnings());
+    let (c, sn) = (60f64.to_radians().cos(), 60f64.to_radians().sin());
+    let slanted = field(&cyl, side, Direction::Fixed(Vector3::new(0.0, sn, c)));
+    let s = slanted.size(&x);
+    assert!((s.secondary / s.spacing - 1.0 / (sn * sn)).abs() < 1e-6, "{s:?}");
 }
 
 /// 99th percentile of |footpoint − direct|/direct and of |paper − direct|/direct over points

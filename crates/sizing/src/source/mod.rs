@@ -232,6 +232,11 @@ impl Source {
                 warnings.push(format!("source {}: {w}", index + 1));
             }
         }
+        if let Source::Surface(s) = self {
+            if let Some(w) = s.curvature_limit() {
+                warnings.push(format!("source {}: {w}", index + 1));
+            }
+        }
         Ok(warnings)
     }
 }

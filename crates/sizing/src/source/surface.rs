@@ -10,7 +10,9 @@
 //! Then the values are smoothed: sweeps in ±u and ±v limit each node to its neighbour's value
 //! plus Γ_s times their distance, until nothing changes. A query projects x on the surface
 //! (closest point, inside the trims for a trimmed face), interpolates Δs₀ bilinearly at the foot
-//! point and applies the growth law with r = the distance.
+//! point and applies the growth law with r = the distance. A stretching along u, v or a fixed
+//! direction d is held, under the curvature option, to the curvature along d as well
+//! (ρΔs₀ ≤ 2 sin(θ/2)/|κ_d|: [`SurfaceSource::at_foot`]).
 
 use geometry::brep::Loop;
 use geometry::nurbs::SurfaceProjector;
@@ -73,6 +75,9 @@ pub struct SurfaceGrid {
     pub spacing: Vec<f64>,
     /// S(u_i, v_j).
     pub points: Vec<Point3>,
+    /// 2 sin(θ/2) of eq. (7) when the curvature option is on: the stretched spacing along a
+    /// tangent t is then held to 2 sin(θ/2)/|κ_t| as well, κ_t the normal curvature along t.
+    pub chord_factor: Option<f64>,
 }
 
 impl SurfaceGrid {
@@ -255,24 +260,89 @@ impl SurfaceSource {
         out
     }
 
-    /// Δs₀ at a foot point and the stretching there (ρ, d).
+    /// Δs₀ at a foot point and the stretching there (ρ, d). With the curvature option on, the
+    /// stretched spacing ρΔs₀ is held to the curvature's own bound along d, eq. (7) with the
+    /// normal curvature κ_d = II(d, d)/I(d, d) in place of κ_max (so ρ ≥ 1 still): a triangle
+    /// stretched along a direction in which the face curves as much as across it cannot follow
+    /// the face (a sphere stretched 4× along u at θ = 10° has its stretched spacing near its
+    /// radius, and no surface grid), while along a straight direction — the ripple's crests,
+    /// a cylinder's axis — κ_d = 0 and the ratio stands.
     pub fn at_foot(&self, foot: &SurfaceFoot) -> (f64, f64, Vector3) {
         let ds0 = self.grid.interpolate(foot.u, foot.v);
         let (ratio, direction) = match self.stretch {
             None => (1.0, Vector3::zeros()),
-            Some(Stretch { ratio, direction: Direction::Fixed(d) }) => (ratio, d),
+            Some(Stretch { ratio, direction: Direction::Fixed(d) }) => {
+                (ratio.min(self.curvature_ratio(foot.u, foot.v, Direction::Fixed(d), ds0)), d)
+            }
             Some(Stretch { ratio, direction }) => {
                 let (_, su, sv) = self.surface().first_derivatives(foot.u, foot.v);
                 let t = if direction == Direction::V { sv } else { su };
                 let n = t.norm();
                 if n > 0.0 && n.is_finite() {
-                    (ratio, t / n)
+                    (ratio.min(self.curvature_ratio(foot.u, foot.v, direction, ds0)), t / n)
                 } else {
                     (1.0, Vector3::zeros())
                 }
             }
         };
         (ds0, ratio, direction)
+    }
+
+    /// The largest ratio the curvature allows along `direction` at (u, v) over Δs₀ (at least
+    /// 1; infinite without the curvature option, on a straight direction, or where the
+    /// fundamental forms are undefined).
+    fn curvature_ratio(&self, u: f64, v: f64, direction: Direction, ds0: f64) -> f64 {
+        let Some(c) = self.grid.chord_factor else { return f64::INFINITY };
+        let Some(f) = self.surface().fundamental_forms(u, v) else { return f64::INFINITY };
+        // The tangent as (du, dv): S_u, S_v, or a fixed direction's part in the tangent plane,
+        // from I·(du, dv) = (d·S_u, d·S_v).
+        let (du, dv) = match direction {
+            Direction::U => (1.0, 0.0),
+            Direction::V => (0.0, 1.0),
+            Direction::Fixed(d) => {
+                let (_, su, sv) = self.surface().first_derivatives(u, v);
+                let (a, b) = (d.dot(&su), d.dot(&sv));
+                let det = f.e * f.g - f.f * f.f;
+                ((f.g * a - f.f * b) / det, (f.e * b - f.f * a) / det)
+            }
+            _ => return f64::INFINITY,
+        };
+        let first = f.e * du * du + 2.0 * f.f * du * dv + f.g * dv * dv;
+        let second = f.l * du * du + 2.0 * f.m * du * dv + f.n * dv * dv;
+        let kappa = (second / first).abs();
+        if !(kappa > 0.0 && kappa.is_finite() && first > 0.0) {
+            return f64::INFINITY;
+        }
+        (c / kappa / ds0).max(1.0)
+    }
+
+    /// A warning when the curvature holds the stretching below the ratio asked somewhere on the
+    /// source's grid: the least ratio allowed there and how many grid nodes are held.
+    pub(crate) fn curvature_limit(&self) -> Option<String> {
+        let st = self.stretch.as_ref()?;
+        let (nu, mut held, mut least) = (self.grid.us.len(), 0usize, st.ratio);
+        let mut nodes = 0usize;
+        for (j, &v) in self.grid.vs.iter().enumerate() {
+            for (i, &u) in self.grid.us.iter().enumerate() {
+                if self.trim.as_ref().is_some_and(|t| !t.contains(u, v)) {
+                    continue;
+                }
+                nodes += 1;
+                let r = self.curvature_ratio(u, v, st.direction, self.grid.spacing[i + j * nu]);
+                if r < 0.99 * st.ratio {
+                    held += 1;
+                    least = least.min(r);
+                }
+            }
+        }
+        (held > 0).then(|| {
+            format!(
+                "the stretching {} (ratio {}) is held by the surface's curvature along it to ratio {:.2} at least, at {held} of {nodes} grid nodes (eq. 7 along the stretching: a triangle stretched further could not follow the surface)",
+                st.direction.name(),
+                st.ratio,
+                least
+            )
+        })
     }
 
     pub(crate) fn contribution(&self, x: &Point3, growth: &Growth) -> Contribution {
@@ -433,7 +503,8 @@ fn spacing_grid(
         }
     }
     smooth(&mut spacing, &points, nu, nv, options.surface_growth);
-    Ok(SurfaceGrid { us, vs, spacing, points })
+    let chord_factor = curvature_angle.map(|theta| 2.0 * (0.5 * theta.to_radians()).sin());
+    Ok(SurfaceGrid { us, vs, spacing, points, chord_factor })
 }
 
 /// κ_max at (u, v); at a degenerate point (a pole) the curvature of a point nudged into the
