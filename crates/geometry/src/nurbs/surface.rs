@@ -304,8 +304,7 @@ impl Surface {
 
     /// First and second fundamental forms at (u, v); `None` where the normal is undefined.
     pub fn fundamental_forms(&self, u: f64, v: f64) -> Option<FundamentalForms> {
-        let d = self.derivatives(u, v);
-        forms(&d)
+        FundamentalForms::of(&self.derivatives(u, v))
     }
 
     /// Principal curvatures at (u, v) from the shape operator I⁻¹·II; `None` at a degenerate
@@ -371,6 +370,13 @@ impl Surface {
             gv = gv.max((self.point(u, v0) - self.point(u, v1)).norm());
         }
         (gu, gv)
+    }
+}
+
+impl FundamentalForms {
+    /// The forms from derivatives already evaluated; `None` where the normal is undefined.
+    pub fn of(d: &SurfaceDerivatives) -> Option<FundamentalForms> {
+        forms(d)
     }
 }
 

@@ -15,7 +15,7 @@
 //! (ρΔs₀ ≤ 2 sin(θ/2)/|κ_d|: [`SurfaceSource::at_foot`]).
 
 use geometry::brep::Loop;
-use geometry::nurbs::SurfaceProjector;
+use geometry::nurbs::{FundamentalForms, SurfaceProjector};
 use geometry::{Aabb, FaceId, Model, Point3, Surface, Vector3};
 
 use super::trim::Trim;
@@ -269,38 +269,50 @@ impl SurfaceSource {
     /// a cylinder's axis — κ_d = 0 and the ratio stands.
     pub fn at_foot(&self, foot: &SurfaceFoot) -> (f64, f64, Vector3) {
         let ds0 = self.grid.interpolate(foot.u, foot.v);
-        let (ratio, direction) = match self.stretch {
-            None => (1.0, Vector3::zeros()),
-            Some(Stretch { ratio, direction: Direction::Fixed(d) }) => {
-                (ratio.min(self.curvature_ratio(foot.u, foot.v, Direction::Fixed(d), ds0)), d)
+        let Some(Stretch { ratio, direction }) = self.stretch else { return (ds0, 1.0, Vector3::zeros()) };
+        // One evaluation: the second derivatives only when the curvature bounds the ratio.
+        let (su, sv, forms) = match self.grid.chord_factor {
+            Some(_) => {
+                let d = self.surface().derivatives(foot.u, foot.v);
+                (d.su, d.sv, FundamentalForms::of(&d))
             }
-            Some(Stretch { ratio, direction }) => {
+            None => {
                 let (_, su, sv) = self.surface().first_derivatives(foot.u, foot.v);
-                let t = if direction == Direction::V { sv } else { su };
-                let n = t.norm();
-                if n > 0.0 && n.is_finite() {
-                    (ratio.min(self.curvature_ratio(foot.u, foot.v, direction, ds0)), t / n)
-                } else {
-                    (1.0, Vector3::zeros())
-                }
+                (su, sv, None)
             }
         };
-        (ds0, ratio, direction)
+        let d = match direction {
+            Direction::Fixed(d) => d,
+            _ => {
+                let t = if direction == Direction::V { sv } else { su };
+                let n = t.norm();
+                if !(n > 0.0 && n.is_finite()) {
+                    return (ds0, 1.0, Vector3::zeros());
+                }
+                t / n
+            }
+        };
+        (ds0, ratio.min(self.curvature_ratio(forms.as_ref(), su, sv, direction, ds0)), d)
     }
 
-    /// The largest ratio the curvature allows along `direction` at (u, v) over Δs₀ (at least
-    /// 1; infinite without the curvature option, on a straight direction, or where the
-    /// fundamental forms are undefined).
-    fn curvature_ratio(&self, u: f64, v: f64, direction: Direction, ds0: f64) -> f64 {
-        let Some(c) = self.grid.chord_factor else { return f64::INFINITY };
-        let Some(f) = self.surface().fundamental_forms(u, v) else { return f64::INFINITY };
+    /// The largest ratio the curvature allows along `direction` over Δs₀, from the fundamental
+    /// forms and tangents at the foot (at least 1; infinite without the curvature option, on a
+    /// straight direction, or where the forms are undefined).
+    fn curvature_ratio(
+        &self,
+        forms: Option<&FundamentalForms>,
+        su: Vector3,
+        sv: Vector3,
+        direction: Direction,
+        ds0: f64,
+    ) -> f64 {
+        let (Some(c), Some(f)) = (self.grid.chord_factor, forms) else { return f64::INFINITY };
         // The tangent as (du, dv): S_u, S_v, or a fixed direction's part in the tangent plane,
         // from I·(du, dv) = (d·S_u, d·S_v).
         let (du, dv) = match direction {
             Direction::U => (1.0, 0.0),
             Direction::V => (0.0, 1.0),
             Direction::Fixed(d) => {
-                let (_, su, sv) = self.surface().first_derivatives(u, v);
                 let (a, b) = (d.dot(&su), d.dot(&sv));
                 let det = f.e * f.g - f.f * f.f;
                 ((f.g * a - f.f * b) / det, (f.e * b - f.f * a) / det)
@@ -328,7 +340,9 @@ impl SurfaceSource {
                     continue;
                 }
                 nodes += 1;
-                let r = self.curvature_ratio(u, v, st.direction, self.grid.spacing[i + j * nu]);
+                let d = self.surface().derivatives(u, v);
+                let forms = FundamentalForms::of(&d);
+                let r = self.curvature_ratio(forms.as_ref(), d.su, d.sv, st.direction, self.grid.spacing[i + j * nu]);
                 if r < 0.99 * st.ratio {
                     held += 1;
                     least = least.min(r);
