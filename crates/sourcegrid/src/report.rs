@@ -239,6 +239,12 @@ pub fn volume(
         "cavities": f.cavities, "tetrahedra_removed": f.removed, "pockets": f.pockets,
         "seconds": vr.seconds.0,
     });
+    if let Some(b) = &vr.bulk {
+        rep["bulk"] = json!({
+            "tetrahedra": b.tetrahedra, "nodes_inserted": b.inserted, "tetrahedra_peeled": b.peeled,
+            "faces": b.faces, "seconds": b.seconds,
+        });
+    }
     let i = &vr.improve;
     rep["improve"] = json!({
         "face_swaps": i.face_swaps, "edge_removals": i.edge_removals, "moves": i.moves,
@@ -253,7 +259,8 @@ pub fn volume(
 /// node's column, the height of layer k against the law δ₁gᵏ⁻¹.
 pub fn layers(rep: &mut Value, grid: &mesh::VolumeMesh, l: &volume::LayeredReport, seconds: f64) {
     let s = &l.layers;
-    let inviscid_seconds = l.inviscid.seconds.0 + l.inviscid.seconds.1;
+    let inviscid_seconds =
+        l.inviscid.seconds.0 + l.inviscid.seconds.1 + l.inviscid.bulk.as_ref().map_or(0.0, |b| b.seconds);
     let (p, y, t) = l.viscous;
     // Aspect ratio of the prisms: longest base edge over the height of the column edges.
     let pts = &grid.surface.points;

@@ -30,7 +30,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::front::{key, Added, Front, Near};
 use crate::metric::Map;
 use crate::predicates::{apart, inward_faces, positive, segment_meets_triangle, tet_holds, P};
-use crate::vector::{cross, dist, dot, sub};
+use crate::vector::{cross, dist, dot, point_triangle_distance, sub};
 use mesh::quality::mean_ratio;
 
 /// The failure classes: least shape of the tetrahedron (mean ratio after the metric map) and of
@@ -152,47 +152,6 @@ pub struct Generator<'a> {
     /// `seen[v] == stamp`: node v is already a candidate of the current attempt.
     seen: Vec<u32>,
     stamp: u32,
-}
-
-/// Distance from x to triangle abc.
-fn point_triangle_distance(x: &P, a: &P, b: &P, c: &P) -> f64 {
-    // Ericson, Real-Time Collision Detection §5.1.5: the closest point by Voronoi regions.
-    let (ab, ac, ax) = (sub(b, a), sub(c, a), sub(x, a));
-    let (d1, d2) = (dot(&ab, &ax), dot(&ac, &ax));
-    let closest = |p: P| {
-        let d = sub(x, &p);
-        dot(&d, &d).sqrt()
-    };
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return closest(*a);
-    }
-    let bx = sub(x, b);
-    let (d3, d4) = (dot(&ab, &bx), dot(&ac, &bx));
-    if d3 >= 0.0 && d4 <= d3 {
-        return closest(*b);
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let t = d1 / (d1 - d3);
-        return closest([0, 1, 2].map(|k| a[k] + t * ab[k]));
-    }
-    let cx = sub(x, c);
-    let (d5, d6) = (dot(&ab, &cx), dot(&ac, &cx));
-    if d6 >= 0.0 && d5 <= d6 {
-        return closest(*c);
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let t = d2 / (d2 - d6);
-        return closest([0, 1, 2].map(|k| a[k] + t * ac[k]));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return closest([0, 1, 2].map(|k| b[k] + t * (c[k] - b[k])));
-    }
-    let n = cross(&ab, &ac);
-    (dot(&ax, &n) / dot(&n, &n).sqrt()).abs()
 }
 
 /// The planes of a positive tetrahedron's faces as (a point, the outward normal).

@@ -7,6 +7,8 @@
 //! * [`vector`] — point arithmetic on `[f64; 3]`.
 //! * [`metric`] — the local map T of the sizing metric (M = TᵀT).
 //! * [`boxtree`] — an octree of boxes changed one at a time: the front's index by place.
+//! * [`delaunay`] — the incremental Delaunay tetrahedralisation (Bowyer–Watson, exact).
+//! * [`bulk`] — the Delaunay bulk away from the boundary, refined to the field.
 //! * [`front`] — the front: oriented faces by node set, by place and by turn.
 //! * [`generate`] — the advancing front, its decomposition into halves and its closure ladder.
 //! * [`improve`] — face swaps, edge removal and smoothing of the poor tetrahedra.
@@ -18,6 +20,8 @@
 #![warn(missing_docs)]
 
 pub mod boxtree;
+pub mod bulk;
+pub mod delaunay;
 pub mod estimate;
 pub mod front;
 pub mod generate;
@@ -63,6 +67,23 @@ pub struct VolumeReport {
     pub improve: improve::ImproveStats,
     /// Seconds of the front and of the improvement.
     pub seconds: (f64, f64),
+    /// The Delaunay bulk, when the field is isotropic and the region large ([`bulk`]).
+    pub bulk: Option<BulkReport>,
+}
+
+/// What the Delaunay bulk did, for the report.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BulkReport {
+    /// Its tetrahedra.
+    pub tetrahedra: usize,
+    /// Nodes the refinement inserted.
+    pub inserted: usize,
+    /// Tetrahedra dropped so that its boundary is a manifold.
+    pub peeled: usize,
+    /// Faces of its boundary (the front's second start, beside the region's boundary).
+    pub faces: usize,
+    /// Seconds.
+    pub seconds: f64,
 }
 
 /// Fill the domain the surface grid bounds with tetrahedra sized by the field.
@@ -88,12 +109,36 @@ pub fn mesh_volume_limited(
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    mesh_volume_with(surface, field, progress, max_tetrahedra, DECOMPOSE)
+    mesh_volume_planned(surface, field, progress, max_tetrahedra, Plan::default())
 }
 
-/// Where the stage works in halves: the front from [`generate::DECOMPOSE_FACES`] faces, the
-/// improvement from [`improve::DECOMPOSE_TETS`] tetrahedra.
-const DECOMPOSE: (usize, usize) = (generate::DECOMPOSE_FACES, improve::DECOMPOSE_TETS);
+/// How the stage works: the front in halves from `decompose_faces` faces, the improvement in
+/// halves from `decompose_tets` tetrahedra, and the Delaunay bulk ([`bulk`]) for regions of at
+/// least `bulk_faces` boundary faces on an isotropic field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Plan {
+    /// The front is decomposed while it has at least this many faces.
+    pub decompose_faces: usize,
+    /// The improvement works in halves from this many tetrahedra.
+    pub decompose_tets: usize,
+    /// The bulk is made for regions bounded by at least this many faces (`usize::MAX`: never).
+    pub bulk_faces: usize,
+}
+
+/// Regions bounded by fewer faces are filled by the front alone: their bulk would be thin.
+pub const BULK_FACES: usize = 2048;
+
+impl Default for Plan {
+    /// The front from [`generate::DECOMPOSE_FACES`] faces, the improvement from
+    /// [`improve::DECOMPOSE_TETS`] tetrahedra, the bulk from [`BULK_FACES`] faces.
+    fn default() -> Plan {
+        Plan {
+            decompose_faces: generate::DECOMPOSE_FACES,
+            decompose_tets: improve::DECOMPOSE_TETS,
+            bulk_faces: BULK_FACES,
+        }
+    }
+}
 
 /// [`mesh_volume`] with the front decomposed while it has at least `decompose_faces` faces
 /// ([`generate::decomposed`]) and the improvement in halves from `decompose_tets` tetrahedra
@@ -105,19 +150,21 @@ pub fn mesh_volume_decomposed(
     decompose_faces: usize,
     decompose_tets: usize,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    mesh_volume_with(surface, field, &|_, _| {}, usize::MAX, (decompose_faces, decompose_tets))
+    let plan = Plan { decompose_faces, decompose_tets, ..Plan::default() };
+    mesh_volume_planned(surface, field, &|_, _| {}, usize::MAX, plan)
 }
 
-fn mesh_volume_with(
+/// [`mesh_volume_limited`] under a [`Plan`]: for tests and comparisons (the bulk on or off).
+pub fn mesh_volume_planned(
     surface: &SurfaceMesh,
     field: &SizingField,
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
-    decompose: (usize, usize),
+    plan: Plan,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
     let boundary = oriented(surface)?;
     let Filled { interior, tetrahedra: tets, report } =
-        fill_with(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra, decompose)?;
+        fill_with(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra, plan)?;
     let mut grid = VolumeMesh::tetrahedral(boundary, tets);
     grid.surface.points.extend(interior);
     Ok((grid, report))
@@ -144,7 +191,7 @@ pub fn fill(
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
 ) -> Result<Filled, VolumeError> {
-    fill_with(points, faces, field, progress, max_tetrahedra, DECOMPOSE)
+    fill_with(points, faces, field, progress, max_tetrahedra, Plan::default())
 }
 
 fn fill_with(
@@ -153,9 +200,9 @@ fn fill_with(
     field: &SizingField,
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
-    decompose: (usize, usize),
+    plan: Plan,
 ) -> Result<Filled, VolumeError> {
-    // The front's nodes, in their order: the generator numbers them first and keeps them fixed.
+    // The region's boundary nodes, in their order: numbered first, and fixed.
     let mut ids: Vec<u32> = faces.iter().flatten().copied().collect();
     ids.sort_unstable();
     ids.dedup();
@@ -163,24 +210,58 @@ fn fill_with(
     for (k, &g) in ids.iter().enumerate() {
         local[g as usize] = k as u32;
     }
-    let front_points: Vec<predicates::P> = ids.iter().map(|&g| points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
-    // The front faces the unmeshed side: the faces turned into the region.
-    let inward: Vec<[u32; 3]> =
-        faces.iter().map(|f| f.map(|v| local[v as usize])).map(|f| [f[0], f[2], f[1]]).collect();
+    let mut front_points: Vec<predicates::P> =
+        ids.iter().map(|&g| points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
+    let outward: Vec<[u32; 3]> = faces.iter().map(|f| f.map(|v| local[v as usize])).collect();
     let nb = ids.len();
     let t0 = std::time::Instant::now();
-    let g = generate::decomposed(front_points, &inward, field, progress, max_tetrahedra, decompose.0)?;
-    let (mut pts, mut tets, stats) = g.finish(nb);
+    // The Delaunay bulk away from the boundary; the front then fills the gap between the
+    // region's boundary and the bulk's (its nodes numbered after the boundary's).
+    let bulk = if faces.len() >= plan.bulk_faces && !field.is_anisotropic() {
+        let b = bulk::build(&front_points, &outward, field, max_tetrahedra)
+            .map_err(|limit| FrontError::TooLarge { limit })?;
+        Some(b)
+    } else {
+        None
+    };
+    let bulk_seconds = t0.elapsed().as_secs_f64();
+    let mut front_faces = outward;
+    if let Some(b) = &bulk {
+        front_points.extend_from_slice(&b.points[..b.interface]);
+        front_faces.extend(b.faces.iter().map(|f| f.map(|v| nb as u32 + v)));
+    }
+    // The front faces the unmeshed side: the faces turned into the region.
+    let inward: Vec<[u32; 3]> = front_faces.iter().map(|f| [f[0], f[2], f[1]]).collect();
+    let on_front = front_points.len();
+    let budget = max_tetrahedra.saturating_sub(bulk.as_ref().map_or(0, |b| b.tets.len()));
     let t1 = std::time::Instant::now();
-    let improved = improve::improve_decomposed(&mut pts, &mut tets, nb, field, decompose.1);
-    let seconds = (t1.duration_since(t0).as_secs_f64(), t1.elapsed().as_secs_f64());
+    let g = generate::decomposed(front_points, &inward, field, progress, budget, plan.decompose_faces)?;
+    let (mut pts, mut tets, stats) = g.finish(on_front);
+    let bulk_report = bulk.map(|b| {
+        // The bulk's own nodes after the front's.
+        let (interface, rest) = (b.interface as u32, pts.len() as u32);
+        pts.extend_from_slice(&b.points[b.interface..]);
+        let map = |v: u32| if v < interface { nb as u32 + v } else { rest + v - interface };
+        tets.extend(b.tets.iter().map(|t| t.map(map)));
+        BulkReport {
+            tetrahedra: b.tets.len(),
+            inserted: b.inserted,
+            peeled: b.peeled,
+            faces: b.faces.len(),
+            seconds: bulk_seconds,
+        }
+    });
+    let t2 = std::time::Instant::now();
+    let improved = improve::improve_decomposed(&mut pts, &mut tets, nb, field, plan.decompose_tets);
+    let seconds = (t2.duration_since(t1).as_secs_f64(), t2.elapsed().as_secs_f64());
     let base = points.len() as u32;
     let tets = tets
         .iter()
         .map(|t| t.map(|v| if (v as usize) < nb { ids[v as usize] } else { base + v - nb as u32 }))
         .collect();
     let interior = pts[nb..].iter().map(|p| mesh::Point3::new(p[0], p[1], p[2])).collect();
-    Ok(Filled { interior, tetrahedra: tets, report: VolumeReport { front: stats, improve: improved, seconds } })
+    let report = VolumeReport { front: stats, improve: improved, seconds, bulk: bulk_report };
+    Ok(Filled { interior, tetrahedra: tets, report })
 }
 
 /// What [`fill`] makes: the new interior nodes (numbered after the given points), the
