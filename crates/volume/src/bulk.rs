@@ -162,7 +162,14 @@ const INTERIOR: u8 = 2;
 
 /// The bulk of the region that `faces` (on `points`, turned out of the region) bound, refined
 /// to the field's spacing; `Err(max_tetrahedra)` once the tetrahedralisation would hold more.
-pub fn build(points: &[P], faces: &[[u32; 3]], field: &SizingField, max_tetrahedra: usize) -> Result<Bulk, usize> {
+/// `progress(tetrahedra)` is called now and then.
+pub fn build(
+    points: &[P],
+    faces: &[[u32; 3]],
+    field: &SizingField,
+    max_tetrahedra: usize,
+    progress: &dyn Fn(usize),
+) -> Result<Bulk, usize> {
     let spacing_at = |x: &P| field.spacing(&geometry::Point3::new(x[0], x[1], x[2]));
     let mut used = vec![false; points.len()];
     faces.iter().flatten().for_each(|&v| used[v as usize] = true);
@@ -239,6 +246,9 @@ pub fn build(points: &[P], faces: &[[u32; 3]], field: &SizingField, max_tetrahed
         inserted += 1;
         if dt.slots() > max_tetrahedra {
             return Err(max_tetrahedra);
+        }
+        if inserted.is_multiple_of(16_384) {
+            progress(dt.live_count());
         }
         kind.push(INTERIOR);
         h.push(spacing_at(&c));

@@ -145,6 +145,11 @@ impl Delaunay {
         self.tets.len()
     }
 
+    /// Number of live tetrahedra.
+    pub fn live_count(&self) -> usize {
+        self.tets.len() - self.free.len()
+    }
+
     /// The live tetrahedra's slots.
     pub fn live(&self) -> impl Iterator<Item = u32> + '_ {
         (0..self.tets.len() as u32).filter(|&t| self.tets[t as usize][0] != DEAD)

@@ -218,7 +218,7 @@ fn fill_with(
     // The Delaunay bulk away from the boundary; the front then fills the gap between the
     // region's boundary and the bulk's (its nodes numbered after the boundary's).
     let bulk = if faces.len() >= plan.bulk_faces && !field.is_anisotropic() {
-        let b = bulk::build(&front_points, &outward, field, max_tetrahedra)
+        let b = bulk::build(&front_points, &outward, field, max_tetrahedra, &|made| progress(made, 0))
             .map_err(|limit| FrontError::TooLarge { limit })?;
         Some(b)
     } else {
@@ -235,7 +235,10 @@ fn fill_with(
     let on_front = front_points.len();
     let budget = max_tetrahedra.saturating_sub(bulk.as_ref().map_or(0, |b| b.tets.len()));
     let t1 = std::time::Instant::now();
-    let g = generate::decomposed(front_points, &inward, field, progress, budget, plan.decompose_faces)?;
+    // The progress counts the bulk's tetrahedra too.
+    let made_before = bulk.as_ref().map_or(0, |b| b.tets.len());
+    let progress_on = |made: usize, open: usize| progress(made_before + made, open);
+    let g = generate::decomposed(front_points, &inward, field, &progress_on, budget, plan.decompose_faces)?;
     let (mut pts, mut tets, stats) = g.finish(on_front);
     let bulk_report = bulk.map(|b| {
         // The bulk's own nodes after the front's.

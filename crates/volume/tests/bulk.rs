@@ -37,7 +37,7 @@ fn the_bulk_keeps_its_promises() {
     let (mut surface, _) = surface::mesh_model(&m, &f).unwrap();
     surface.orient_as_domain();
     let points: Vec<P> = surface.points.iter().map(|p| [p.x, p.y, p.z]).collect();
-    let b = bulk::build(&points, &surface.triangles, &f, usize::MAX).unwrap();
+    let b = bulk::build(&points, &surface.triangles, &f, usize::MAX, &|_| {}).unwrap();
     assert!(b.tets.len() > 10_000, "{} tetrahedra", b.tets.len());
     let tris: Vec<[P; 3]> = surface.triangles.iter().map(|t| t.map(|v| points[v as usize])).collect();
     let distance =
@@ -104,10 +104,10 @@ fn the_bulk_keeps_its_promises() {
     // The boundary's nodes come first.
     assert!(b.faces.iter().flatten().all(|&v| (v as usize) < b.interface));
     // The same input, the same bulk.
-    let again = bulk::build(&points, &surface.triangles, &f, usize::MAX).unwrap();
+    let again = bulk::build(&points, &surface.triangles, &f, usize::MAX, &|_| {}).unwrap();
     assert_eq!((again.points, again.tets, again.faces), (b.points, b.tets, b.faces));
     // A limit below its size is an error, not a grid.
-    assert!(bulk::build(&points, &surface.triangles, &f, 1000).is_err());
+    assert!(bulk::build(&points, &surface.triangles, &f, 1000, &|_| {}).is_err());
 }
 
 /// The whole grid with the bulk and without it (the front alone): both valid, of the domain's
