@@ -84,6 +84,9 @@ pub struct BulkReport {
     pub faces: usize,
     /// Seconds.
     pub seconds: f64,
+    /// The front could not close the gap between the region's boundary and the bulk's, so the
+    /// region was filled by the front alone (the bulk's tetrahedra dropped).
+    pub abandoned: bool,
 }
 
 /// Fill the domain the surface grid bounds with tetrahedra sized by the field.
@@ -210,8 +213,7 @@ fn fill_with(
     for (k, &g) in ids.iter().enumerate() {
         local[g as usize] = k as u32;
     }
-    let mut front_points: Vec<predicates::P> =
-        ids.iter().map(|&g| points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
+    let front_points: Vec<predicates::P> = ids.iter().map(|&g| points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
     let outward: Vec<[u32; 3]> = faces.iter().map(|f| f.map(|v| local[v as usize])).collect();
     let nb = ids.len();
     let t0 = std::time::Instant::now();
@@ -225,33 +227,49 @@ fn fill_with(
         None
     };
     let bulk_seconds = t0.elapsed().as_secs_f64();
-    let mut front_faces = outward;
-    if let Some(b) = &bulk {
-        front_points.extend_from_slice(&b.points[..b.interface]);
-        front_faces.extend(b.faces.iter().map(|f| f.map(|v| nb as u32 + v)));
-    }
-    // The front faces the unmeshed side: the faces turned into the region.
-    let inward: Vec<[u32; 3]> = front_faces.iter().map(|f| [f[0], f[2], f[1]]).collect();
-    let on_front = front_points.len();
-    let budget = max_tetrahedra.saturating_sub(bulk.as_ref().map_or(0, |b| b.tets.len()));
+    // The front from the region's boundary, and the bulk's when there is one.
+    let run_front = |bulk: Option<&bulk::Bulk>| {
+        let mut front_points = front_points.clone();
+        let mut front_faces = outward.clone();
+        if let Some(b) = bulk {
+            front_points.extend_from_slice(&b.points[..b.interface]);
+            front_faces.extend(b.faces.iter().map(|f| f.map(|v| nb as u32 + v)));
+        }
+        // The front faces the unmeshed side: the faces turned into the region.
+        let inward: Vec<[u32; 3]> = front_faces.iter().map(|f| [f[0], f[2], f[1]]).collect();
+        let on_front = front_points.len();
+        // The budget and the progress count the bulk's tetrahedra too.
+        let made_before = bulk.map_or(0, |b| b.tets.len());
+        let progress_on = |made: usize, open: usize| progress(made_before + made, open);
+        let budget = max_tetrahedra.saturating_sub(made_before);
+        let g = generate::decomposed(front_points, &inward, field, &progress_on, budget, plan.decompose_faces)?;
+        Ok::<_, FrontError>(g.finish(on_front))
+    };
     let t1 = std::time::Instant::now();
-    // The progress counts the bulk's tetrahedra too.
-    let made_before = bulk.as_ref().map_or(0, |b| b.tets.len());
-    let progress_on = |made: usize, open: usize| progress(made_before + made, open);
-    let g = generate::decomposed(front_points, &inward, field, &progress_on, budget, plan.decompose_faces)?;
-    let (mut pts, mut tets, stats) = g.finish(on_front);
+    let (mut pts, mut tets, stats, bulk, abandoned) = match run_front(bulk.as_ref()) {
+        Ok((p, t, s)) => (p, t, s, bulk, false),
+        // A gap the front cannot close: the region again by the front alone, as before the bulk.
+        Err(FrontError::Stuck { .. }) if bulk.is_some() => {
+            let (p, t, s) = run_front(None)?;
+            (p, t, s, bulk, true)
+        }
+        Err(e) => return Err(e.into()),
+    };
     let bulk_report = bulk.map(|b| {
-        // The bulk's own nodes after the front's.
-        let (interface, rest) = (b.interface as u32, pts.len() as u32);
-        pts.extend_from_slice(&b.points[b.interface..]);
-        let map = |v: u32| if v < interface { nb as u32 + v } else { rest + v - interface };
-        tets.extend(b.tets.iter().map(|t| t.map(map)));
+        if !abandoned {
+            // The bulk's own nodes after the front's.
+            let (interface, rest) = (b.interface as u32, pts.len() as u32);
+            pts.extend_from_slice(&b.points[b.interface..]);
+            let map = |v: u32| if v < interface { nb as u32 + v } else { rest + v - interface };
+            tets.extend(b.tets.iter().map(|t| t.map(map)));
+        }
         BulkReport {
-            tetrahedra: b.tets.len(),
+            tetrahedra: if abandoned { 0 } else { b.tets.len() },
             inserted: b.inserted,
             peeled: b.peeled,
             faces: b.faces.len(),
             seconds: bulk_seconds,
+            abandoned,
         }
     });
     let t2 = std::time::Instant::now();
