@@ -404,6 +404,9 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
             volume_seconds,
             vrep.front.cavities
         );
+        if let Some(why) = vrep.bulk.as_ref().and_then(|b| b.abandoned.as_ref()) {
+            eprintln!("warning: the Delaunay bulk was dropped and the region filled by the front alone: {why}");
+        }
         let inviscid_from = vgrid.tets.len() - layered.as_ref().map_or(vgrid.tets.len(), |l| l.inviscid_tetrahedra);
         report::volume(&mut rep, &field, &vgrid, &vrep, volume_seconds, inviscid_from);
         if let Some(l) = &layered {

@@ -17,6 +17,8 @@ fn mesh(name: &str, text: &str) -> (testdata::Scratch, Value) {
     assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
     let report: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["valid"], true, "{name}: {}", report["defects"]);
+    // Where the Delaunay bulk is made, the front closes the gap to it (no fallback).
+    assert!(report["bulk"]["abandoned"].is_null(), "{name}: {}", report["bulk"]);
     (dir, report)
 }
 

@@ -25,6 +25,8 @@ fn mesh_example(name: &str, edits: &[(&str, &str)]) -> (testdata::Scratch, serde
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["valid"], true, "{name}: {report}");
+    // Where the Delaunay bulk is made, the front closes the gap to it (no fallback).
+    assert!(report["bulk"]["abandoned"].is_null(), "{name}: {}", report["bulk"]);
     (out_dir, report)
 }
 

@@ -43,6 +43,10 @@ pub const GAP: f64 = 1.5;
 /// Distances to the boundary are measured out to `REACH` spacings (a lower bound beyond).
 const REACH: f64 = 3.0;
 
+/// A ball free of the boundary is trusted to hold a point only this far inside its radius
+/// (relative): far above the rounding of the distances compared (a few ulps).
+const MARGIN: f64 = 1.0 + 1e-9;
+
 /// What the bulk is: its nodes (those on its boundary first), its tetrahedra (positive) and
 /// its boundary faces, turned into it.
 #[derive(Clone, Debug, Default)]
@@ -103,8 +107,10 @@ impl Boundary {
             .fold(s, f64::min)
     }
 
-    /// x (off the boundary) lies inside the region: an odd number of boundary faces crosses a
-    /// ray from it. The ray is turned until it crosses every face it meets cleanly.
+    /// x (off the boundary) lies inside the region: a ray from it leaves the region once more
+    /// than it enters (winding number 1, the faces being turned out of the region — the side
+    /// the front fills, also where shells nest). The ray is turned until it crosses every face
+    /// it meets cleanly.
     fn encloses(&self, x: &P) -> Option<bool> {
         let reach = 2.0 * dist(&self.lo, &self.hi) + 1.0;
         for turn in 0..8 {
@@ -112,30 +118,24 @@ impl Boundary {
             let far = [self.hi[0] + reach, x[1] + s * reach, x[2] + t * reach];
             let lo = [x[0].min(far[0]), x[1].min(far[1]), x[2].min(far[2])];
             let hi = [x[0].max(far[0]), x[1].max(far[1]), x[2].max(far[2])];
-            let mut odd = false;
-            let mut clean = true;
-            for f in self.tree.locate_in_envelope_intersecting(&AABB::from_corners(lo, hi)) {
-                match crossing(x, &far, &f.p) {
-                    Some(true) => odd = !odd,
-                    Some(false) => {}
-                    None => {
-                        clean = false;
-                        break;
-                    }
-                }
-            }
-            if clean {
-                return Some(odd);
+            let winding: Option<i64> = self
+                .tree
+                .locate_in_envelope_intersecting(&AABB::from_corners(lo, hi))
+                .map(|f| crossing(x, &far, &f.p))
+                .sum();
+            if let Some(w) = winding {
+                return Some(w == 1);
             }
         }
         None
     }
 }
 
-/// Segment xy crosses triangle abc at one interior point (`Some(true)`), misses it
-/// (`Some(false)`), or grazes its edges or nodes (`None`) — exact. Neither end lies on the
-/// triangle (x is off the boundary, y beyond its box).
-fn crossing(x: &P, y: &P, [a, b, c]: &[P; 3]) -> Option<bool> {
+/// Segment xy crosses triangle abc at one interior point, from its negative side to its
+/// positive side (+1: out of the region, the faces being turned out of it) or back (−1), misses
+/// it (0), or grazes its edges or nodes (`None`) — exact. Neither end lies on the triangle (x
+/// is off the boundary, y beyond its box).
+fn crossing(x: &P, y: &P, [a, b, c]: &[P; 3]) -> Option<i64> {
     let (sx, sy) = (orient_sign(a, b, c, x), orient_sign(a, b, c, y));
     if sx == 0 && sy == 0 {
         // In the triangle's plane: it may run through it.
@@ -143,13 +143,13 @@ fn crossing(x: &P, y: &P, [a, b, c]: &[P; 3]) -> Option<bool> {
     }
     if sx == 0 || sy == 0 || sx == sy {
         // An end on the plane but off the triangle: the segment touches the plane only there.
-        return Some(false);
+        return Some(0);
     }
     let s = [orient_sign(x, y, a, b), orient_sign(x, y, b, c), orient_sign(x, y, c, a)];
     if s.iter().all(|&v| v > 0) || s.iter().all(|&v| v < 0) {
-        Some(true)
+        Some(if sx < 0 { 1 } else { -1 })
     } else if s.iter().any(|&v| v > 0) && s.iter().any(|&v| v < 0) {
-        Some(false)
+        Some(0)
     } else {
         None
     }
@@ -236,7 +236,8 @@ pub fn build(
         }
         // Inside: vouched for by an interior node whose boundary-free ball holds c or lies in
         // c's, else by the ray.
-        let vouched = v.iter().any(|&x| kind[x as usize] == INTERIOR && (d[x as usize] > r || dc > r));
+        let vouched =
+            v.iter().any(|&x| kind[x as usize] == INTERIOR && (d[x as usize] > r * MARGIN || dc > r * MARGIN));
         if !vouched && boundary.encloses(&c) != Some(true) {
             continue;
         }
@@ -273,12 +274,12 @@ pub fn build(
         }
         // The nodes' distances are lower bounds: measured where they do not settle it.
         for &x in &v {
-            if d[x as usize] <= longest && !exact[x as usize] {
+            if d[x as usize] <= longest * MARGIN && !exact[x as usize] {
                 d[x as usize] = boundary.distance_within(&dt.points[x as usize], 2.0 * longest);
                 exact[x as usize] = true;
             }
         }
-        in_bulk[t as usize] = v.iter().all(|&x| longest < d[x as usize]);
+        in_bulk[t as usize] = v.iter().all(|&x| longest * MARGIN < d[x as usize]);
     }
     let peeled = peel(&dt, &mut in_bulk);
     // Its nodes (the interface's first) and faces.
@@ -396,5 +397,59 @@ fn peel(dt: &Delaunay, in_bulk: &mut [bool]) -> usize {
         if !any {
             return dropped;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 12 triangles of the box [lo, hi], turned outward (`out`) or inward.
+    fn box_faces(lo: P, hi: P, out: bool) -> Vec<[P; 3]> {
+        use crate::vector::{cross, dot, sub};
+        let corner = |i: usize| [0, 1, 2].map(|k| if i >> k & 1 == 1 { hi[k] } else { lo[k] });
+        let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        // Each side as four corners in turn (bits: x, y, z), split along a diagonal.
+        let sides = [[0, 2, 6, 4], [1, 3, 7, 5], [0, 1, 5, 4], [2, 3, 7, 6], [0, 1, 3, 2], [4, 5, 7, 6]];
+        let mut faces = Vec::new();
+        for q in sides {
+            for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+                let mut f = t.map(corner);
+                let n = cross(&sub(&f[1], &f[0]), &sub(&f[2], &f[0]));
+                if (dot(&n, &sub(&f[0], &centre)) > 0.0) != out {
+                    f.swap(1, 2);
+                }
+                faces.push(f);
+            }
+        }
+        faces
+    }
+
+    fn boundary(faces: Vec<[P; 3]>) -> Boundary {
+        let lo = [-2.0; 3];
+        let hi = [2.0; 3];
+        Boundary { tree: RTree::bulk_load(faces.into_iter().map(Face::new).collect()), lo, hi }
+    }
+
+    /// Inside is where a ray leaves once more than it enters: inside a box (also when the ray
+    /// runs along a face's diagonal and must be turned), not outside it, not in a hole turned
+    /// into itself, and the faces' turn decides — the same box turned inward encloses nothing.
+    #[test]
+    fn winding_decides_inside() {
+        let mut faces = box_faces([-1.0; 3], [1.0; 3], true);
+        let b = boundary(faces.clone());
+        assert_eq!(b.encloses(&[0.0, 0.0, 0.0]), Some(true));
+        // Its +x ray meets x = 1 on the diagonal between the side's two triangles.
+        assert_eq!(b.encloses(&[0.0, 0.5, 0.5]), Some(true));
+        assert_eq!(b.encloses(&[0.0, 1.5, 0.0]), Some(false));
+        assert_eq!(b.encloses(&[-1.5, 0.0, 0.0]), Some(false));
+        let inward = boundary(box_faces([-1.0; 3], [1.0; 3], false));
+        assert_eq!(inward.encloses(&[0.0, 0.0, 0.0]), Some(false));
+        // A hole [−0.5, 0.5]³ turned out of the region (into the hole).
+        faces.extend(box_faces([-0.5; 3], [0.5; 3], false));
+        let holed = boundary(faces);
+        assert_eq!(holed.encloses(&[0.0, 0.1, 0.2]), Some(false));
+        assert_eq!(holed.encloses(&[0.75, 0.1, 0.2]), Some(true));
+        assert_eq!(holed.encloses(&[-0.75, 0.0, 0.0]), Some(true));
     }
 }

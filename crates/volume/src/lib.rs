@@ -84,9 +84,10 @@ pub struct BulkReport {
     pub faces: usize,
     /// Seconds.
     pub seconds: f64,
-    /// The front could not close the gap between the region's boundary and the bulk's, so the
-    /// region was filled by the front alone (the bulk's tetrahedra dropped).
-    pub abandoned: bool,
+    /// Why the front could not close the gap between the region's boundary and the bulk's, when
+    /// it could not: the region was then filled by the front alone (the bulk's tetrahedra
+    /// dropped).
+    pub abandoned: Option<String>,
 }
 
 /// Fill the domain the surface grid bounds with tetrahedra sized by the field.
@@ -247,16 +248,16 @@ fn fill_with(
     };
     let t1 = std::time::Instant::now();
     let (mut pts, mut tets, stats, bulk, abandoned) = match run_front(bulk.as_ref()) {
-        Ok((p, t, s)) => (p, t, s, bulk, false),
+        Ok((p, t, s)) => (p, t, s, bulk, None),
         // A gap the front cannot close: the region again by the front alone, as before the bulk.
-        Err(FrontError::Stuck { .. }) if bulk.is_some() => {
+        Err(e @ FrontError::Stuck { .. }) if bulk.is_some() => {
             let (p, t, s) = run_front(None)?;
-            (p, t, s, bulk, true)
+            (p, t, s, bulk, Some(e.to_string()))
         }
         Err(e) => return Err(e.into()),
     };
     let bulk_report = bulk.map(|b| {
-        if !abandoned {
+        if abandoned.is_none() {
             // The bulk's own nodes after the front's.
             let (interface, rest) = (b.interface as u32, pts.len() as u32);
             pts.extend_from_slice(&b.points[b.interface..]);
@@ -264,7 +265,7 @@ fn fill_with(
             tets.extend(b.tets.iter().map(|t| t.map(map)));
         }
         BulkReport {
-            tetrahedra: if abandoned { 0 } else { b.tets.len() },
+            tetrahedra: if abandoned.is_some() { 0 } else { b.tets.len() },
             inserted: b.inserted,
             peeled: b.peeled,
             faces: b.faces.len(),

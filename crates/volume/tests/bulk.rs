@@ -122,6 +122,7 @@ fn the_grid_with_the_bulk_is_valid_and_like_the_fronts() {
         let plan = volume::Plan { bulk_faces, ..volume::Plan::default() };
         let (grid, report) = volume::mesh_volume_planned(&surface, &f, &|_, _| {}, usize::MAX, plan).unwrap();
         assert_eq!(report.bulk.is_some(), bulk_faces != usize::MAX);
+        assert!(report.bulk.as_ref().is_none_or(|b| b.abandoned.is_none()), "{:?}", report.bulk);
         let defects = mesh::check::tetrahedra(&grid, 10);
         assert!(defects.is_empty(), "{defects:?}");
         let (v, enclosed) = (grid.volume(), grid.enclosed_volume());
