@@ -242,7 +242,7 @@ pub fn volume(
     if let Some(b) = &vr.bulk {
         rep["bulk"] = json!({
             "tetrahedra": b.tetrahedra, "nodes_inserted": b.inserted, "tetrahedra_peeled": b.peeled,
-            "faces": b.faces, "seconds": b.seconds, "abandoned": b.abandoned,
+            "faces": b.faces, "seconds": b.seconds, "retries": b.retries, "abandoned": b.abandoned,
         });
     }
     let i = &vr.improve;

@@ -57,6 +57,9 @@ pub struct Bulk {
     pub interface: usize,
     /// The tetrahedra, on `points`.
     pub tets: Vec<[u32; 4]>,
+    /// Each tetrahedron's neighbours in `tets` across the faces opposite its nodes ([`NONE`]
+    /// outside the bulk).
+    pub neighbours: Vec<[u32; 4]>,
     /// The bulk's boundary faces, on `points`, turned into the bulk.
     pub faces: Vec<[u32; 3]>,
     /// Nodes inserted by the refinement (some end outside the bulk, in the front's gap).
@@ -281,62 +284,97 @@ pub fn build(
         }
         in_bulk[t as usize] = v.iter().all(|&x| longest * MARGIN < d[x as usize]);
     }
-    let peeled = peel(&dt, &mut in_bulk);
-    // Its nodes (the interface's first) and faces.
+    let (tets, adj) = dt.cells();
+    let cells = Cells { points: &dt.points, tets, adj };
+    let peeled = peel(&cells, &mut in_bulk);
+    Ok(assemble(&cells, &in_bulk, inserted, peeled))
+}
+
+/// Tetrahedra with their neighbours (`adj[t][i]` across the face opposite node i, [`NONE`]
+/// outside): the Delaunay tetrahedralisation's, or a bulk's.
+struct Cells<'a> {
+    points: &'a [P],
+    tets: &'a [[u32; 4]],
+    adj: &'a [[u32; 4]],
+}
+
+/// The bulk of the kept tetrahedra: its nodes (those on its boundary first), tetrahedra,
+/// neighbours and boundary faces, numbered on their own.
+fn assemble(cells: &Cells, keep: &[bool], inserted: usize, peeled: usize) -> Bulk {
+    let kept = |t: u32| t != NONE && keep[t as usize];
     let mut faces_out: Vec<[u32; 3]> = Vec::new();
+    let mut index = vec![NONE; cells.tets.len()];
     let mut tets_out: Vec<[u32; 4]> = Vec::new();
-    for t in dt.live() {
-        if !in_bulk[t as usize] {
+    for t in 0..cells.tets.len() {
+        if !keep[t] {
             continue;
         }
-        let v = dt.tet(t).expect("live");
+        index[t] = tets_out.len() as u32;
+        let v = cells.tets[t];
         tets_out.push(v);
-        for (i, &n) in dt.neighbours(t).iter().enumerate() {
-            if n == NONE || !in_bulk[n as usize] {
+        for (i, &n) in cells.adj[t].iter().enumerate() {
+            if !kept(n) {
                 faces_out.push(FACES[i].map(|j| v[j]));
             }
         }
     }
-    let mut local = vec![u32::MAX; dt.points.len()];
+    let neighbours = (0..cells.tets.len())
+        .filter(|&t| keep[t])
+        .map(|t| cells.adj[t].map(|n| if kept(n) { index[n as usize] } else { NONE }))
+        .collect();
+    let mut local = vec![u32::MAX; cells.points.len()];
     let mut out_points = Vec::new();
     for &v in faces_out.iter().flatten() {
         if local[v as usize] == u32::MAX {
             local[v as usize] = out_points.len() as u32;
-            out_points.push(dt.points[v as usize]);
+            out_points.push(cells.points[v as usize]);
         }
     }
     let interface = out_points.len();
     for &v in tets_out.iter().flatten() {
         if local[v as usize] == u32::MAX {
             local[v as usize] = out_points.len() as u32;
-            out_points.push(dt.points[v as usize]);
+            out_points.push(cells.points[v as usize]);
         }
     }
-    Ok(Bulk {
+    Bulk {
         points: out_points,
         interface,
         tets: tets_out.iter().map(|t| t.map(|v| local[v as usize])).collect(),
+        neighbours,
         faces: faces_out.iter().map(|f| f.map(|v| local[v as usize])).collect(),
         inserted,
         peeled,
-    })
+    }
+}
+
+impl Bulk {
+    /// The bulk less its tetrahedra with a node within `radius` of `centre` (peeled again to a
+    /// manifold boundary): more room for the front where it could not close the gap.
+    pub fn without_near(&self, centre: &P, radius: f64) -> Bulk {
+        let mut keep: Vec<bool> =
+            self.tets.iter().map(|t| t.iter().all(|&v| dist(&self.points[v as usize], centre) > radius)).collect();
+        let cells = Cells { points: &self.points, tets: &self.tets, adj: &self.neighbours };
+        let peeled = peel(&cells, &mut keep);
+        assemble(&cells, &keep, self.inserted, self.peeled + peeled)
+    }
 }
 
 /// Drop the bulk's tetrahedra at its boundary's non-manifold edges (more than two faces) and
 /// nodes (faces in more than one fan), until there are none. Returns how many were dropped.
-fn peel(dt: &Delaunay, in_bulk: &mut [bool]) -> usize {
+fn peel(cells: &Cells, in_bulk: &mut [bool]) -> usize {
     let mut dropped = 0;
     loop {
         // The boundary faces as (owner, nodes).
         let mut faces: Vec<(u32, [u32; 3])> = Vec::new();
-        for t in dt.live() {
-            if !in_bulk[t as usize] {
+        for t in 0..cells.tets.len() {
+            if !in_bulk[t] {
                 continue;
             }
-            let v = dt.tet(t).expect("live");
-            for (i, &n) in dt.neighbours(t).iter().enumerate() {
+            let v = cells.tets[t];
+            for (i, &n) in cells.adj[t].iter().enumerate() {
                 if n == NONE || !in_bulk[n as usize] {
-                    faces.push((t, FACES[i].map(|j| v[j])));
+                    faces.push((t as u32, FACES[i].map(|j| v[j])));
                 }
             }
         }

@@ -145,6 +145,11 @@ impl Delaunay {
         self.tets.len()
     }
 
+    /// Every slot's nodes and neighbours (a removed tetrahedron's nodes are all `u32::MAX`).
+    pub fn cells(&self) -> (&[[u32; 4]], &[[u32; 4]]) {
+        (&self.tets, &self.adj)
+    }
+
     /// Number of live tetrahedra.
     pub fn live_count(&self) -> usize {
         self.tets.len() - self.free.len()

@@ -84,6 +84,9 @@ pub struct BulkReport {
     pub faces: usize,
     /// Seconds.
     pub seconds: f64,
+    /// Times the front was run again with the bulk's tetrahedra round a place it could not
+    /// close dropped ([`BULK_RETRIES`] at most).
+    pub retries: usize,
     /// Why the front could not close the gap between the region's boundary and the bulk's, when
     /// it could not: the region was then filled by the front alone (the bulk's tetrahedra
     /// dropped).
@@ -131,6 +134,13 @@ pub struct Plan {
 
 /// Regions bounded by fewer faces are filled by the front alone: their bulk would be thin.
 pub const BULK_FACES: usize = 2048;
+
+/// Where the front cannot close the gap to the bulk, the bulk's tetrahedra within this many
+/// spacings of the place are dropped and the front run again (the ball doubling each time) ...
+pub const BULK_RETRY_RADIUS: f64 = 10.0;
+
+/// ... at most this many times; then the region is filled by the front alone.
+pub const BULK_RETRIES: usize = 3;
 
 impl Default for Plan {
     /// The front from [`generate::DECOMPOSE_FACES`] faces, the improvement from
@@ -247,14 +257,23 @@ fn fill_with(
         Ok::<_, FrontError>(g.finish(on_front))
     };
     let t1 = std::time::Instant::now();
-    let (mut pts, mut tets, stats, bulk, abandoned) = match run_front(bulk.as_ref()) {
-        Ok((p, t, s)) => (p, t, s, bulk, None),
-        // A gap the front cannot close: the region again by the front alone, as before the bulk.
-        Err(e @ FrontError::Stuck { .. }) if bulk.is_some() => {
-            let (p, t, s) = run_front(None)?;
-            (p, t, s, bulk, Some(e.to_string()))
+    // A gap the front cannot close: the bulk less its tetrahedra round the place, again, in
+    // wider balls; in the end the region by the front alone, as before the bulk.
+    let (mut bulk, mut retries, mut abandoned) = (bulk, 0, None);
+    let (mut pts, mut tets, stats) = loop {
+        match run_front(bulk.as_ref()) {
+            Ok(grid) => break grid,
+            Err(FrontError::Stuck { x, y, z, .. }) if bulk.is_some() && retries < BULK_RETRIES => {
+                let radius = BULK_RETRY_RADIUS * (1 << retries) as f64 * field.spacing(&mesh::Point3::new(x, y, z));
+                bulk = bulk.map(|b| b.without_near(&[x, y, z], radius));
+                retries += 1;
+            }
+            Err(e @ FrontError::Stuck { .. }) if bulk.is_some() => {
+                abandoned = Some(e.to_string());
+                break run_front(None)?;
+            }
+            Err(e) => return Err(e.into()),
         }
-        Err(e) => return Err(e.into()),
     };
     let bulk_report = bulk.map(|b| {
         if abandoned.is_none() {
@@ -270,6 +289,7 @@ fn fill_with(
             peeled: b.peeled,
             faces: b.faces.len(),
             seconds: bulk_seconds,
+            retries,
             abandoned,
         }
     });

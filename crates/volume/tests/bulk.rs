@@ -68,39 +68,13 @@ fn the_bulk_keeps_its_promises() {
     // Inside the domain, less its gap (about three spacings deep, and the spacing reaches 0.8 at
     // the walls).
     assert!(volume < domain && volume > 0.1 * domain, "bulk {volume} of {domain}");
-    // The boundary: every directed edge once, its reverse once (closed, manifold, turned the
-    // same way); every face turned into the bulk (its tetrahedron's fourth node on its positive
-    // side).
-    let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
-    for f in &b.faces {
-        for e in 0..3 {
-            *directed.entry((f[e], f[(e + 1) % 3])).or_default() += 1;
-        }
-    }
-    for (&(a, c), &n) in &directed {
-        assert_eq!(n, 1, "edge {a}–{c} in {n} faces the same way");
-        assert_eq!(directed.get(&(c, a)), Some(&1), "edge {a}–{c} open");
-    }
-    let mut owner: HashMap<[u32; 3], u32> = HashMap::new();
-    for t in &b.tets {
-        for (f, o) in [
-            ([t[1], t[2], t[3]], t[0]),
-            ([t[0], t[2], t[3]], t[1]),
-            ([t[0], t[1], t[3]], t[2]),
-            ([t[0], t[1], t[2]], t[3]),
-        ] {
-            let mut k = f;
-            k.sort_unstable();
-            owner.insert(k, o);
-        }
-    }
-    for f in &b.faces {
-        let mut k = *f;
-        k.sort_unstable();
-        let o = owner[&k];
-        let q = f.map(|v| b.points[v as usize]);
-        assert!(orient(&q[0], &q[1], &q[2], &b.points[o as usize]) > 0.0, "face {f:?} turned out");
-    }
+    assert_closed_and_turned_in(&b);
+    // Less a ball round a node near the bulk's boundary: nothing left in it, and still closed.
+    let centre = b.points[0];
+    let smaller = b.without_near(&centre, 0.5);
+    assert!(smaller.tets.len() < b.tets.len() && !smaller.tets.is_empty());
+    assert!(smaller.points.iter().all(|p| dist(p, &centre) > 0.5));
+    assert_closed_and_turned_in(&smaller);
     // The boundary's nodes come first.
     assert!(b.faces.iter().flatten().all(|&v| (v as usize) < b.interface));
     // The same input, the same bulk.
@@ -141,4 +115,48 @@ fn the_grid_with_the_bulk_is_valid_and_like_the_fronts() {
         counts.push(grid.tets.len() as f64);
     }
     assert!((counts[0] / counts[1] - 1.0).abs() < 0.15, "{counts:?}");
+}
+
+/// The bulk's boundary: every directed edge once, its reverse once (closed, manifold, turned
+/// the same way); every face turned into the bulk (its tetrahedron's fourth node on its positive
+/// side); each tetrahedron's neighbours share its faces.
+fn assert_closed_and_turned_in(b: &bulk::Bulk) {
+    let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+    for f in &b.faces {
+        for e in 0..3 {
+            *directed.entry((f[e], f[(e + 1) % 3])).or_default() += 1;
+        }
+    }
+    for (&(a, c), &n) in &directed {
+        assert_eq!(n, 1, "edge {a}–{c} in {n} faces the same way");
+        assert_eq!(directed.get(&(c, a)), Some(&1), "edge {a}–{c} open");
+    }
+    let mut owner: HashMap<[u32; 3], u32> = HashMap::new();
+    for t in &b.tets {
+        for (f, o) in [
+            ([t[1], t[2], t[3]], t[0]),
+            ([t[0], t[2], t[3]], t[1]),
+            ([t[0], t[1], t[3]], t[2]),
+            ([t[0], t[1], t[2]], t[3]),
+        ] {
+            let mut k = f;
+            k.sort_unstable();
+            owner.insert(k, o);
+        }
+    }
+    for f in &b.faces {
+        let mut k = *f;
+        k.sort_unstable();
+        let o = owner[&k];
+        let q = f.map(|v| b.points[v as usize]);
+        assert!(orient(&q[0], &q[1], &q[2], &b.points[o as usize]) > 0.0, "face {f:?} turned out");
+    }
+    for (t, n) in b.tets.iter().zip(&b.neighbours) {
+        for (i, &m) in n.iter().enumerate() {
+            if m != volume::delaunay::NONE {
+                let face: Vec<u32> = (0..4).filter(|&j| j != i).map(|j| t[j]).collect();
+                assert!(face.iter().all(|v| b.tets[m as usize].contains(v)), "neighbour {m} of {t:?}");
+            }
+        }
+    }
 }
