@@ -202,14 +202,20 @@ pub fn build(
     };
     let mut order = nodes.clone();
     order.sort_by_key(|&v| (morton(&points[v]), v));
+    // The boundary nodes' spacings at once, in parallel (a closest point on a NURBS face each,
+    // for a surface source): the same values in the same order whatever the threads.
+    let boundary_h: Vec<f64> = {
+        use rayon::prelude::*;
+        order.par_iter().map(|&v| spacing_at(&points[v])).collect()
+    };
     let mut dt = Delaunay::new(lo, hi);
     let mut kind = vec![SUPER; 4];
     let mut h = vec![f64::INFINITY; 4];
     let mut d = vec![0.0; 4];
-    for &v in &order {
+    for (&v, &hv) in order.iter().zip(&boundary_h) {
         if dt.insert(points[v]).is_some() {
             kind.push(ON_BOUNDARY);
-            h.push(spacing_at(&points[v]));
+            h.push(hv);
             d.push(0.0);
         }
     }
