@@ -2,7 +2,14 @@
 //! the sizing field, so that the advancing front only fills the gap between the boundary and
 //! the bulk (as Netgen and AFLR keep the front for the layers near the walls and closure).
 //!
-//! 1. The boundary's nodes are tetrahedralised ([`Delaunay`], in Morton order).
+//! 1. The boundary's nodes are tetrahedralised ([`Delaunay`], in Morton order), each moved by
+//!    [`JITTER`] of its spacing in a direction drawn from its number. A surface grid's nodes
+//!    are as cospherical as it gets (a sphere's all lie on one sphere, a plane's grid has
+//!    cocircular quads), and every such tie sends the insphere predicate to exact arithmetic:
+//!    the bench's 10 758 boundary nodes took 0.87 s unmoved, 0.06 s moved. The boundary
+//!    nodes are only scaffolding — no tetrahedron of the bulk holds one, and the distances and
+//!    the inside test below use the true faces — so where they sit to a thousandth of the
+//!    spacing changes nothing that is promised.
 //! 2. Refinement: a tetrahedron whose circumradius R exceeds [`ALPHA`] h̄ (h̄ the mean spacing
 //!    at its nodes) gets its circumcentre c inserted — when c lies inside the domain at least
 //!    [`GAP`] h̄ from the boundary. Each new node is then at least R > αh̄ from every other (its
@@ -39,6 +46,10 @@ pub const ALPHA: f64 = 0.76;
 /// New nodes keep at least `GAP` spacings from the boundary: the front's room between the
 /// boundary and the bulk.
 pub const GAP: f64 = 1.5;
+
+/// The boundary's nodes enter the scaffolding triangulation moved by up to this fraction of
+/// their spacing (in each coordinate), to break the ties of cospherical surface nodes.
+pub const JITTER: f64 = 1e-3;
 
 /// Distances to the boundary are measured out to `REACH` spacings (a lower bound beyond).
 const REACH: f64 = 3.0;
@@ -213,7 +224,7 @@ pub fn build(
     let mut h = vec![f64::INFINITY; 4];
     let mut d = vec![0.0; 4];
     for (&v, &hv) in order.iter().zip(&boundary_h) {
-        if dt.insert(points[v]).is_some() {
+        if dt.insert(jittered(&points[v], v as u64, JITTER * hv)).is_some() {
             kind.push(ON_BOUNDARY);
             h.push(hv);
             d.push(0.0);
@@ -294,6 +305,22 @@ pub fn build(
     let cells = Cells { points: &dt.points, tets, adj };
     let peeled = peel(&cells, &mut in_bulk);
     Ok(assemble(&cells, &in_bulk, inserted, peeled))
+}
+
+/// x moved by up to `size` along each axis, the offsets drawn from `seed` (SplitMix64): the
+/// same point for the same seed, whatever the order or the threads.
+fn jittered(x: &P, seed: u64, size: f64) -> P {
+    let mut z = seed;
+    [0, 1, 2].map(|k| {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut r = z;
+        r = (r ^ (r >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        r = (r ^ (r >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        r ^= r >> 31;
+        // 53 bits to [-1, 1).
+        let u = (r >> 11) as f64 / (1u64 << 52) as f64 - 1.0;
+        x[k] + size * u
+    })
 }
 
 /// Tetrahedra with their neighbours (`adj[t][i]` across the face opposite node i, [`NONE`]

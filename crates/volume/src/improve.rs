@@ -102,15 +102,22 @@ pub fn quality(a: &P, b: &P, c: &P, d: &P) -> f64 {
     let (fa, fb, fc, fd) = (area2_sq(&bc, &bd), area2_sq(&ac, &ad), area2_sq(&ab, &ad), area2_sq(&ab, &ac));
     // Edge ij lies on the two faces not opposite i or j: e.g. ab on the faces opposite c and d.
     // With f = 2A: sin θ = 3V l / (2 A A') = (v6/2) l / (2 (f/2)(f'/2)) = v6 · l / (f f').
+    // One division: l_ab² / (f_c f_d) = l_ab² f_a f_b / Π with Π = f_a f_b f_c f_d (Π ~ h¹⁶:
+    // no underflow above h ~ 1e-19).
     let s = [
-        dot(&ab, &ab) / (fc * fd),
-        dot(&ac, &ac) / (fb * fd),
-        dot(&ad, &ad) / (fb * fc),
-        dot(&bc, &bc) / (fa * fd),
-        dot(&bd, &bd) / (fa * fc),
-        dot(&cd, &cd) / (fa * fb),
+        dot(&ab, &ab) * (fa * fb),
+        dot(&ac, &ac) * (fa * fc),
+        dot(&ad, &ad) * (fa * fd),
+        dot(&bc, &bc) * (fb * fc),
+        dot(&bd, &bd) * (fb * fd),
+        dot(&cd, &cd) * (fc * fd),
     ];
-    v6 * s.iter().copied().fold(f64::INFINITY, f64::min).sqrt()
+    let all = (fa * fb) * (fc * fd);
+    if !(all > 0.0) {
+        return 0.0; // a face's area lost to rounding: flat as far as floats can tell
+    }
+    let least = s.iter().copied().fold(f64::INFINITY, f64::min);
+    v6 * (least / all).sqrt()
 }
 
 /// [`quality`] after the metric map T of `m` (M = TᵀT): edges measured by eᵀMe, the faces'
@@ -612,9 +619,15 @@ impl<'a> Grid<'a> {
         let old_q = around.iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
         // Triangle (i, j, k), i < j < k in ring order, gives [r_i, r_j, r_k, b] and
         // [r_k, r_j, r_i, a].
-        let tri_q = |i: usize, j: usize, k: usize| {
+        // The triangle's worst tetrahedron when both beat `floor`, else None (its value could
+        // then not be taken).
+        let tri_q = |i: usize, j: usize, k: usize, floor: f64| {
             let (ri, rj, rk) = (ring[i], ring[j], ring[k]);
-            self.q([ri, rj, rk, b]).min(self.q([rk, rj, ri, a]))
+            let q = self.q([ri, rj, rk, b]);
+            if q <= floor {
+                return None;
+            }
+            Some(q.min(self.q([rk, rj, ri, a])))
         };
         // best[i][j]: the best worst quality of the polygon r_i..r_j; split[i][j] its apex. A
         // split whose two sub-polygons already cannot beat the best so far, or the change's
@@ -633,7 +646,8 @@ impl<'a> Grid<'a> {
                     if sub <= bq || sub <= bar {
                         continue;
                     }
-                    let v = sub.min(tri_q(i, k, j));
+                    let Some(t) = tri_q(i, k, j, bq.max(bar)) else { continue };
+                    let v = sub.min(t);
                     if v > bq {
                         bq = v;
                         split[i][j] = k;
@@ -738,8 +752,12 @@ impl<'a> Grid<'a> {
         if self.fixed[v as usize] {
             return false;
         }
-        let ball = self.ball[v as usize].clone();
-        let worst = |g: &Self| ball.iter().map(|&t| g.q_of(t)).fold(f64::INFINITY, f64::min);
+        // The ball, worst tetrahedron first: a trial that fails most often fails there, so
+        // `beats` stops after one or two qualities.
+        let mut ball: Vec<(f64, u32)> = self.ball[v as usize].iter().map(|&t| (self.q_of(t), t)).collect();
+        ball.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let now = ball.first().map_or(f64::INFINITY, |x| x.0);
+        let ball: Vec<u32> = ball.into_iter().map(|x| x.1).collect();
         // The worst quality of the ball when it beats `bound`, None as soon as one tetrahedron
         // does not (a trial is only ever compared with the best so far).
         let beats = |g: &Self, bound: f64| {
@@ -753,7 +771,6 @@ impl<'a> Grid<'a> {
             }
             Some(w)
         };
-        let now = worst(self);
         let home = self.points[v as usize];
         let mut mean = [0.0; 3];
         let mut apex = [0.0; 3];
