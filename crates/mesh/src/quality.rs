@@ -88,10 +88,25 @@ pub fn metric_triangle_angles(
 /// with `length(p, e)` the metric length of vector e at point p (edges in parallel; the
 /// order of the result is the order of [`SurfaceMesh::edges`]).
 pub fn metric_edge_lengths(mesh: &SurfaceMesh, length: impl Fn(&Point3, &crate::Vector3) -> f64 + Sync) -> Vec<f64> {
+    metric_edge_lengths_at(mesh, |v, e| length(&mesh.points[v as usize], e), &length)
+}
+
+/// [`metric_edge_lengths`] with the ends' lengths from `at_node(v, e)` — where the caller holds
+/// the metric at each node, so that a node shared by six edges is queried once, not six times:
+/// the same values when `at_node(v, e)` is `length(points[v], e)`.
+pub fn metric_edge_lengths_at(
+    mesh: &SurfaceMesh,
+    at_node: impl Fn(u32, &crate::Vector3) -> f64 + Sync,
+    length: impl Fn(&Point3, &crate::Vector3) -> f64 + Sync,
+) -> Vec<f64> {
     use rayon::prelude::*;
     mesh.edges()
         .par_iter()
-        .map(|&(a, b)| simpson(&mesh.points[a as usize], &mesh.points[b as usize], &length))
+        .map(|&(a, b)| {
+            let (p, q) = (&mesh.points[a as usize], &mesh.points[b as usize]);
+            let e = q - p;
+            (at_node(a, &e) + 4.0 * length(&nalgebra::center(p, q), &e) + at_node(b, &e)) / 6.0
+        })
         .collect()
 }
 
@@ -199,13 +214,6 @@ pub fn tet_metric_edge_lengths(
             0.5 * (length(a, &e) + length(b, &e))
         })
         .collect()
-}
-
-/// L(e) by Simpson's rule on √(eᵀMe) at the ends and the midpoint.
-fn simpson(p: &Point3, q: &Point3, length: &impl Fn(&Point3, &crate::Vector3) -> f64) -> f64 {
-    let e = q - p;
-    let m = nalgebra::center(p, q);
-    (length(p, &e) + 4.0 * length(&m, &e) + length(q, &e)) / 6.0
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use geometry::Model;
 use mesh::quality::{
-    fraction_in_unit_range, metric_edge_lengths, metric_triangle_angles, triangle_angles, Distribution,
+    fraction_in_unit_range, metric_edge_lengths_at, metric_triangle_angles, triangle_angles, Distribution,
 };
 use mesh::SurfaceMesh;
 use serde_json::{json, Value};
@@ -45,7 +45,11 @@ pub fn surface_measures(grid: &SurfaceMesh, shells: &[Vec<u32>], field: Option<&
         "metric_edge_length": Value::Null,
     });
     if let Some(field) = field {
-        let lengths = metric_edge_lengths(grid, |p, e| field.size(p).length(e));
+        let sizes: Vec<sizing::Size> = {
+            use rayon::prelude::*;
+            grid.points.par_iter().map(|p| field.size(p)).collect()
+        };
+        let lengths = metric_edge_lengths_at(grid, |v, e| sizes[v as usize].length(e), |p, e| field.size(p).length(e));
         quality["metric_edge_length"] = distribution(lengths);
         // On a stretched field the model's angles say little: the metric's say whether the
         // triangles are stretched as asked.
@@ -181,9 +185,16 @@ pub fn volume_measures(
         "metric_edge_length": Value::Null,
     });
     if let Some(field) = field {
+        // The field at the measured tetrahedra's nodes only: beside layers most nodes are the
+        // layers' own, near the wall, where a surface source's query is a closest point on
+        // its NURBS faces (on the M6 example 41 s of queries, most of them for nodes whose
+        // sizes were never read).
+        let mut used = vec![false; grid.surface.points.len()];
+        grid.tets.iter().flatten().for_each(|&v| used[v as usize] = true);
         let sizes: Vec<sizing::Size> = {
             use rayon::prelude::*;
-            grid.surface.points.par_iter().map(|p| field.size(p)).collect()
+            let unread = sizing::Size::isotropic(1.0);
+            grid.surface.points.par_iter().zip(&used).map(|(p, &u)| if u { field.size(p) } else { unread }).collect()
         };
         let lengths = mesh::quality::tet_metric_edge_lengths(grid, |v, e| sizes[v as usize].length(e));
         q["metric_edge_length"] = distribution(lengths);
