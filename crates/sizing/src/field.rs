@@ -65,6 +65,8 @@ pub struct SizingField {
     direct_index: SourceIndex,
     stretched: bool,
     warnings: Vec<String>,
+    /// The parameters it was built from (for [`SizingField::with_ratio_at_most`]).
+    params: SizingParams,
 }
 
 impl SizingField {
@@ -145,7 +147,27 @@ impl SizingField {
             direct_index,
             stretched,
             warnings,
+            params,
         })
+    }
+
+    /// The same field with every source's stretching held to at most `cap` (a ratio ρ > cap
+    /// becomes cap, ρ < 1/cap becomes 1/cap), or None when no source stretches beyond it: the
+    /// field the advancing fronts are given on strongly stretched cases, the grid being adapted
+    /// to the full field afterwards.
+    pub fn with_ratio_at_most(&self, cap: f64) -> Option<SizingField> {
+        let beyond = |r: f64| r > cap || r < 1.0 / cap;
+        if !self.sources.iter().any(|s| s.stretch().is_some_and(|st| beyond(st.ratio))) {
+            return None;
+        }
+        let mut sources = self.sources.clone();
+        for s in &mut sources {
+            if let Some(st) = s.stretch_mut() {
+                st.ratio = st.ratio.clamp(1.0 / cap, cap);
+            }
+        }
+        // The sources were checked when this field was built; held ratios stay valid.
+        SizingField::new(self.params, sources).ok()
     }
 
     /// The growth parameters in use (with Δs̄ resolved).

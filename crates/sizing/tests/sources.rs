@@ -191,6 +191,26 @@ fn axial_and_tangential_directions() {
 }
 
 #[test]
+fn a_ratio_held_to_a_cap_is_the_field_of_that_ratio() {
+    // Axial ratio 20 held to 8: at every point the size of the field built with ratio 8, and
+    // the direction kept; compression below 1/8 held to 1/8; nothing to hold at ratio 8.
+    let f20 = stretched(cone(), 20.0, Direction::Axial);
+    let f8 = stretched(cone(), 8.0, Direction::Axial);
+    let held = f20.with_ratio_at_most(8.0).expect("ratio 20 is beyond 8");
+    for x in [meridional(5.0, 1.5), p(0.3, -0.2, 2.0), p(4.0, 4.0, 12.0)] {
+        let (a, b) = (held.size(&x), f8.size(&x));
+        assert_eq!((a.spacing, a.secondary), (b.spacing, b.secondary), "{x}");
+        assert!((a.direction - b.direction).norm() < 1e-15);
+    }
+    assert!(close(held.size(&meridional(5.0, 1.5)).secondary / f20.size(&meridional(5.0, 1.5)).spacing, 8.0, 1e-12));
+    assert!(f8.with_ratio_at_most(8.0).is_none());
+    let squeezed = stretched(cone(), 0.05, Direction::Axial).with_ratio_at_most(8.0).unwrap();
+    let s = squeezed.size(&meridional(5.0, 1.5));
+    assert!(close(s.secondary / s.spacing, 1.0 / 8.0, 1e-12) || close(s.spacing / s.secondary, 1.0 / 8.0, 1e-12));
+    assert!(f20.is_anisotropic() && held.is_anisotropic());
+}
+
+#[test]
 fn circumferential_ratio_falls_to_one_on_the_axis() {
     let c = ConeSource::new(p(0., 0., 0.), p(0., 0., 10.), [2.0, 2.0], [0.0, 0.0], [0.1, 0.1]);
     let f = stretched(c.clone(), 3.0, Direction::Circumferential);

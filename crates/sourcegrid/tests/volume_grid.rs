@@ -277,6 +277,55 @@ fn wing_body_with_mach_angle_sources() {
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 
+/// The wing–body at the paper's own ratio, 20 (the test's coarser sizes as above): the surface
+/// grid and the front are made with the sources' stretching held to 8 (`FRONT_RATIO`), at
+/// which the front closes, and the adaptation takes the tetrahedra to the whole field. Valid as
+/// meshio reads it, ≥ 85 % unit edges in the ratio-20 metric, and the tetrahedra inside the
+/// Mach-angle cylinders stretched beyond what a grid of ratio 8 holds: the 90th percentile of
+/// their extent along the wave direction over their extent across it above 10 (at ratio 8 it
+/// is 7.7; a tetrahedron regular in the metric of ratio ρ has about 0.5–1.4 ρ).
+#[test]
+fn wing_body_at_the_papers_ratio_of_20() {
+    let (out_dir, report) = mesh_example(
+        "wing-body",
+        &[
+            ("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]"),
+            ("spacing = 0.12", "spacing = 0.2"),
+            ("curvature_angle = 12.0", "curvature_angle = 20.0"),
+            ("growth = 0.2", "growth = 0.3"),
+            ("ratio = 8.0", "ratio = 20.0"),
+        ],
+    );
+    let q = &report["quality"];
+    assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
+    read_back(&out_dir.join("wing-body.vtu"), &report);
+    let grid = mesh::format::read(&out_dir.join("wing-body.ugrid")).unwrap();
+    let d = mesh::Vector3::new(30f64.to_radians().cos(), 0.0, -30f64.to_radians().sin());
+    let (e2, e3) = (mesh::Vector3::y(), d.cross(&mesh::Vector3::y()));
+    let axes = [(0.0, 13.86), (4.0, 17.86), (10.0, 23.86)]
+        .map(|(x0, x1)| (mesh::Point3::new(x0, 0.0, -1.0), mesh::Point3::new(x1, 0.0, -9.0)));
+    let mut ratios: Vec<f64> = (0..grid.tets.len())
+        .filter_map(|t| {
+            let p = grid.tet_points(t);
+            let c = mesh::Point3::from((p[0].coords + p[1].coords + p[2].coords + p[3].coords) / 4.0);
+            let inside = axes.iter().any(|(a, b)| {
+                let ab = b - a;
+                let s = ((c - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+                (c - (a + ab * s)).norm() < 1.0
+            });
+            let extent = |v: &mesh::Vector3| {
+                let x = p.map(|q| q.coords.dot(v));
+                x.iter().copied().fold(f64::NEG_INFINITY, f64::max) - x.iter().copied().fold(f64::INFINITY, f64::min)
+            };
+            inside.then(|| extent(&d) / extent(&e2).max(extent(&e3)))
+        })
+        .collect();
+    assert!(ratios.len() > 500, "{} tetrahedra in the Mach-angle sources", ratios.len());
+    ratios.sort_by(f64::total_cmp);
+    let p90 = ratios[ratios.len() * 9 / 10];
+    assert!(p90 > 10.0, "90th percentile of the stretching in the Mach-angle sources: {p90}");
+}
+
 /// Paper Fig. 10 at a small size (`docs/cases/fig10-cone-*.toml` with twice the spacing): a
 /// conical source in free space, isotropic and stretched tangentially 8×. The stretched grid
 /// is adapted to the metric: valid, ≥ 85 % unit edges (the issue asks 80 % on stretched cases),

@@ -132,6 +132,14 @@ pub struct Plan {
     pub bulk_faces: usize,
 }
 
+/// The largest stretching ratio the advancing front builds: on a field that asks for more
+/// (the paper's sonic-boom sources reach 20–80), the front is given the field with every
+/// source's ratio held to this — at which it closes on the gallery's cases — and the
+/// adaptation after it (collapses along the stretching, `improve`) takes the grid to the whole
+/// field. The surface grid is made the same way ([`sizing::SizingField::with_ratio_at_most`]
+/// with `surface::FRONT_RATIO`): the boundary, which does not move, keeps this ratio.
+pub const FRONT_RATIO: f64 = 8.0;
+
 /// Regions bounded by fewer faces are filled by the front alone: their bulk would be thin.
 pub const BULK_FACES: usize = 2048;
 
@@ -227,6 +235,10 @@ fn fill_with(
     let front_points: Vec<predicates::P> = ids.iter().map(|&g| points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
     let outward: Vec<[u32; 3]> = faces.iter().map(|f| f.map(|v| local[v as usize])).collect();
     let nb = ids.len();
+    // The front is given the field with its stretching held to FRONT_RATIO; the improvement
+    // adapts the grid to the whole field.
+    let capped = field.with_ratio_at_most(FRONT_RATIO);
+    let front_field = capped.as_ref().unwrap_or(field);
     let t0 = std::time::Instant::now();
     // The Delaunay bulk away from the boundary; the front then fills the gap between the
     // region's boundary and the bulk's (its nodes numbered after the boundary's).
@@ -253,7 +265,7 @@ fn fill_with(
         let made_before = bulk.map_or(0, |b| b.tets.len());
         let progress_on = |made: usize, open: usize| progress(made_before + made, open);
         let budget = max_tetrahedra.saturating_sub(made_before);
-        let g = generate::decomposed(front_points, &inward, field, &progress_on, budget, plan.decompose_faces)?;
+        let g = generate::decomposed(front_points, &inward, front_field, &progress_on, budget, plan.decompose_faces)?;
         Ok::<_, FrontError>(g.finish(on_front))
     };
     let t1 = std::time::Instant::now();

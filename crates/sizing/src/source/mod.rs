@@ -145,6 +145,17 @@ impl Source {
         }
     }
 
+    /// The stretching, to change.
+    pub(crate) fn stretch_mut(&mut self) -> Option<&mut Stretch> {
+        match self {
+            Source::Point(s) => s.stretch.as_mut(),
+            Source::Line(s) => s.stretch.as_mut(),
+            Source::Sphere(s) => s.stretch.as_mut(),
+            Source::Cone(s) => s.stretch.as_mut(),
+            Source::Surface(s) => s.stretch.as_mut(),
+        }
+    }
+
     /// Check the parameters; normalise directions; clamp a circumferential ratio by eq. (10)
     /// (returning a warning). `index` is the source's 0-based position, used in messages.
     pub(crate) fn prepare(&mut self, index: usize) -> Result<Vec<String>, SizingError> {
