@@ -115,10 +115,17 @@ impl Boundary {
     fn distance_within(&self, x: &P, s: f64) -> f64 {
         let lo = [x[0] - s, x[1] - s, x[2] - s];
         let hi = [x[0] + s, x[1] + s, x[2] + s];
-        self.tree
-            .locate_in_envelope_intersecting(&AABB::from_corners(lo, hi))
-            .map(|f| point_triangle_distance(x, &f.p[0], &f.p[1], &f.p[2]))
-            .fold(s, f64::min)
+        // A face whose box is no nearer than the best so far cannot be nearer itself: its
+        // triangle is not measured (the same minimum).
+        let mut best = s;
+        for f in self.tree.locate_in_envelope_intersecting(&AABB::from_corners(lo, hi)) {
+            let (l, u) = (f.envelope.lower(), f.envelope.upper());
+            let gap2: f64 = (0..3).map(|k| (l[k] - x[k]).max(x[k] - u[k]).max(0.0).powi(2)).sum();
+            if gap2 < best * best {
+                best = best.min(point_triangle_distance(x, &f.p[0], &f.p[1], &f.p[2]));
+            }
+        }
+        best
     }
 
     /// x (off the boundary) lies inside the region: a ray from it leaves the region once more

@@ -757,12 +757,12 @@ impl<'a> Grid<'a> {
         let mut ball: Vec<(f64, u32)> = self.ball[v as usize].iter().map(|&t| (self.q_of(t), t)).collect();
         ball.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let now = ball.first().map_or(f64::INFINITY, |x| x.0);
-        let ball: Vec<u32> = ball.into_iter().map(|x| x.1).collect();
+        let worst_first: Vec<u32> = ball.into_iter().map(|x| x.1).collect();
         // The worst quality of the ball when it beats `bound`, None as soon as one tetrahedron
         // does not (a trial is only ever compared with the best so far).
         let beats = |g: &Self, bound: f64| {
             let mut w = f64::INFINITY;
-            for &t in &ball {
+            for &t in &worst_first {
                 let q = g.q_of(t);
                 if q <= bound {
                     return None;
@@ -776,7 +776,8 @@ impl<'a> Grid<'a> {
         let mut apex = [0.0; 3];
         let mut n = 0.0;
         let mut scale = 0.0;
-        for &t in &ball {
+        // The targets' sums in the ball's own order.
+        for &t in &self.ball[v as usize] {
             let x = self.tets[t as usize];
             // The face opposite v, turned so that v is on its positive side.
             let k = x.iter().position(|&u| u == v).unwrap();
