@@ -189,16 +189,43 @@ impl<'a> SurfaceProjector<'a> {
     /// visited samples, nearest first, at most `MAX_STARTS`. Samples at a pole are never starts
     /// (the direction of descent is undefined there); their neighbours are.
     fn starts(&self, x: &Point3) -> ((usize, f64), Vec<(usize, f64)>) {
-        let (nu, nv) = (self.us.len(), self.vs.len());
         let mut order: Vec<(f64, usize)> = self.blocks.iter().enumerate().map(|(k, b)| (b.0.distance(x), k)).collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // The samples' squared distances, infinite where not visited: a buffer kept per thread
+        // (all infinite between calls: the visited entries are reset on the way out) instead of
+        // a fresh one of every sample per query.
+        thread_local! {
+            static DIST: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        DIST.with(|cell| {
+            let mut dist = cell.borrow_mut();
+            if dist.len() < self.points.len() {
+                dist.resize(self.points.len(), f64::INFINITY);
+            }
+            let mut visited: Vec<usize> = Vec::new();
+            let found = self.starts_with(x, &order, &mut dist, &mut visited);
+            for &i in &visited {
+                dist[i] = f64::INFINITY;
+            }
+            found
+        })
+    }
+
+    /// [`Self::starts`] on the blocks in `order`, with `dist` all infinite on entry (the
+    /// samples it measures are listed in `visited`).
+    fn starts_with(
+        &self,
+        x: &Point3,
+        order: &[(f64, usize)],
+        dist: &mut [f64],
+        visited: &mut Vec<usize>,
+    ) -> ((usize, f64), Vec<(usize, f64)>) {
+        let (nu, nv) = (self.us.len(), self.vs.len());
         let mut best = (usize::MAX, f64::INFINITY);
         // Pruning uses the nearest usable (non-pole) sample, so that the neighbourhood of a pole
         // is searched even when the pole itself is the nearest sample.
         let mut best_usable = f64::INFINITY;
-        let mut dist = vec![f64::INFINITY; self.points.len()];
-        let mut visited: Vec<usize> = Vec::new();
-        for &(bd, k) in &order {
+        for &(bd, k) in order {
             if bd * bd > best_usable {
                 break;
             }
@@ -233,13 +260,19 @@ impl<'a> SurfaceProjector<'a> {
             }
             true
         };
-        let usable: Vec<usize> = visited.into_iter().filter(|&i| !self.collapsed[i]).collect();
+        let usable: Vec<usize> = visited.iter().copied().filter(|&i| !self.collapsed[i]).collect();
         let mut cands: Vec<(usize, f64)> =
             usable.iter().copied().filter(|&i| is_local_min(i)).map(|i| (i, dist[i])).collect();
         // The nearest usable samples start too: near a boundary the sampled distance may have no
-        // local minimum in the basin of the true one.
-        let mut nearest = usable.clone();
-        nearest.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)));
+        // local minimum in the basin of the true one. Only the first few are needed: selected
+        // (by distance, then number: a total order, so the same ones), then sorted.
+        let mut nearest = usable;
+        let by_distance = |a: &usize, b: &usize| dist[*a].total_cmp(&dist[*b]).then(a.cmp(b));
+        if nearest.len() > NEAREST_STARTS {
+            nearest.select_nth_unstable_by(NEAREST_STARTS - 1, by_distance);
+            nearest.truncate(NEAREST_STARTS);
+        }
+        nearest.sort_by(by_distance);
         cands.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
         cands.truncate(MAX_STARTS);
         for &i in nearest.iter().take(NEAREST_STARTS) {
