@@ -408,7 +408,34 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
             eprintln!("warning: the Delaunay bulk was dropped and the region filled by the front alone: {why}");
         }
         let inviscid_from = vgrid.tets.len() - layered.as_ref().map_or(vgrid.tets.len(), |l| l.inviscid_tetrahedra);
+        let mut vgrid = vgrid;
+        let bound = case.file.volume.min_dihedral.map(|b| volume::raise_to_bound(&mut vgrid, inviscid_from, &field, b));
+        if let Some(b) = &bound {
+            eprintln!(
+                "dihedral bound {}°: {} tetrahedra below it after the improvement, {} left, {:.2} s",
+                b.bound_deg, b.below_before, b.below_after, b.seconds
+            );
+            if b.below_after > 0 {
+                eprintln!(
+                    "warning: {} tetrahedra stay below the dihedral bound of {}° ([volume] min_dihedral; report.json → improve.dihedral_bound): no reconnection, move or split raised them",
+                    b.below_after, b.bound_deg
+                );
+            }
+        }
+        let volume_seconds = volume_seconds + bound.as_ref().map_or(0.0, |b| b.seconds);
         report::volume(&mut rep, &field, &vgrid, &vrep, volume_seconds, inviscid_from);
+        if let Some(b) = &bound {
+            rep["improve"]["dihedral_bound"] = serde_json::json!({
+                "bound_deg": b.bound_deg,
+                "below_before": b.below_before,
+                "below_after": b.below_after,
+                "edge_removals": b.stats.edge_removals,
+                "face_swaps": b.stats.face_swaps,
+                "moves": b.stats.moves,
+                "edge_splits": b.stats.edge_splits,
+                "seconds": b.seconds,
+            });
+        }
         if let Some(l) = &layered {
             report::layers(&mut rep, &vgrid, l, volume_seconds);
         }

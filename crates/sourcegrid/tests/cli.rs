@@ -107,6 +107,9 @@ fn bad_case_files_name_the_line_and_the_key() {
     );
     refused(&format!("{SPHERE}[sizing]\nexp_growth = 0.5\n"), 8, &["exp_growth", "[0, 0.2]"]);
     refused(&format!("{SPHERE}[sizing]\nbbox = \"fancy\"\n"), 8, &["sizing.bbox", "footpoint"]);
+    refused(&format!("{SPHERE}[volume]\nmin_dihedral = 75.0\n"), 8, &["volume.min_dihedral", "(0, 60]", "70.5"]);
+    refused(&format!("{SPHERE}[volume]\nmin_dihedral = -1\n"), 8, &["volume.min_dihedral"]);
+    refused(&format!("{SPHERE}[volume]\nmin_dihral = 15\n"), 8, &["unknown field `min_dihral`", "min_dihedral"]);
     refused(
         &format!("{SPHERE}[[source]]\nkind = \"point\"\ncenter = [0, 0, 2]\nspacing = -0.05\n"),
         10,

@@ -283,7 +283,8 @@ fn wing_body_with_mach_angle_sources() {
 /// meshio reads it, ≥ 85 % unit edges in the ratio-20 metric, and the tetrahedra inside the
 /// Mach-angle cylinders stretched beyond what a grid of ratio 8 holds: the 90th percentile of
 /// their extent along the wave direction over their extent across it above 10 (at ratio 8 it
-/// is 7.7; a tetrahedron regular in the metric of ratio ρ has about 0.5–1.4 ρ).
+/// is 7.6; a tetrahedron regular in the metric of ratio ρ has 0.71–1.41 ρ, as each extent of a
+/// regular tetrahedron lies within [1/√2, 1] of its edge).
 #[test]
 fn wing_body_at_the_papers_ratio_of_20() {
     let (out_dir, report) = mesh_example(
@@ -324,6 +325,70 @@ fn wing_body_at_the_papers_ratio_of_20() {
     ratios.sort_by(f64::total_cmp);
     let p90 = ratios[ratios.len() * 9 / 10];
     assert!(p90 > 10.0, "90th percentile of the stretching in the Mach-angle sources: {p90}");
+}
+
+/// The least and the greatest dihedral angle of a tetrahedron, degrees, from its coordinates
+/// alone: at edge ij the angle between the other two nodes projected on the plane normal to it.
+fn dihedral_range(p: &[mesh::Point3; 4]) -> (f64, f64) {
+    let (mut lo, mut hi) = (180.0f64, 0.0f64);
+    for (i, j, k, l) in [(0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2), (2, 3, 0, 1)] {
+        let e = (p[j] - p[i]).normalize();
+        let off = |m: usize| {
+            let r = p[m] - p[i];
+            r - e * e.dot(&r)
+        };
+        let (u, w) = (off(k), off(l));
+        let a = (u.dot(&w) / (u.norm() * w.norm())).clamp(-1.0, 1.0).acos().to_degrees();
+        lo = lo.min(a);
+        hi = hi.max(a);
+    }
+    (lo, hi)
+}
+
+/// `[volume] min_dihedral`: the tetrahedra below the user's bound after the improvement are
+/// worked on again. Sphere-in-box at a coarse size with a bound of 27°, above what the
+/// improvement reaches by itself: the grid stays valid, the report's counts before and after
+/// are those of the grid made without the bound and of the grid made with it (counted here
+/// from the files' coordinates: least dihedral below the bound or greatest above 180° less
+/// it), and most of them are raised.
+#[test]
+fn a_dihedral_bound_raises_the_tetrahedra_below_it() {
+    let dir = testdata::Scratch::new("dihedral-bound");
+    let case = |bound: &str| {
+        format!(
+            "[geometry]\nfarfield = {{ kind = \"box\", min = [-4, -4, -4], max = [4, 4, 4], tag = \"farfield\" }}\n\
+             [[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1.0\ntag = \"sphere\"\n\
+             [sizing]\ngrowth = 0.3\nmin_spacing = 0.01\nmax_spacing = 1.0\n\
+             [[source]]\nkind = \"surface\"\nfaces = \"sphere\"\nspacing = 0.1\n{bound}\n[output]\nformats = [\"ugrid\"]\n"
+        )
+    };
+    let bound = 27.0;
+    let run = |name: &str, text: &str| -> (usize, serde_json::Value) {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = dir.join(name);
+        let o = bin().arg("mesh").arg(&path).arg("-o").arg(&out).output().unwrap();
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["valid"], true, "{name}: {report}");
+        let grid = mesh::format::read(&out.join(format!("{name}.ugrid"))).unwrap();
+        let below = (0..grid.tets.len())
+            .filter(|&t| {
+                let (lo, hi) = dihedral_range(&grid.tet_points(t));
+                lo < bound || hi > 180.0 - bound
+            })
+            .count();
+        (below, report)
+    };
+    let (before, _) = run("free", &case(""));
+    let (after, report) = run("bound", &case(&format!("[volume]\nmin_dihedral = {bound}")));
+    let b = &report["improve"]["dihedral_bound"];
+    assert_eq!(b["bound_deg"].as_f64(), Some(bound), "{b}");
+    assert!(before > 10, "{before} tetrahedra below {bound}° without the bound");
+    assert_eq!(b["below_before"].as_u64(), Some(before as u64), "{b}");
+    assert!(after.abs_diff(b["below_after"].as_u64().unwrap() as usize) <= 1, "{after} counted, {b}");
+    assert!(after * 3 < before, "{after} of {before} left below {bound}°");
 }
 
 /// Paper Fig. 10 at a small size (`docs/cases/fig10-cone-*.toml` with twice the spacing): a

@@ -956,6 +956,80 @@ fn improve_with(
     stats
 }
 
+/// Rounds of [`raise_to`] over the tetrahedra still below the bound.
+const RAISE_ROUNDS: usize = 4;
+
+/// What [`raise_to`] did: the improvement's counters, and the tetrahedra below the bound
+/// before and after.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RaiseStats {
+    /// Changes made.
+    pub stats: ImproveStats,
+    /// Tetrahedra whose quality was below the bound at the start.
+    pub below_before: usize,
+    /// Those still below it at the end.
+    pub below_after: usize,
+}
+
+/// Work on every tetrahedron whose quality ([`quality`], or [`quality_in`] on a stretched
+/// field: the least dihedral sine) is below `bound` until it is not or nothing helps — the
+/// user's bound on the least dihedral angle (VGRID regenerates its cells below 0.01–0.03°):
+/// each one in turn gets a reconnection (edge removal, face swap), else its free nodes
+/// smoothed, else one of its interior edges split at a new smoothed node, every change taken
+/// only when it raises the local worst; then the shape passes round what changed; up to
+/// [`RAISE_ROUNDS`] rounds. Nodes below `fixed` do not move; split nodes are appended.
+pub fn raise_to(
+    points: &mut Vec<P>,
+    tets: &mut Vec<[u32; 4]>,
+    fixed: usize,
+    field: &SizingField,
+    bound: f64,
+) -> RaiseStats {
+    let mut g = Grid::new(points, tets, fixed, field);
+    let below_before = g.below(bound).len();
+    for _ in 0..RAISE_ROUNDS {
+        let bad = g.below(bound);
+        if bad.is_empty() {
+            break;
+        }
+        let mut changed = 0;
+        for t in bad {
+            let x = g.tets[t as usize];
+            if x[0] == DEAD || g.q_of(t) >= bound {
+                continue;
+            }
+            if g.reconnect(t) {
+                changed += 1;
+                continue;
+            }
+            let mut moved = false;
+            for v in x {
+                moved |= g.smooth(v);
+            }
+            if moved {
+                changed += 1;
+                if g.q_of(t) >= bound {
+                    continue;
+                }
+            }
+            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                if g.split_edge(x[i], x[j], None) {
+                    changed += 1;
+                    break;
+                }
+            }
+        }
+        g.passes();
+        if changed == 0 {
+            break;
+        }
+    }
+    let below_after = g.below(bound).len();
+    let stats = g.stats.clone();
+    g.tets.retain(|x| x[0] != DEAD);
+    RaiseStats { stats, below_before, below_after }
+}
+
 /// Grids of at least this many tetrahedra are improved in two halves at once first
 /// ([`improve_decomposed`]).
 pub const DECOMPOSE_TETS: usize = 65_536;

@@ -318,6 +318,71 @@ fn fill_with(
     Ok(Filled { interior, tetrahedra: tets, report })
 }
 
+/// What [`raise_to_bound`] did, for the report.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BoundReport {
+    /// The bound on the least dihedral angle, degrees.
+    pub bound_deg: f64,
+    /// Tetrahedra below it before and after.
+    pub below_before: usize,
+    /// See `below_before`.
+    pub below_after: usize,
+    /// The changes made.
+    pub stats: improve::ImproveStats,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+/// The user's bound on the least dihedral angle (the case's `[volume] min_dihedral`): every
+/// tetrahedron of `grid.tets[from..]` (the inviscid ones) whose least dihedral sine — in the
+/// field's metric when it stretches — is below sin `bound_deg` is worked on by
+/// [`improve::raise_to`] (a dihedral angle above 180° − bound counts as below too: the sine
+/// sees both). The boundary's nodes, and the nodes of the layers' cells and of the tetrahedra
+/// before `from`, do not move; nodes of edge splits are appended to the grid's points.
+pub fn raise_to_bound(grid: &mut VolumeMesh, from: usize, field: &SizingField, bound_deg: f64) -> BoundReport {
+    let t0 = std::time::Instant::now();
+    let n = grid.surface.points.len();
+    let from = from.min(grid.tets.len());
+    let mut held = vec![false; n];
+    let mut hold = |vs: &[u32]| vs.iter().for_each(|&v| held[v as usize] = true);
+    grid.surface.triangles.iter().for_each(|t| hold(t));
+    grid.quads.iter().for_each(|q| hold(q));
+    grid.prisms.iter().for_each(|c| hold(c));
+    grid.pyramids.iter().for_each(|c| hold(c));
+    grid.tets[..from].iter().for_each(|t| hold(t));
+    // The inviscid tetrahedra's nodes, the held ones first (in order), then the free ones.
+    let mut used = vec![false; n];
+    grid.tets[from..].iter().flatten().for_each(|&v| used[v as usize] = true);
+    let mut global: Vec<u32> = (0..n as u32).filter(|&v| used[v as usize] && held[v as usize]).collect();
+    let fixed = global.len();
+    global.extend((0..n as u32).filter(|&v| used[v as usize] && !held[v as usize]));
+    let mut local = vec![u32::MAX; n];
+    for (l, &g) in global.iter().enumerate() {
+        local[g as usize] = l as u32;
+    }
+    let mut pts: Vec<predicates::P> =
+        global.iter().map(|&g| grid.surface.points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
+    let mut tets: Vec<[u32; 4]> = grid.tets[from..].iter().map(|t| t.map(|v| local[v as usize])).collect();
+    let count = global.len();
+    let r = improve::raise_to(&mut pts, &mut tets, fixed, field, bound_deg.to_radians().sin());
+    // Back: the free nodes where they moved to, the new nodes after the grid's.
+    for (l, &g) in global.iter().enumerate().skip(fixed) {
+        let p = pts[l];
+        grid.surface.points[g as usize] = mesh::Point3::new(p[0], p[1], p[2]);
+    }
+    grid.surface.points.extend(pts[count..].iter().map(|p| mesh::Point3::new(p[0], p[1], p[2])));
+    let to_global = |l: u32| if (l as usize) < count { global[l as usize] } else { (n + l as usize - count) as u32 };
+    grid.tets.truncate(from);
+    grid.tets.extend(tets.iter().map(|t| t.map(to_global)));
+    BoundReport {
+        bound_deg,
+        below_before: r.below_before,
+        below_after: r.below_after,
+        stats: r.stats,
+        seconds: t0.elapsed().as_secs_f64(),
+    }
+}
+
 /// What [`fill`] makes: the new interior nodes (numbered after the given points), the
 /// tetrahedra, and the report.
 #[derive(Clone, Debug)]

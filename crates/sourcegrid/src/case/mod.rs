@@ -212,6 +212,15 @@ fn default_elements() -> String {
     "prism".into()
 }
 
+/// `[volume]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VolumeSection {
+    /// The bound on the least dihedral angle of the inviscid tetrahedra, degrees (in the
+    /// field's metric when it stretches): those below it are worked on after the improvement.
+    pub min_dihedral: Option<f64>,
+}
+
 /// `[output]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -241,6 +250,8 @@ pub struct CaseFile {
     pub sources: Vec<SourceSpec>,
     pub layers: Option<LayersSection>,
     #[serde(default)]
+    pub volume: VolumeSection,
+    #[serde(default)]
     pub output: OutputSection,
 }
 
@@ -254,6 +265,10 @@ pub struct Case {
     /// The parsed contents.
     pub file: CaseFile,
 }
+
+/// The largest `[volume] min_dihedral` accepted, degrees: near the regular tetrahedron's 70.5°
+/// no grid that follows a field can have every tetrahedron above it.
+pub const MAX_DIHEDRAL_BOUND: f64 = 60.0;
 
 /// Largest case file read (bytes): a case is a page of settings, not data.
 pub const MAX_CASE_BYTES: u64 = 16 << 20;
@@ -450,6 +465,17 @@ impl Case {
         // [[source]]
         for (i, src) in f.sources.iter().enumerate() {
             self.check_source(i, src)?;
+        }
+        // [volume]
+        if let Some(b) = f.volume.min_dihedral {
+            if !(b > 0.0 && b <= MAX_DIHEDRAL_BOUND) {
+                return Err(self.error_at(
+                    &[K("volume"), K("min_dihedral")],
+                    format!(
+                        "min_dihedral is a bound in degrees in (0, {MAX_DIHEDRAL_BOUND}] (the regular tetrahedron's is 70.5°; got {b})"
+                    ),
+                ));
+            }
         }
         // [layers]
         if let Some(l) = &f.layers {
