@@ -50,6 +50,13 @@ impl SizingParams {
     }
 }
 
+/// The largest stretching ratio sourcegrid's advancing fronts are given (the surface grid's
+/// and the volume's): past it the volume front does not close on the needle triangles it meets
+/// (docs/volume.md), so on a field that asks for more both are made in
+/// [`SizingField::with_ratio_at_most`] this, and the volume grid is adapted to the whole field
+/// after its front. The boundary, which the adaptation does not move, keeps this ratio.
+pub const FRONT_RATIO: f64 = 8.0;
+
 /// The sizing field of a case.
 #[derive(Clone, Debug)]
 pub struct SizingField {

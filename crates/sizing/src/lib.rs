@@ -26,7 +26,7 @@ pub mod source;
 
 pub use bbox::BoxMode;
 pub use error::SizingError;
-pub use field::{SizingField, SizingParams};
+pub use field::{SizingField, SizingParams, FRONT_RATIO};
 pub use growth::Growth;
 pub use size::{combine, Bounds, Contribution, Size};
 pub use source::{

@@ -72,12 +72,6 @@ pub struct FaceReport {
 /// before meshing (the prediction is exact for uniform spacings only).
 pub const PREDICTION_MARGIN: f64 = 10.0;
 
-/// The largest stretching ratio the surface grid is made with: on a field that asks for more,
-/// the faces are meshed in the field with every source's ratio held to this
-/// ([`SizingField::with_ratio_at_most`]) — past it the volume front cannot close on the needle
-/// triangles (docs/volume.md) — and the volume grid is adapted to the whole field after its front.
-pub const FRONT_RATIO: f64 = 8.0;
-
 /// Mesh every face of `model` with the spacing of `field`.
 pub fn mesh_model(model: &Model, field: &SizingField) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
     mesh_model_with(model, field, &|_, _| {})
@@ -100,7 +94,7 @@ pub fn mesh_model_limited(
     progress: &(dyn Fn(usize, usize) + Sync),
     max_triangles: usize,
 ) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
-    let capped = field.with_ratio_at_most(FRONT_RATIO);
+    let capped = field.with_ratio_at_most(sizing::FRONT_RATIO); // the fronts' ratio
     let field = capped.as_ref().unwrap_or(field);
     let budget = std::sync::atomic::AtomicUsize::new(max_triangles);
     let mut nodes = edges::discretise(model, field, max_triangles)?;
@@ -174,7 +168,7 @@ pub fn remesh_face(
     moved: &[(u32, u32)],
 ) -> Result<(Vec<mesh::Point3>, Vec<[u32; 3]>), SurfaceError> {
     use std::collections::HashMap;
-    let capped = field.with_ratio_at_most(FRONT_RATIO);
+    let capped = field.with_ratio_at_most(sizing::FRONT_RATIO); // the fronts' ratio
     let field = capped.as_ref().unwrap_or(field);
     let nodes = edges::discretise(model, field, usize::MAX)?;
     let key = |p: &mesh::Point3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];

@@ -132,14 +132,6 @@ pub struct Plan {
     pub bulk_faces: usize,
 }
 
-/// The largest stretching ratio the advancing front builds: on a field that asks for more
-/// (the paper's sonic-boom sources reach 20–80), the front is given the field with every
-/// source's ratio held to this — at which it closes on the gallery's cases — and the
-/// adaptation after it (collapses along the stretching, `improve`) takes the grid to the whole
-/// field. The surface grid is made the same way ([`sizing::SizingField::with_ratio_at_most`]
-/// with `surface::FRONT_RATIO`): the boundary, which does not move, keeps this ratio.
-pub const FRONT_RATIO: f64 = 8.0;
-
 /// Regions bounded by fewer faces are filled by the front alone: their bulk would be thin.
 pub const BULK_FACES: usize = 2048;
 
@@ -235,9 +227,10 @@ fn fill_with(
     let front_points: Vec<predicates::P> = ids.iter().map(|&g| points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
     let outward: Vec<[u32; 3]> = faces.iter().map(|f| f.map(|v| local[v as usize])).collect();
     let nb = ids.len();
-    // The front is given the field with its stretching held to FRONT_RATIO; the improvement
-    // adapts the grid to the whole field.
-    let capped = field.with_ratio_at_most(FRONT_RATIO);
+    // The front is given the field with its stretching held to `sizing::FRONT_RATIO` (the
+    // paper's sonic-boom sources reach 20–80; the front closes at 8); the improvement adapts
+    // the grid to the whole field.
+    let capped = field.with_ratio_at_most(sizing::FRONT_RATIO);
     let front_field = capped.as_ref().unwrap_or(field);
     let t0 = std::time::Instant::now();
     // The Delaunay bulk away from the boundary; the front then fills the gap between the
