@@ -11,7 +11,13 @@ use common::{bin, root};
 /// changed by `edits` (each must apply, so that a changed example fails here, not silently):
 /// the output folder and the report, which must say valid.
 fn mesh_example(name: &str, edits: &[(&str, &str)]) -> (testdata::Scratch, serde_json::Value) {
-    let out_dir = testdata::Scratch::new(name);
+    mesh_example_in(name, name, edits)
+}
+
+/// [`mesh_example`] in the scratch folder `scratch` (tests of one example that run at once
+/// must not share a folder).
+fn mesh_example_in(scratch: &str, name: &str, edits: &[(&str, &str)]) -> (testdata::Scratch, serde_json::Value) {
+    let out_dir = testdata::Scratch::new(scratch);
     std::fs::copy(root().join(format!("examples/{name}.igs")), out_dir.join(format!("{name}.igs"))).unwrap();
     let mut text = std::fs::read_to_string(root().join(format!("examples/{name}.toml"))).unwrap();
     for (from, to) in edits {
@@ -226,21 +232,37 @@ fn ripple_volume_grid_has_no_flat_tetrahedra() {
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 
+/// `examples/wing-body.toml` at the tests' coarser size.
+const WING_BODY_COARSER: [(&str, &str); 4] = [
+    ("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]"),
+    ("spacing = 0.12", "spacing = 0.2"),
+    ("curvature_angle = 12.0", "curvature_angle = 20.0"),
+    ("growth = 0.2", "growth = 0.3"),
+];
+
+/// The wing–body's wave direction, (cos 30°, 0, −sin 30°).
+fn mach_direction() -> mesh::Vector3 {
+    mesh::Vector3::new(30f64.to_radians().cos(), 0.0, -30f64.to_radians().sin())
+}
+
+/// x lies within one of the wing–body's three Mach-angle cylinders (radius 1 about the case's
+/// segments).
+fn in_mach_cylinders(x: &mesh::Point3) -> bool {
+    [(0.0, 13.86), (4.0, 17.86), (10.0, 23.86)].iter().any(|&(x0, x1)| {
+        let (a, b) = (mesh::Point3::new(x0, 0.0, -1.0), mesh::Point3::new(x1, 0.0, -9.0));
+        let ab = b - a;
+        let s = ((x - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+        (x - (a + ab * s)).norm() < 1.0
+    })
+}
+
 /// The gallery's wing–body (`examples/wing-body.toml`, paper Figs. 16–17), coarser (Mach-angle
 /// sources 0.3 → 0.8, fuselage 0.2, θ = 20°, Γ = 0.3): valid as meshio reads it, and the
 /// symmetry plane's triangles inside the Mach-angle cylinders stretched along the wave
 /// direction (cos 30°, 0, −sin 30°) — Fig. 17's triangulation of the symmetry plane.
 #[test]
 fn wing_body_with_mach_angle_sources() {
-    let (out_dir, report) = mesh_example(
-        "wing-body",
-        &[
-            ("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]"),
-            ("spacing = 0.12", "spacing = 0.2"),
-            ("curvature_angle = 12.0", "curvature_angle = 20.0"),
-            ("growth = 0.2", "growth = 0.3"),
-        ],
-    );
+    let (out_dir, report) = mesh_example("wing-body", &WING_BODY_COARSER);
     let q = &report["quality"];
     assert!(q["metric_dihedral"]["min_deg"].as_f64().unwrap() >= 10.0, "{q}");
     assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
@@ -249,16 +271,8 @@ fn wing_body_with_mach_angle_sources() {
     // cylinder (radius 1 about the segments of the case) and the direction of their longest edge.
     let grid = mesh::format::read(&out_dir.join("wing-body.ugrid")).unwrap().surface; // names from the .mapbc
     let symmetry = grid.tags.iter().position(|t| t.name == "symmetry").unwrap() as u32;
-    let d = mesh::Vector3::new(30f64.to_radians().cos(), 0.0, -30f64.to_radians().sin());
-    let axes = [(0.0, 13.86), (4.0, 17.86), (10.0, 23.86)]
-        .map(|(x0, x1)| (mesh::Point3::new(x0, 0.0, -1.0), mesh::Point3::new(x1, 0.0, -9.0)));
-    let inside = |c: &mesh::Point3| {
-        axes.iter().any(|(a, b)| {
-            let ab = b - a;
-            let s = ((c - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-            (c - (a + ab * s)).norm() < 1.0
-        })
-    };
+    let d = mach_direction();
+    let inside = in_mach_cylinders;
     let (mut n, mut along) = (0, 0);
     for (t, tri) in grid.triangles.iter().enumerate() {
         let p = tri.map(|v| grid.points[v as usize]);
@@ -287,33 +301,19 @@ fn wing_body_with_mach_angle_sources() {
 /// regular tetrahedron lies within [1/√2, 1] of its edge).
 #[test]
 fn wing_body_at_the_papers_ratio_of_20() {
-    let (out_dir, report) = mesh_example(
-        "wing-body",
-        &[
-            ("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]"),
-            ("spacing = 0.12", "spacing = 0.2"),
-            ("curvature_angle = 12.0", "curvature_angle = 20.0"),
-            ("growth = 0.2", "growth = 0.3"),
-            ("ratio = 8.0", "ratio = 20.0"),
-        ],
-    );
+    let edits: Vec<(&str, &str)> = WING_BODY_COARSER.into_iter().chain([("ratio = 8.0", "ratio = 20.0")]).collect();
+    let (out_dir, report) = mesh_example_in("wing-body-ratio20", "wing-body", &edits);
     let q = &report["quality"];
     assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= 0.85, "{q}");
     read_back(&out_dir.join("wing-body.vtu"), &report);
     let grid = mesh::format::read(&out_dir.join("wing-body.ugrid")).unwrap();
-    let d = mesh::Vector3::new(30f64.to_radians().cos(), 0.0, -30f64.to_radians().sin());
+    let d = mach_direction();
     let (e2, e3) = (mesh::Vector3::y(), d.cross(&mesh::Vector3::y()));
-    let axes = [(0.0, 13.86), (4.0, 17.86), (10.0, 23.86)]
-        .map(|(x0, x1)| (mesh::Point3::new(x0, 0.0, -1.0), mesh::Point3::new(x1, 0.0, -9.0)));
     let mut ratios: Vec<f64> = (0..grid.tets.len())
         .filter_map(|t| {
             let p = grid.tet_points(t);
             let c = mesh::Point3::from((p[0].coords + p[1].coords + p[2].coords + p[3].coords) / 4.0);
-            let inside = axes.iter().any(|(a, b)| {
-                let ab = b - a;
-                let s = ((c - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-                (c - (a + ab * s)).norm() < 1.0
-            });
+            let inside = in_mach_cylinders(&c);
             let extent = |v: &mesh::Vector3| {
                 let x = p.map(|q| q.coords.dot(v));
                 x.iter().copied().fold(f64::NEG_INFINITY, f64::max) - x.iter().copied().fold(f64::INFINITY, f64::min)
