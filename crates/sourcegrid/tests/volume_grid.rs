@@ -232,6 +232,20 @@ fn ripple_volume_grid_has_no_flat_tetrahedra() {
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 
+/// `sourcegrid mesh` on the case `text`, written as `dir/NAME.toml`, on `threads` threads into
+/// `dir/NAME-THREADS`: the `.ugrid` written and the report, which must say valid.
+fn mesh_text(dir: &std::path::Path, name: &str, text: &str, threads: &str) -> (std::path::PathBuf, serde_json::Value) {
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join(format!("{name}-{threads}"));
+    let o = bin().arg("mesh").arg(&path).args(["--threads", threads]).arg("-o").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{name}: {report}");
+    (out.join(format!("{name}.ugrid")), report)
+}
+
 /// `examples/wing-body.toml` at the tests' coarser size.
 const WING_BODY_COARSER: [(&str, &str); 4] = [
     ("spacing = [0.15, 0.4]", "spacing = [0.3, 0.8]"),
@@ -364,15 +378,8 @@ fn a_dihedral_bound_raises_the_tetrahedra_below_it() {
     };
     let bound = 27.0;
     let run = |name: &str, text: &str| -> (usize, serde_json::Value) {
-        let path = dir.join(format!("{name}.toml"));
-        std::fs::write(&path, text).unwrap();
-        let out = dir.join(name);
-        let o = bin().arg("mesh").arg(&path).arg("-o").arg(&out).output().unwrap();
-        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
-        assert_eq!(report["valid"], true, "{name}: {report}");
-        let grid = mesh::format::read(&out.join(format!("{name}.ugrid"))).unwrap();
+        let (grid, report) = mesh_text(&dir, name, text, "2");
+        let grid = mesh::format::read(&grid).unwrap();
         let below = (0..grid.tets.len())
             .filter(|&t| {
                 let (lo, hi) = dihedral_range(&grid.tet_points(t));
@@ -409,17 +416,7 @@ fn a_stretched_cone_source_in_free_space() {
              spacing = [0.16, 0.6]\n{stretch}\n[output]\nformats = [\"ugrid\"]\n"
         )
     };
-    let run = |name: &str, text: &str, threads: &str| -> (std::path::PathBuf, serde_json::Value) {
-        let path = dir.join(format!("{name}.toml"));
-        std::fs::write(&path, text).unwrap();
-        let out = dir.join(format!("{name}-{threads}"));
-        let o = bin().arg("mesh").arg(&path).args(["--threads", threads]).arg("-o").arg(&out).output().unwrap();
-        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
-        assert_eq!(report["valid"], true, "{name}: {report}");
-        (out.join(format!("{name}.ugrid")), report)
-    };
+    let run = |name: &str, text: &str, threads: &str| mesh_text(&dir, name, text, threads);
     let (_, iso) = run("iso", &case(""), "1");
     let stretched = case("stretch = { ratio = 8.0, mode = \"tangential\" }");
     let (one, r) = run("tangential", &stretched, "1");

@@ -24,7 +24,7 @@
 use sizing::SizingField;
 
 use crate::metric::Tensor;
-use crate::predicates::{positive, positive_volume6, P};
+use crate::predicates::{positive, positive_volume6, EDGES, P};
 use crate::vector::{cross, dot, sub};
 
 /// Tetrahedra with a least dihedral sine below this are worked on (sin 35°).
@@ -469,7 +469,7 @@ impl<'a> Grid<'a> {
     fn metric_edges(&self, keep: impl Fn(f64) -> bool) -> Vec<(f64, u32, u32)> {
         let mut edges: Vec<(u32, u32)> = Vec::new();
         for x in self.tets.iter().filter(|x| x[0] != DEAD) {
-            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+            for (i, j) in EDGES {
                 edges.push((x[i].min(x[j]), x[i].max(x[j])));
             }
         }
@@ -684,7 +684,7 @@ impl<'a> Grid<'a> {
         if x[0] == DEAD {
             return false;
         }
-        for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+        for (i, j) in EDGES {
             if self.remove_edge(x[i], x[j]) {
                 return true;
             }
@@ -880,7 +880,7 @@ impl Grid<'_> {
                 if x[0] == DEAD || self.q_of(t) >= BAD {
                     continue;
                 }
-                for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                for (i, j) in EDGES {
                     if self.split_edge(x[i], x[j], None) {
                         changed += 1;
                         break;
@@ -1012,7 +1012,7 @@ pub fn raise_to(
                     continue;
                 }
             }
-            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+            for (i, j) in EDGES {
                 if g.split_edge(x[i], x[j], None) {
                     changed += 1;
                     break;

@@ -75,6 +75,9 @@ pub fn orient_sign(a: &P, b: &P, c: &P, d: &P) -> i8 {
     }
 }
 
+/// A tetrahedron's six edges, as pairs of its node slots.
+pub const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+
 /// The faces of a positive tetrahedron [a, b, c, d], each oriented so that the fourth node is
 /// on its positive side (inward), opposite d, c, b and a in turn.
 #[inline]
@@ -265,7 +268,7 @@ mod tests {
     /// The full contact test, independent of `apart`: an edge of either crosses the other
     /// (anywhere but shared nodes), or a triangle node that is not the tetrahedron's lies in it.
     fn meets(tet: [&P; 4], tet_ids: [u32; 4], tri: [&P; 3], tri_ids: [u32; 3]) -> bool {
-        let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+        let pairs = EDGES;
         let tet_edges = pairs
             .iter()
             .any(|&(i, j)| segment_meets_triangle([tet[i], tet[j]], [tet_ids[i], tet_ids[j]], tri, tri_ids));
