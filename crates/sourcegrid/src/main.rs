@@ -398,11 +398,20 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
             );
         }
         eprintln!(
-            "volume grid: {} nodes, {} cells, {:.2} s ({} cavities re-meshed)",
+            "volume grid: {} nodes, {} cells, {:.2} s ({} cavities re-meshed{})",
             vgrid.surface.points.len(),
             vgrid.cells(),
             volume_seconds,
-            vrep.front.cavities
+            vrep.front.cavities,
+            if vrep.merged.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; {} boundary nodes merged along their faces, {} boundary triangles left",
+                    vrep.merged.len(),
+                    vgrid.surface.triangles.len()
+                )
+            }
         );
         if let Some(why) = vrep.bulk.as_ref().and_then(|b| b.abandoned.as_ref()) {
             eprintln!("warning: the Delaunay bulk was dropped and the region filled by the front alone: {why}");
@@ -423,6 +432,31 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
             }
         }
         let volume_seconds = volume_seconds + bound.as_ref().map_or(0.0, |b| b.seconds);
+        if !vrep.merged.is_empty() {
+            // The adaptation merged boundary nodes along their faces: the surface grid is the
+            // final boundary, measured again.
+            let mut faces = faces.clone();
+            for f in faces.iter_mut() {
+                f.triangles = 0;
+            }
+            for &f in &vgrid.surface.faces {
+                faces[f as usize].triangles += 1;
+            }
+            for &f in &vrep.merged {
+                let r = &mut faces[f as usize];
+                r.interior_nodes = r.interior_nodes.saturating_sub(1);
+            }
+            let mut boundary = vgrid.surface.clone();
+            boundary.compact();
+            let before = rep["seconds"].clone();
+            rep = report::surface(&model, &field, &boundary, &faces, seconds);
+            let spent = |k: &str| before[k].as_f64().unwrap_or(0.0);
+            let s = &mut rep["seconds"];
+            for k in ["checks", "measures"] {
+                s[k] = serde_json::json!(spent(k) + s[k].as_f64().unwrap_or(0.0));
+            }
+            s["total"] = serde_json::json!(s["total"].as_f64().unwrap_or(0.0) + spent("checks") + spent("measures"));
+        }
         report::volume(&mut rep, &field, &vgrid, &vrep, volume_seconds, inviscid_from);
         if let Some(b) = &bound {
             rep["improve"]["dihedral_bound"] = serde_json::json!({

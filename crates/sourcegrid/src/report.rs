@@ -17,6 +17,7 @@ use crate::case::Case;
 use crate::error::Failure;
 
 /// Seconds per stage.
+#[derive(Clone, Copy, Debug)]
 pub struct Seconds {
     pub geometry: f64,
     pub sizing: f64,
@@ -261,6 +262,7 @@ pub fn volume(
         "face_swaps": i.face_swaps, "edge_removals": i.edge_removals, "moves": i.moves,
         "edge_splits": i.edge_splits,
         "edge_collapses": i.edge_collapses,
+        "boundary_collapses": i.boundary_collapses,
         "seconds": vr.seconds.1,
     });
 }

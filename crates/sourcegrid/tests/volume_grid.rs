@@ -339,6 +339,53 @@ fn wing_body_at_the_papers_ratio_of_20() {
     ratios.sort_by(f64::total_cmp);
     let p90 = ratios[ratios.len() * 9 / 10];
     assert!(p90 > 10.0, "90th percentile of the stretching in the Mach-angle sources: {p90}");
+    // The boundary follows: the symmetry plane's nodes inside faces were merged along it, and
+    // the file's boundary is the reported surface grid.
+    assert!(report["improve"]["boundary_collapses"].as_u64().unwrap() > 0, "{}", report["improve"]);
+    assert_eq!(report["triangles"].as_u64().unwrap() as usize, grid.surface.triangles.len());
+    let s = &grid.surface;
+    let mut edges: Vec<(u32, u32)> = s
+        .triangles
+        .iter()
+        .filter(|t| {
+            let q = t.map(|v| s.points[v as usize]);
+            q.iter().all(|p| p.y.abs() < 1e-9)
+                && in_mach_cylinders(&mesh::Point3::from((q[0].coords + q[1].coords + q[2].coords) / 3.0))
+        })
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .map(|(a, b)| (a.min(b), a.max(b)))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    let lengths = metric_lengths(&out_dir.join("wing-body.toml"), &s.points, &edges);
+    let short = lengths.iter().filter(|&&l| l < std::f64::consts::FRAC_1_SQRT_2).count() as f64 / lengths.len() as f64;
+    // The surface grid at ratio 8 has 61 % of them short in the ratio-20 field; 24 % when written.
+    assert!(lengths.len() > 100 && short < 0.4, "{} edges, {short} short", lengths.len());
+}
+
+/// The metric lengths of `edges` in a case's field, from `sourcegrid size` at their middles
+/// (the metric there: m11, m12, m13, m22, m23, m33).
+fn metric_lengths(case: &std::path::Path, points: &[mesh::Point3], edges: &[(u32, u32)]) -> Vec<f64> {
+    let csv = case.with_extension("middles.csv");
+    let mut text = String::from("x,y,z\n");
+    for &(a, b) in edges {
+        let m = nalgebra::center(&points[a as usize], &points[b as usize]);
+        text += &format!("{:e},{:e},{:e}\n", m.x, m.y, m.z);
+    }
+    std::fs::write(&csv, text).unwrap();
+    let out = bin().arg("size").arg(case).arg("--points").arg(&csv).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    text.lines()
+        .skip(1)
+        .zip(edges)
+        .map(|(line, &(a, b))| {
+            let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            let m = nalgebra::Matrix3::new(v[8], v[9], v[10], v[9], v[11], v[12], v[10], v[12], v[13]);
+            let e = points[b as usize] - points[a as usize];
+            e.dot(&(m * e)).sqrt()
+        })
+        .collect()
 }
 
 /// The least and the greatest dihedral angle of a tetrahedron, degrees, from its coordinates

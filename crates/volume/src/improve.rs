@@ -9,7 +9,9 @@
 //! needle, sin 70.53° ≈ 0.943 for the regular one; negative when inverted): it sees both too
 //! small and too large dihedral angles, which is what solvers feel. A change is taken only when
 //! it raises the worst value of the tetrahedra it touches. Boundary nodes never move and
-//! boundary faces are never swapped, so the boundary stays exactly the surface grid. Every
+//! boundary faces are never swapped, so the boundary stays exactly the surface grid — except
+//! in [`adapt_boundary`], for a boundary made at a lower ratio than the field's, where short
+//! boundary edges inside a model face collapse too ([`crate::boundary`]). Every
 //! tetrahedron a change makes is positive by the exact sign of `orient3d` (settled in floats
 //! where the sign is sure: `predicates::positive`).
 //!
@@ -23,6 +25,7 @@
 
 use sizing::SizingField;
 
+use crate::boundary::Boundary;
 use crate::metric::Tensor;
 use crate::predicates::{positive, positive_volume6, EDGES, P};
 use crate::vector::{cross, dot, sub};
@@ -63,6 +66,10 @@ const COLLAPSE_FLOOR: f64 = 0.342;
 /// Edges longer than this in the metric are split.
 const SPLIT: f64 = 1.5;
 
+/// A merge along the boundary may not make an edge longer than this in the metric (the unit
+/// range's upper end: boundary edges are not split).
+const BOUNDARY_LONG: f64 = std::f64::consts::SQRT_2;
+
 /// Rounds of adaptation and shape improvement on stretched fields (each round's smoothing
 /// makes room for more collapses: the short edges fall from 30 % to 8 % over three on Fig. 10).
 const ADAPT_ROUNDS: usize = 3;
@@ -85,6 +92,20 @@ pub struct ImproveStats {
     /// Edges collapsed because they were short in a stretched metric (a free node merged into
     /// its neighbour, or both moved to the middle).
     pub edge_collapses: usize,
+    /// Of those, boundary edges: a boundary node inside a face merged into a neighbour on the
+    /// face ([`adapt_boundary`]).
+    pub boundary_collapses: usize,
+}
+
+impl std::ops::AddAssign for ImproveStats {
+    fn add_assign(&mut self, o: ImproveStats) {
+        self.face_swaps += o.face_swaps;
+        self.edge_removals += o.edge_removals;
+        self.moves += o.moves;
+        self.edge_splits += o.edge_splits;
+        self.edge_collapses += o.edge_collapses;
+        self.boundary_collapses += o.boundary_collapses;
+    }
 }
 
 /// The least sine of the dihedral angles of (a, b, c, d): sin θ at edge ij = 3V·l_ij / (2 A A'),
@@ -177,6 +198,9 @@ struct Grid<'a> {
     touched: Vec<u64>,
     reconnect_failed: Vec<u64>,
     smooth_failed: Vec<u64>,
+    /// The boundary's triangles, when the adaptation may merge boundary nodes
+    /// ([`adapt_boundary`]; none: boundary nodes are fixed).
+    boundary: Option<Boundary>,
 }
 
 const DEAD: u32 = u32::MAX;
@@ -216,6 +240,7 @@ impl<'a> Grid<'a> {
             touched: vec![1; n],
             reconnect_failed: vec![0; tets_len],
             smooth_failed: vec![0; n],
+            boundary: None,
         }
     }
 
@@ -353,10 +378,22 @@ impl<'a> Grid<'a> {
     /// Dey et al. 1999), every new tetrahedron is positive (exact `orient3d`), no new edge is
     /// longer than [`LONG`] in the metric, and the new worst quality is at least the lower of
     /// the old worst and [`COLLAPSE_FLOOR`].
+    ///
+    /// A boundary `gone` may merge into `keep` when the grid has its [`Boundary`] and the
+    /// boundary's own tests pass ([`Boundary::merge_test`]); its new edges to boundary nodes
+    /// are then held to [`BOUNDARY_LONG`] (no split mends an overshoot on the boundary).
     fn collapse(&mut self, keep: u32, gone: u32) -> bool {
-        if self.fixed[gone as usize] {
-            return false;
-        }
+        let on_boundary = self.fixed[gone as usize];
+        let changed = match (&self.boundary, on_boundary) {
+            (_, false) => Vec::new(),
+            (Some(b), true) => match b.merge_test(self.points, keep, gone) {
+                Some(c) => c,
+                None => return false,
+            },
+            (None, true) => return false,
+        };
+        // New boundary edges are held to the unit range (no split mends them).
+        let long = |u: u32| if on_boundary && self.fixed[u as usize] { BOUNDARY_LONG } else { LONG };
         let around = self.around(keep, gone);
         if around.is_empty() {
             return false;
@@ -397,7 +434,7 @@ impl<'a> Grid<'a> {
             return false;
         }
         // New edges keep–u stay within the unit range's upper end.
-        if ng.iter().any(|&u| u != keep && nk.binary_search(&u).is_err() && self.metric_length(keep, u) > LONG) {
+        if ng.iter().any(|&u| u != keep && nk.binary_search(&u).is_err() && self.metric_length(keep, u) > long(u)) {
             return false;
         }
         let old: Vec<u32> = self.ball[gone as usize].clone();
@@ -432,6 +469,12 @@ impl<'a> Grid<'a> {
         self.replace(&old, &new);
         self.stale(keep);
         self.stats.edge_collapses += 1;
+        if on_boundary {
+            if let Some(b) = self.boundary.as_mut() {
+                b.merge(keep, gone, &changed);
+            }
+            self.stats.boundary_collapses += 1;
+        }
         true
     }
 
@@ -441,9 +484,13 @@ impl<'a> Grid<'a> {
     /// this takes the surplus away (after Dobrzynski & Frey 2008, MMG3D's local operators).
     fn adapt(&mut self) {
         for _ in 0..COLLAPSE_PASSES {
-            // Shortest first; an edge between two boundary nodes cannot go.
+            // Shortest first; an edge between two boundary nodes cannot go, unless one of them
+            // may merge along the boundary.
             let mut edges = self.metric_edges(|l| l < SHORT);
-            edges.retain(|&(_, a, b)| !(self.fixed[a as usize] && self.fixed[b as usize]));
+            edges.retain(|&(_, a, b)| {
+                !(self.fixed[a as usize] && self.fixed[b as usize])
+                    || self.boundary.as_ref().is_some_and(|x| x.movable(a) || x.movable(b))
+            });
             edges.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
             let before = self.stats.edge_collapses;
             for &(_, a, b) in &edges {
@@ -1030,6 +1077,97 @@ pub fn raise_to(
     RaiseStats { stats, below_before, below_after }
 }
 
+/// The boundary after [`adapt_boundary`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct AdaptedBoundary {
+    /// The boundary triangles left, on the renumbered nodes, turned as they were.
+    pub triangles: Vec<[u32; 3]>,
+    /// The input triangle each one was (its model face and tag are that one's).
+    pub origin: Vec<u32>,
+    /// The boundary nodes left: they are the first nodes, in their order.
+    pub nodes: usize,
+    /// The model face of each boundary node merged away, in order.
+    pub merged: Vec<u32>,
+}
+
+/// Adapt a tetrahedral grid to a stretched field on its boundary too: the adaptation and shape
+/// passes of [`improve`] at the boundary's nodes and their neighbours, where short boundary
+/// edges also collapse — a boundary node inside a model face merged into a neighbour on the
+/// face ([`crate::boundary`]). For grids whose boundary was made at a lower ratio than the
+/// field's (the front's [`sizing::FRONT_RATIO`]).
+///
+/// The first `nodes` points are the boundary's, `triangles` (turned out of the domain) on
+/// `faces` (their model faces) its triangles. Nodes that no tetrahedron holds any more are
+/// dropped and the rest renumbered in order, so the boundary's nodes stay first. On an
+/// isotropic field nothing changes.
+pub fn adapt_boundary(
+    points: &mut Vec<P>,
+    tets: &mut Vec<[u32; 4]>,
+    nodes: usize,
+    triangles: &[[u32; 3]],
+    faces: &[u32],
+    field: &SizingField,
+) -> (ImproveStats, AdaptedBoundary) {
+    let unchanged = AdaptedBoundary {
+        triangles: triangles.to_vec(),
+        origin: (0..triangles.len() as u32).collect(),
+        nodes,
+        merged: Vec::new(),
+    };
+    if !field.is_anisotropic() {
+        return (ImproveStats::default(), unchanged);
+    }
+    let mut g = Grid::new(points, tets, nodes, field);
+    g.boundary = Some(Boundary::new(g.points, nodes, triangles, faces));
+    let mut zone = vec![false; g.points.len()];
+    for v in 0..nodes as u32 {
+        zone[v as usize] = true;
+        for u in g.neighbours(v) {
+            zone[u as usize] = true;
+        }
+    }
+    g.zone = Some(zone);
+    for _ in 0..ADAPT_ROUNDS {
+        let before = (g.stats.edge_collapses, g.stats.edge_splits);
+        g.adapt();
+        let changed = (g.stats.edge_collapses, g.stats.edge_splits) != before;
+        g.passes();
+        if !changed {
+            break;
+        }
+    }
+    let stats = g.stats.clone();
+    let boundary = g.boundary.take().expect("set above");
+    g.tets.retain(|x| x[0] != DEAD);
+    // Drop the nodes no tetrahedron holds, in order.
+    let mut new_id = vec![u32::MAX; g.points.len()];
+    let mut kept = 0u32;
+    let mut kept_boundary = 0;
+    for (v, id) in new_id.iter_mut().enumerate() {
+        if !g.ball[v].is_empty() {
+            *id = kept;
+            g.points[kept as usize] = g.points[v];
+            kept += 1;
+            if v < nodes {
+                kept_boundary += 1;
+            }
+        }
+    }
+    g.points.truncate(kept as usize);
+    for x in g.tets.iter_mut() {
+        *x = x.map(|v| new_id[v as usize]);
+    }
+    let mut adapted =
+        AdaptedBoundary { nodes: kept_boundary, merged: boundary.merged.clone(), ..AdaptedBoundary::default() };
+    for (t, x) in boundary.tris.iter().enumerate() {
+        if boundary.alive[t] {
+            adapted.triangles.push(x.map(|v| new_id[v as usize]));
+            adapted.origin.push(t as u32);
+        }
+    }
+    (stats, adapted)
+}
+
 /// Grids of at least this many tetrahedra are improved in two halves at once first
 /// ([`improve_decomposed`]).
 pub const DECOMPOSE_TETS: usize = 65_536;
@@ -1126,13 +1264,10 @@ pub fn improve_decomposed(
     *tets = all;
     let zone: Vec<bool> = (0..points.len()).map(|v| shared.contains(&v)).collect();
     let c = improve_with(points, tets, fixed, field, true, Some(zone));
-    ImproveStats {
-        face_swaps: a.face_swaps + b.face_swaps + c.face_swaps,
-        edge_removals: a.edge_removals + b.edge_removals + c.edge_removals,
-        moves: a.moves + b.moves + c.moves,
-        edge_splits: a.edge_splits + b.edge_splits + c.edge_splits,
-        edge_collapses: a.edge_collapses + b.edge_collapses + c.edge_collapses,
-    }
+    let mut all = a;
+    all += b;
+    all += c;
+    all
 }
 
 #[cfg(test)]

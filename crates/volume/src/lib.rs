@@ -6,6 +6,7 @@
 //! * [`predicates`] — exact orientation and segment/triangle/tetrahedron tests.
 //! * [`vector`] — point arithmetic on `[f64; 3]`.
 //! * [`metric`] — the local map T of the sizing metric (M = TᵀT).
+//! * [`boundary`] — the boundary's triangles while the adaptation merges boundary nodes.
 //! * [`boxtree`] — an octree of boxes changed one at a time: the front's index by place.
 //! * [`delaunay`] — the incremental Delaunay tetrahedralisation (Bowyer–Watson, exact).
 //! * [`bulk`] — the Delaunay bulk away from the boundary, refined to the field.
@@ -19,6 +20,7 @@
 //! [`fill`] (the faces the layers slide along triangulated again by the caller's [`Remesh`]).
 #![warn(missing_docs)]
 
+pub mod boundary;
 pub mod boxtree;
 pub mod bulk;
 pub mod delaunay;
@@ -69,6 +71,9 @@ pub struct VolumeReport {
     pub seconds: (f64, f64),
     /// The Delaunay bulk, when the field is isotropic and the region large ([`bulk`]).
     pub bulk: Option<BulkReport>,
+    /// The model face of each boundary node the adaptation merged away, in order (on a field
+    /// stretched past [`sizing::FRONT_RATIO`]: [`improve::adapt_boundary`]).
+    pub merged: Vec<u32>,
 }
 
 /// What the Delaunay bulk did, for the report.
@@ -100,6 +105,12 @@ pub struct BulkReport {
 /// ([`SurfaceMesh::orient_as_domain`]); its nodes are the surface nodes (same numbers) followed
 /// by the interior ones. `progress(tetrahedra, open
 /// faces)` is called now and then.
+///
+/// On a field stretched past [`sizing::FRONT_RATIO`] the surface grid was made at that ratio
+/// (`surface::mesh_model`), and the boundary is adapted with the tetrahedra
+/// ([`improve::adapt_boundary`]): nodes inside model faces may be merged along them. The
+/// boundary's nodes are then the surface nodes that are left, first and in their order, and
+/// [`VolumeReport::merged`] counts the others by face.
 pub fn mesh_volume(
     surface: &SurfaceMesh,
     field: &SizingField,
@@ -177,10 +188,29 @@ pub fn mesh_volume_planned(
     plan: Plan,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
     let boundary = oriented(surface)?;
-    let Filled { interior, tetrahedra: tets, report } =
+    let Filled { interior, tetrahedra: tets, mut report } =
         fill_with(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra, plan)?;
     let mut grid = VolumeMesh::tetrahedral(boundary, tets);
+    let nodes = grid.surface.points.len();
     grid.surface.points.extend(interior);
+    if field.with_ratio_at_most(sizing::FRONT_RATIO).is_some() {
+        // The boundary was made at the front's ratio: adapt it to the field's with the
+        // tetrahedra (boundary nodes inside faces merged along them).
+        let t = std::time::Instant::now();
+        let mut points: Vec<predicates::P> = grid.surface.points.iter().map(|p| [p.x, p.y, p.z]).collect();
+        let s = &grid.surface;
+        let (stats, adapted) =
+            improve::adapt_boundary(&mut points, &mut grid.tets, nodes, &s.triangles, &s.faces, field);
+        let pick = |of: &[u32]| adapted.origin.iter().map(|&t| of[t as usize]).collect::<Vec<u32>>();
+        let (faces, tag_of) = (pick(&s.faces), pick(&s.tag_of));
+        grid.surface.points = points.iter().map(|p| mesh::Point3::new(p[0], p[1], p[2])).collect();
+        grid.surface.triangles = adapted.triangles;
+        grid.surface.faces = faces;
+        grid.surface.tag_of = tag_of;
+        report.improve += stats;
+        report.seconds.1 += t.elapsed().as_secs_f64();
+        report.merged = adapted.merged;
+    }
     Ok((grid, report))
 }
 
@@ -307,7 +337,7 @@ fn fill_with(
         .map(|t| t.map(|v| if (v as usize) < nb { ids[v as usize] } else { base + v - nb as u32 }))
         .collect();
     let interior = pts[nb..].iter().map(|p| mesh::Point3::new(p[0], p[1], p[2])).collect();
-    let report = VolumeReport { front: stats, improve: improved, seconds, bulk: bulk_report };
+    let report = VolumeReport { front: stats, improve: improved, seconds, bulk: bulk_report, merged: Vec::new() };
     Ok(Filled { interior, tetrahedra: tets, report })
 }
 

@@ -21,6 +21,11 @@ pub fn cross(a: &P, b: &P) -> P {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
+/// |a|.
+pub fn norm(a: &P) -> f64 {
+    dot(a, a).sqrt()
+}
+
 /// |a − b|.
 #[inline]
 pub fn dist(a: &P, b: &P) -> f64 {

@@ -177,3 +177,89 @@ fn inside_the_shared_iges_sphere_and_cube() {
         assert!(q.min_dihedral >= 15.0, "{name}: {}", q.min_dihedral);
     }
 }
+
+/// The fraction of the boundary edges on faces parallel to x (the stretching) whose metric
+/// length is below 1/√2, and the fraction of all boundary edges within [1/√2, √2].
+fn boundary_lengths(s: &mesh::SurfaceMesh, f: &SizingField) -> (f64, f64) {
+    let lengths = mesh::quality::metric_edge_lengths(s, |p, e| f.size(p).length(e));
+    let along: Vec<f64> = s
+        .edges()
+        .iter()
+        .zip(&lengths)
+        .filter(|((a, b), _)| {
+            let (p, q) = (s.points[*a as usize], s.points[*b as usize]);
+            // On y = 0, y = 1, z = 0 or z = 1 (both ends).
+            [(p.y, q.y), (p.z, q.z)].iter().any(|&(u, v)| u == v && (u == 0.0 || u == 1.0))
+        })
+        .map(|(_, &l)| l)
+        .collect();
+    let short = along.iter().filter(|&&l| l < std::f64::consts::FRAC_1_SQRT_2).count() as f64 / along.len() as f64;
+    (short, fraction_in_unit_range(&lengths))
+}
+
+/// A field stretched past the front's ratio ([`sizing::FRONT_RATIO`] = 8): the box
+/// [0, 4] × [0, 1] × [0, 1] inside a cylinder source along x, h = 0.1 stretched 20× along the
+/// axis. The surface grid and the front are made at ratio 8, so the boundary's edges along x
+/// are too short for the field; the adaptation merges boundary nodes along the faces. The grid
+/// stays valid and fills the box exactly, the box's edges keep all their nodes, every
+/// boundary triangle stays in its face's plane, and the short edges along x mostly go.
+#[test]
+fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
+    let m = model(box_faces(Point3::new(0., 0., 0.), Point3::new(4., 1., 1.), 1).unwrap());
+    let mut c = sizing::ConeSource::new(
+        Point3::new(-1.0, 0.5, 0.5),
+        Point3::new(5.0, 0.5, 0.5),
+        [2.0, 2.0],
+        [0.0, 0.0],
+        [0.1, 0.1],
+    );
+    c.stretch = Some(sizing::Stretch { ratio: 20.0, direction: sizing::Direction::Axial });
+    let mut p = SizingParams::new(0.05, 3.0);
+    p.growth = 0.3;
+    let f = SizingField::new(p, vec![Source::Cone(c)]).unwrap();
+    let (surface, _) = surface::mesh_model(&m, &f).unwrap();
+    let (grid, report) = volume::mesh_volume(&surface, &f, &|_, _| {}).unwrap();
+    let defects = mesh::check::tetrahedra(&grid, 10);
+    assert!(defects.is_empty(), "{defects:?}");
+    let (v, enclosed) = (grid.volume(), grid.enclosed_volume());
+    assert!((v - 4.0).abs() < 1e-9 && (enclosed - 4.0).abs() < 1e-9, "{v} {enclosed}");
+    // The boundary's nodes are the first; those merged away are counted by face.
+    let mut boundary = grid.surface.clone();
+    boundary.compact();
+    assert_eq!(report.merged.len(), surface.points.len() - boundary.points.len());
+    assert_eq!(report.merged.len(), report.improve.boundary_collapses);
+    assert!(report.merged.len() > surface.points.len() / 10, "{} of {}", report.merged.len(), surface.points.len());
+    // Nodes on the box's edges (two coordinates at their bounds) all stay, where they were.
+    let bound = |x: f64, hi: f64| x == 0.0 || x == hi;
+    let on_edge = |p: &Point3| [bound(p.x, 4.0), bound(p.y, 1.0), bound(p.z, 1.0)].iter().filter(|&&b| b).count() >= 2;
+    let kept: std::collections::HashSet<[u64; 3]> =
+        boundary.points.iter().map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).collect();
+    for p in surface.points.iter().filter(|p| on_edge(p)) {
+        assert!(kept.contains(&[p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]), "edge node {p} went");
+    }
+    // Every triangle lies in its face's plane (the plane of the surface grid's triangles there).
+    let plane = |s: &mesh::SurfaceMesh, t: usize| {
+        let q = s.triangles[t].map(|v| s.points[v as usize]);
+        (0..3).find(|&k| q.iter().all(|x| x[k] == q[0][k])).map(|k| (k, q[0][k].to_bits()))
+    };
+    let mut face_plane = std::collections::HashMap::new();
+    for t in 0..surface.triangles.len() {
+        face_plane.insert(surface.faces[t], plane(&surface, t).unwrap());
+    }
+    for t in 0..boundary.triangles.len() {
+        assert_eq!(plane(&boundary, t), Some(face_plane[&boundary.faces[t]]), "triangle {t}");
+    }
+    let (short_before, unit_before) = boundary_lengths(&surface, &f);
+    let (short_after, unit_after) = boundary_lengths(&boundary, &f);
+    eprintln!(
+        "short along x {short_before:.3} -> {short_after:.3}, unit {unit_before:.3} -> {unit_after:.3}, {} merged of {}, {:?}",
+        report.merged.len(),
+        surface.points.len(),
+        report.improve
+    );
+    // At ratio 8 in a ratio-20 field half the edges along x are short (0.500 when written);
+    // after the merges a third (0.331), and the unit fraction rises (0.731 -> 0.853).
+    assert!(short_before > 0.4, "{short_before}");
+    assert!(short_after < 0.75 * short_before, "{short_before} -> {short_after}");
+    assert!(unit_after > unit_before + 0.08, "{unit_before} -> {unit_after}");
+}
