@@ -403,12 +403,13 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
             vgrid.cells(),
             volume_seconds,
             vrep.front.cavities,
-            if vrep.merged.is_empty() {
+            if vrep.merged.is_empty() && vrep.merged_on_edges == 0 {
                 String::new()
             } else {
                 format!(
-                    "; {} boundary nodes merged along their faces, {} boundary triangles left",
+                    "; {} boundary nodes merged inside faces and {} along model edges, {} boundary triangles left",
                     vrep.merged.len(),
+                    vrep.merged_on_edges,
                     vgrid.surface.triangles.len()
                 )
             }
@@ -432,7 +433,7 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
             }
         }
         let volume_seconds = volume_seconds + bound.as_ref().map_or(0.0, |b| b.seconds);
-        if !vrep.merged.is_empty() {
+        if !vrep.merged.is_empty() || vrep.merged_on_edges > 0 {
             // The adaptation merged boundary nodes along their faces: the surface grid is the
             // final boundary, measured again.
             let mut faces = faces.clone();

@@ -25,8 +25,21 @@ use crate::vector::{cross, dot, norm, sub};
 pub const MAX_DEFECT: f64 = 25.0 * std::f64::consts::PI / 180.0;
 
 /// A triangle a merge makes may turn this far (radians, 25°) from the surface normals of its
-/// nodes.
+/// nodes; a node on a model edge may go where the edge turns less than this at it (and the new
+/// segment then turns less than this from the two it replaces).
 pub const MAX_TURN: f64 = 25.0 * std::f64::consts::PI / 180.0;
+
+/// What a boundary node may do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    /// It stays: a corner of the model, an apex, an open edge.
+    Fixed,
+    /// Inside one face: it may merge into any neighbour on the face.
+    Face,
+    /// On a model edge between two faces, smooth there: it may merge into its neighbours along
+    /// the edge.
+    Curve,
+}
 
 /// The boundary of a tetrahedral grid whose boundary nodes are its first `fan.len()`.
 pub(crate) struct Boundary {
@@ -38,18 +51,25 @@ pub(crate) struct Boundary {
     face: Vec<u32>,
     /// The live triangles at each boundary node.
     fan: Vec<Vec<u32>>,
-    /// The node lies inside one face and may be merged into a neighbour.
-    movable: Vec<bool>,
-    /// The unit surface normal at each node, from its triangles before any merge.
-    normal: Vec<P>,
-    /// The model face of each node merged away, in order.
+    kind: Vec<Kind>,
+    /// The unit surface normal at each node on each of its faces, from its triangles before
+    /// any merge.
+    normal: Vec<Vec<(u32, P)>>,
+    /// The model face of each node merged away from inside a face, in order.
     pub merged: Vec<u32>,
+    /// Nodes merged away along model edges.
+    pub merged_on_edges: usize,
 }
 
 /// The angle at a in triangle abc.
 fn angle_at(a: &P, b: &P, c: &P) -> f64 {
     let (u, v) = (sub(b, a), sub(c, a));
     norm(&cross(&u, &v)).atan2(dot(&u, &v))
+}
+
+/// The angle between the directions of u and v.
+fn turn(u: &P, v: &P) -> f64 {
+    norm(&cross(u, v)).atan2(dot(u, v))
 }
 
 impl Boundary {
@@ -62,25 +82,37 @@ impl Boundary {
                 fan[v as usize].push(t as u32);
             }
         }
-        let mut normal = vec![[0.0; 3]; nodes];
-        let mut movable = vec![false; nodes];
-        for v in 0..nodes {
-            let mut n = [0.0; 3];
+        let mut b = Boundary {
+            tris: tris.to_vec(),
+            alive: vec![true; tris.len()],
+            face: face.to_vec(),
+            fan,
+            kind: vec![Kind::Fixed; nodes],
+            normal: vec![Vec::new(); nodes],
+            merged: Vec::new(),
+            merged_on_edges: 0,
+        };
+        for v in 0..nodes as u32 {
             let mut sum = 0.0;
             let mut edges: Vec<u32> = Vec::new();
-            for &t in &fan[v] {
+            let mut normal: Vec<(u32, P)> = Vec::new();
+            for &t in &b.fan[v as usize] {
                 let x = tris[t as usize];
-                let [a, b, c] = x.map(|i| points[i as usize]);
-                let w = cross(&sub(&b, &a), &sub(&c, &a));
-                n = [n[0] + w[0], n[1] + w[1], n[2] + w[2]];
-                let k = x.iter().position(|&i| i as usize == v).unwrap_or(0);
+                let [p0, p1, p2] = x.map(|i| points[i as usize]);
+                let w = cross(&sub(&p1, &p0), &sub(&p2, &p0));
+                match normal.iter_mut().find(|(f, _)| *f == face[t as usize]) {
+                    Some((_, n)) => *n = [n[0] + w[0], n[1] + w[1], n[2] + w[2]],
+                    None => normal.push((face[t as usize], w)),
+                }
+                let k = x.iter().position(|&i| i == v).unwrap_or(0);
                 let (p, q) = (x[(k + 1) % 3], x[(k + 2) % 3]);
-                sum += angle_at(&points[v], &points[p as usize], &points[q as usize]);
+                sum += angle_at(&points[v as usize], &points[p as usize], &points[q as usize]);
                 edges.extend([p, q]);
             }
-            let l = norm(&n);
-            if l > 0.0 {
-                normal[v] = n.map(|c| c / l);
+            let flat = normal.iter().all(|(_, n)| norm(n) > 0.0);
+            for (_, n) in normal.iter_mut() {
+                let l = norm(n);
+                *n = n.map(|c| c / l);
             }
             // A closed disk: every edge at v is in exactly two of its triangles.
             edges.sort_unstable();
@@ -89,27 +121,34 @@ impl Boundary {
                 e.dedup();
                 e.len() * 2 == edges.len()
             };
-            let one_face = fan[v].iter().all(|&t| face[t as usize] == face[fan[v][0] as usize]);
-            movable[v] = !fan[v].is_empty()
-                && one_face
-                && closed
-                && l > 0.0
-                && (sum - 2.0 * std::f64::consts::PI).abs() < MAX_DEFECT;
+            let kind = if !closed || !flat {
+                Kind::Fixed
+            } else if normal.len() == 1 && (sum - 2.0 * std::f64::consts::PI).abs() < MAX_DEFECT {
+                Kind::Face
+            } else if normal.len() == 2 {
+                match b.curve_neighbours(v)[..] {
+                    [a, c] => {
+                        let (pa, pv, pc) = (points[a as usize], points[v as usize], points[c as usize]);
+                        if turn(&sub(&pv, &pa), &sub(&pc, &pv)) < MAX_TURN {
+                            Kind::Curve
+                        } else {
+                            Kind::Fixed
+                        }
+                    }
+                    _ => Kind::Fixed,
+                }
+            } else {
+                Kind::Fixed
+            };
+            b.kind[v as usize] = kind;
+            b.normal[v as usize] = normal;
         }
-        Boundary {
-            tris: tris.to_vec(),
-            alive: vec![true; tris.len()],
-            face: face.to_vec(),
-            fan,
-            movable,
-            normal,
-            merged: Vec::new(),
-        }
+        b
     }
 
-    /// Node v lies inside one face and may be merged into a neighbour.
+    /// Node v may be merged into a neighbour.
     pub fn movable(&self, v: u32) -> bool {
-        self.movable.get(v as usize).copied().unwrap_or(false)
+        self.kind.get(v as usize).is_some_and(|&k| k != Kind::Fixed)
     }
 
     /// The boundary nodes joined to v, sorted.
@@ -121,16 +160,54 @@ impl Boundary {
         n
     }
 
+    /// The nodes joined to v by a model edge's segment (its two triangles on different
+    /// faces), sorted.
+    fn curve_neighbours(&self, v: u32) -> Vec<u32> {
+        self.neighbours(v)
+            .into_iter()
+            .filter(|&u| {
+                let mut faces = self.fan[v as usize]
+                    .iter()
+                    .filter(|&&t| self.tris[t as usize].contains(&u))
+                    .map(|&t| self.face[t as usize]);
+                let first = faces.next();
+                faces.any(|f| Some(f) != first)
+            })
+            .collect()
+    }
+
     /// The triangles (index, new nodes) that merging `gone` into `keep` changes, or none when
     /// the merge would not keep the boundary a surface of the model (see the module doc).
     pub fn merge_test(&self, points: &[P], keep: u32, gone: u32) -> Option<Vec<(u32, [u32; 3])>> {
-        if !self.movable(gone) || keep as usize >= self.fan.len() {
+        let kind = *self.kind.get(gone as usize)?;
+        if kind == Kind::Fixed || keep as usize >= self.fan.len() {
             return None;
         }
         let fan = &self.fan[gone as usize];
         let on_edge: Vec<u32> = fan.iter().copied().filter(|&t| self.tris[t as usize].contains(&keep)).collect();
-        if on_edge.len() != 2 || on_edge.iter().any(|&t| self.face[t as usize] != self.face[fan[0] as usize]) {
+        if on_edge.len() != 2 {
             return None;
+        }
+        if kind == Kind::Face && on_edge.iter().any(|&t| self.face[t as usize] != self.face[fan[0] as usize]) {
+            return None;
+        }
+        if kind == Kind::Curve {
+            // Along the edge only, and where it turns little: the new segment keep–other
+            // replaces keep–gone–other.
+            let along = self.curve_neighbours(gone);
+            let [a, c] = along[..] else { return None };
+            let other = if a == keep {
+                c
+            } else if c == keep {
+                a
+            } else {
+                return None;
+            };
+            let (pk, pg, po) = (points[keep as usize], points[gone as usize], points[other as usize]);
+            let chord = sub(&po, &pk);
+            if turn(&sub(&pg, &pk), &chord) >= MAX_TURN || turn(&chord, &sub(&po, &pg)) >= MAX_TURN {
+                return None;
+            }
         }
         let third = |t: u32| *self.tris[t as usize].iter().find(|&&u| u != keep && u != gone).unwrap();
         let mut opposite = [third(on_edge[0]), third(on_edge[1])];
@@ -159,8 +236,9 @@ impl Boundary {
             }
             let [a, b, c] = q.map(|i| points[i as usize]);
             let n = cross(&sub(&b, &a), &sub(&c, &a));
+            let f = self.face[t as usize];
             let r = q.iter().fold([0.0; 3], |s, &i| {
-                let m = self.normal[i as usize];
+                let m = self.normal[i as usize].iter().find(|(g, _)| *g == f).map_or([0.0; 3], |x| x.1);
                 [s[0] + m[0], s[1] + m[1], s[2] + m[2]]
             });
             if !(dot(&n, &r) > MAX_TURN.cos() * norm(&n) * norm(&r)) {
@@ -173,8 +251,9 @@ impl Boundary {
 
     /// Merge `gone` into `keep`, with the `changed` triangles of [`Boundary::merge_test`].
     pub fn merge(&mut self, keep: u32, gone: u32, changed: &[(u32, [u32; 3])]) {
-        if let Some(&t) = self.fan[gone as usize].first() {
-            self.merged.push(self.face[t as usize]);
+        match (self.kind[gone as usize], self.fan[gone as usize].first()) {
+            (Kind::Face, Some(&t)) => self.merged.push(self.face[t as usize]),
+            _ => self.merged_on_edges += 1,
         }
         for &t in &self.fan[gone as usize].clone() {
             let x = self.tris[t as usize];

@@ -1086,8 +1086,10 @@ pub struct AdaptedBoundary {
     pub origin: Vec<u32>,
     /// The boundary nodes left: they are the first nodes, in their order.
     pub nodes: usize,
-    /// The model face of each boundary node merged away, in order.
+    /// The model face of each boundary node merged away from inside a face, in order.
     pub merged: Vec<u32>,
+    /// Boundary nodes merged away along model edges.
+    pub merged_on_edges: usize,
 }
 
 /// Adapt a tetrahedral grid to a stretched field on its boundary too: the adaptation and shape
@@ -1113,6 +1115,7 @@ pub fn adapt_boundary(
         origin: (0..triangles.len() as u32).collect(),
         nodes,
         merged: Vec::new(),
+        merged_on_edges: 0,
     };
     if !field.is_anisotropic() {
         return (ImproveStats::default(), unchanged);
@@ -1157,8 +1160,12 @@ pub fn adapt_boundary(
     for x in g.tets.iter_mut() {
         *x = x.map(|v| new_id[v as usize]);
     }
-    let mut adapted =
-        AdaptedBoundary { nodes: kept_boundary, merged: boundary.merged.clone(), ..AdaptedBoundary::default() };
+    let mut adapted = AdaptedBoundary {
+        nodes: kept_boundary,
+        merged: boundary.merged.clone(),
+        merged_on_edges: boundary.merged_on_edges,
+        ..AdaptedBoundary::default()
+    };
     for (t, x) in boundary.tris.iter().enumerate() {
         if boundary.alive[t] {
             adapted.triangles.push(x.map(|v| new_id[v as usize]));

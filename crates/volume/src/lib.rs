@@ -71,9 +71,11 @@ pub struct VolumeReport {
     pub seconds: (f64, f64),
     /// The Delaunay bulk, when the field is isotropic and the region large ([`bulk`]).
     pub bulk: Option<BulkReport>,
-    /// The model face of each boundary node the adaptation merged away, in order (on a field
-    /// stretched past [`sizing::FRONT_RATIO`]: [`improve::adapt_boundary`]).
+    /// The model face of each boundary node the adaptation merged away from inside a face, in
+    /// order (on a field stretched past [`sizing::FRONT_RATIO`]: [`improve::adapt_boundary`]).
     pub merged: Vec<u32>,
+    /// Boundary nodes the adaptation merged away along model edges.
+    pub merged_on_edges: usize,
 }
 
 /// What the Delaunay bulk did, for the report.
@@ -210,6 +212,7 @@ pub fn mesh_volume_planned(
         report.improve += stats;
         report.seconds.1 += t.elapsed().as_secs_f64();
         report.merged = adapted.merged;
+        report.merged_on_edges = adapted.merged_on_edges;
     }
     Ok((grid, report))
 }
@@ -337,7 +340,14 @@ fn fill_with(
         .map(|t| t.map(|v| if (v as usize) < nb { ids[v as usize] } else { base + v - nb as u32 }))
         .collect();
     let interior = pts[nb..].iter().map(|p| mesh::Point3::new(p[0], p[1], p[2])).collect();
-    let report = VolumeReport { front: stats, improve: improved, seconds, bulk: bulk_report, merged: Vec::new() };
+    let report = VolumeReport {
+        front: stats,
+        improve: improved,
+        seconds,
+        bulk: bulk_report,
+        merged: Vec::new(),
+        merged_on_edges: 0,
+    };
     Ok(Filled { interior, tetrahedra: tets, report })
 }
 

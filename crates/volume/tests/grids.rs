@@ -200,9 +200,10 @@ fn boundary_lengths(s: &mesh::SurfaceMesh, f: &SizingField) -> (f64, f64) {
 /// A field stretched past the front's ratio ([`sizing::FRONT_RATIO`] = 8): the box
 /// [0, 4] × [0, 1] × [0, 1] inside a cylinder source along x, h = 0.1 stretched 20× along the
 /// axis. The surface grid and the front are made at ratio 8, so the boundary's edges along x
-/// are too short for the field; the adaptation merges boundary nodes along the faces. The grid
-/// stays valid and fills the box exactly, the box's edges keep all their nodes, every
-/// boundary triangle stays in its face's plane, and the short edges along x mostly go.
+/// are too short for the field; the adaptation merges boundary nodes along the faces and along
+/// the box's edges parallel to x. The grid stays valid and fills the box exactly (no corner
+/// cut), the corners stay, every boundary triangle stays in its face's plane, and the short
+/// edges along x mostly go.
 #[test]
 fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     let m = model(box_faces(Point3::new(0., 0., 0.), Point3::new(4., 1., 1.), 1).unwrap());
@@ -226,16 +227,20 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     // The boundary's nodes are the first; those merged away are counted by face.
     let mut boundary = grid.surface.clone();
     boundary.compact();
-    assert_eq!(report.merged.len(), surface.points.len() - boundary.points.len());
-    assert_eq!(report.merged.len(), report.improve.boundary_collapses);
+    let merged = report.merged.len() + report.merged_on_edges;
+    assert_eq!(merged, surface.points.len() - boundary.points.len());
+    assert_eq!(merged, report.improve.boundary_collapses);
     assert!(report.merged.len() > surface.points.len() / 10, "{} of {}", report.merged.len(), surface.points.len());
-    // Nodes on the box's edges (two coordinates at their bounds) all stay, where they were.
+    // Along the box's edges parallel to x, nodes merge too.
+    assert!(report.merged_on_edges > 0);
+    // The boundary's nodes are surface nodes, where they were; the box's corners all stay.
+    let key = |p: &Point3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    let kept: std::collections::HashSet<[u64; 3]> = boundary.points.iter().map(key).collect();
+    let was: std::collections::HashSet<[u64; 3]> = surface.points.iter().map(key).collect();
+    assert!(kept.is_subset(&was));
     let bound = |x: f64, hi: f64| x == 0.0 || x == hi;
-    let on_edge = |p: &Point3| [bound(p.x, 4.0), bound(p.y, 1.0), bound(p.z, 1.0)].iter().filter(|&&b| b).count() >= 2;
-    let kept: std::collections::HashSet<[u64; 3]> =
-        boundary.points.iter().map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).collect();
-    for p in surface.points.iter().filter(|p| on_edge(p)) {
-        assert!(kept.contains(&[p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]), "edge node {p} went");
+    for p in surface.points.iter().filter(|p| bound(p.x, 4.0) && bound(p.y, 1.0) && bound(p.z, 1.0)) {
+        assert!(kept.contains(&key(p)), "corner {p} went");
     }
     // Every triangle lies in its face's plane (the plane of the surface grid's triangles there).
     let plane = |s: &mesh::SurfaceMesh, t: usize| {
