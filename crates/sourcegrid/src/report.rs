@@ -263,6 +263,7 @@ pub fn volume(
         "edge_splits": i.edge_splits,
         "edge_collapses": i.edge_collapses,
         "boundary_collapses": i.boundary_collapses,
+        "boundary_moves": i.boundary_moves,
         "seconds": vr.seconds.1,
     });
 }

@@ -9,7 +9,10 @@
 //! its boundary triangles are all on that face and close a disk around it, and the face is
 //! smooth there (the angles at the node sum to 360° within [`MAX_DEFECT`]: not a cone's apex).
 //! Nodes on the model's edges — shared with another face — never go, so the faces' loops keep
-//! their nodes. Nothing moves: a merged node's neighbour keeps its place, on the surface.
+//! their nodes. A merged node's neighbour keeps its place, on the surface. A node inside a
+//! face whose fan is planar may also slide in that plane ([`Boundary::slide_plane`]): on a
+//! plane face (a symmetry plane, a far-field box) every point of the plane near the node is
+//! on the face; nodes on curved faces do not move.
 //!
 //! A merge of `gone` into `keep` is taken (on top of the tetrahedra's own tests) when `keep`–
 //! `gone` is a boundary edge of two triangles of the face, the boundary nodes joined to both
@@ -28,6 +31,11 @@ pub const MAX_DEFECT: f64 = 25.0 * std::f64::consts::PI / 180.0;
 /// nodes; a node on a model edge may go where the edge turns less than this at it (and the new
 /// segment then turns less than this from the two it replaces).
 pub const MAX_TURN: f64 = 25.0 * std::f64::consts::PI / 180.0;
+
+/// A node's fan is planar when every node of it lies within this fraction of the fan's longest
+/// edge from the plane through the node along its face normal (rounding only: a fan on a
+/// plane face is planar to about 10⁻¹⁶, one on a curved face off by its chordal height).
+pub const PLANAR: f64 = 1e-10;
 
 /// What a boundary node may do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,13 +154,37 @@ impl Boundary {
         b
     }
 
+    /// The number of boundary nodes (the grid's first).
+    pub fn nodes(&self) -> usize {
+        self.fan.len()
+    }
+
     /// Node v may be merged into a neighbour.
     pub fn movable(&self, v: u32) -> bool {
         self.kind.get(v as usize).is_some_and(|&k| k != Kind::Fixed)
     }
 
+    /// The unit normal of the plane node v may slide in: v is inside one face and its fan is
+    /// planar ([`PLANAR`]); none otherwise. A move within the plane keeps v on the model's
+    /// face while its fan's triangles keep their orientation, which the tetrahedra standing
+    /// on them check (a triangle turned over in the plane turns its tetrahedron inside out).
+    pub fn slide_plane(&self, points: &[P], v: u32) -> Option<P> {
+        if self.kind.get(v as usize) != Some(&Kind::Face) {
+            return None;
+        }
+        let n = self.normal[v as usize].first()?.1;
+        let pv = points[v as usize];
+        let (mut off, mut longest) = (0.0f64, 0.0f64);
+        for u in self.neighbours(v) {
+            let e = sub(&points[u as usize], &pv);
+            off = off.max(dot(&e, &n).abs());
+            longest = longest.max(norm(&e));
+        }
+        (longest > 0.0 && off <= PLANAR * longest).then_some(n)
+    }
+
     /// The boundary nodes joined to v, sorted.
-    fn neighbours(&self, v: u32) -> Vec<u32> {
+    pub fn neighbours(&self, v: u32) -> Vec<u32> {
         let mut n: Vec<u32> =
             self.fan[v as usize].iter().flat_map(|&t| self.tris[t as usize]).filter(|&u| u != v).collect();
         n.sort_unstable();

@@ -95,6 +95,8 @@ pub struct ImproveStats {
     /// Of those, boundary edges: a boundary node inside a face merged into a neighbour on the
     /// face ([`adapt_boundary`]).
     pub boundary_collapses: usize,
+    /// Of the node moves, boundary nodes slid in their face's plane ([`adapt_boundary`]).
+    pub boundary_moves: usize,
 }
 
 impl std::ops::AddAssign for ImproveStats {
@@ -105,6 +107,7 @@ impl std::ops::AddAssign for ImproveStats {
         self.edge_splits += o.edge_splits;
         self.edge_collapses += o.edge_collapses;
         self.boundary_collapses += o.boundary_collapses;
+        self.boundary_moves += o.boundary_moves;
     }
 }
 
@@ -796,9 +799,15 @@ impl<'a> Grid<'a> {
     /// there (steps along ±x, ±y, ±z, halved when none helps: the worst quality is not smooth,
     /// so no gradient).
     fn smooth(&mut self, v: u32) -> bool {
-        if self.fixed[v as usize] {
-            return false;
-        }
+        // A boundary node moves only within its face's plane, when it may ([`Boundary`]).
+        let plane = match (self.fixed[v as usize], &self.boundary) {
+            (false, _) => None,
+            (true, Some(b)) if (v as usize) < b.nodes() => match b.slide_plane(self.points, v) {
+                Some(n) => Some(n),
+                None => return false,
+            },
+            (true, _) => return false,
+        };
         // The ball, worst tetrahedron first: a trial that fails most often fails there, so
         // `beats` stops after one or two qualities.
         let mut ball: Vec<(f64, u32)> = self.ball[v as usize].iter().map(|&t| (self.q_of(t), t)).collect();
@@ -807,7 +816,18 @@ impl<'a> Grid<'a> {
         let worst_first: Vec<u32> = ball.into_iter().map(|x| x.1).collect();
         // The worst quality of the ball when it beats `bound`, None as soon as one tetrahedron
         // does not (a trial is only ever compared with the best so far).
+        // A boundary node's boundary edges must stay as near unit length as they were (the
+        // tetrahedra's shape does not see size; the boundary's spacing is what merges made).
+        let along: Vec<u32> = match (&plane, &self.boundary) {
+            (Some(_), Some(b)) => b.neighbours(v),
+            _ => Vec::new(),
+        };
+        let misfit = |g: &Self| along.iter().map(|&u| g.metric_length(v, u).ln().abs()).fold(0.0, f64::max);
+        let allowed = misfit(self).max(std::f64::consts::SQRT_2.ln());
         let beats = |g: &Self, bound: f64| {
+            if misfit(g) > allowed {
+                return None;
+            }
             let mut w = f64::INFINITY;
             for &t in &worst_first {
                 let q = g.q_of(t);
@@ -845,10 +865,20 @@ impl<'a> Grid<'a> {
             scale += edge;
         }
         let (mean, apex) = (mean.map(|x| x / n), apex.map(|x| x / n));
+        // x in v's plane: home + d − (d·n) n with d = x − home (on a plane normal to an axis
+        // the coordinate along it stays home's, bit for bit).
+        let onto = |x: P| match plane {
+            None => x,
+            Some(nrm) => {
+                let d = sub(&x, &home);
+                let h = dot(&d, &nrm);
+                [0, 1, 2].map(|i| home[i] + (d[i] - h * nrm[i]))
+            }
+        };
         let mut best = (now, home);
         for target in [apex, mean] {
             for w in [1.0, 0.5, 0.25] {
-                let x = [0, 1, 2].map(|i| home[i] + w * (target[i] - home[i]));
+                let x = onto([0, 1, 2].map(|i| home[i] + w * (target[i] - home[i])));
                 self.points[v as usize] = x;
                 if let Some(q) = beats(self, best.0 + GAIN) {
                     best = (q, x);
@@ -863,6 +893,7 @@ impl<'a> Grid<'a> {
                 for sign in [-1.0, 1.0] {
                     let mut x = best.1;
                     x[axis] += sign * step;
+                    let x = onto(x);
                     self.points[v as usize] = x;
                     if let Some(q) = beats(self, best.0 + GAIN) {
                         best = (q, x);
@@ -878,6 +909,7 @@ impl<'a> Grid<'a> {
         if best.1 != home {
             self.stale(v);
             self.stats.moves += 1;
+            self.stats.boundary_moves += usize::from(plane.is_some());
             return true;
         }
         false

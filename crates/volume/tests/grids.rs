@@ -201,9 +201,10 @@ fn boundary_lengths(s: &mesh::SurfaceMesh, f: &SizingField) -> (f64, f64) {
 /// [0, 4] × [0, 1] × [0, 1] inside a cylinder source along x, h = 0.1 stretched 20× along the
 /// axis. The surface grid and the front are made at ratio 8, so the boundary's edges along x
 /// are too short for the field; the adaptation merges boundary nodes along the faces and along
-/// the box's edges parallel to x. The grid stays valid and fills the box exactly (no corner
-/// cut), the corners stay, every boundary triangle stays in its face's plane, and the short
-/// edges along x mostly go.
+/// the box's edges parallel to x, and slides nodes inside the faces in their planes. The grid
+/// stays valid and fills the box exactly (no corner cut), the corners and the edges' nodes
+/// stay, every boundary triangle stays in its face's plane, and the short edges along x
+/// mostly go.
 #[test]
 fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     let m = model(box_faces(Point3::new(0., 0., 0.), Point3::new(4., 1., 1.), 1).unwrap());
@@ -233,15 +234,21 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     assert!(report.merged.len() > surface.points.len() / 10, "{} of {}", report.merged.len(), surface.points.len());
     // Along the box's edges parallel to x, nodes merge too.
     assert!(report.merged_on_edges > 0);
-    // The boundary's nodes are surface nodes, where they were; the box's corners all stay.
+    // The boundary's nodes on the box's edges are surface nodes, where they were (nodes inside
+    // a face may slide in its plane: checked below with the triangles); the corners all stay.
     let key = |p: &Point3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
     let kept: std::collections::HashSet<[u64; 3]> = boundary.points.iter().map(key).collect();
     let was: std::collections::HashSet<[u64; 3]> = surface.points.iter().map(key).collect();
-    assert!(kept.is_subset(&was));
     let bound = |x: f64, hi: f64| x == 0.0 || x == hi;
-    for p in surface.points.iter().filter(|p| bound(p.x, 4.0) && bound(p.y, 1.0) && bound(p.z, 1.0)) {
+    let on_faces = |p: &Point3| [bound(p.x, 4.0), bound(p.y, 1.0), bound(p.z, 1.0)].iter().filter(|&&b| b).count();
+    assert!(boundary.points.iter().all(|p| on_faces(p) >= 1), "a boundary node off the box");
+    for p in boundary.points.iter().filter(|p| on_faces(p) >= 2) {
+        assert!(was.contains(&key(p)), "edge node {p} moved");
+    }
+    for p in surface.points.iter().filter(|p| on_faces(p) == 3) {
         assert!(kept.contains(&key(p)), "corner {p} went");
     }
+    let slid = boundary.points.iter().filter(|p| !was.contains(&key(p))).count();
     // Every triangle lies in its face's plane (the plane of the surface grid's triangles there).
     let plane = |s: &mesh::SurfaceMesh, t: usize| {
         let q = s.triangles[t].map(|v| s.points[v as usize]);
@@ -257,14 +264,16 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     let (short_before, unit_before) = boundary_lengths(&surface, &f);
     let (short_after, unit_after) = boundary_lengths(&boundary, &f);
     eprintln!(
-        "short along x {short_before:.3} -> {short_after:.3}, unit {unit_before:.3} -> {unit_after:.3}, {} merged of {}, {:?}",
+        "short along x {short_before:.3} -> {short_after:.3}, unit {unit_before:.3} -> {unit_after:.3}, {} merged of {}, {slid} slid, {:?}",
         report.merged.len(),
         surface.points.len(),
         report.improve
     );
     // At ratio 8 in a ratio-20 field half the edges along x are short (0.500 when written);
-    // after the merges a third (0.331), and the unit fraction rises (0.731 -> 0.853).
+    // after the merges and slides about a fifth (0.220; 0.308 with merges alone), and the unit
+    // fraction rises (0.731 -> 0.902; 0.871 with merges alone).
     assert!(short_before > 0.4, "{short_before}");
-    assert!(short_after < 0.75 * short_before, "{short_before} -> {short_after}");
-    assert!(unit_after > unit_before + 0.08, "{unit_before} -> {unit_after}");
+    assert!(short_after < 0.6 * short_before, "{short_before} -> {short_after}");
+    assert!(unit_after > unit_before + 0.12, "{unit_before} -> {unit_after}");
+    assert!(slid > 0 && report.improve.boundary_moves >= slid, "{slid} {:?}", report.improve);
 }
