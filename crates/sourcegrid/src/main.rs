@@ -433,9 +433,9 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
             }
         }
         let volume_seconds = volume_seconds + bound.as_ref().map_or(0.0, |b| b.seconds);
-        if !vrep.merged.is_empty() || vrep.merged_on_edges > 0 {
-            // The adaptation merged boundary nodes along their faces: the surface grid is the
-            // final boundary, measured again.
+        if !vrep.merged.is_empty() || vrep.merged_on_edges > 0 || vrep.improve.boundary_moves > 0 {
+            // The adaptation merged boundary nodes along their faces or slid them in their
+            // planes: the surface grid is the final boundary, measured again.
             let mut faces = faces.clone();
             for f in faces.iter_mut() {
                 f.triangles = 0;

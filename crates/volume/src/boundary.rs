@@ -8,18 +8,20 @@
 //! A node may be merged into a neighbour along the boundary when it lies inside one model face:
 //! its boundary triangles are all on that face and close a disk around it, and the face is
 //! smooth there (the angles at the node sum to 360° within [`MAX_DEFECT`]: not a cone's apex).
-//! Nodes on the model's edges — shared with another face — never go, so the faces' loops keep
-//! their nodes. A merged node's neighbour keeps its place, on the surface. A node inside a
-//! face whose fan is planar may also slide in that plane ([`Boundary::slide_plane`]): on a
-//! plane face (a symmetry plane, a far-field box) every point of the plane near the node is
-//! on the face; nodes on curved faces do not move.
+//! A node on a model edge between two faces may go only along the edge, where the edge turns
+//! less than [`MAX_TURN`] at it; corners, apices, open edges and kinks stay, so the faces'
+//! loops keep their shape. A merged node's neighbour keeps its place, on the surface. A node
+//! inside a face whose fan is planar may also slide in that plane ([`Boundary::slide_plane`]):
+//! on a plane face (a symmetry plane, a far-field box) every point of the plane near the node
+//! is on the face; nodes on curved faces do not move.
 //!
 //! A merge of `gone` into `keep` is taken (on top of the tetrahedra's own tests) when `keep`–
-//! `gone` is a boundary edge of two triangles of the face, the boundary nodes joined to both
-//! are exactly those triangles' third nodes (the link condition on the boundary: with the
-//! tetrahedra's, it is Dey et al.'s condition on the grid closed by a vertex at infinity), no
-//! triangle it makes is already a boundary triangle, and each one it makes turns by less than
-//! [`MAX_TURN`] from the surface normals its nodes had before any merge.
+//! `gone` is a boundary edge of two triangles (of the face, or one on each face along a model
+//! edge, the new segment then within [`MAX_TURN`] of the two it replaces), the boundary nodes
+//! joined to both are exactly those triangles' third nodes (the link condition on the
+//! boundary: with the tetrahedra's, it is Dey et al.'s condition on the grid closed by a vertex
+//! at infinity), no triangle it makes is already a boundary triangle, and each one it makes
+//! turns by less than [`MAX_TURN`] from the surface normals its nodes had before any merge.
 
 use crate::predicates::P;
 use crate::vector::{cross, dot, norm, sub};
@@ -240,9 +242,23 @@ impl Boundary {
             if turn(&sub(&pg, &pk), &chord) >= MAX_TURN || turn(&chord, &sub(&po, &pg)) >= MAX_TURN {
                 return None;
             }
+            // And the edge still turns less than that at keep and at other where it is smooth
+            // (repeated merges must not coarsen a curved edge past the bound).
+            for (at, from_gone, p_at) in [(keep, true, pk), (other, false, po)] {
+                if self.kind[at as usize] != Kind::Curve {
+                    continue;
+                }
+                let Some(&beyond) = self.curve_neighbours(at).iter().find(|&&u| u != gone) else { continue };
+                let pb = points[beyond as usize];
+                // Along the edge: beyond → keep → other, or keep → other → beyond.
+                let (inward, outward) = if from_gone { (sub(&p_at, &pb), chord) } else { (chord, sub(&pb, &p_at)) };
+                if turn(&inward, &outward) >= MAX_TURN {
+                    return None;
+                }
+            }
         }
-        let third = |t: u32| *self.tris[t as usize].iter().find(|&&u| u != keep && u != gone).unwrap();
-        let mut opposite = [third(on_edge[0]), third(on_edge[1])];
+        let third = |t: u32| self.tris[t as usize].iter().copied().find(|&u| u != keep && u != gone);
+        let mut opposite = [third(on_edge[0])?, third(on_edge[1])?];
         opposite.sort_unstable();
         let nk = self.neighbours(keep);
         let common: Vec<u32> =

@@ -92,8 +92,8 @@ pub struct ImproveStats {
     /// Edges collapsed because they were short in a stretched metric (a free node merged into
     /// its neighbour, or both moved to the middle).
     pub edge_collapses: usize,
-    /// Of those, boundary edges: a boundary node inside a face merged into a neighbour on the
-    /// face ([`adapt_boundary`]).
+    /// Of those, boundary edges: a boundary node merged into a neighbour on its face, or along
+    /// its model edge ([`adapt_boundary`]).
     pub boundary_collapses: usize,
     /// Of the node moves, boundary nodes slid in their face's plane ([`adapt_boundary`]).
     pub boundary_moves: usize,
@@ -814,16 +814,17 @@ impl<'a> Grid<'a> {
         ball.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let now = ball.first().map_or(f64::INFINITY, |x| x.0);
         let worst_first: Vec<u32> = ball.into_iter().map(|x| x.1).collect();
-        // The worst quality of the ball when it beats `bound`, None as soon as one tetrahedron
-        // does not (a trial is only ever compared with the best so far).
-        // A boundary node's boundary edges must stay as near unit length as they were (the
-        // tetrahedra's shape does not see size; the boundary's spacing is what merges made).
+        // A boundary node's boundary edges must stay in the unit range, or no farther out than
+        // they were (the tetrahedra's shape does not see size; the boundary's spacing is what
+        // merges made).
         let along: Vec<u32> = match (&plane, &self.boundary) {
             (Some(_), Some(b)) => b.neighbours(v),
             _ => Vec::new(),
         };
         let misfit = |g: &Self| along.iter().map(|&u| g.metric_length(v, u).ln().abs()).fold(0.0, f64::max);
         let allowed = misfit(self).max(std::f64::consts::SQRT_2.ln());
+        // The worst quality of the ball when it beats `bound`, None as soon as one tetrahedron
+        // does not (a trial is only ever compared with the best so far).
         let beats = |g: &Self, bound: f64| {
             if misfit(g) > allowed {
                 return None;
