@@ -166,27 +166,29 @@ impl Boundary {
         self.kind.get(v as usize).is_some_and(|&k| k != Kind::Fixed)
     }
 
-    /// The unit normal of the plane node v may slide in: v is inside one face and its fan is
-    /// planar ([`PLANAR`]); none otherwise. A move within the plane keeps v on the model's
-    /// face while its fan's triangles keep their orientation, which the tetrahedra standing
-    /// on them check (a triangle turned over in the plane turns its tetrahedron inside out).
-    pub fn slide_plane(&self, points: &[P], v: u32) -> Option<P> {
+    /// The unit normal of the plane node v may slide in, with v's boundary neighbours: v is
+    /// inside one face and its fan is planar ([`PLANAR`]); none otherwise. A move within the
+    /// plane keeps v on the model's face while its fan's triangles keep their orientation,
+    /// which the tetrahedra standing on them check (a triangle turned over in the plane turns
+    /// its tetrahedron inside out).
+    pub fn slide_plane(&self, points: &[P], v: u32) -> Option<(P, Vec<u32>)> {
         if self.kind.get(v as usize) != Some(&Kind::Face) {
             return None;
         }
         let n = self.normal[v as usize].first()?.1;
         let pv = points[v as usize];
+        let around = self.neighbours(v);
         let (mut off, mut longest) = (0.0f64, 0.0f64);
-        for u in self.neighbours(v) {
+        for &u in &around {
             let e = sub(&points[u as usize], &pv);
             off = off.max(dot(&e, &n).abs());
             longest = longest.max(norm(&e));
         }
-        (longest > 0.0 && off <= PLANAR * longest).then_some(n)
+        (longest > 0.0 && off <= PLANAR * longest).then_some((n, around))
     }
 
     /// The boundary nodes joined to v, sorted.
-    pub fn neighbours(&self, v: u32) -> Vec<u32> {
+    fn neighbours(&self, v: u32) -> Vec<u32> {
         let mut n: Vec<u32> =
             self.fan[v as usize].iter().flat_map(|&t| self.tris[t as usize]).filter(|&u| u != v).collect();
         n.sort_unstable();

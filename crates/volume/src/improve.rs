@@ -799,11 +799,12 @@ impl<'a> Grid<'a> {
     /// there (steps along ±x, ±y, ±z, halved when none helps: the worst quality is not smooth,
     /// so no gradient).
     fn smooth(&mut self, v: u32) -> bool {
-        // A boundary node moves only within its face's plane, when it may ([`Boundary`]).
-        let plane = match (self.fixed[v as usize], &self.boundary) {
-            (false, _) => None,
+        // A boundary node moves only within its face's plane, when it may ([`Boundary`]);
+        // `along`: its boundary neighbours.
+        let (plane, along) = match (self.fixed[v as usize], &self.boundary) {
+            (false, _) => (None, Vec::new()),
             (true, Some(b)) if (v as usize) < b.nodes() => match b.slide_plane(self.points, v) {
-                Some(n) => Some(n),
+                Some((n, around)) => (Some(n), around),
                 None => return false,
             },
             (true, _) => return false,
@@ -817,10 +818,6 @@ impl<'a> Grid<'a> {
         // A boundary node's boundary edges must stay in the unit range, or no farther out than
         // they were (the tetrahedra's shape does not see size; the boundary's spacing is what
         // merges made).
-        let along: Vec<u32> = match (&plane, &self.boundary) {
-            (Some(_), Some(b)) => b.neighbours(v),
-            _ => Vec::new(),
-        };
         let misfit = |g: &Self| along.iter().map(|&u| g.metric_length(v, u).ln().abs()).fold(0.0, f64::max);
         let allowed = misfit(self).max(std::f64::consts::SQRT_2.ln());
         // The worst quality of the ball when it beats `bound`, None as soon as one tetrahedron
