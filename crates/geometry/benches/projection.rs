@@ -1,5 +1,5 @@
-//! Closest-point projection onto the ONERA M6 wing's B-spline faces (degree 5, from
-//! ../shared/geometry): random points within one root chord of the wing, each projected onto
+//! Closest-point projection onto the ONERA M6 wing's B-spline faces (degree 5, the
+//! file vendored in cad/): random points within one root chord of the wing, each projected onto
 //! every wing face — the query a surface source makes for every point of the field.
 //!
 //! Run: `cargo bench -p sourcegrid-geometry --bench projection`. Besides criterion's timing it
@@ -13,7 +13,7 @@ use geometry::nurbs::SurfaceProjector;
 use geometry::{Point3, Surface};
 
 fn wing_surfaces() -> Vec<Surface> {
-    let path = testdata::shared_geometry("onera-m6-sharp-te.igs");
+    let path = testdata::cad("onera-m6-sharp-te.igs");
     let m = geometry::iges::read_file(&path).unwrap().model;
     m.faces.iter().filter(|f| f.kind == "nurbs").map(|f| f.surface.clone()).collect()
 }

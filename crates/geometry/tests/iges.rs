@@ -1,4 +1,4 @@
-//! The IGES reader: the shared public files (counts, closed shells, areas against independent
+//! The IGES reader: the public files in cad/ (counts, closed shells, areas against independent
 //! values), files this project writes itself with known answers, and broken files.
 
 use std::f64::consts::PI;
@@ -10,10 +10,6 @@ use geometry::primitives::{cylinder_faces, sphere_faces, torus_faces, wing_faces
 use geometry::tolerance::Tolerances;
 use geometry::{Model, Point3, Tag};
 
-fn shared(name: &str) -> PathBuf {
-    testdata::shared_geometry(name)
-}
-
 fn areas(m: &Model) -> Vec<f64> {
     m.faces.iter().map(face_area).collect()
 }
@@ -24,7 +20,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn rational_sphere_is_one_closed_face_of_area_four_pi_r2() {
-    let imp = read_file(&shared("sphere-rational.igs")).unwrap();
+    let imp = read_file(&testdata::cad("sphere-rational.igs")).unwrap();
     let m = &imp.model;
     m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
     assert_eq!(m.faces.len(), 1);
@@ -48,30 +44,17 @@ fn rational_sphere_is_one_closed_face_of_area_four_pi_r2() {
     assert!(m.notes.iter().any(|n| n.contains("314")), "{:?}", m.notes);
 }
 
-/// Per-face areas from an independent computation: the gmsh Python module (Open CASCADE's own
-/// IGES reader and mass properties) — see `tests/independent/occ_areas.py`.
+/// Per-face areas from an independent computation, in order of size: Open CASCADE's own IGES
+/// reader and mass properties, stored in `cad/reference.json` by `cad/reference.py`.
 fn occ_areas(name: &str) -> Vec<f64> {
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/independent/occ_areas.py");
-    let out = std::process::Command::new("python3")
-        .arg(&script)
-        .arg(shared(name))
-        .output()
-        .expect("python3 runs (CI installs gmsh: see .ci/run)");
-    assert!(
-        out.status.success(),
-        "independent area script failed (is the gmsh module installed? pip install -r .ci/requirements.txt): {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8_lossy(&out.stdout);
-    let mut a: Vec<f64> =
-        text.lines().filter_map(|l| l.strip_prefix("area ")).map(|t| t.trim().parse().unwrap()).collect();
+    let mut a = testdata::reference(name).faces;
     a.sort_by(f64::total_cmp);
     a
 }
 
 #[test]
 fn bounded_surface_cube_sews_into_a_closed_box() {
-    let imp = read_file(&shared("cube-bounded-surfaces.igs")).unwrap();
+    let imp = read_file(&testdata::cad("cube-bounded-surfaces.igs")).unwrap();
     let m = &imp.model;
     m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
     assert_eq!((m.faces.len(), m.edges.len(), m.vertices.len()), (6, 12, 8));
@@ -88,7 +71,7 @@ fn bounded_surface_cube_sews_into_a_closed_box() {
 
 #[test]
 fn onera_m6_wing_symmetry_plane_and_far_field_form_one_closed_domain() {
-    let imp = read_file(&shared("onera-m6-sharp-te.igs")).unwrap();
+    let imp = read_file(&testdata::cad("onera-m6-sharp-te.igs")).unwrap();
     let m = &imp.model;
     m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
     assert_eq!(m.faces.len(), 12);
@@ -157,7 +140,7 @@ fn onera_m6_wing_symmetry_plane_and_far_field_form_one_closed_domain() {
     // model-space trimming curves bound slightly different areas (measured by reading the file a
     // second time with every pcurve recomputed by projection; up to 4e-6 on the tip faces).
     let again = geometry::iges::read_file_with(
-        &shared("onera-m6-sharp-te.igs"),
+        &testdata::cad("onera-m6-sharp-te.igs"),
         geometry::iges::ReadOptions { reproject_trims: true },
     )
     .unwrap()
@@ -384,7 +367,7 @@ fn mutated_files_never_panic() {
     // of real files replaced, deleted or duplicated must give a model or an error, never a panic.
     use proptest::prelude::*;
     use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-    let sphere = std::fs::read_to_string(shared("sphere-rational.igs")).unwrap();
+    let sphere = std::fs::read_to_string(testdata::cad("sphere-rational.igs")).unwrap();
     let cyl = analytic_cylinder();
     let mut runner = TestRunner::new_with_rng(
         Config { cases: 2000, ..Config::default() },

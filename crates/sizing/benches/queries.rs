@@ -3,7 +3,7 @@
 //! * `analytic/N`: N isotropic analytic sources (points, lines, spheres, cylinders, cones at
 //!   random in a 20³ box) queried at random points — one core; `analytic-parallel/N` answers a
 //!   block of 2¹⁶ points with rayon on all cores.
-//! * `surface/MODE`: curvature-based surface sources on the ONERA M6 wing of ../shared/geometry,
+//! * `surface/MODE`: curvature-based surface sources on the ONERA M6 wing of cad/,
 //!   its two main faces split into 4 × 3 patches each (32 sources), queried at random points
 //!   within three root chords, with boxes `direct`, `paper` and `footpoint`.
 //!
@@ -89,7 +89,7 @@ fn analytic(c: &mut Criterion) {
 }
 
 fn m6_sources() -> Vec<Source> {
-    let path = testdata::shared_geometry("onera-m6-sharp-te.igs");
+    let path = testdata::cad("onera-m6-sharp-te.igs");
     let m = geometry::iges::read_file(&path).unwrap().model;
     let bounds = Bounds { min: 1e-3, max: 0.2 };
     let opts = SurfaceOptions::default();

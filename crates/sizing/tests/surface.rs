@@ -2,8 +2,6 @@
 //! other options, trimmed faces, and the bounding boxes against direct queries on the shared
 //! ONERA M6 wing and a torus.
 
-use std::path::PathBuf;
-
 use geometry::brep::{sew, RawFace};
 use geometry::primitives::{cone_faces, sphere_faces, torus_faces};
 use geometry::tolerance::Tolerances;
@@ -13,10 +11,6 @@ use sizing::{BoxMode, Direction, SizingField, SizingParams, Source, Stretch, Sur
 fn model(faces: Vec<RawFace>) -> Model {
     let size = RawFace::extent(&faces).diagonal();
     sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new())
-}
-
-fn shared(name: &str) -> PathBuf {
-    testdata::shared_geometry(name)
 }
 
 /// A deterministic pseudo-random sequence in [0, 1).
@@ -261,7 +255,7 @@ fn curvature_sources(m: &Model, faces: impl Iterator<Item = usize>, min: f64, ma
 
 #[test]
 fn footpoint_boxes_agree_with_direct_queries_on_the_onera_m6_wing() {
-    let import = geometry::iges::read_file(&shared("onera-m6-sharp-te.igs")).unwrap();
+    let import = geometry::iges::read_file(&testdata::cad("onera-m6-sharp-te.igs")).unwrap();
     let m = import.model;
     // The wing's faces (not the far-field sphere and symmetry plane, which enclose everything).
     let wing: Vec<usize> = (0..m.faces.len()).filter(|&i| m.faces[i].surface.bbox().diagonal() < 10.0).collect();

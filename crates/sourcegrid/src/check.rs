@@ -25,7 +25,17 @@ pub fn run(grid_path: &Path, case: Option<&Path>) -> Result<(), Failure> {
     let turned = grid.orient_boundary_by_tets();
     let all_tags: Vec<u32> = (0..grid.surface.tags.len() as u32).collect();
     let shells = if grid.surface.triangles.is_empty() { Vec::new() } else { vec![all_tags] };
-    let s = report::surface_measures(&grid.surface, &shells, field.as_ref());
+    let s = if grid.quads.is_empty() {
+        report::surface_measures(&grid.surface, &shells, field.as_ref())
+    } else {
+        // The boundary is the triangles and the layers' quadrilaterals: closed as the two
+        // together (the quadrilaterals split), measured as the triangles alone.
+        let mut s = report::surface_measures(&grid.surface, &[], field.as_ref());
+        let defects = mesh::check::closed_shells(&grid.decomposed().surface, &shells);
+        s.valid &= defects.is_empty();
+        s.defects = defects.iter().take(20).map(|d| d.to_string()).collect();
+        s
+    };
     let mut quality = s.quality;
     let mut defects = s.defects;
     let mut valid = s.valid;

@@ -261,11 +261,9 @@ fn the_watchdog_clock_is_cpu_time() {
 fn fuzz_iges_reader() {
     let mut seeds: Vec<Vec<u8>> =
         files(&root().join("crates/geometry/tests/data"), "igs").iter().map(|p| std::fs::read(p).unwrap()).collect();
-    // The shared files when present (small ones: the M6 is slow to re-read in a debug build).
+    // The small public files (the M6 is slow to re-read in a debug build).
     for name in ["sphere-rational.igs", "cube-bounded-surfaces.igs"] {
-        if let Ok(b) = std::fs::read(root().join("../shared/geometry").join(name)) {
-            seeds.push(b);
-        }
+        seeds.push(std::fs::read(root().join("cad").join(name)).unwrap());
     }
     fuzz("iges", &seeds, &|b| {
         let _ = geometry::iges::read(&String::from_utf8_lossy(b));

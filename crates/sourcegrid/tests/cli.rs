@@ -13,10 +13,6 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn shared(name: &str) -> PathBuf {
-    testdata::shared_geometry(name)
-}
-
 fn inspect(path: &Path) -> serde_json::Value {
     let out = bin().arg("inspect").arg(path).output().unwrap();
     assert!(out.status.success(), "inspect {} failed: {}", path.display(), String::from_utf8_lossy(&out.stderr));
@@ -28,7 +24,7 @@ fn inspect_reports_the_shared_iges_files() {
     for (name, faces, closed_shells) in
         [("sphere-rational.igs", 1, 1), ("cube-bounded-surfaces.igs", 6, 1), ("onera-m6-sharp-te.igs", 12, 1)]
     {
-        let v = inspect(&shared(name));
+        let v = inspect(&testdata::cad(name));
         assert_eq!(v["faces"].as_array().unwrap().len(), faces, "{name}");
         let shells = v["shells"].as_array().unwrap();
         assert_eq!(shells.iter().filter(|s| s["closed"] == true).count(), closed_shells, "{name}");
@@ -41,7 +37,7 @@ fn inspect_reports_the_shared_iges_files() {
         }
         assert!(v["edges"].as_u64().unwrap() > 0);
     }
-    let v = inspect(&shared("sphere-rational.igs"));
+    let v = inspect(&testdata::cad("sphere-rational.igs"));
     assert!((v["area"].as_f64().unwrap() - 4.0 * std::f64::consts::PI).abs() < 1e-9);
 }
 
@@ -186,7 +182,7 @@ fn bad_case_files_name_the_line_and_the_key() {
 #[test]
 fn bad_iges_files_are_refused_naming_the_line() {
     let dir = testdata::Scratch::new("bad-iges");
-    let good = std::fs::read_to_string(shared("sphere-rational.igs")).unwrap();
+    let good = std::fs::read_to_string(testdata::cad("sphere-rational.igs")).unwrap();
     let lines: Vec<&str> = good.lines().collect();
     let truncated = dir.join("truncated.igs");
     std::fs::write(&truncated, lines[..lines.len() / 2].join("\n")).unwrap();

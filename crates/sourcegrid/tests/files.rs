@@ -55,10 +55,20 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
     for e in std::fs::read_dir(&out).unwrap() {
         assert!(!e.unwrap().file_name().to_string_lossy().ends_with(".part"));
     }
+    // Every format read back by `check` (always) and by meshio, gmsh and a struct reader of our
+    // own (the independent checks, when switched on).
     let reference = independent("read_grid.py", &out.join("ball.lb8.ugrid"));
-    let sum = reference["coordinate_sum"].clone();
     for name in ["ball.ugrid", "ball.b8.ugrid", "ball.lb8.ugrid", "ball.vtu", "ball.msh", "ball_v2.msh", "ball.su2"] {
-        let m = independent("read_grid.py", &out.join(name));
+        let c = check(&out.join(name), None);
+        assert_eq!(c["valid"], true, "{name}: {}", c["defects"]);
+        assert_eq!((&c["nodes"], &c["triangles"], &c["tetrahedra"]), (nodes, tris, tets), "{name}");
+        assert_eq!(c["boundary_triangles_turned"], 0, "{name}: sourcegrid's triangles face out already");
+        if name != "ball.vtu" {
+            let names: Vec<&str> = c["tags"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+            assert_eq!(names, ["sphere", "farfield"], "{name}");
+        }
+        let (Some(m), Some(reference)) = (independent("read_grid.py", &out.join(name)), &reference) else { continue };
+        let sum = &reference["coordinate_sum"];
         assert_eq!(&m["points"], nodes, "{name}");
         assert_eq!(&m["cells"]["triangle"], tris, "{name}");
         assert_eq!(&m["cells"]["tetra"], tets, "{name}");
@@ -72,26 +82,19 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
         // group is 3, VTU's tetrahedra carry 0).
         let t: Vec<i64> = m["tags"].as_array().unwrap().iter().map(|t| t.as_i64().unwrap()).collect();
         assert!(t.contains(&1) && t.contains(&2) && t.iter().all(|&x| (0..=3).contains(&x)), "{name}: {t:?}");
-        let c = check(&out.join(name), None);
-        assert_eq!(c["valid"], true, "{name}: {}", c["defects"]);
-        assert_eq!((&c["nodes"], &c["triangles"], &c["tetrahedra"]), (nodes, tris, tets), "{name}");
-        assert_eq!(c["boundary_triangles_turned"], 0, "{name}: sourcegrid's triangles face out already");
-        if name != "ball.vtu" {
-            let names: Vec<&str> = c["tags"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
-            assert_eq!(names, ["sphere", "farfield"], "{name}");
-        }
     }
     // The surface alone as STL.
-    let m = independent("read_grid.py", &out.join("ball.stl"));
-    assert_eq!(&m["cells"]["triangle"], tris);
     let c = check(&out.join("ball.stl"), None);
     assert_eq!(
         (c["valid"].clone(), &c["triangles"], c["tetrahedra"].clone()),
         (Value::Bool(true), tris, Value::from(0))
     );
+    if let Some(m) = independent("read_grid.py", &out.join("ball.stl")) {
+        assert_eq!(&m["cells"]["triangle"], tris);
+    }
     // Gmsh itself reads both .msh versions with the physical groups named after the tags.
     for name in ["ball.msh", "ball_v2.msh"] {
-        let g = independent("read_gmsh.py", &out.join(name));
+        let Some(g) = independent("read_gmsh.py", &out.join(name)) else { continue };
         assert_eq!(&g["nodes"], nodes, "{name}");
         assert_eq!(&g["elements"]["2"]["2"], tris, "{name}: triangles");
         assert_eq!(&g["elements"]["3"]["4"], tets, "{name}: tetrahedra");
@@ -99,20 +102,24 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
     }
     // VGRID's set (in vgrid/, since the UGRID .mapbc has the same name), by struct.
     let cogsg = out.join("vgrid/ball.cogsg");
-    let v = independent("read_cogsg.py", &cogsg);
-    let h = v["header"].as_array().unwrap();
-    assert_eq!((&h[1], &h[2], &h[4], &h[5]), (tets, nodes, &Value::from(0), &Value::from(0)));
-    assert_eq!(&v["triangles"], tris);
-    assert_eq!(v["boundary_nodes_first"], true);
-    assert!(v["min_volume"].as_f64().unwrap() > 0.0);
-    for k in 0..3 {
-        assert!(close(&v["coordinate_sum"][k], &sum[k], 1e-12));
-    }
-    let box_minus_ball = 512.0 - 4.0 / 3.0 * std::f64::consts::PI;
-    let vol = v["volume"].as_f64().unwrap();
-    assert!(vol > box_minus_ball && vol < 512.0 - 0.9 * 4.0 / 3.0 * std::f64::consts::PI, "{vol}");
     let c = check(&cogsg, None);
     assert_eq!(c["valid"], true, "{}", c["defects"]);
+    assert_eq!((&c["nodes"], &c["tetrahedra"]), (nodes, tets));
+    let (ball, vol) = (4.0 / 3.0 * std::f64::consts::PI, c["volume"].as_f64().unwrap());
+    assert!(vol > 512.0 - ball && vol < 512.0 - 0.9 * ball, "{vol}");
+    if let (Some(v), Some(reference)) = (independent("read_cogsg.py", &cogsg), &reference) {
+        let h = v["header"].as_array().unwrap();
+        assert_eq!((&h[1], &h[2], &h[4], &h[5]), (tets, nodes, &Value::from(0), &Value::from(0)));
+        assert_eq!(&v["triangles"], tris);
+        assert_eq!(v["boundary_nodes_first"], true);
+        assert!(v["min_volume"].as_f64().unwrap() > 0.0);
+        for k in 0..3 {
+            assert!(close(&v["coordinate_sum"][k], &reference["coordinate_sum"][k], 1e-12));
+        }
+        let box_minus_ball = 512.0 - 4.0 / 3.0 * std::f64::consts::PI;
+        let vol = v["volume"].as_f64().unwrap();
+        assert!(vol > box_minus_ball && vol < 512.0 - 0.9 * 4.0 / 3.0 * std::f64::consts::PI, "{vol}");
+    }
     // Pictures of grid files: a cut through the tetrahedra of a .msh, the boundary of a .su2.
     for (file, cut) in [("ball.msh", Some("z=0.1")), ("ball.su2", None)] {
         let png = dir.join(format!("{file}.png"));
@@ -136,8 +143,11 @@ fn check_measures_a_grid_from_gmsh_against_a_case() {
     let dir = testdata::Scratch::new("peer");
     let grid = dir.join("peer.msh");
     let binary = dir.join("peer-binary.msh");
-    python("make_gmsh_grid.py", &[grid.as_os_str(), "0.4".as_ref(), binary.as_os_str()]);
-    let g = independent("read_gmsh.py", &grid);
+    // The grid comes from Gmsh itself, so this test needs the independent checks.
+    if python("make_gmsh_grid.py", &[grid.as_os_str(), "0.4".as_ref(), binary.as_os_str()]).is_none() {
+        return;
+    }
+    let g = independent("read_gmsh.py", &grid).unwrap();
     let case: PathBuf = root().join("examples/sphere-in-box.toml");
     let c = check(&grid, Some(&case));
     // The same grid written by Gmsh in binary (`-bin`): the same counts; the same volume and

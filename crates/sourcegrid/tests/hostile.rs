@@ -1,14 +1,14 @@
 //! Broken and hostile inputs through the binary (issue #8): every one is answered with exit
 //! status 2 and a message naming the file (and the line, where the file has lines), quickly and
-//! in little memory — measured by `tests/independent/measure.py` from the kernel's rusage of
-//! that run alone. The bounds are the issue's: a second (of CPU time, which a loaded machine
+//! in little memory — measured from the kernel's resource usage of that run alone
+//! (`common::measured`). The bounds are the issue's: a second (of CPU time, which a loaded machine
 //! does not stretch; the wall clock gets a generous 5 s) and 200 MB.
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use common::{bin, python, root};
+use common::{bin, measured, root};
 use geometry::iges::{IgesWriter, Value};
 
 /// Peak memory allowed per broken input (MB).
@@ -26,11 +26,10 @@ struct Run {
 
 /// Run `sourcegrid ARGS` measured; check status 2, time and memory; return the message.
 fn refused(args: &[&std::ffi::OsStr], file: &Path, line: Option<usize>) -> Run {
-    let exe = PathBuf::from(env!("CARGO_BIN_EXE_sourcegrid"));
-    let mut all = vec![exe.as_os_str()];
-    all.extend_from_slice(args);
-    let v: serde_json::Value = serde_json::from_slice(&python("measure.py", &all)).unwrap();
-    let r = Run { status: v["status"].as_i64().unwrap(), stderr: v["stderr"].as_str().unwrap().to_string() };
+    let mut cmd = bin();
+    cmd.args(args);
+    let m = measured(cmd);
+    let r = Run { status: m.status as i64, stderr: m.stderr };
     let name = file.display().to_string();
     assert_eq!(r.status, 2, "{name}: {}", r.stderr);
     let want = match line {
@@ -39,8 +38,7 @@ fn refused(args: &[&std::ffi::OsStr], file: &Path, line: Option<usize>) -> Run {
     };
     assert!(r.stderr.contains(&want), "{name}: the message must name {want}: {}", r.stderr);
     assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
-    let (s, mb) = (v["seconds"].as_f64().unwrap(), v["max_rss_mb"].as_f64().unwrap());
-    let cpu = v["cpu_seconds"].as_f64().unwrap();
+    let (s, mb, cpu) = (m.seconds, m.max_rss_mb, m.cpu_seconds);
     if std::env::var_os("SOURCEGRID_SHOW_COST").is_some() {
         eprintln!("{name}: {cpu:.3} s CPU, {s:.3} s, {mb:.0} MB");
     }
@@ -190,7 +188,7 @@ fn hostile_iges_files() {
     w.add(144, 0, 0, vec![plane.into(), 1.into(), 0.into(), on.into()]);
     files.push(("cycle.igs", w.finish(), "contains itself"));
     // The shared sphere, truncated.
-    let sphere = std::fs::read_to_string(testdata::shared_geometry("sphere-rational.igs")).unwrap();
+    let sphere = std::fs::read_to_string(testdata::cad("sphere-rational.igs")).unwrap();
     files.push(("truncated.igs", sphere[..sphere.len() / 2].to_string(), "error"));
     for (name, text, want) in files {
         let p = dir.join(name);

@@ -1,7 +1,8 @@
-//! `sourcegrid mesh` with `[layers]`: viscous layers grown from walls, read back by the
-//! independent readers (meshio + numpy, installed by `.ci/run`): every cell positive at all its
-//! corners, the faces with one cell exactly the boundary triangles and quadrilaterals, the
-//! volume of the domain, and the layer columns following δ₁·gᵏ⁻¹ (`measure_layers.py`).
+//! `sourcegrid mesh` with `[layers]`: viscous layers grown from walls, read back by `check` and,
+//! when the independent checks run, by meshio + numpy (`common`'s switch): every cell positive at
+//! all its corners, the faces with one cell exactly the boundary triangles and quadrilaterals,
+//! the volume of the domain, and the layer columns following δ₁·gᵏ⁻¹ (measured here on the
+//! files, and by `measure_layers.py`).
 
 mod common;
 
@@ -22,34 +23,23 @@ fn mesh(name: &str, text: &str) -> (testdata::Scratch, Value) {
     (dir, report)
 }
 
-/// The files read back (UGRID, VTU, and SU2 and Gmsh 4.1 when written): counts as reported, all cells positive, boundary = surface grid turned
-/// out of the domain; the volume.
+/// The files read back (UGRID, VTU, and SU2 and Gmsh 4.1 when written), by `check` and the
+/// independent reader; the volume.
 fn read_back(dir: &std::path::Path, name: &str, report: &Value) -> f64 {
     let mut volume = 0.0;
     for ext in ["ugrid", "vtu", "su2", "msh"] {
-        let file = format!("{name}.{ext}");
-        if ext != "ugrid" && ext != "vtu" && !dir.join(&file).exists() {
+        let file = dir.join(format!("{name}.{ext}"));
+        if ext != "ugrid" && ext != "vtu" && !file.exists() {
             continue;
         }
-        let m = common::independent("check_volume.py", &dir.join(&file));
-        for key in ["tetrahedra", "prisms", "pyramids", "triangles", "quadrilaterals"] {
-            assert_eq!(m[key], report[key], "{file} {key}: {m}");
-        }
-        assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{file}: {m}");
-        assert_eq!(m["boundary_is_surface"], true, "{file}: {m}");
-        assert_eq!(m["faces_used_more_than_twice"], 0, "{file}: {m}");
-        let faces = report["triangles"].as_u64().unwrap() + report["quadrilaterals"].as_u64().unwrap();
-        assert_eq!(m["outward_faces"], faces, "{file}: {m}");
-        volume = m["volume"].as_f64().unwrap();
+        volume = common::read_back(&file, report)["volume"].as_f64().unwrap();
     }
     volume
 }
 
-/// The columns of the VTU (double precision): count, fewest and most segments, worst error.
+/// The layer columns of `name.vtu` (see `common::columns`).
 fn columns(dir: &std::path::Path, name: &str, first: &str, growth: &str) -> Value {
-    let vtu = dir.join(format!("{name}.vtu"));
-    serde_json::from_slice(&common::python("measure_layers.py", &[vtu.as_os_str(), first.as_ref(), growth.as_ref()]))
-        .unwrap()
+    common::columns(&dir.join(format!("{name}.vtu")), first, growth)
 }
 
 const BALL_IN_BOX: &str = "[geometry]
@@ -117,7 +107,12 @@ fn binary_vtu_from_another_writer_is_checked_alike() {
     let ours = check(&dir.join("ballbin.vtu"));
     for mode in ["zlib", "raw", "raw64"] {
         let file = dir.join(format!("ballbin-{mode}.vtu"));
-        common::python("rewrite_vtu.py", &[dir.join("ballbin.vtu").as_os_str(), file.as_os_str(), mode.as_ref()]);
+        // meshio writes the files, so this part needs the independent checks.
+        if common::python("rewrite_vtu.py", &[dir.join("ballbin.vtu").as_os_str(), file.as_os_str(), mode.as_ref()])
+            .is_none()
+        {
+            return;
+        }
         let theirs = check(&file);
         assert_eq!(theirs["valid"], true, "{mode}: {theirs}");
         for key in ["nodes", "tetrahedra", "prisms", "pyramids", "triangles"] {
@@ -147,8 +142,9 @@ fn sphere_layers_as_tetrahedra() {
         viscous + report["layers"]["inviscid_tetrahedra"].as_u64().unwrap()
     );
     read_back(&dir, "balltet", &report);
-    let m = common::independent("read_grid.py", &dir.join("balltet.su2"));
-    assert_eq!(m["cells"]["tetra"], report["tetrahedra"], "{m}");
+    if let Some(m) = common::independent("read_grid.py", &dir.join("balltet.su2")) {
+        assert_eq!(m["cells"]["tetra"], report["tetrahedra"], "{m}");
+    }
 }
 
 #[test]
@@ -314,9 +310,7 @@ fn half_model_case(name: &str, body: Vec<geometry::brep::RawFace>, base: geometr
     let sides = grid.quad_tag_of.iter().filter(|&&t| t as usize == sym).count();
     assert_eq!(sides, grid.quads.len(), "layer sides off the plane");
     // Gmsh itself reads the .msh: its counts, and its scaled Jacobian positive on every cell.
-    let g: Value =
-        serde_json::from_slice(&common::python("read_gmsh.py", &[dir.join(format!("{name}.msh")).as_os_str()]))
-            .unwrap();
+    let Some(g) = common::independent("read_gmsh.py", &dir.join(format!("{name}.msh"))) else { return };
     assert_eq!(g["elements"]["3"]["6"], report["prisms"], "{g}");
     assert_eq!(g["elements"]["2"]["3"], report["quadrilaterals"], "{g}");
     for (ty, sj) in g["min_scaled_jacobian"].as_object().unwrap() {

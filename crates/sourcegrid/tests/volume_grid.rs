@@ -1,7 +1,7 @@
 //! `sourcegrid mesh` as a user meets it, with the volume grid: the `.ugrid` and `.vtu` files
-//! read back by an independent reader (meshio + numpy, installed by `.ci/run`): counts as the
-//! report says, every tetrahedron positive, the faces with one tetrahedron exactly the boundary
-//! triangles (turned out of the domain), the volume that of the box minus the ball.
+//! read back by `check` and, when the independent checks run, by meshio + numpy (see `common`):
+//! counts as the report says, every tetrahedron positive, the faces with one tetrahedron exactly
+//! the boundary triangles (turned out of the domain), the volume that of the domain.
 
 mod common;
 
@@ -36,18 +36,14 @@ fn mesh_example_in(scratch: &str, name: &str, edits: &[(&str, &str)]) -> (testda
     (out_dir, report)
 }
 
-/// meshio's reading of `file`: the report's tetrahedra, every one positive, the boundary the
-/// surface grid; returns the measures.
+/// `file` read back by `check` and the independent reader (see `common::read_back`); `check`'s
+/// measures.
 fn read_back(file: &std::path::Path, report: &serde_json::Value) -> serde_json::Value {
-    let m = common::independent("check_volume.py", file);
-    assert_eq!(m["tetrahedra"], report["tetrahedra"], "{}: {m}", file.display());
-    assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{}: {m}", file.display());
-    assert_eq!(m["boundary_is_surface"], true, "{}: {m}", file.display());
-    m
+    common::read_back(file, report)
 }
 
 #[test]
-fn volume_files_read_back_by_meshio() {
+fn volume_files_read_back_by_check_and_meshio() {
     let out_dir = testdata::Scratch::new("volume");
     // The sphere-in-box example, coarser (Δs₀ 0.2 on the sphere, Γ 0.3) to keep the test short.
     let case_text = std::fs::read_to_string(root().join("examples/sphere-in-box.toml"))
@@ -71,14 +67,7 @@ fn volume_files_read_back_by_meshio() {
     assert!(tets > 5000, "{tets}");
     let exact = 512.0 - 4.0 / 3.0 * std::f64::consts::PI;
     for file in ["sphere.ugrid", "sphere.vtu"] {
-        let m = common::independent("check_volume.py", &out_dir.join(file));
-        assert_eq!(m["points"], report["nodes"], "{file}: {m}");
-        assert_eq!(m["tetrahedra"], report["tetrahedra"], "{file}: {m}");
-        assert_eq!(m["triangles"], report["triangles"], "{file}: {m}");
-        assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{file}: {m}");
-        assert_eq!(m["boundary_is_surface"], true, "{file}: {m}");
-        assert_eq!(m["faces_used_more_than_twice"], 0, "{file}: {m}");
-        assert_eq!(m["outward_faces"], report["triangles"], "{file}: {m}");
+        let m = read_back(&out_dir.join(file), &report);
         // Box minus the ball, to the chordal error of the sphere's triangles (h ≤ 0.2√2).
         let v = m["volume"].as_f64().unwrap();
         assert!(v > exact && v - exact < 0.04 * 4.0 * std::f64::consts::PI, "{file}: {v} vs {exact}");
@@ -103,13 +92,13 @@ fn volume_files_read_back_by_meshio() {
 
 #[test]
 fn onera_m6_in_its_far_field() {
-    // The shared ONERA M6 IGES (wing, symmetry plane, far-field half sphere of radius 100) with
+    // The public ONERA M6 IGES (wing, symmetry plane, far-field half sphere of radius 100) with
     // the example's tags and sources, coarser (θ = 20°, Γ = 0.3) to keep the test short.
     let out_dir = testdata::Scratch::new("m6");
-    let iges = testdata::shared_geometry("onera-m6-sharp-te.igs");
+    let iges = testdata::cad("onera-m6-sharp-te.igs");
     let case_text = std::fs::read_to_string(root().join("examples/onera-m6.toml"))
         .unwrap()
-        .replace("\"../../shared/geometry/onera-m6-sharp-te.igs\"", &format!("{:?}", iges.display().to_string()))
+        .replace("\"../cad/onera-m6-sharp-te.igs\"", &format!("{:?}", iges.display().to_string()))
         .replace("growth = 0.15", "growth = 0.3")
         .replace("curvature_angle = 10.0", "curvature_angle = 20.0");
     assert!(case_text.contains(&iges.display().to_string()), "the example's geometry line changed");
@@ -129,24 +118,15 @@ fn onera_m6_in_its_far_field() {
     // both files are read back, the layer columns measured from the double-precision VTU
     // (meshio reads ASCII UGRID coordinates as float32, too coarse for 1e-5 heights).
     for file in ["m6.ugrid", "m6.vtu"] {
-        let m = common::independent("check_volume.py", &out_dir.join(file));
-        for key in ["tetrahedra", "prisms", "pyramids", "triangles", "quadrilaterals"] {
-            assert_eq!(m[key], report[key], "{file} {key}: {m}");
-        }
-        assert!(m["min_volume6"].as_f64().unwrap() > 0.0, "{file}: {m}");
-        assert_eq!(m["boundary_is_surface"], true, "{file}: {m}");
-        let faces = report["triangles"].as_u64().unwrap() + report["quadrilaterals"].as_u64().unwrap();
-        assert_eq!(m["outward_faces"], faces, "{file}: {m}");
+        read_back(&out_dir.join(file), &report);
     }
     let wall_nodes = report["layers"]["wall_nodes"].as_u64().unwrap();
     assert!(report["prisms"].as_u64().unwrap() > 20 * 2 * wall_nodes, "{}", report["layers"]);
-    let columns =
-        common::python("measure_layers.py", &[out_dir.join("m6.vtu").as_os_str(), "1e-5".as_ref(), "1.2".as_ref()]);
-    let columns: serde_json::Value = serde_json::from_slice(&columns).unwrap();
+    let columns = common::columns(&out_dir.join("m6.vtu"), "1e-5", "1.2");
     assert_eq!(columns["max_segments"], 30, "{columns}");
     assert!(columns["columns"].as_u64().unwrap() + 10 > wall_nodes, "{columns} of {wall_nodes} wall nodes");
     assert!(columns["max_relative_error"].as_f64().unwrap() < 0.01, "{columns}");
-    let m = common::independent("check_volume.py", &out_dir.join("m6.vtu"));
+    let m = read_back(&out_dir.join("m6.vtu"), &report);
     // Half a ball of radius 100 (the wing's own volume is below 0.1): the inscribed far field
     // loses at most h²/4r per unit area, h ≤ √2·20.
     let v = m["volume"].as_f64().unwrap();
@@ -206,7 +186,6 @@ fn capsule_with_its_wake() {
     let exact = 16.0 * 8.0 * 8.0 - body;
     for file in ["capsule.ugrid", "capsule.vtu"] {
         let m = read_back(&out_dir.join(file), &report);
-        assert_eq!(m["outward_faces"], report["triangles"], "{file}: {m}");
         // The body's inscribed polyhedron: the domain is larger than exact by at most a few
         // percent of the body (chordal error at θ = 25°: (1 − cos 12.5°) ≈ 2.4 % of each radius).
         let v = m["volume"].as_f64().unwrap();

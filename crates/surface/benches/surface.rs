@@ -26,7 +26,7 @@ fn wing() -> Model {
 }
 
 fn m6() -> Model {
-    let path = testdata::shared_geometry("onera-m6-sharp-te.igs");
+    let path = testdata::cad("onera-m6-sharp-te.igs");
     geometry::iges::read_file(&path).unwrap().model
 }
 

@@ -11,7 +11,7 @@
 //! rather than in (u, v): poles, seams and stretched parameterisations then need no special
 //! case — new points are placed in the tangent plane and projected on the surface, and a seam
 //! is just a pair of opposite boundary edges that cancel (Netgen's surface meshing works this
-//! way; see ../shared/notes/advancing-front.md).
+//! way).
 #![warn(missing_docs)]
 
 pub mod edges;

@@ -20,7 +20,7 @@ fn model(faces: Vec<RawFace>) -> Model {
 }
 
 fn shared(name: &str) -> PathBuf {
-    testdata::shared_geometry(name)
+    testdata::cad(name)
 }
 
 /// Curvature-based surface sources on `faces`, with the given bounds and growth.

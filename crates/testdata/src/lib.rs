@@ -1,22 +1,47 @@
-//! Where the tests and benchmarks find the shared public IGES files (`../shared/geometry` beside
-//! the project, or `$SOURCEGRID_SHARED/geometry`). A dev-dependency only: nothing ships with it.
+//! What the tests and benchmarks share: the public CAD files vendored in the repository's
+//! `cad/` folder (with their provenance in `cad/README.md`), their independent reference values
+//! (`cad/reference.json`), and scratch folders. A dev-dependency only: nothing ships with it.
 #![warn(missing_docs)]
 
 use std::path::PathBuf;
 
-/// The path of `name` in the shared geometry folder. Panics with a message saying the file is
-/// absent (and how to point at another copy): tests must not pass without the files they check.
-pub fn shared_geometry(name: &str) -> PathBuf {
-    let root = std::env::var_os("SOURCEGRID_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let p = root.join("geometry").join(name);
-    assert!(
-        p.is_file(),
-        "{} is absent: the tests and benchmarks read the public IGES files in ../shared/geometry beside the project (set SOURCEGRID_SHARED to their parent folder)",
-        p.display()
-    );
+/// The repository's root folder.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The path of the vendored public CAD file `name` in `cad/`. Panics naming the file when it is
+/// absent: tests must not pass without the files they check.
+pub fn cad(name: &str) -> PathBuf {
+    let p = root().join("cad").join(name);
+    assert!(p.is_file(), "{} is absent: the tests read the public CAD files vendored in cad/", p.display());
     p
+}
+
+/// Open CASCADE's figures for one vendored CAD file (`cad/reference.json`, written by
+/// `cad/reference.py` through the gmsh module): the independent values the readers are checked
+/// against, kept in the repository so that the tests need no Python.
+#[derive(Clone, Debug)]
+pub struct Reference {
+    /// Face areas in Open CASCADE's face order.
+    pub faces: Vec<f64>,
+    /// Their sum.
+    pub area: f64,
+    /// The volume of each solid Open CASCADE finds (none for a bag of faces).
+    pub solid_volumes: Vec<f64>,
+}
+
+/// The reference values of `cad/<name>`. Panics when the file has none.
+pub fn reference(name: &str) -> Reference {
+    let path = root().join("cad/reference.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let all: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let v = &all["files"][name];
+    assert!(v.is_object(), "{} has no entry for {name}: run python3 cad/reference.py", path.display());
+    let numbers = |key: &str| -> Vec<f64> {
+        v[key].as_array().unwrap_or_else(|| panic!("{name}: no {key}")).iter().map(|x| x.as_f64().unwrap()).collect()
+    };
+    Reference { faces: numbers("faces"), area: v["area"].as_f64().unwrap(), solid_volumes: numbers("solid_volumes") }
 }
 
 /// A test's scratch folder, `sourcegrid-{label}-{process id}` in the system's temporary folder:

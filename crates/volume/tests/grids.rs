@@ -152,7 +152,7 @@ fn torus_and_sphere_in_a_box() {
 #[test]
 fn inside_the_shared_iges_sphere_and_cube() {
     for name in ["sphere-rational.igs", "cube-bounded-surfaces.igs"] {
-        let m = geometry::iges::read_file(&testdata::shared_geometry(name)).unwrap().model;
+        let m = geometry::iges::read_file(&testdata::cad(name)).unwrap().model;
         let b = m.bbox();
         let (size, extent) = (b.diagonal(), b.max - b.min);
         let all: Vec<usize> = (0..m.faces.len()).collect();
