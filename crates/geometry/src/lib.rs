@@ -1,6 +1,6 @@
 //! The geometry kernel of sourcegrid: rational B-spline curves and surfaces, the boundary
 //! representation (faces, loops, edges, vertices, shells) built from them, primitives, and the
-//! IGES reader.
+//! IGES and STEP readers.
 //!
 //! Data flows one way through sourcegrid — geometry → sizing → surface → volume → files — and this
 //! crate is the first stage: it depends on no other sourcegrid crate.
@@ -9,6 +9,7 @@
 //! * [`brep`] — the model: faces with trimming loops, shared edges, sewing, shell checks, areas.
 //! * [`primitives`] — box, sphere, torus, cylinder, cone, NACA 4-digit wing, as exact NURBS.
 //! * [`iges`] — IGES 5.3 import (entities 100–144).
+//! * [`step`] — STEP (ISO 10303-21) import of AP203/AP214/AP242 B-reps.
 //! * [`tolerance`] — the named tolerances, all relative to the model size.
 //!
 //! B-spline basics (basis functions, derivatives of rational surfaces, circle and revolution
@@ -22,6 +23,7 @@ pub mod iges;
 pub mod nurbs;
 pub mod primitives;
 pub mod quadrature;
+pub mod step;
 pub mod tolerance;
 
 pub use aabb::Aabb;

@@ -271,6 +271,18 @@ fn fuzz_iges_reader() {
 }
 
 #[test]
+fn fuzz_step_reader() {
+    // The small public files (the M6 and the block are slow to re-read in a debug build).
+    let seeds: Vec<Vec<u8>> = ["hemisph-cyl.stp", "cube_filet.stp"]
+        .iter()
+        .map(|n| std::fs::read(root().join("cad").join(n)).unwrap())
+        .collect();
+    fuzz("step", &seeds, &|b| {
+        let _ = geometry::step::read(&String::from_utf8_lossy(b));
+    });
+}
+
+#[test]
 fn fuzz_case_files() {
     // Cases of primitives only (an IGES case re-reads its file on every input).
     let cases: Vec<PathBuf> = files(&root().join("examples"), "toml")

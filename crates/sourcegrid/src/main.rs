@@ -112,7 +112,7 @@ enum Command {
     },
     /// The model of a case or an IGES file, as JSON.
     Inspect {
-        /// A case file (.toml) or an IGES file (.igs, .iges).
+        /// A case file (.toml), an IGES file (.igs, .iges) or a STEP file (.stp, .step).
         input: PathBuf,
     },
 }
@@ -128,21 +128,10 @@ struct Limits {
     tetrahedra: usize,
 }
 
-fn is_iges(p: &Path) -> bool {
-    matches!(p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("igs" | "iges"))
-}
-
 fn inspect(input: &Path) -> Result<(), Failure> {
-    let json = if is_iges(input) {
-        let imp = geometry::iges::read_file(input).map_err(|e| InputError {
-            file: input.to_path_buf(),
-            line: e.line,
-            column: 0,
-            key: String::new(),
-            message: e.message,
-            snippet: None,
-        })?;
-        inspect::summary(&imp.model, &input.display().to_string(), None)
+    let json = if model::is_cad(input) {
+        let model = model::read_cad(input, false)?;
+        inspect::summary(&model, &input.display().to_string(), None)
     } else {
         let case = Case::load(input)?;
         let model = model::build(&case)?;

@@ -1,4 +1,4 @@
-//! Building the geometry model a case describes: an IGES file, or primitives inside a far field,
+//! Building the geometry model a case describes: a CAD file (IGES or STEP), or primitives inside a far field,
 //! with boundary tags; and the checks that need the model (face ids that exist, bodies inside the
 //! far field).
 
@@ -9,6 +9,7 @@ use geometry::primitives::{
 };
 use geometry::tolerance::Tolerances;
 use geometry::{Aabb, Model, Point3, Tag, Vector3};
+use std::path::{Path, PathBuf};
 
 use crate::case::{Case, FaceSelection, PrimitiveSpec, Seg};
 use crate::error::InputError;
@@ -54,27 +55,57 @@ fn primitive_faces(case: &Case, at: &[Seg], p: &PrimitiveSpec, tag: usize) -> Re
     result.map_err(|e| case.error_at(at, e.to_string()))
 }
 
+/// The CAD formats read, by extension: IGES or STEP.
+fn cad_kind(path: &Path) -> Option<&'static str> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("igs" | "iges") => Some("iges"),
+        Some("stp" | "step" | "p21") => Some("step"),
+        _ => None,
+    }
+}
+
+/// Whether `path` names a CAD file (IGES or STEP, by its extension).
+pub fn is_cad(path: &Path) -> bool {
+    cad_kind(path).is_some()
+}
+
+/// The sewn model of a CAD file: IGES (`reproject_trims` recomputes its trimming curves) or STEP.
+pub fn read_cad(path: &Path, reproject_trims: bool) -> Result<Model, InputError> {
+    let error = |file: Option<PathBuf>, line: usize, message: String| InputError {
+        file: file.unwrap_or(path.to_path_buf()),
+        line,
+        column: 0,
+        key: String::new(),
+        message,
+        snippet: None,
+    };
+    match cad_kind(path) {
+        Some("step") => geometry::step::read_file(path).map(|imp| imp.model).map_err(|e| {
+            let at = e.id.map(|i| format!("#{i}: ")).unwrap_or_default();
+            error(e.file, e.line, format!("{at}{}", e.message))
+        }),
+        _ => read_file_with(path, ReadOptions { reproject_trims })
+            .map(|imp| imp.model)
+            .map_err(|e| error(e.file, e.line, e.message)),
+    }
+}
+
 /// The model of `case`.
 pub fn build(case: &Case) -> Result<Model, InputError> {
     use Seg::{Index as I, Key as K};
     let g = &case.file.geometry;
     let mut model = if let Some(file) = &g.file {
         let path = case.folder().join(file);
-        let imp =
-            read_file_with(&path, ReadOptions { reproject_trims: g.reproject_trims }).map_err(|e| InputError {
-                file: e.file.clone().unwrap_or(path.clone()),
-                line: e.line,
-                column: 0,
-                key: String::new(),
-                message: e.message.clone(),
-                snippet: None,
-            })?;
+        if !is_cad(&path) {
+            return Err(case.error_at(&[K("geometry"), K("file")], format!("`{file}` is not a CAD file sourcegrid reads: give an IGES (.igs, .iges) or STEP (.stp, .step) file")));
+        }
+        let model = read_cad(&path, g.reproject_trims)?;
         if !g.primitive.is_empty() || g.farfield.is_some() {
             return Err(
-                case.error_at(&[K("geometry"), K("file")], "give either an IGES `file` or primitives, not both (yet)")
+                case.error_at(&[K("geometry"), K("file")], "give either a CAD `file` or primitives, not both (yet)")
             );
         }
-        imp.model
+        model
     } else {
         let mut tags: Vec<Tag> = Vec::new();
         let mut tag_index = |name: String, bc: i32| -> usize {

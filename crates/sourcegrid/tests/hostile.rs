@@ -206,6 +206,53 @@ fn hostile_iges_files() {
 }
 
 #[test]
+fn hostile_step_files() {
+    let dir = folder("step");
+    let head = "ISO-10303-21;\nHEADER;\nFILE_SCHEMA(('AUTOMOTIVE_DESIGN'));\nENDSEC;\nDATA;\n";
+    let tail = "ENDSEC;\nEND-ISO-10303-21;\n";
+    let face = "#20=VERTEX_POINT('',#1);\n#21=VERTEX_POINT('',#2);\n#22=EDGE_CURVE('',#20,#21,#10,.T.);\n#23=ORIENTED_EDGE('',*,*,#22,.T.);\n#24=EDGE_LOOP('',(#23));\n#25=FACE_BOUND('',#24,.T.);\n#26=ADVANCED_FACE('',(#25),#30,.T.);\n#1=CARTESIAN_POINT('',(0.,0.,0.));\n#2=CARTESIAN_POINT('',(1.,0.,0.));\n";
+    let block = std::fs::read_to_string(testdata::cad("hemisph-cyl.stp")).unwrap();
+    let files: Vec<(&str, String, &str)> = vec![
+        // A curve that is its own basis.
+        ("cycle.stp", format!("{head}{face}#10=TRIMMED_CURVE('',#10,(),(),.T.,.UNSPECIFIED.);\n{tail}"), "#"),
+        // A reference to nothing.
+        ("dangling.stp", format!("{head}{face}#10=LINE('',#1,#99);\n{tail}"), "#99"),
+        // 10¹² knots claimed.
+        (
+            "knots.stp",
+            format!("{head}{face}#10=B_SPLINE_CURVE_WITH_KNOTS('',1,(#1,#2),.UNSPECIFIED.,.F.,.F.,(1000000000000,2),(0.,1.),.UNSPECIFIED.);\n{tail}"),
+            "#10",
+        ),
+        // A degree of 10⁶.
+        (
+            "degree.stp",
+            format!("{head}{face}#10=B_SPLINE_CURVE_WITH_KNOTS('',1000000,(#1,#2),.UNSPECIFIED.,.F.,.F.,(2,2),(0.,1.),.UNSPECIFIED.);\n{tail}"),
+            "degree",
+        ),
+        // A surface sourcegrid does not read, named with its face.
+        ("offset.stp", format!("{head}{face}#10=LINE('',#1,#11);\n#11=VECTOR('',#12,1.);\n#12=DIRECTION('',(1.,0.,0.));\n#30=OFFSET_SURFACE('',#31,1.,.F.);\n{tail}"), "OFFSET_SURFACE"),
+        // A public file cut in half, and garbled.
+        ("truncated.stp", block[..block.len() / 2].to_string(), "error"),
+        ("garbled.stp", block.replacen("ADVANCED_FACE('',(", "ADVANCED_FACE('',((", 1), "error"),
+    ];
+    for (name, text, want) in files {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let run = refused(&["inspect".as_ref(), p.as_os_str()], &p, None);
+        assert!(run.stderr.contains(want), "{name}: {}", run.stderr);
+        // A line number and an instance follow the file name.
+        let shown = p.display().to_string();
+        let after = &run.stderr[run.stderr.find(&shown).unwrap() + shown.len()..];
+        assert!(
+            after.starts_with(':') && after[1..].starts_with(|c: char| c.is_ascii_digit()),
+            "{name}: {}",
+            run.stderr
+        );
+        assert!(after.contains(": #"), "{name}: the message must name the instance: {}", run.stderr);
+    }
+}
+
+#[test]
 fn broken_points_and_grid_files() {
     let dir = folder("files");
     let case = root().join("examples/sphere-in-box.toml");

@@ -16,6 +16,6 @@ pub use integrate::{face_area, face_integrals, face_volume_term};
 pub use model::{
     Coedge, Edge, EdgeId, Face, FaceId, Loop, Model, OpenEdge, Shell, Tag, TopologyError, Vertex, VertexId,
 };
-pub use pcurve::{fit_pcurve, loop_signed_area};
+pub use pcurve::{close_in_parameter_space, fit_pcurve, loop_signed_area};
 pub use planar::{planar_face, plane_axes};
 pub use sew::{sew, RawCoedge, RawFace, RawLoop};

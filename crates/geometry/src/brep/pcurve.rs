@@ -152,3 +152,29 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
         per_span *= 2;
     }
 }
+
+/// Join consecutive parameter-space curves whose ends do not meet in (u, v) but do on the surface
+/// (a point in model space, such as a pole, is a line in parameter space) by straight segments.
+/// A gap on the surface is left open, for sewing to report.
+pub fn close_in_parameter_space(coedges: &mut Vec<super::RawCoedge>, surface: &crate::Surface, tol: f64) {
+    let n = coedges.len();
+    if n == 0 {
+        return;
+    }
+    let ext = coedges.iter().fold(crate::Aabb::empty(), |b, c| b.union(&c.pcurve.bbox())).diagonal().max(1e-300);
+    let mut out = Vec::with_capacity(n + 2);
+    for k in 0..n {
+        let c = coedges[k].clone();
+        let end = c.pcurve.ends().1;
+        let next_start = coedges[(k + 1) % n].pcurve.ends().0;
+        out.push(c);
+        let on_surface = (surface.point(end.x, end.y) - surface.point(next_start.x, next_start.y)).norm();
+        if (end - next_start).norm() > 1e-9 * ext && on_surface <= tol {
+            out.push(super::RawCoedge {
+                pcurve: Curve::line(Point3::new(end.x, end.y, 0.0), Point3::new(next_start.x, next_start.y, 0.0)),
+                curve: None,
+            });
+        }
+    }
+    *coedges = out;
+}

@@ -10,10 +10,9 @@
 use super::entity::{Decoder, Params, SurfaceDef};
 use super::file::Directory;
 use super::IgesError;
-use crate::brep::{fit_pcurve, planar_face, plane_axes, RawCoedge, RawFace, RawLoop};
+use crate::brep::{close_in_parameter_space, fit_pcurve, planar_face, plane_axes, RawCoedge, RawFace, RawLoop};
 use crate::nurbs::{Curve, SurfaceProjector};
 use crate::tolerance::Tolerances;
-use crate::Point3;
 
 /// A trimming loop as the file gives it.
 struct IgesLoop {
@@ -288,30 +287,4 @@ fn orient_chain(segs: &mut [Curve]) {
             segs[k] = segs[k].reversed();
         }
     }
-}
-
-/// Join consecutive parameter-space curves whose ends do not meet in (u, v) but do on the surface
-/// (a point in model space, such as a pole, is a line in parameter space) by straight segments.
-/// A gap on the surface is left open, for sewing to report.
-fn close_in_parameter_space(coedges: &mut Vec<RawCoedge>, surface: &crate::Surface, tol: f64) {
-    let n = coedges.len();
-    if n == 0 {
-        return;
-    }
-    let ext = coedges.iter().fold(crate::Aabb::empty(), |b, c| b.union(&c.pcurve.bbox())).diagonal().max(1e-300);
-    let mut out = Vec::with_capacity(n + 2);
-    for k in 0..n {
-        let c = coedges[k].clone();
-        let end = c.pcurve.ends().1;
-        let next_start = coedges[(k + 1) % n].pcurve.ends().0;
-        out.push(c);
-        let on_surface = (surface.point(end.x, end.y) - surface.point(next_start.x, next_start.y)).norm();
-        if (end - next_start).norm() > 1e-9 * ext && on_surface <= tol {
-            out.push(RawCoedge {
-                pcurve: Curve::line(Point3::new(end.x, end.y, 0.0), Point3::new(next_start.x, next_start.y, 0.0)),
-                curve: None,
-            });
-        }
-    }
-    *coedges = out;
 }

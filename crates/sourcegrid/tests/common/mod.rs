@@ -125,8 +125,12 @@ pub fn read_back(file: &Path, report: &serde_json::Value) -> serde_json::Value {
     assert_eq!(m["faces_used_more_than_twice"], 0, "{name}: {m}");
     let faces = report["triangles"].as_u64().unwrap() + report["quadrilaterals"].as_u64().unwrap_or(0);
     assert_eq!(m["outward_faces"], faces, "{name}: {m}");
+    // A prism or pyramid whose quadrilaterals are not planar has a volume that depends on how
+    // they are split, and the two readers split them differently: to the bit only for tetrahedra.
     let theirs = m["volume"].as_f64().unwrap();
-    assert!((theirs - volume).abs() <= 1e-9 * volume.abs(), "{name}: volume {theirs} vs check's {volume}");
+    let mixed = c["prisms"].as_u64().unwrap_or(0) + c["pyramids"].as_u64().unwrap_or(0) > 0;
+    let tolerance = if mixed { 1e-4 } else { 1e-9 };
+    assert!((theirs - volume).abs() <= tolerance * volume.abs(), "{name}: volume {theirs} vs check's {volume}");
     c
 }
 

@@ -1,0 +1,274 @@
+//! STEP topology into the B-rep: the faces of every shell (CLOSED_SHELL, OPEN_SHELL — of a
+//! MANIFOLD_SOLID_BREP, BREP_WITH_VOIDS or SHELL_BASED_SURFACE_MODEL), each ADVANCED_FACE or
+//! FACE_SURFACE with its FACE_OUTER_BOUND / FACE_BOUND loops (with their orientation), each
+//! EDGE_LOOP's ORIENTED_EDGEs and each EDGE_CURVE between its VERTEX_POINTs (with its
+//! same_sense). A file without shells gives its faces as they come.
+//!
+//! Each edge's model-space curve is made once and shared by the faces that use it; its
+//! parameter-space image on each face is found by projection onto that face's NURBS patch
+//! (`brep::fit_pcurve`), planes getting exact ones from their affine parameterisation. The faces
+//! are then sewn as IGES faces are, so that the model's topology is checked the same way.
+
+use std::collections::{BTreeSet, HashMap};
+
+use super::geometry::FaceSurface;
+use super::part21::{Instance, Value};
+use super::{Context, Reader, StepError};
+use crate::brep::{close_in_parameter_space, fit_pcurve, planar_face, sew, RawCoedge, RawFace, RawLoop};
+use crate::nurbs::{Curve, SurfaceProjector};
+use crate::tolerance::Tolerances;
+use crate::{Aabb, Model, Point3, Tag};
+
+/// Samples per curve for the extent of a face (its patch and the model size).
+const SAMPLES: usize = 16;
+
+/// The model of the file: its faces, sewn.
+pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
+    let faces = face_ids(r)?;
+    if faces.is_empty() {
+        return Err(StepError::at(
+            0,
+            None,
+            "the file has no face (ADVANCED_FACE or FACE_SURFACE) that sourcegrid reads",
+        ));
+    }
+    let mut edges: HashMap<(u64, bool), Curve> = HashMap::new();
+    // Every face's loops in model space first: the model size, and the tolerances, come from them.
+    let mut all = Vec::with_capacity(faces.len());
+    let mut bbox = Aabb::empty();
+    for &f in &faces {
+        let loops = face_loops(r, f, &mut edges)?;
+        for c in loops.iter().flatten() {
+            bbox = bbox.union(&c.bbox());
+        }
+        all.push((f, loops));
+    }
+    let tol = Tolerances::for_model(bbox.diagonal(), context.uncertainty);
+    let mut raw = Vec::with_capacity(all.len());
+    let mut notes = Vec::new();
+    for (f, loops) in all {
+        let inst = r.get(f)?;
+        if let Some(face) = face(r, inst, loops, raw.len(), &tol, &mut notes)? {
+            raw.push(face);
+        }
+    }
+    let tags = (0..raw.len()).map(|i| Tag { name: format!("face{}", i + 1), bc: 0 }).collect();
+    Ok(sew(raw, tags, tol, &context.units, notes))
+}
+
+/// The faces of the file's shells in shell order (each once), or every face when it has none.
+fn face_ids(r: &Reader) -> Result<Vec<u64>, StepError> {
+    let ex = r.exchange();
+    let (mut out, mut seen) = (Vec::new(), BTreeSet::new());
+    for inst in &ex.instances {
+        let Some(shell) = inst.record("CLOSED_SHELL").or_else(|| inst.record("OPEN_SHELL")) else { continue };
+        for id in r.references(inst, r.param(inst, shell, 1)?, "cfs_faces")? {
+            if seen.insert(id) {
+                out.push(id);
+            }
+        }
+    }
+    if out.is_empty() {
+        for inst in &ex.instances {
+            if (inst.record("ADVANCED_FACE").is_some() || inst.record("FACE_SURFACE").is_some()) && seen.insert(inst.id)
+            {
+                out.push(inst.id);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The face record of `inst`: ADVANCED_FACE or FACE_SURFACE (name, bounds, geometry, same_sense).
+fn face_record<'b>(r: &Reader, inst: &'b Instance) -> Result<&'b super::part21::Record, StepError> {
+    inst.record("ADVANCED_FACE")
+        .or_else(|| inst.record("FACE_SURFACE"))
+        .ok_or_else(|| r.fail(inst, "a shell's face must be an ADVANCED_FACE or a FACE_SURFACE"))
+}
+
+/// The loops of face `id` as model-space curves in loop order (a FACE_BOUND with orientation
+/// .F. reversed). VERTEX_LOOPs (a pole, an apex) bound nothing and are left out.
+fn face_loops(r: &Reader, id: u64, edges: &mut HashMap<(u64, bool), Curve>) -> Result<Vec<Vec<Curve>>, StepError> {
+    let inst = r.get(id)?;
+    let rec = face_record(r, inst)?;
+    let mut out = Vec::new();
+    for b in r.references(inst, r.param(inst, rec, 1)?, "bounds")? {
+        let bound = r.get(b)?;
+        let br = bound
+            .record("FACE_OUTER_BOUND")
+            .or_else(|| bound.record("FACE_BOUND"))
+            .ok_or_else(|| r.fail(bound, "a face's bound must be a FACE_BOUND or FACE_OUTER_BOUND"))?;
+        let lp = r.get(r.reference(bound, r.param(bound, br, 1)?, "bound")?)?;
+        let forward = r.boolean(bound, r.param(bound, br, 2)?, "orientation")?;
+        let mut curves = if let Some(el) = lp.record("EDGE_LOOP") {
+            let mut cs = Vec::new();
+            for oe in r.references(lp, r.param(lp, el, 1)?, "edge_list")? {
+                cs.push(oriented_edge(r, r.get(oe)?, edges)?);
+            }
+            cs
+        } else if let Some(pl) = lp.record("POLY_LOOP") {
+            let pts = r.references(lp, r.param(lp, pl, 1)?, "polygon")?;
+            let pts = pts.iter().map(|&p| r.point(p)).collect::<Result<Vec<_>, _>>()?;
+            (0..pts.len()).map(|k| Curve::line(pts[k], pts[(k + 1) % pts.len()])).collect()
+        } else if lp.record("VERTEX_LOOP").is_some() {
+            continue;
+        } else {
+            return Err(r.fail(lp, "a face bound's loop must be an EDGE_LOOP, POLY_LOOP or VERTEX_LOOP"));
+        };
+        if !forward {
+            curves = curves.iter().rev().map(Curve::reversed).collect();
+        }
+        if curves.is_empty() {
+            return Err(r.fail(lp, "an empty loop"));
+        }
+        out.push(curves);
+    }
+    if out.is_empty() {
+        return Err(r.fail(inst, "the face has no loop that bounds it"));
+    }
+    Ok(out)
+}
+
+/// ORIENTED_EDGE (name, *, *, edge_element, orientation): its edge's curve, reversed when the
+/// orientation is .F.
+fn oriented_edge(r: &Reader, inst: &Instance, edges: &mut HashMap<(u64, bool), Curve>) -> Result<Curve, StepError> {
+    let rec = r.record(inst, "ORIENTED_EDGE")?;
+    let edge = r.reference(inst, r.param(inst, rec, 3)?, "edge_element")?;
+    let forward = r.boolean(inst, r.param(inst, rec, 4)?, "orientation")?;
+    if let Some(c) = edges.get(&(edge, forward)) {
+        return Ok(c.clone());
+    }
+    let c = edge_curve(r, r.get(edge)?)?;
+    let c = if forward { c } else { c.reversed() };
+    edges.insert((edge, forward), c.clone());
+    Ok(c)
+}
+
+/// EDGE_CURVE (name, start, end, geometry, same_sense): the geometry's piece from the start
+/// vertex to the end vertex — along the curve's parameter when same_sense, against it otherwise.
+fn edge_curve(r: &Reader, inst: &Instance) -> Result<Curve, StepError> {
+    let rec = r.record(inst, "EDGE_CURVE")?;
+    let vertex = |k: usize| -> Result<Point3, StepError> {
+        let v = r.get(r.reference(inst, r.param(inst, rec, k)?, "edge vertex")?)?;
+        let vr = r.record(v, "VERTEX_POINT")?;
+        r.point(r.reference(v, r.param(v, vr, 1)?, "vertex_geometry")?)
+    };
+    let (a, b) = (vertex(1)?, vertex(2)?);
+    let geometry = r.reference(inst, r.param(inst, rec, 3)?, "edge_geometry")?;
+    let same_sense = r.boolean(inst, r.param(inst, rec, 4)?, "same_sense")?;
+    let g = underlying(r, r.get(geometry)?)?;
+    if g.records[0].name == "LINE" {
+        // Read (and so checked) like any curve; the edge is its piece between the vertices.
+        r.curve(g.id, 0)?;
+        return Ok(Curve::line(a, b));
+    }
+    let (from, to) = if same_sense { (a, b) } else { (b, a) };
+    if let Some(piece) = r.conic_piece(g, &from, &to)? {
+        return Ok(if same_sense { piece } else { piece.reversed() });
+    }
+    let c = r.curve(geometry, 0)?;
+    let (t0, t1) = c.range();
+    let ta = c.closest_point(&from).t;
+    let mut tb = c.closest_point(&to).t;
+    let closed = (c.point(t0) - c.point(t1)).norm() <= 1e-9 * (1.0 + c.bbox().diagonal());
+    // A closed curve's end vertex at its start: the piece runs to the end of the range.
+    if closed && tb <= ta + 1e-12 * (t1 - t0) {
+        if (tb - t0).abs() <= 1e-9 * (t1 - t0) || (from - to).norm() <= 1e-12 * (1.0 + c.bbox().diagonal()) {
+            tb = t1;
+        } else {
+            return Err(r.fail(
+                inst,
+                "the edge runs across its closed curve's start; sourcegrid reads such edges only from start to end",
+            ));
+        }
+    }
+    if !(tb > ta) {
+        return Err(r.fail(inst, "the edge's vertices are not in the order of its curve's parameter (same_sense)"));
+    }
+    let piece = if ta > t0 || tb < t1 { c.restricted(ta, tb) } else { c };
+    Ok(if same_sense { piece } else { piece.reversed() })
+}
+
+/// The curve under SURFACE_CURVE, SEAM_CURVE and TRIMMED_CURVE wrappers.
+fn underlying<'a>(r: &Reader<'a>, mut inst: &'a Instance) -> Result<&'a Instance, StepError> {
+    for _ in 0..super::MAX_DEPTH {
+        let rec = &inst.records[0];
+        if !matches!(rec.name.as_str(), "SURFACE_CURVE" | "SEAM_CURVE" | "TRIMMED_CURVE" | "INTERSECTION_CURVE") {
+            return Ok(inst);
+        }
+        inst = r.get(r.reference(inst, r.param(inst, rec, 1)?, "basis curve")?)?;
+    }
+    Err(r.fail(inst, "curves nested too deep (a reference cycle?)"))
+}
+
+/// The raw face of `inst` from its model-space loops; `None` (with a note) for a face whose
+/// loops enclose nothing.
+fn face(
+    r: &Reader,
+    inst: &Instance,
+    loops: Vec<Vec<Curve>>,
+    tag: usize,
+    tol: &Tolerances,
+    notes: &mut Vec<String>,
+) -> Result<Option<RawFace>, StepError> {
+    let rec = face_record(r, inst)?;
+    let geometry = r.reference(inst, r.param(inst, rec, 2)?, "face_geometry")?;
+    let what = format!("STEP face #{}", inst.id);
+    let on_face = |e: StepError| StepError { message: format!("{} (of face #{})", e.message, inst.id), ..e };
+    let boundary: Vec<Point3> =
+        loops.iter().flatten().flat_map(|c| c.sample(SAMPLES).into_iter().map(|(_, p)| p)).collect();
+    let kind = surface_kind(r, geometry, 0)?;
+    match r.face_surface(geometry, &boundary, 0).map_err(on_face)? {
+        FaceSurface::Plane(f) => {
+            let off = boundary.iter().map(|p| (p - f.o).dot(&f.z).abs()).fold(0.0, f64::max);
+            if off > tol.pcurve {
+                notes.push(format!("{what}: its loops lie up to {off:.3e} off its plane; projected onto the plane"));
+            }
+            let face = planar_face(f.o, f.x, f.y, loops, tag, "plane", what.clone());
+            if face.is_none() {
+                notes.push(format!("{what}: its loops enclose no area; face skipped"));
+            }
+            Ok(face)
+        }
+        FaceSurface::Nurbs(surface) => {
+            let proj = SurfaceProjector::new(&surface);
+            let fit_tol = (1e-2 * tol.sew).max(1e-12 * tol.model_size);
+            let mut raw_loops = Vec::with_capacity(loops.len());
+            for l in loops {
+                let mut coedges = Vec::with_capacity(l.len());
+                for c in l {
+                    let (pc, off) = fit_pcurve(&proj, &c, fit_tol).map_err(|e| r.fail(inst, e))?;
+                    if off > tol.pcurve {
+                        notes.push(format!("{what}: an edge lies up to {off:.3e} from the face's surface"));
+                    }
+                    coedges.push(RawCoedge { pcurve: pc, curve: Some(c) });
+                }
+                close_in_parameter_space(&mut coedges, &surface, tol.sew);
+                raw_loops.push(RawLoop { coedges });
+            }
+            Ok(Some(RawFace { surface, loops: raw_loops, tag, kind: kind.into(), origin: what }))
+        }
+    }
+}
+
+/// The kind name a face's surface is reported by.
+fn surface_kind(r: &Reader, id: u64, depth: usize) -> Result<&'static str, StepError> {
+    let inst = r.get(id)?;
+    if depth > super::MAX_DEPTH {
+        return Err(r.fail(inst, "surfaces nested too deep (a reference cycle?)"));
+    }
+    Ok(match inst.records[0].name.as_str() {
+        "PLANE" => "plane",
+        "CYLINDRICAL_SURFACE" => "cylinder",
+        "CONICAL_SURFACE" => "cone",
+        "SPHERICAL_SURFACE" => "sphere",
+        "TOROIDAL_SURFACE" => "torus",
+        "SURFACE_OF_REVOLUTION" => "revolution",
+        "SURFACE_OF_LINEAR_EXTRUSION" => "extrusion",
+        "RECTANGULAR_TRIMMED_SURFACE" => match r.param(inst, &inst.records[0], 1)? {
+            Value::Ref(b) => return surface_kind(r, *b, depth + 1),
+            _ => "nurbs",
+        },
+        _ => "nurbs",
+    })
+}

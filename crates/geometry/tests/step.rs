@@ -1,0 +1,371 @@
+//! The STEP reader: the public files in cad/ against Open CASCADE's figures and the same models'
+//! IGES files, files this test writes with known answers (a box, a cylinder, rational patches),
+//! and broken files, each refused naming its line and instance.
+
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+use geometry::brep::face_area;
+use geometry::step::{read, read_file};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn the_public_step_files_read_as_open_cascade_reads_them() {
+    for name in ["hemisph-cyl.stp", "cube_filet.stp", "onera-m6-sharp-te.stp", "Block.stp"] {
+        let m = read_file(&testdata::cad(name)).unwrap_or_else(|e| panic!("{e}")).model;
+        let occ = testdata::reference(name);
+        assert_eq!(m.faces.len(), occ.faces.len(), "{name}: faces");
+        assert_eq!(m.units, "MM", "{name}");
+        let area: f64 = m.faces.iter().map(face_area).sum();
+        // OCC's own quadrature is good to about 1e-6 on trimmed faces.
+        assert!(rel(area, occ.area) < 1e-5, "{name}: area {area} against OCC's {}", occ.area);
+        let closed: Vec<_> = m.shells.iter().filter(|s| s.closed).collect();
+        assert_eq!(closed.len(), occ.solid_volumes.len(), "{name}: closed shells {:?}", m.open_edges());
+        for (s, v) in closed.iter().zip(&occ.solid_volumes) {
+            assert!(rel(s.volume, *v) < 1e-5, "{name}: volume {} against OCC's {v}", s.volume);
+        }
+    }
+}
+
+#[test]
+fn the_m6_as_step_and_as_iges_is_one_model() {
+    let step = read_file(&testdata::cad("onera-m6-sharp-te.stp")).unwrap().model;
+    // The IGES file's own trimming curves bound areas up to 4e-6 apart from its model curves'
+    // (tests/iges.rs); the STEP faces are trimmed by their model curves, so compare with those.
+    let iges = geometry::iges::read_file_with(
+        &testdata::cad("onera-m6-sharp-te.igs"),
+        geometry::iges::ReadOptions { reproject_trims: true },
+    )
+    .unwrap()
+    .model;
+    assert_eq!(step.faces.len(), iges.faces.len());
+    let names = |m: &geometry::Model| m.tags.iter().map(|t| t.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&step), names(&iges));
+    let sorted = |m: &geometry::Model| {
+        let mut a: Vec<f64> = m.faces.iter().map(face_area).collect();
+        a.sort_by(f64::total_cmp);
+        a
+    };
+    let (a, b) = (sorted(&step), sorted(&iges));
+    let total: f64 = b.iter().sum();
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-8 * total, "face areas {x} and {y}");
+    }
+    assert!(rel(a.iter().sum(), total) < 1e-8);
+    // The far field is a true sphere in the STEP file and the revolution of a degree-10 meridian
+    // (1.6e-3 off the sphere) in the IGES file: their volumes differ by 6e-8.
+    let (vs, vi) = (step.shells[0].volume, iges.shells[0].volume);
+    assert!(step.shells[0].closed && rel(vs, vi) < 1e-7, "{vs} vs {vi}");
+}
+
+/// A STEP file of `data` lines (one instance each), with a millimetre context.
+fn file(data: &[String]) -> String {
+    let mut s = String::from(
+        "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION((''),'2;1');\nFILE_SCHEMA(('AUTOMOTIVE_DESIGN'));\nENDSEC;\nDATA;\n",
+    );
+    s += "#1=(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT(.MILLI.,.METRE.));\n#2=(NAMED_UNIT(*)PLANE_ANGLE_UNIT()SI_UNIT($,.RADIAN.));\n";
+    s += "#3=UNCERTAINTY_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E-07),#1,'distance_accuracy_value','');\n";
+    s += "#4=(GEOMETRIC_REPRESENTATION_CONTEXT(3)GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT((#3))GLOBAL_UNIT_ASSIGNED_CONTEXT((#1,#2))REPRESENTATION_CONTEXT('',''));\n";
+    for l in data {
+        s += l;
+        s.push('\n');
+    }
+    s + "ENDSEC;\nEND-ISO-10303-21;\n"
+}
+
+/// Writes STEP instances from #10 on.
+#[derive(Default)]
+struct Writer {
+    lines: Vec<String>,
+    edges: HashMap<(usize, usize), usize>,
+    vertices: Vec<usize>,
+}
+
+impl Writer {
+    fn add(&mut self, body: String) -> usize {
+        let id = 10 + self.lines.len();
+        self.lines.push(format!("#{id}={body};"));
+        id
+    }
+    fn point(&mut self, p: [f64; 3]) -> usize {
+        self.add(format!("CARTESIAN_POINT('',({:?},{:?},{:?}))", p[0], p[1], p[2]))
+    }
+    fn direction(&mut self, d: [f64; 3]) -> usize {
+        self.add(format!("DIRECTION('',({:?},{:?},{:?}))", d[0], d[1], d[2]))
+    }
+    fn placement(&mut self, o: [f64; 3], z: [f64; 3], x: [f64; 3]) -> usize {
+        let (o, z, x) = (self.point(o), self.direction(z), self.direction(x));
+        self.add(format!("AXIS2_PLACEMENT_3D('',#{o},#{z},#{x})"))
+    }
+    /// A straight edge between vertices a and b (made once; the second use is reversed).
+    fn line_edge(&mut self, pts: &[[f64; 3]], a: usize, b: usize) -> String {
+        let key = (a.min(b), a.max(b));
+        let id = match self.edges.get(&key) {
+            Some(&id) => id,
+            None => {
+                let (p, q) = (pts[key.0], pts[key.1]);
+                let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let (pp, dd) = (self.point(p), self.direction([d[0] / n, d[1] / n, d[2] / n]));
+                let v = self.add(format!("VECTOR('',#{dd},{n:?})"));
+                let line = self.add(format!("LINE('',#{pp},#{v})"));
+                let (va, vb) = (self.vertices[key.0], self.vertices[key.1]);
+                let id = self.add(format!("EDGE_CURVE('',#{va},#{vb},#{line},.T.)"));
+                self.edges.insert(key, id);
+                id
+            }
+        };
+        let o = self.add(format!("ORIENTED_EDGE('',*,*,#{id},{})", if a < b { ".T." } else { ".F." }));
+        format!("#{o}")
+    }
+}
+
+/// The box [0, a] × [0, b] × [0, c] as a closed shell of six planes.
+fn box_file(size: [f64; 3]) -> String {
+    let mut w = Writer::default();
+    let pts: Vec<[f64; 3]> = (0..8)
+        .map(|k| [size[0] * (k & 1) as f64, size[1] * ((k >> 1) & 1) as f64, size[2] * ((k >> 2) & 1) as f64])
+        .collect();
+    for p in &pts.clone() {
+        let pp = w.point(*p);
+        let v = w.add(format!("VERTEX_POINT('',#{pp})"));
+        w.vertices.push(v);
+    }
+    // Each face's corners counter-clockwise seen from outside, and its outward normal.
+    let faces: [([usize; 4], [f64; 3]); 6] = [
+        ([0, 2, 3, 1], [0.0, 0.0, -1.0]),
+        ([4, 5, 7, 6], [0.0, 0.0, 1.0]),
+        ([0, 1, 5, 4], [0.0, -1.0, 0.0]),
+        ([2, 6, 7, 3], [0.0, 1.0, 0.0]),
+        ([0, 4, 6, 2], [-1.0, 0.0, 0.0]),
+        ([1, 3, 7, 5], [1.0, 0.0, 0.0]),
+    ];
+    let mut ids = Vec::new();
+    for (c, n) in faces {
+        let edges: Vec<String> = (0..4).map(|k| w.line_edge(&pts, c[k], c[(k + 1) % 4])).collect();
+        let lp = w.add(format!("EDGE_LOOP('',({}))", edges.join(",")));
+        let bound = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+        let x = if n[0] == 0.0 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let pl = w.placement(pts[c[0]], n, x);
+        let plane = w.add(format!("PLANE('',#{pl})"));
+        ids.push(format!("#{}", w.add(format!("ADVANCED_FACE('',(#{bound}),#{plane},.T.)"))));
+    }
+    let shell = w.add(format!("CLOSED_SHELL('',({}))", ids.join(",")));
+    w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
+    file(&w.lines)
+}
+
+#[test]
+fn a_box_written_here_is_closed_with_its_area_and_volume() {
+    let m = read(&box_file([1.0, 2.0, 3.0])).unwrap().model;
+    assert_eq!((m.faces.len(), m.edges.len()), (6, 12));
+    let area: f64 = m.faces.iter().map(face_area).sum();
+    assert!(rel(area, 22.0) < 1e-12, "{area}");
+    assert!(m.shells.len() == 1 && m.shells[0].closed, "{:?}", m.open_edges());
+    assert!(rel(m.shells[0].volume, 6.0) < 1e-12, "{}", m.shells[0].volume);
+    assert_eq!(m.units, "MM");
+}
+
+/// A cylinder of radius r from z = 0 to z = h: two half side faces on one CYLINDRICAL_SURFACE
+/// (bounded by two seam lines and half circles, one of which crosses the circle's start), and two
+/// flat caps bounded by the two circles' halves.
+fn cylinder_file(r: f64, h: f64, start_deg: f64) -> String {
+    let mut w = Writer::default();
+    let a0 = start_deg.to_radians();
+    // Vertices at angles a0 and a0 + π on each circle.
+    let at = |a: f64, z: f64| [r * a.cos(), r * a.sin(), z];
+    let pts = [at(a0, 0.0), at(a0 + PI, 0.0), at(a0, h), at(a0 + PI, h)];
+    for p in pts {
+        let pp = w.point(p);
+        let v = w.add(format!("VERTEX_POINT('',#{pp})"));
+        w.vertices.push(v);
+    }
+    let axis = [0.0, 0.0, 1.0];
+    let mut circles = Vec::new();
+    for z in [0.0, h] {
+        let pl = w.placement([0.0, 0.0, z], axis, [1.0, 0.0, 0.0]);
+        circles.push(w.add(format!("CIRCLE('',#{pl},{r:?})")));
+    }
+    // Half-circle edges: 0 → 1 and 1 → 0 on each circle, counter-clockwise about z.
+    let mut half = HashMap::new();
+    for (k, &c) in circles.iter().enumerate() {
+        let (p, q) = (w.vertices[2 * k], w.vertices[2 * k + 1]);
+        half.insert((k, 0), w.add(format!("EDGE_CURVE('',#{p},#{q},#{c},.T.)")));
+        half.insert((k, 1), w.add(format!("EDGE_CURVE('',#{q},#{p},#{c},.T.)")));
+    }
+    let oe = |w: &mut Writer, e: usize, fwd: bool| {
+        let id = w.add(format!("ORIENTED_EDGE('',*,*,#{e},{})", if fwd { ".T." } else { ".F." }));
+        format!("#{id}")
+    };
+    let pl = w.placement([0.0, 0.0, 0.0], axis, [1.0, 0.0, 0.0]);
+    let surf = w.add(format!("CYLINDRICAL_SURFACE('',#{pl},{r:?})"));
+    let mut faces = Vec::new();
+    for k in 0..2 {
+        // Side half k: bottom half k forward, seam up, top half k backward, seam down.
+        let bottom = oe(&mut w, half[&(0, k)], true);
+        let up = w.line_edge(&pts, 1 - k, 3 - k);
+        let top = oe(&mut w, half[&(1, k)], false);
+        let down = w.line_edge(&pts, 2 + k, k);
+        let lp = w.add(format!("EDGE_LOOP('',({bottom},{up},{top},{down}))"));
+        let b = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+        faces.push(format!("#{}", w.add(format!("ADVANCED_FACE('',(#{b}),#{surf},.T.)"))));
+    }
+    for (k, z) in [(0, 0.0), (1, h)] {
+        let (e0, e1) = (half[&(k, 0)], half[&(k, 1)]);
+        let (a, b) = (oe(&mut w, e0, true), oe(&mut w, e1, true));
+        let lp = w.add(format!("EDGE_LOOP('',({a},{b}))"));
+        // The bottom cap faces −z: its loop runs clockwise seen from outside.
+        let bound = w.add(format!("FACE_BOUND('',#{lp},{})", if k == 0 { ".F." } else { ".T." }));
+        let n = if k == 0 { [0.0, 0.0, -1.0] } else { axis };
+        let pl = w.placement([0.0, 0.0, z], n, [1.0, 0.0, 0.0]);
+        let plane = w.add(format!("PLANE('',#{pl})"));
+        faces.push(format!("#{}", w.add(format!("ADVANCED_FACE('',(#{bound}),#{plane},.T.)"))));
+    }
+    let shell = w.add(format!("CLOSED_SHELL('',({}))", faces.join(",")));
+    w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
+    file(&w.lines)
+}
+
+#[test]
+fn a_cylinder_of_circles_and_a_cylindrical_surface_is_exact() {
+    for start in [0.0, 30.0, 200.0] {
+        let m = read(&cylinder_file(2.0, 3.0, start)).unwrap_or_else(|e| panic!("{e}")).model;
+        assert_eq!(m.faces.len(), 4);
+        let area: f64 = m.faces.iter().map(face_area).sum();
+        let exact = 2.0 * PI * 2.0 * 3.0 + 2.0 * PI * 4.0;
+        assert!(rel(area, exact) < 1e-10, "start {start}°: {area} vs {exact}");
+        assert!(m.shells[0].closed, "start {start}°: {:?}", m.open_edges());
+        assert!(rel(m.shells[0].volume, PI * 4.0 * 3.0) < 1e-10, "start {start}°: {}", m.shells[0].volume);
+    }
+}
+
+#[test]
+fn a_rational_patch_in_its_complex_form() {
+    // A quarter of a cylinder of radius 1 and height 2 as a rational B-spline surface (the
+    // complex instance exporters write), one face bounded by its four sides.
+    let mut w = Writer::default();
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let grid = [[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let mut rows = Vec::new();
+    for g in grid {
+        let a = w.point([g[0], g[1], 0.0]);
+        let b = w.point([g[0], g[1], 2.0]);
+        rows.push(format!("(#{a},#{b})"));
+    }
+    let surf = w.add(format!(
+        "(BOUNDED_SURFACE()B_SPLINE_SURFACE(2,1,({}),.UNSPECIFIED.,.F.,.F.,.F.)B_SPLINE_SURFACE_WITH_KNOTS((3,3),(2,2),(0.,1.),(0.,1.),.UNSPECIFIED.)GEOMETRIC_REPRESENTATION_ITEM()RATIONAL_B_SPLINE_SURFACE(((1.,1.),({s:?},{s:?}),(1.,1.)))REPRESENTATION_ITEM('')SURFACE())",
+        rows.join(",")
+    ));
+    let pts = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 2.0], [1.0, 0.0, 2.0]];
+    for p in pts {
+        let pp = w.point(p);
+        let v = w.add(format!("VERTEX_POINT('',#{pp})"));
+        w.vertices.push(v);
+    }
+    let mut edges = Vec::new();
+    for (k, z) in [(0usize, 0.0), (1, 2.0)] {
+        let pl = w.placement([0.0, 0.0, z], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+        let c = w.add(format!("CIRCLE('',#{pl},1.)"));
+        let (a, b) = if k == 0 { (w.vertices[0], w.vertices[1]) } else { (w.vertices[3], w.vertices[2]) };
+        let e = w.add(format!("EDGE_CURVE('',#{a},#{b},#{c},.T.)"));
+        edges.push((e, k == 0));
+    }
+    let bottom = w.add(format!("ORIENTED_EDGE('',*,*,#{},.T.)", edges[0].0));
+    let up = w.line_edge(&pts, 1, 2);
+    let top = w.add(format!("ORIENTED_EDGE('',*,*,#{},.F.)", edges[1].0));
+    let down = w.line_edge(&pts, 3, 0);
+    let lp = w.add(format!("EDGE_LOOP('',(#{bottom},{up},#{top},{down}))"));
+    let b = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+    let f = w.add(format!("ADVANCED_FACE('',(#{b}),#{surf},.T.)"));
+    w.add(format!("OPEN_SHELL('',(#{f}))"));
+    let m = read(&file(&w.lines)).unwrap_or_else(|e| panic!("{e}")).model;
+    assert_eq!(m.faces.len(), 1);
+    let area = face_area(&m.faces[0]);
+    assert!(rel(area, PI) < 1e-10, "{area} vs π (a quarter of 2π·1·2)");
+}
+
+#[track_caller]
+fn error_of(text: &str) -> geometry::step::StepError {
+    match read(text) {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn broken_files_are_refused_naming_the_line_and_the_instance() {
+    let good = box_file([1.0, 1.0, 1.0]);
+    let line_of = |needle: &str| good.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    // A dangling reference: the first vertex's point removed.
+    let first_point = good.lines().find(|l| l.contains("CARTESIAN_POINT")).unwrap().to_string();
+    let id = first_point.split('=').next().unwrap().to_string();
+    let text = good.replace(&format!("{first_point}\n"), "");
+    let e = error_of(&text);
+    assert!(e.message.contains(&format!("refers to {id}")) && e.line > 0 && e.id.is_some(), "{e}");
+    // A parameter of the wrong type.
+    let vector = good.lines().find(|l| l.contains("VECTOR(")).unwrap().to_string();
+    let e = error_of(&good.replace(&vector, &vector.replace(",1.0)", ",'one')")));
+    assert!(
+        e.message.contains("magnitude must be a number") && e.line == line_of(vector.split('=').next().unwrap()),
+        "{e}"
+    );
+    // Too few parameters.
+    let e = error_of(&good.replace("PLANE('',", "PLANE("));
+    assert!(e.message.contains("must be a reference") || e.message.contains("parameters"), "{e}");
+    // An entity sourcegrid does not read, named with its face.
+    let plane = good.lines().find(|l| l.contains("PLANE(")).unwrap().to_string();
+    let pid = plane.split('=').next().unwrap();
+    let e = error_of(&good.replace(&plane, &format!("{pid}=OFFSET_SURFACE('',#4,0.1,.F.);")));
+    assert!(e.message.contains("OFFSET_SURFACE") && e.message.contains("of face #"), "{e}");
+    // A reference cycle.
+    let text = file(&[
+        "#10=TRIMMED_CURVE('',#10,(),(),.T.,.UNSPECIFIED.);".into(),
+        "#11=CARTESIAN_POINT('',(0.,0.,0.));".into(),
+        "#12=VERTEX_POINT('',#11);".into(),
+        "#13=CARTESIAN_POINT('',(1.,0.,0.));".into(),
+        "#14=VERTEX_POINT('',#13);".into(),
+        "#15=EDGE_CURVE('',#12,#14,#10,.T.);".into(),
+        "#16=ORIENTED_EDGE('',*,*,#15,.T.);".into(),
+        "#17=EDGE_LOOP('',(#16));".into(),
+        "#18=FACE_BOUND('',#17,.T.);".into(),
+        "#19=ADVANCED_FACE('',(#18),#4,.T.);".into(),
+    ]);
+    let e = error_of(&text);
+    assert!(e.message.contains("too deep") || e.message.contains("cycle"), "{e}");
+    // A knot count of 10¹² is refused before anything is allocated.
+    let text = file(&[
+        "#10=CARTESIAN_POINT('',(0.,0.,0.));".into(),
+        "#11=CARTESIAN_POINT('',(1.,0.,0.));".into(),
+        "#12=B_SPLINE_CURVE_WITH_KNOTS('',1,(#10,#11),.UNSPECIFIED.,.F.,.F.,(2,1000000000000),(0.,1.),.UNSPECIFIED.);"
+            .into(),
+        "#13=VERTEX_POINT('',#10);".into(),
+        "#14=VERTEX_POINT('',#11);".into(),
+        "#15=EDGE_CURVE('',#13,#14,#12,.T.);".into(),
+        "#16=ORIENTED_EDGE('',*,*,#15,.T.);".into(),
+        "#17=EDGE_LOOP('',(#16));".into(),
+        "#18=FACE_BOUND('',#17,.T.);".into(),
+        "#19=PLANE('',#20);".into(),
+        "#20=AXIS2_PLACEMENT_3D('',#10,$,$);".into(),
+        "#21=ADVANCED_FACE('',(#18),#19,.T.);".into(),
+    ]);
+    let e = error_of(&text);
+    assert!(e.message.contains("multiplicities sum") && e.id == Some(12), "{e}");
+    // Truncated anywhere: refused, never a panic.
+    for cut in (0..good.len()).step_by(97) {
+        assert!(read(&good[..cut]).is_err(), "cut at {cut}");
+    }
+    // Garbled bytes: never a panic.
+    let mut bytes = good.clone().into_bytes();
+    let mut x = 0x2545F4914F6CDD1Du64;
+    for _ in 0..300 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let k = (x as usize) % bytes.len();
+        bytes[k] = b"#(),;'=.$*0123456789E-"[(x >> 40) as usize % 22];
+        let _ = read(&String::from_utf8_lossy(&bytes));
+    }
+}
