@@ -524,3 +524,35 @@ fn a_cone_in_a_skewed_torus_closes() {
     let volume = m["volume"].as_f64().unwrap();
     assert!((volume - exact).abs() < 0.015 * exact, "volume {volume}, exact {exact}");
 }
+
+#[test]
+fn the_step_hemisphere_cylinder_meshes_to_a_valid_grid() {
+    // `examples/hemisphere-cylinder.toml` on the UGAWG STEP file: a body on the symmetry plane
+    // inside a far-field quarter sphere of radius 100, closed by an outflow plane.
+    let out_dir = testdata::Scratch::new("step-hc");
+    let step = testdata::cad("hemisph-cyl.stp");
+    let text = std::fs::read_to_string(root().join("examples/hemisphere-cylinder.toml")).unwrap();
+    assert!(text.contains("\"../cad/hemisph-cyl.stp\""), "the example's geometry line changed");
+    let case = out_dir.join("hc.toml");
+    std::fs::write(&case, text.replace("\"../cad/hemisph-cyl.stp\"", &format!("{:?}", step.display().to_string())))
+        .unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{}", report["defects"]);
+    assert!(report["quality"]["min_dihedral_deg"].as_f64().unwrap() >= 15.0, "{}", report["quality"]);
+    for file in ["hc.ugrid", "hc.su2"] {
+        let c = read_back(&out_dir.join(file), &report);
+        let tags: Vec<&str> = c["tags"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+        for want in ["body", "farfield", "symmetry", "outflow"] {
+            assert!(tags.contains(&want), "{file}: tags {tags:?}");
+        }
+        // The domain (Open CASCADE's solid volume) less what the far field's chords cut off,
+        // at most h²/4R per unit of its area with h ≤ √2·20 and R = 100.
+        let v = c["volume"].as_f64().unwrap();
+        let exact = testdata::reference("hemisph-cyl.stp").solid_volumes[0];
+        let chordal = 800.0 / 400.0 * 31415.9;
+        assert!(v < exact && exact - v < chordal, "{file}: {v} vs {exact} ± {chordal}");
+    }
+}
