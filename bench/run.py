@@ -84,19 +84,22 @@ def machine():
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--case", action="append", help="only the cases of these names (default: all)")
     a = ap.parse_args()
     import gmsh
     version = gmsh.__version__
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
-        for c in CASES:
+        for ci, c in enumerate(CASES):
+            if a.case and c["name"] not in a.case:
+                continue
             for threads in (1, 2):
                 times = {m: [] for m, _ in MESHERS}
                 seen = {}
                 for k in range(a.runs):
                     for m, alg in MESHERS:  # alternated run by run
-                        out = tmp / f"{m}-{threads}-{k}".replace(" ", "_")
+                        out = tmp / f"{ci}-{m}-{threads}-{k}".replace(" ", "_")
                         out.mkdir()
                         t, n, grid = run_ours(c["case"], threads, out) if alg is None else run_gmsh(c, alg, threads, out)
                         times[m].append(t)
@@ -110,7 +113,7 @@ def main():
                     t = statistics.median(times[m])
                     rows.append((c["name"], m, threads, n, t, n / t, t / ours, valid, dihedral, unit))
     print(f"Machine: {machine()}; {datetime.date.today().isoformat()}; sourcegrid release build, "
-          f"gmsh {version} (PyPI); median of {a.runs} alternated runs each (`bench/run.sh`).")
+          f"gmsh {version} (PyPI); median of {a.runs} alternated runs each (`bench/run.sh{''.join(f' --case {x!r}' for x in a.case or [])}`).")
     print()
     print("| case | mesher | threads | tetrahedra | seconds | tetrahedra/s | time vs sourcegrid "
           "| least dihedral | edges of unit length |")

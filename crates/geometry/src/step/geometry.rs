@@ -149,17 +149,7 @@ impl Reader<'_> {
                 let f = self.frame(self.reference(inst, self.param(inst, r, 1)?, "position")?)?;
                 let a = self.positive_length(inst, self.param(inst, r, 2)?, "semi_axis_1")?;
                 let b = self.positive_length(inst, self.param(inst, r, 3)?, "semi_axis_2")?;
-                let unit = Curve::arc(Point3::origin(), Vector3::x(), Vector3::y(), 1.0, 0.0, 2.0 * PI)
-                    .map_err(|e| self.fail(inst, e.to_string()))?;
-                let (x, y) = (f.x * a, f.y * b);
-                #[rustfmt::skip]
-                let m = nalgebra::Matrix4::new(
-                    x.x, y.x, f.z.x, f.o.x,
-                    x.y, y.y, f.z.y, f.o.y,
-                    x.z, y.z, f.z.z, f.o.z,
-                    0.0, 0.0, 0.0, 1.0,
-                );
-                unit.transformed(&m)
+                conic_arc(&f, a, b, 0.0, 2.0 * PI).map_err(|e| self.fail(inst, e.to_string()))?
             }
             "POLYLINE" => {
                 let r = &inst.records[0];
@@ -219,17 +209,7 @@ impl Reader<'_> {
         while t1 <= t0 + 1e-12 {
             t1 += 2.0 * PI;
         }
-        let unit = Curve::arc(Point3::origin(), Vector3::x(), Vector3::y(), 1.0, t0, t1)
-            .map_err(|e| self.fail(inst, e.to_string()))?;
-        let (x, y) = (f.x * a, f.y * b);
-        #[rustfmt::skip]
-        let m = nalgebra::Matrix4::new(
-            x.x, y.x, f.z.x, f.o.x,
-            x.y, y.y, f.z.y, f.o.y,
-            x.z, y.z, f.z.z, f.o.z,
-            0.0, 0.0, 0.0, 1.0,
-        );
-        Ok(Some(unit.transformed(&m)))
+        conic_arc(&f, a, b, t0, t1).map(Some).map_err(|e| self.fail(inst, e.to_string()))
     }
 
     /// B_SPLINE_CURVE_WITH_KNOTS, simple, or complex with B_SPLINE_CURVE and
@@ -440,6 +420,21 @@ impl Reader<'_> {
         }
         Ok(FaceSurface::Nurbs(s))
     }
+}
+
+/// The arc of the ellipse of semi-axes `a` (along the frame's x) and `b` (along y) from
+/// parameter angle `t0` to `t1`: the unit circle's exact arc under the affine map.
+fn conic_arc(f: &Frame, a: f64, b: f64, t0: f64, t1: f64) -> Result<Curve, crate::nurbs::NurbsError> {
+    let unit = Curve::arc(Point3::origin(), Vector3::x(), Vector3::y(), 1.0, t0, t1)?;
+    let (x, y) = (f.x * a, f.y * b);
+    #[rustfmt::skip]
+    let m = nalgebra::Matrix4::new(
+        x.x, y.x, f.z.x, f.o.x,
+        x.y, y.y, f.z.y, f.o.y,
+        x.z, y.z, f.z.z, f.o.z,
+        0.0, 0.0, 0.0, 1.0,
+    );
+    Ok(unit.transformed(&m))
 }
 
 /// The angular range covering `angles` (radians): the complement of the largest gap between

@@ -126,52 +126,13 @@ pub fn parse(text: &str) -> Result<Exchange, StepError> {
         ex.header.push(r);
     }
     p.skip();
-    p.keyword_exact("DATA")?;
-    p.skip();
-    if p.peek() == Some(b'(') {
-        // DATA('name', ('schema')); of a file with several data sections.
-        p.params(0)?;
-        p.skip();
-    }
-    p.punct(b';')?;
+    // One data section, or several (rare), read into the same table.
     loop {
+        p.data_section(&mut ex)?;
         p.skip();
-        if p.peek_keyword("ENDSEC") {
-            p.keyword_exact("ENDSEC")?;
-            p.punct(b';')?;
+        if !p.peek_keyword("DATA") {
             break;
         }
-        let inst = p.instance()?;
-        if ex.index.insert(inst.id, ex.instances.len()).is_some() {
-            return Err(StepError::at(inst.line, Some(inst.id), format!("#{} is defined twice", inst.id)));
-        }
-        ex.instances.push(inst);
-    }
-    p.id = None;
-    p.skip();
-    // Further data sections (rare) are read into the same table.
-    while p.peek_keyword("DATA") {
-        p.keyword_exact("DATA")?;
-        p.skip();
-        if p.peek() == Some(b'(') {
-            p.params(0)?;
-        }
-        p.punct(b';')?;
-        loop {
-            p.skip();
-            if p.peek_keyword("ENDSEC") {
-                p.keyword_exact("ENDSEC")?;
-                p.punct(b';')?;
-                break;
-            }
-            let inst = p.instance()?;
-            if ex.index.insert(inst.id, ex.instances.len()).is_some() {
-                return Err(StepError::at(inst.line, Some(inst.id), format!("#{} is defined twice", inst.id)));
-            }
-            ex.instances.push(inst);
-        }
-        p.id = None;
-        p.skip();
     }
     p.keyword_exact("END-ISO-10303-21")?;
     p.punct(b';')?;
@@ -187,6 +148,31 @@ struct Parser<'a> {
 }
 
 impl Parser<'_> {
+    /// `DATA [(name, schemas)]; instances ENDSEC;` into `ex`.
+    fn data_section(&mut self, ex: &mut Exchange) -> Result<(), StepError> {
+        self.keyword_exact("DATA")?;
+        self.skip();
+        if self.peek() == Some(b'(') {
+            // DATA('name', ('schema')); of a file with several data sections.
+            self.params(0)?;
+        }
+        self.punct(b';')?;
+        loop {
+            self.skip();
+            if self.peek_keyword("ENDSEC") {
+                self.keyword_exact("ENDSEC")?;
+                self.punct(b';')?;
+                self.id = None;
+                return Ok(());
+            }
+            let inst = self.instance()?;
+            if ex.index.insert(inst.id, ex.instances.len()).is_some() {
+                return Err(StepError::at(inst.line, Some(inst.id), format!("#{} is defined twice", inst.id)));
+            }
+            ex.instances.push(inst);
+        }
+    }
+
     fn fail(&self, message: impl Into<String>) -> StepError {
         StepError::at(self.line, self.id, message)
     }
