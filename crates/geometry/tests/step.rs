@@ -287,6 +287,26 @@ fn a_rational_patch_in_its_complex_form() {
     assert!(rel(area, PI) < 1e-10, "{area} vs π (a quarter of 2π·1·2)");
 }
 
+#[test]
+fn an_assembly_that_places_a_part_is_refused_and_one_that_does_not_is_read() {
+    let good = box_file([1.0, 1.0, 1.0]);
+    let placement = |o: [f64; 3]| format!("CARTESIAN_POINT('',({:?},{:?},{:?}));", o[0], o[1], o[2]);
+    let assembly = |offset: [f64; 3]| {
+        let extra = format!(
+            "#900={}\n#901=AXIS2_PLACEMENT_3D('',#900,$,$);\n#902={}\n#903=AXIS2_PLACEMENT_3D('',#902,$,$);\n#904=ITEM_DEFINED_TRANSFORMATION('','',#901,#903);\nENDSEC;",
+            placement([0.0; 3]),
+            placement(offset)
+        );
+        good.replacen("ENDSEC;\nEND-ISO", &format!("{extra}\nEND-ISO"), 1)
+    };
+    // The same placement on both sides: a part wrapped as an assembly.
+    let m = read(&assembly([0.0; 3])).unwrap_or_else(|e| panic!("{e}")).model;
+    assert!(rel(m.shells[0].volume, 1.0) < 1e-12);
+    // A part moved by 5 along x.
+    let e = error_of(&assembly([5.0, 0.0, 0.0]));
+    assert!(e.message.contains("assembly") && e.id == Some(904), "{e}");
+}
+
 #[track_caller]
 fn error_of(text: &str) -> geometry::step::StepError {
     match read(text) {

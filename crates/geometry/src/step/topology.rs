@@ -24,6 +24,7 @@ const SAMPLES: usize = 16;
 
 /// The model of the file: its faces, sewn.
 pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
+    refuse_placed_parts(r)?;
     let faces = face_ids(r)?;
     if faces.is_empty() {
         return Err(StepError::at(
@@ -54,6 +55,43 @@ pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
     }
     let tags = (0..raw.len()).map(|i| Tag { name: format!("face{}", i + 1), bc: 0 }).collect();
     Ok(sew(raw, tags, tol, &context.units, notes))
+}
+
+/// An assembly that places a part elsewhere than where its geometry is defined (an
+/// ITEM_DEFINED_TRANSFORMATION between two different placements, or a MAPPED_ITEM whose target
+/// is not its origin) is refused: its faces would be read where the part file has them, not
+/// where the assembly puts them. Transformations between equal placements (a single part
+/// wrapped as an assembly, as many exporters write it) are read through.
+fn refuse_placed_parts(r: &Reader) -> Result<(), StepError> {
+    let same = |a: u64, b: u64| -> Result<bool, StepError> {
+        let (fa, fb) = (r.frame(a)?, r.frame(b)?);
+        let scale = 1.0 + fa.o.coords.norm().max(fb.o.coords.norm());
+        Ok((fa.o - fb.o).norm() <= 1e-12 * scale && (fa.x - fb.x).norm() <= 1e-12 && (fa.z - fb.z).norm() <= 1e-12)
+    };
+    for inst in &r.exchange().instances {
+        let pair = if let Some(t) = inst.record("ITEM_DEFINED_TRANSFORMATION") {
+            Some((
+                r.reference(inst, r.param(inst, t, 2)?, "transform_item_1")?,
+                r.reference(inst, r.param(inst, t, 3)?, "transform_item_2")?,
+            ))
+        } else if let Some(m) = inst.record("MAPPED_ITEM") {
+            let map = r.get(r.reference(inst, r.param(inst, m, 1)?, "mapping_source")?)?;
+            let rm = r.record(map, "REPRESENTATION_MAP")?;
+            let origin = r.reference(map, r.param(map, rm, 0)?, "mapping_origin")?;
+            Some((origin, r.reference(inst, r.param(inst, m, 2)?, "mapping_target")?))
+        } else {
+            None
+        };
+        if let Some((a, b)) = pair {
+            if !same(a, b)? {
+                return Err(r.fail(
+                    inst,
+                    "the file is an assembly that places a part by a transformation; sourcegrid reads single parts (export the assembly as one part, or each part alone)",
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The faces of the file's shells in shell order (each once), or every face when it has none.
