@@ -120,8 +120,9 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|")
     for name, m, threads, n, t, rate, ratio, valid, dihedral, unit in rows:
         flag = "" if valid else " (invalid)"
-        print(f"| {name} | {m} | {threads} | {n:,} | {t:.2f} | {rate / 1000:.0f} k | {ratio:.2f}× "
-              f"| {dihedral:.1f}°{flag} | {100 * unit:.1f} % |".replace(",", " "))
+        count = f"{n:,}".replace(",", " ")
+        print(f"| {name} | {m} | {threads} | {count} | {t:.2f} | {rate / 1000:.0f} k | {ratio:.2f}× "
+              f"| {dihedral:.1f}°{flag} | {100 * unit:.1f} % |")
 
 
 if __name__ == "__main__":
