@@ -256,3 +256,18 @@ fn projection_finds_a_point_beside_a_knot_line_of_a_bilinear_patch() {
     let proj = SurfaceProjector::new(&s).project(&x);
     assert!(proj.distance < 1e-9, "distance {} -> ({}, {})", proj.distance, proj.u, proj.v);
 }
+
+#[test]
+fn projection_onto_a_surface_whose_distances_overflow_does_not_panic() {
+    // Every sample's squared distance overflows to infinity: the answer is a sample of the
+    // surface at an infinite (or undefined) distance, not an index past the samples.
+    let big = 1e300;
+    let s = Surface::bilinear(
+        Point3::new(-big, -big, big),
+        Point3::new(big, -big, big),
+        Point3::new(-big, big, big),
+        Point3::new(big, big, big),
+    );
+    let p = SurfaceProjector::new(&s).project(&Point3::origin());
+    assert!(!(p.distance < 1e300), "{}", p.distance);
+}

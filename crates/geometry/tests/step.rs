@@ -389,3 +389,12 @@ fn broken_files_are_refused_naming_the_line_and_the_instance() {
         let _ = read(&String::from_utf8_lossy(&bytes));
     }
 }
+
+#[test]
+fn a_fuzzed_file_with_a_point_at_1e308_is_refused() {
+    // The public filleted cube with one vertex moved to z = 1e308 (a fuzz finding: its patches'
+    // sample distances overflowed and the projection indexed past its samples).
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz-cube-filet-far-point.stp");
+    let e = read_file(&path).map(|_| ()).unwrap_err();
+    assert!(e.message.contains("coordinate beyond") && e.id == Some(36), "{e}");
+}

@@ -221,7 +221,10 @@ impl<'a> SurfaceProjector<'a> {
         visited: &mut Vec<usize>,
     ) -> ((usize, f64), Vec<(usize, f64)>) {
         let (nu, nv) = (self.us.len(), self.vs.len());
-        let mut best = (usize::MAX, f64::INFINITY);
+        // Sample 0 until a nearer one is found (every distance may overflow on a hostile
+        // surface: the answer is then sample 0 at an infinite distance, never an index past
+        // the samples).
+        let mut best = (0, f64::INFINITY);
         // Pruning uses the nearest usable (non-pole) sample, so that the neighbourhood of a pole
         // is searched even when the pole itself is the nearest sample.
         let mut best_usable = f64::INFINITY;

@@ -17,6 +17,10 @@ use super::{Reader, StepError};
 use crate::nurbs::{Curve, Surface};
 use crate::{Point3, Vector3};
 
+/// The largest coordinate magnitude read (in the file's length unit), as the case file's
+/// lengths: beyond it a model's patches and distances would overflow.
+pub const MAX_COORDINATE: f64 = 1e12;
+
 /// The margin by which an analytic surface's patch exceeds its face, as a fraction of the
 /// face's extent in each parameter.
 pub const MARGIN: f64 = 0.02;
@@ -63,6 +67,9 @@ impl Reader<'_> {
         let c = self.reals(inst, self.param(inst, r, 1)?, "coordinates")?;
         if c.is_empty() || c.len() > 3 {
             return Err(self.fail(inst, format!("a point has {} coordinates", c.len())));
+        }
+        if c.iter().any(|x| !(x.abs() <= MAX_COORDINATE)) {
+            return Err(self.fail(inst, format!("a coordinate beyond ±{MAX_COORDINATE:e} (or not finite)")));
         }
         Ok(Point3::new(c[0], c.get(1).copied().unwrap_or(0.0), c.get(2).copied().unwrap_or(0.0)))
     }
