@@ -398,3 +398,18 @@ fn a_fuzzed_file_with_a_point_at_1e308_is_refused() {
     let e = read_file(&path).map(|_| ()).unwrap_err();
     assert!(e.message.contains("coordinate beyond") && e.id == Some(36), "{e}");
 }
+
+#[test]
+fn one_thread_and_two_read_the_same_model() {
+    let read_on = |threads: usize, name: &str| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| read_file(&testdata::cad(name)).unwrap().model)
+    };
+    for name in ["cube_filet.stp", "hemisph-cyl.stp"] {
+        let (a, b) = (read_on(1, name), read_on(2, name));
+        let bits = |m: &geometry::Model| m.faces.iter().map(|f| face_area(f).to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b), "{name}");
+        assert_eq!(a.edges.len(), b.edges.len(), "{name}");
+        assert_eq!(a.shells[0].volume.to_bits(), b.shells[0].volume.to_bits(), "{name}");
+    }
+}

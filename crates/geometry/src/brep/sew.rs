@@ -539,8 +539,11 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             centre[f.index()] = Point3::from(Vector3::zeros().sup(&b.min.coords).inf(&b.max.coords));
         }
     }
-    let integrals: Vec<(f64, f64)> =
-        model_faces.iter().zip(&centre).map(|(f, c)| super::integrate::face_integrals(f, c)).collect();
+    // Each face's integral alone, in parallel (the same values whatever the thread count).
+    let integrals: Vec<(f64, f64)> = {
+        use rayon::prelude::*;
+        model_faces.par_iter().zip(centre.par_iter()).map(|(f, c)| super::integrate::face_integrals(f, c)).collect()
+    };
     for (f, (a, _)) in model_faces.iter_mut().zip(&integrals) {
         f.area = *a;
     }

@@ -11,6 +11,8 @@
 
 use std::collections::{BTreeSet, HashMap};
 
+use rayon::prelude::*;
+
 use super::geometry::FaceSurface;
 use super::part21::{Instance, Value};
 use super::{Context, Reader, StepError};
@@ -21,6 +23,9 @@ use crate::{Aabb, Model, Point3, Tag};
 
 /// Samples per curve for the extent of a face (its patch and the model size).
 const SAMPLES: usize = 16;
+
+/// A face as made (none when its loops enclose nothing) with its reader notes.
+type MadeFace = (Option<RawFace>, Vec<String>);
 
 /// The model of the file: its faces, sewn.
 pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
@@ -45,11 +50,21 @@ pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
         all.push((f, loops));
     }
     let tol = Tolerances::for_model(bbox.diagonal(), context.uncertainty);
-    let mut raw = Vec::with_capacity(all.len());
-    let mut notes = Vec::new();
-    for (f, loops) in all {
-        let inst = r.get(f)?;
-        if let Some(face) = face(r, inst, loops, raw.len(), &tol, &mut notes)? {
+    // The faces' patches and trimming curves in parallel; their faults, notes and tags in the
+    // file's order, so that any thread count gives the same model and the same first fault.
+    let made: Vec<Result<MadeFace, StepError>> = all
+        .into_par_iter()
+        .map(|(f, loops)| {
+            let mut notes = Vec::new();
+            face(r, r.get(f)?, loops, 0, &tol, &mut notes).map(|face| (face, notes))
+        })
+        .collect();
+    let (mut raw, mut notes) = (Vec::with_capacity(made.len()), Vec::new());
+    for m in made {
+        let (face, more) = m?;
+        notes.extend(more);
+        if let Some(mut face) = face {
+            face.tag = raw.len();
             raw.push(face);
         }
     }
