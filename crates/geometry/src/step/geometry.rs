@@ -62,32 +62,32 @@ pub enum FaceSurface {
 impl Reader<'_> {
     /// CARTESIAN_POINT: 3 coordinates (a 2-D point gets z = 0), in the file's length unit.
     pub fn point(&self, id: u64) -> Result<Point3, StepError> {
-        let inst = self.get(id)?;
-        let r = self.record(inst, "CARTESIAN_POINT")?;
-        let c = self.reals(inst, self.param(inst, r, 1)?, "coordinates")?;
-        if c.is_empty() || c.len() > 3 {
-            return Err(self.fail(inst, format!("a point has {} coordinates", c.len())));
-        }
+        let (inst, c) = self.triple(id, "CARTESIAN_POINT", "coordinates")?;
         if c.iter().any(|x| !(x.abs() <= MAX_COORDINATE)) {
             return Err(self.fail(inst, format!("a coordinate beyond ±{MAX_COORDINATE:e} (or not finite)")));
         }
-        Ok(Point3::new(c[0], c.get(1).copied().unwrap_or(0.0), c.get(2).copied().unwrap_or(0.0)))
+        Ok(Point3::from(c))
     }
 
     /// DIRECTION, normalised.
     pub fn direction(&self, id: u64) -> Result<Vector3, StepError> {
-        let inst = self.get(id)?;
-        let r = self.record(inst, "DIRECTION")?;
-        let c = self.reals(inst, self.param(inst, r, 1)?, "direction ratios")?;
-        if c.is_empty() || c.len() > 3 {
-            return Err(self.fail(inst, format!("a direction has {} ratios", c.len())));
-        }
-        let v = Vector3::new(c[0], c.get(1).copied().unwrap_or(0.0), c.get(2).copied().unwrap_or(0.0));
+        let (inst, v) = self.triple(id, "DIRECTION", "direction ratios")?;
         let n = v.norm();
         if !(n > 0.0 && n.is_finite()) {
             return Err(self.fail(inst, "a direction of zero length"));
         }
         Ok(v / n)
+    }
+
+    /// The 1 to 3 numbers of a CARTESIAN_POINT or DIRECTION (`name`), missing ones 0.
+    fn triple(&self, id: u64, name: &str, what: &str) -> Result<(&Instance, Vector3), StepError> {
+        let inst = self.get(id)?;
+        let r = self.record(inst, name)?;
+        let c = self.reals(inst, self.param(inst, r, 1)?, what)?;
+        if c.is_empty() || c.len() > 3 {
+            return Err(self.fail(inst, format!("{name} has {} {what}; 1 to 3 are read", c.len())));
+        }
+        Ok((inst, Vector3::new(c[0], c.get(1).copied().unwrap_or(0.0), c.get(2).copied().unwrap_or(0.0))))
     }
 
     fn optional_direction(&self, v: &Value) -> Result<Option<Vector3>, StepError> {

@@ -56,7 +56,7 @@ pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
         .into_par_iter()
         .map(|(f, loops)| {
             let mut notes = Vec::new();
-            face(r, r.get(f)?, loops, 0, &tol, &mut notes).map(|face| (face, notes))
+            face(r, r.get(f)?, loops, &tol, &mut notes).map(|face| (face, notes))
         })
         .collect();
     let (mut raw, mut notes) = (Vec::with_capacity(made.len()), Vec::new());
@@ -254,13 +254,12 @@ fn underlying<'a>(r: &Reader<'a>, mut inst: &'a Instance) -> Result<&'a Instance
     Err(r.fail(inst, "curves nested too deep (a reference cycle?)"))
 }
 
-/// The raw face of `inst` from its model-space loops; `None` (with a note) for a face whose
-/// loops enclose nothing.
+/// The raw face of `inst` from its model-space loops (tag 0: [`model`] numbers the faces);
+/// `None` (with a note) for a face whose loops enclose nothing.
 fn face(
     r: &Reader,
     inst: &Instance,
     loops: Vec<Vec<Curve>>,
-    tag: usize,
     tol: &Tolerances,
     notes: &mut Vec<String>,
 ) -> Result<Option<RawFace>, StepError> {
@@ -277,7 +276,7 @@ fn face(
             if off > tol.pcurve {
                 notes.push(format!("{what}: its loops lie up to {off:.3e} off its plane; projected onto the plane"));
             }
-            let face = planar_face(f.o, f.x, f.y, loops, tag, "plane", what.clone());
+            let face = planar_face(f.o, f.x, f.y, loops, 0, "plane", what.clone());
             if face.is_none() {
                 notes.push(format!("{what}: its loops enclose no area; face skipped"));
             }
@@ -299,7 +298,7 @@ fn face(
                 close_in_parameter_space(&mut coedges, &surface, tol.sew);
                 raw_loops.push(RawLoop { coedges });
             }
-            Ok(Some(RawFace { surface, loops: raw_loops, tag, kind: kind.into(), origin: what }))
+            Ok(Some(RawFace { surface, loops: raw_loops, tag: 0, kind: kind.into(), origin: what }))
         }
     }
 }
