@@ -2,7 +2,8 @@
 """Independent reference values for the public CAD files in this folder: Open CASCADE's own
 readers (IGES, STEP) and mass properties, through the gmsh Python module 4.15 (pip install
 gmsh==4.15.2). Writes reference.json beside this script: per file, OCC's face areas in OCC's face
-order, their total, and the volume of each solid. The tests compare sourcegrid's reading with
+order, their total, and the volume and bounding box (xmin, ymin, zmin, xmax, ymax, zmax) of
+each solid. The tests compare sourcegrid's reading with
 these values, so they run without Python.
 
 usage: python3 cad/reference.py        (rewrites cad/reference.json)
@@ -24,7 +25,13 @@ for path in files:
     gmsh.model.occ.synchronize()
     faces = [gmsh.model.occ.getMass(2, t) for _, t in gmsh.model.getEntities(2)]
     solids = [gmsh.model.occ.getMass(3, t) for _, t in gmsh.model.getEntities(3)]
-    out["files"][str(path.relative_to(here))] = {"faces": faces, "area": sum(faces), "solid_volumes": solids}
+    boxes = [list(gmsh.model.occ.getBoundingBox(3, t)) for _, t in gmsh.model.getEntities(3)]
+    out["files"][str(path.relative_to(here))] = {
+        "faces": faces,
+        "area": sum(faces),
+        "solid_volumes": solids,
+        "solid_boxes": boxes,
+    }
 gmsh.finalize()
 (here / "reference.json").write_text(json.dumps(out, indent=1) + "\n")
 print(f"wrote {here / 'reference.json'}: {len(files)} files")

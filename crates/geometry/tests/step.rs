@@ -287,24 +287,97 @@ fn a_rational_patch_in_its_complex_form() {
     assert!(rel(area, PI) < 1e-10, "{area} vs π (a quarter of 2π·1·2)");
 }
 
+/// The box of each shell's vertices (the bodies here are boxes: their corners).
+fn shell_boxes(m: &geometry::Model) -> Vec<[f64; 6]> {
+    m.shells
+        .iter()
+        .map(|s| {
+            let mut b = [f64::INFINITY, f64::INFINITY, f64::INFINITY, -f64::INFINITY, -f64::INFINITY, -f64::INFINITY];
+            for e in m.edges.iter().filter(|e| e.uses.iter().any(|u| s.faces.contains(&u.0))) {
+                for v in e.vertices {
+                    let p = m.vertices[v.index()].point;
+                    for k in 0..3 {
+                        b[k] = b[k].min(p[k]);
+                        b[k + 3] = b[k + 3].max(p[k]);
+                    }
+                }
+            }
+            b
+        })
+        .collect()
+}
+
+fn close(a: &[f64; 6], b: &[f64; 6], tol: f64) -> bool {
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol)
+}
+
+/// cad/nested-assembly.stp (written by cad/assembly.py): a part placed twice in a sub-assembly
+/// (the relationships in both orders exporters write), the sub-assembly placed in the root, and
+/// a solid mapped in by a MAPPED_ITEM. Each body where the script's docstring puts it by hand,
+/// and where Open CASCADE puts it; faces tagged by product (or solid) name.
 #[test]
-fn an_assembly_that_places_a_part_is_refused_and_one_that_does_not_is_read() {
-    let good = box_file([1.0, 1.0, 1.0]);
-    let placement = |o: [f64; 3]| format!("CARTESIAN_POINT('',({:?},{:?},{:?}));", o[0], o[1], o[2]);
-    let assembly = |offset: [f64; 3]| {
-        let extra = format!(
-            "#900={}\n#901=AXIS2_PLACEMENT_3D('',#900,$,$);\n#902={}\n#903=AXIS2_PLACEMENT_3D('',#902,$,$);\n#904=ITEM_DEFINED_TRANSFORMATION('','',#901,#903);\nENDSEC;",
-            placement([0.0; 3]),
-            placement(offset)
-        );
-        good.replacen("ENDSEC;\nEND-ISO", &format!("{extra}\nEND-ISO"), 1)
+fn an_assembly_places_every_instance_of_its_parts() {
+    let m = read_file(&testdata::cad("nested-assembly.stp")).unwrap_or_else(|e| panic!("{e}")).model;
+    assert_eq!((m.faces.len(), m.shells.len()), (18, 3));
+    let by_hand =
+        [[5.0, 0.0, 10.0, 6.0, 2.0, 13.0], [-2.0, 3.0, 10.0, 0.0, 4.0, 13.0], [-3.0, -7.0, 0.0, -2.5, -3.0, 0.5]];
+    let occ = testdata::reference("nested-assembly.stp");
+    let boxes = shell_boxes(&m);
+    for (k, b) in boxes.iter().enumerate() {
+        assert!(close(b, &by_hand[k], 1e-12), "body {k}: {b:?} against {:?}", by_hand[k]);
+        assert!(close(b, &occ.solid_boxes[k], 1e-6), "body {k}: {b:?} against OCC's {:?}", occ.solid_boxes[k]);
+        assert!(m.shells[k].closed && rel(m.shells[k].volume, occ.solid_volumes[k]) < 1e-12);
+    }
+    let names: Vec<&str> = m.tags.iter().map(|t| t.name.as_str()).collect();
+    assert_eq!(names, ["pod", "fin"]);
+    assert!(m.faces[..12].iter().all(|f| f.tag == 0) && m.faces[12..].iter().all(|f| f.tag == 1));
+}
+
+/// A part wrapped in an assembly by an identity placement is read as the part (faces by number);
+/// a placement cycle and a placement operator sourcegrid does not read are refused naming the
+/// instance.
+#[test]
+fn an_assembly_cycle_or_an_unread_placement_is_refused() {
+    let text = std::fs::read_to_string(testdata::cad("nested-assembly.stp")).unwrap();
+    // One relationship more: the root placed inside the pod (whose space is already inside it).
+    let id_of = |needle: &str| -> u64 {
+        let line = text.lines().find(|l| l.contains(needle)).unwrap_or_else(|| panic!("{needle}"));
+        line[1..line.find('=').unwrap()].parse().unwrap()
     };
-    // The same placement on both sides: a part wrapped as an assembly.
-    let m = read(&assembly([0.0; 3])).unwrap_or_else(|e| panic!("{e}")).model;
+    let pod_rep = id_of("=SHAPE_REPRESENTATION('',(#");
+    let root_rep = text
+        .lines()
+        .rfind(|l| l.contains("=SHAPE_REPRESENTATION('',(#"))
+        .map(|l| l[1..l.find('=').unwrap()].parse::<u64>().unwrap())
+        .unwrap();
+    let origin = id_of("AXIS2_PLACEMENT_3D(");
+    let cycle = text.replacen(
+        "ENDSEC;\nEND-ISO",
+        &format!(
+            "#9000=ITEM_DEFINED_TRANSFORMATION('','',#{origin},#{origin});\n#9001=(REPRESENTATION_RELATIONSHIP('','',#{root_rep},#{pod_rep})REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION(#9000)SHAPE_REPRESENTATION_RELATIONSHIP());\nENDSEC;\nEND-ISO"
+        ),
+        1,
+    );
+    let e = error_of(&cycle);
+    assert!(e.message.contains("cycle") && e.id.is_some(), "{e}");
+    // The first placement written as a Cartesian operator.
+    let idt = id_of("ITEM_DEFINED_TRANSFORMATION");
+    let line = text.lines().find(|l| l.starts_with(&format!("#{idt}="))).unwrap();
+    let operator = text.replace(line, &format!("#{idt}=CARTESIAN_TRANSFORMATION_OPERATOR_3D('',$,$,#{origin},1.,$);"));
+    let e = error_of(&operator);
+    assert!(e.id == Some(idt) && e.message.contains("ITEM_DEFINED_TRANSFORMATION"), "{e}");
+    // A box wrapped as a part of an assembly at the same placement: one body, faces by number.
+    let good = box_file([1.0, 1.0, 1.0]);
+    let wrapped = good.replacen(
+        "ENDSEC;\nEND-ISO",
+        "#900=CARTESIAN_POINT('',(0.,0.,0.));\n#901=AXIS2_PLACEMENT_3D('',#900,$,$);\n#902=SHAPE_REPRESENTATION('',(#901),#4);\n#903=ADVANCED_BREP_SHAPE_REPRESENTATION('',(#901,#BREP),#4);\n#904=ITEM_DEFINED_TRANSFORMATION('','',#901,#901);\n#905=(REPRESENTATION_RELATIONSHIP('','',#903,#902)REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION(#904)SHAPE_REPRESENTATION_RELATIONSHIP());\nENDSEC;\nEND-ISO",
+        1,
+    );
+    let brep = good.lines().find(|l| l.contains("MANIFOLD_SOLID_BREP")).unwrap();
+    let wrapped = wrapped.replace("#BREP", &brep[..brep.find('=').unwrap()]);
+    let m = read(&wrapped).unwrap_or_else(|e| panic!("{e}")).model;
+    assert_eq!((m.shells.len(), m.tags[0].name.as_str()), (1, "face1"));
     assert!(rel(m.shells[0].volume, 1.0) < 1e-12);
-    // A part moved by 5 along x.
-    let e = error_of(&assembly([5.0, 0.0, 0.0]));
-    assert!(e.message.contains("assembly") && e.id == Some(904), "{e}");
 }
 
 #[track_caller]

@@ -29,6 +29,8 @@ pub struct Reference {
     pub area: f64,
     /// The volume of each solid Open CASCADE finds (none for a bag of faces).
     pub solid_volumes: Vec<f64>,
+    /// Each solid's bounding box (min x, y, z, max x, y, z), enlarged by OCC's tolerance.
+    pub solid_boxes: Vec<[f64; 6]>,
 }
 
 /// The reference values of `cad/<name>`. Panics when the file has none.
@@ -41,7 +43,17 @@ pub fn reference(name: &str) -> Reference {
     let numbers = |key: &str| -> Vec<f64> {
         v[key].as_array().unwrap_or_else(|| panic!("{name}: no {key}")).iter().map(|x| x.as_f64().unwrap()).collect()
     };
-    Reference { faces: numbers("faces"), area: v["area"].as_f64().unwrap(), solid_volumes: numbers("solid_volumes") }
+    let boxes = v["solid_boxes"].as_array().unwrap_or_else(|| panic!("{name}: no solid_boxes"));
+    let solid_boxes = boxes
+        .iter()
+        .map(|b| std::array::from_fn(|k| b[k].as_f64().unwrap_or_else(|| panic!("{name}: a solid box"))))
+        .collect();
+    Reference {
+        faces: numbers("faces"),
+        area: v["area"].as_f64().unwrap(),
+        solid_volumes: numbers("solid_volumes"),
+        solid_boxes,
+    }
 }
 
 /// A test's scratch folder, `sourcegrid-{label}-{process id}` in the system's temporary folder:

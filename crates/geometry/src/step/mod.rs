@@ -10,6 +10,7 @@
 //! sourcegrid does not read (an offset surface, say) is refused naming it and its face, never
 //! skipped in silence.
 
+pub mod assembly;
 pub mod geometry;
 pub mod part21;
 pub mod topology;

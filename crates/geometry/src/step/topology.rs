@@ -2,7 +2,8 @@
 //! MANIFOLD_SOLID_BREP, BREP_WITH_VOIDS or SHELL_BASED_SURFACE_MODEL), each ADVANCED_FACE or
 //! FACE_SURFACE with its FACE_OUTER_BOUND / FACE_BOUND loops (with their orientation), each
 //! EDGE_LOOP's ORIENTED_EDGEs and each EDGE_CURVE between its VERTEX_POINTs (with its
-//! same_sense). A file without shells gives its faces as they come.
+//! same_sense). Each body comes once per placement ([`super::assembly`]); a file without
+//! shells gives its faces as they come.
 //!
 //! Each edge's model-space curve is made once and shared by the faces that use it; its
 //! parameter-space image on each face is found by projection onto that face's NURBS patch
@@ -13,12 +14,15 @@ use std::collections::{BTreeSet, HashMap};
 
 use rayon::prelude::*;
 
+use super::assembly::{self, Body};
 use super::geometry::FaceSurface;
 use super::part21::{Instance, Value};
 use super::{Context, Reader, StepError};
 use crate::brep::{close_in_parameter_space, fit_pcurve, planar_face, sew, RawCoedge, RawFace, RawLoop};
 use crate::nurbs::{Curve, SurfaceProjector};
 use crate::tolerance::Tolerances;
+use nalgebra::Matrix4;
+
 use crate::{Aabb, Model, Point3, Tag};
 
 /// Samples per curve for the extent of a face (its patch and the model size).
@@ -27,105 +31,102 @@ const SAMPLES: usize = 16;
 /// A face as made (none when its loops enclose nothing) with its reader notes.
 type MadeFace = (Option<RawFace>, Vec<String>);
 
-/// The model of the file: its faces, sewn.
+/// The model of the file: its bodies' faces, placed where the assembly puts them, and sewn.
 pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
-    refuse_placed_parts(r)?;
-    let faces = face_ids(r)?;
-    if faces.is_empty() {
+    let mut bodies = assembly::bodies(r)?;
+    let uses = face_uses(r, &bodies)?;
+    if bodies.is_empty() {
+        bodies.push(Body { shells: Vec::new(), placement: None, name: None });
+    }
+    if uses.is_empty() {
         return Err(StepError::at(
             0,
             None,
             "the file has no face (ADVANCED_FACE or FACE_SURFACE) that sourcegrid reads",
         ));
     }
+    // Every face's loops in model space first (once per face, however often it is placed): the
+    // model size, and the tolerances, come from them where the bodies are.
     let mut edges: HashMap<(u64, bool), Curve> = HashMap::new();
-    // Every face's loops in model space first: the model size, and the tolerances, come from them.
-    let mut all = Vec::with_capacity(faces.len());
+    let mut loops: Vec<(u64, Vec<Vec<Curve>>)> = Vec::new();
+    let mut slot: HashMap<u64, usize> = HashMap::new();
     let mut bbox = Aabb::empty();
-    for &f in &faces {
-        let loops = face_loops(r, f, &mut edges)?;
-        for c in loops.iter().flatten() {
-            bbox = bbox.union(&c.bbox());
+    for &(f, b) in &uses {
+        if let std::collections::hash_map::Entry::Vacant(e) = slot.entry(f) {
+            e.insert(loops.len());
+            loops.push((f, face_loops(r, f, &mut edges)?));
         }
-        all.push((f, loops));
+        for c in loops[slot[&f]].1.iter().flatten() {
+            bbox = bbox.union(&placed_curve(c, bodies[b].placement.as_ref()).bbox());
+        }
     }
     let tol = Tolerances::for_model(bbox.diagonal(), context.uncertainty);
-    // The faces' patches and trimming curves in parallel; their faults, notes and tags in the
-    // file's order, so that any thread count gives the same model and the same first fault.
-    let made: Vec<Result<MadeFace, StepError>> = all
+    // The faces' patches and trimming curves in parallel; their faults and notes in the file's
+    // order, so that any thread count gives the same model and the same first fault.
+    let made: Vec<Result<MadeFace, StepError>> = loops
         .into_par_iter()
         .map(|(f, loops)| {
             let mut notes = Vec::new();
             face(r, r.get(f)?, loops, &tol, &mut notes).map(|face| (face, notes))
         })
         .collect();
-    let (mut raw, mut notes) = (Vec::with_capacity(made.len()), Vec::new());
+    let mut faces = Vec::with_capacity(made.len());
+    let mut notes = Vec::new();
     for m in made {
         let (face, more) = m?;
         notes.extend(more);
-        if let Some(mut face) = face {
-            face.tag = raw.len();
-            raw.push(face);
-        }
+        faces.push(face);
     }
-    let tags = (0..raw.len()).map(|i| Tag { name: format!("face{}", i + 1), bc: 0 }).collect();
+    // Each use of a face, placed; tagged by its body's name in an assembly (bodies of more than
+    // one name, or one placed more than once), else by its number.
+    let names: BTreeSet<&str> = bodies.iter().filter_map(|b| b.name.as_deref()).collect();
+    let placed = bodies.iter().filter(|b| b.placement.is_some() && b.name.is_some()).count();
+    let by_name = names.len() > 1 || placed > names.len();
+    let (mut raw, mut tags) = (Vec::with_capacity(uses.len()), Vec::<Tag>::new());
+    for &(f, b) in &uses {
+        let Some(face) = &faces[slot[&f]] else { continue };
+        let mut face = placed_face(face, bodies[b].placement.as_ref());
+        let name = match &bodies[b].name {
+            Some(p) if by_name => assembly::tag_name(p),
+            _ if by_name => "body".to_string(),
+            _ => format!("face{}", raw.len() + 1),
+        };
+        face.tag = tags.iter().position(|t| t.name == name).unwrap_or_else(|| {
+            tags.push(Tag { name, bc: 0 });
+            tags.len() - 1
+        });
+        if let Some(p) = &bodies[b].name {
+            face.origin = format!("{} of {}", face.origin, p);
+        }
+        raw.push(face);
+    }
     Ok(sew(raw, tags, tol, &context.units, notes))
 }
 
-/// An assembly that places a part elsewhere than where its geometry is defined (an
-/// ITEM_DEFINED_TRANSFORMATION between two different placements, or a MAPPED_ITEM whose target
-/// is not its origin) is refused: its faces would be read where the part file has them, not
-/// where the assembly puts them. Transformations between equal placements (a single part
-/// wrapped as an assembly, as many exporters write it) are read through.
-fn refuse_placed_parts(r: &Reader) -> Result<(), StepError> {
-    let same = |a: u64, b: u64| -> Result<bool, StepError> {
-        let (fa, fb) = (r.frame(a)?, r.frame(b)?);
-        let scale = 1.0 + fa.o.coords.norm().max(fb.o.coords.norm());
-        Ok((fa.o - fb.o).norm() <= 1e-12 * scale && (fa.x - fb.x).norm() <= 1e-12 && (fa.z - fb.z).norm() <= 1e-12)
-    };
-    for inst in &r.exchange().instances {
-        let pair = if let Some(t) = inst.record("ITEM_DEFINED_TRANSFORMATION") {
-            Some((
-                r.reference(inst, r.param(inst, t, 2)?, "transform_item_1")?,
-                r.reference(inst, r.param(inst, t, 3)?, "transform_item_2")?,
-            ))
-        } else if let Some(m) = inst.record("MAPPED_ITEM") {
-            let map = r.get(r.reference(inst, r.param(inst, m, 1)?, "mapping_source")?)?;
-            let rm = r.record(map, "REPRESENTATION_MAP")?;
-            let origin = r.reference(map, r.param(map, rm, 0)?, "mapping_origin")?;
-            Some((origin, r.reference(inst, r.param(inst, m, 2)?, "mapping_target")?))
-        } else {
-            None
-        };
-        if let Some((a, b)) = pair {
-            if !same(a, b)? {
-                return Err(r.fail(
-                    inst,
-                    "the file is an assembly that places a part by a transformation; sourcegrid reads single parts (export the assembly as one part, or each part alone)",
-                ));
+/// The faces of every body's shells, in body order, as (face id, body index): each face once
+/// per body (a face that two shells of one body share is one face). A file without shells gives
+/// its faces as they come, where they are defined.
+fn face_uses(r: &Reader, bodies: &[Body]) -> Result<Vec<(u64, usize)>, StepError> {
+    let mut out = Vec::new();
+    for (b, body) in bodies.iter().enumerate() {
+        let mut seen = BTreeSet::new();
+        for &s in &body.shells {
+            let inst = r.get(s)?;
+            let shell = inst
+                .record("CLOSED_SHELL")
+                .or_else(|| inst.record("OPEN_SHELL"))
+                .ok_or_else(|| r.fail(inst, "a body's shell must be a CLOSED_SHELL or an OPEN_SHELL"))?;
+            for id in r.references(inst, r.param(inst, shell, 1)?, "cfs_faces")? {
+                if seen.insert(id) {
+                    out.push((id, b));
+                }
             }
         }
     }
-    Ok(())
-}
-
-/// The faces of the file's shells in shell order (each once), or every face when it has none.
-fn face_ids(r: &Reader) -> Result<Vec<u64>, StepError> {
-    let ex = r.exchange();
-    let (mut out, mut seen) = (Vec::new(), BTreeSet::new());
-    for inst in &ex.instances {
-        let Some(shell) = inst.record("CLOSED_SHELL").or_else(|| inst.record("OPEN_SHELL")) else { continue };
-        for id in r.references(inst, r.param(inst, shell, 1)?, "cfs_faces")? {
-            if seen.insert(id) {
-                out.push(id);
-            }
-        }
-    }
-    if out.is_empty() {
-        for inst in &ex.instances {
-            if (inst.record("ADVANCED_FACE").is_some() || inst.record("FACE_SURFACE").is_some()) && seen.insert(inst.id)
-            {
-                out.push(inst.id);
+    if bodies.is_empty() {
+        for inst in &r.exchange().instances {
+            if inst.record("ADVANCED_FACE").is_some() || inst.record("FACE_SURFACE").is_some() {
+                out.push((inst.id, 0));
             }
         }
     }
@@ -301,6 +302,24 @@ fn face(
             Ok(Some(RawFace { surface, loops: raw_loops, tag: 0, kind: kind.into(), origin: what }))
         }
     }
+}
+
+/// A curve where its body is placed.
+fn placed_curve(c: &Curve, placement: Option<&Matrix4<f64>>) -> Curve {
+    placement.map_or_else(|| c.clone(), |m| c.transformed(m))
+}
+
+/// A face where its body is placed: the surface and the model-space curves move, the
+/// parameter-space curves stay (a rigid motion keeps each point's parameters).
+fn placed_face(face: &RawFace, placement: Option<&Matrix4<f64>>) -> RawFace {
+    let mut out = face.clone();
+    if let Some(m) = placement {
+        out.surface = face.surface.transformed(m);
+        for ce in out.loops.iter_mut().flat_map(|l| l.coedges.iter_mut()) {
+            ce.curve = ce.curve.as_ref().map(|c| c.transformed(m));
+        }
+    }
+    out
 }
 
 /// The kind name a face's surface is reported by.

@@ -1,0 +1,380 @@
+//! Assemblies: where the file puts each body, and what it calls it.
+//!
+//! A body is a MANIFOLD_SOLID_BREP, FACETED_BREP, BREP_WITH_VOIDS or SHELL_BASED_SURFACE_MODEL,
+//! an item of a representation (ADVANCED_BREP_SHAPE_REPRESENTATION, SHAPE_REPRESENTATION, …).
+//! Representations are placed in one another two ways, both read here:
+//!
+//! - a REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION (AP203/AP214's assembly structure, with
+//!   the NEXT_ASSEMBLY_USAGE_OCCURRENCE of its CONTEXT_DEPENDENT_SHAPE_REPRESENTATION telling the
+//!   component from the assembly) whose ITEM_DEFINED_TRANSFORMATION maps rep_1's coordinates to
+//!   rep_2's: x₂ = F(item₂) F(item₁)⁻¹ x₁, F(a) the placement's frame as a matrix;
+//! - a MAPPED_ITEM, whose representation map's origin is carried onto its target.
+//!
+//! A relationship without a transformation (SHAPE_REPRESENTATION_RELATIONSHIP) joins two
+//! representations of one space. A space that no relationship places is a root, at the file's
+//! own coordinates; every path from a root down to a body is one instance of it, so a part used
+//! twice is two bodies. Each body's name is that of the PRODUCT of a
+//! SHAPE_DEFINITION_REPRESENTATION on its space, else the solid's own. This is what OpenCASCADE's STEP reader does with the same files (the tests
+//! compare placed bodies with it).
+
+use std::collections::HashMap;
+
+use nalgebra::Matrix4;
+
+use super::part21::{Instance, Value};
+use super::{Reader, StepError};
+
+/// Bodies an assembly may expand to (nested instancing multiplies).
+pub const MAX_BODIES: usize = 10_000;
+
+/// One placed body: its shells, where it is, and its product's name.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// The shells (CLOSED_SHELL / OPEN_SHELL ids), outer shell first.
+    pub shells: Vec<u64>,
+    /// From the body's coordinates to the file's (none: where it is defined).
+    pub placement: Option<Matrix4<f64>>,
+    /// Its PRODUCT's name, else the solid's own (when the file gives one).
+    pub name: Option<String>,
+}
+
+/// Every body of the file with its placements, in file order (then instance order). Shells
+/// that no body item holds are one body each, where they are defined.
+pub fn bodies(r: &Reader) -> Result<Vec<Body>, StepError> {
+    let ex = r.exchange();
+    let graph = Graph::new(r)?;
+    let mut out = Vec::new();
+    let mut held = std::collections::BTreeSet::new();
+    for inst in &ex.instances {
+        let Some(shells) = body_shells(r, inst)? else { continue };
+        held.extend(shells.iter().copied());
+        let own = match inst.records[0].params.first() {
+            Some(Value::Str(s)) if !s.trim().is_empty() => Some(s.trim().to_string()),
+            _ => None,
+        };
+        let spaces: Vec<usize> = graph.holders.get(&inst.id).cloned().unwrap_or_default();
+        if spaces.is_empty() {
+            out.push(Body { shells, placement: None, name: own });
+            continue;
+        }
+        for s in spaces {
+            let name = graph.product.get(&s).cloned().or_else(|| own.clone());
+            for placement in graph.placements(r, s)? {
+                out.push(Body { shells: shells.clone(), placement, name: name.clone() });
+                if out.len() > MAX_BODIES {
+                    return Err(r.fail(inst, format!("the assembly places more than {MAX_BODIES} bodies")));
+                }
+            }
+        }
+    }
+    for inst in &ex.instances {
+        if (inst.record("CLOSED_SHELL").is_some() || inst.record("OPEN_SHELL").is_some()) && !held.contains(&inst.id) {
+            out.push(Body { shells: vec![inst.id], placement: None, name: None });
+        }
+    }
+    Ok(out)
+}
+
+/// The shells of a body item, or `None` when `inst` is not one.
+fn body_shells(r: &Reader, inst: &Instance) -> Result<Option<Vec<u64>>, StepError> {
+    for name in ["MANIFOLD_SOLID_BREP", "FACETED_BREP"] {
+        if let Some(rec) = inst.record(name) {
+            return Ok(Some(vec![r.reference(inst, r.param(inst, rec, 1)?, "outer")?]));
+        }
+    }
+    if let Some(rec) = inst.record("BREP_WITH_VOIDS") {
+        let mut s = vec![r.reference(inst, r.param(inst, rec, 1)?, "outer")?];
+        s.extend(r.references(inst, r.param(inst, rec, 2)?, "voids")?);
+        return Ok(Some(s));
+    }
+    if let Some(rec) = inst.record("SHELL_BASED_SURFACE_MODEL") {
+        return Ok(Some(r.references(inst, r.param(inst, rec, 1)?, "sbsm_boundary")?));
+    }
+    Ok(None)
+}
+
+/// A representation's record (`…REPRESENTATION` with an item list), if `inst` is one.
+fn representation_items(inst: &Instance) -> Option<&[Value]> {
+    inst.records.iter().find_map(|rec| match rec.params.get(1) {
+        Some(Value::List(items)) if rec.name == "REPRESENTATION" || rec.name.ends_with("_REPRESENTATION") => {
+            Some(items.as_slice())
+        }
+        _ => None,
+    })
+}
+
+/// A placement of one space in another: x_parent = transform · x_child.
+struct Link {
+    parent: usize,
+    transform: Matrix4<f64>,
+    /// The instance that places it (for messages).
+    by: u64,
+}
+
+/// Representations grouped into spaces (those joined without a transformation share one), the
+/// links placing spaces in others, and each space's product.
+struct Graph {
+    /// Representation id → space.
+    space: HashMap<u64, usize>,
+    /// Body item id → the spaces whose representations list it.
+    holders: HashMap<u64, Vec<usize>>,
+    /// Space → links to the spaces it is placed in.
+    parents: HashMap<usize, Vec<Link>>,
+    /// Space → its product's name.
+    product: HashMap<usize, String>,
+}
+
+impl Graph {
+    fn new(r: &Reader) -> Result<Graph, StepError> {
+        let ex = r.exchange();
+        let reps: Vec<&Instance> = ex.instances.iter().filter(|i| representation_items(i).is_some()).collect();
+        // Spaces: union-find over representations joined without a transformation.
+        let index: HashMap<u64, usize> = reps.iter().enumerate().map(|(k, i)| (i.id, k)).collect();
+        let mut uf: Vec<usize> = (0..reps.len()).collect();
+        fn root(uf: &mut [usize], mut k: usize) -> usize {
+            while uf[k] != k {
+                uf[k] = uf[uf[k]];
+                k = uf[k];
+            }
+            k
+        }
+        let mut transformed = Vec::new();
+        for inst in &ex.instances {
+            // REPRESENTATION_RELATIONSHIP in a complex instance, or a subtype (SHAPE_…) alone.
+            let Some(rel) =
+                inst.records.iter().find(|x| x.name.ends_with("REPRESENTATION_RELATIONSHIP") && x.params.len() >= 4)
+            else {
+                continue;
+            };
+            let (a, b) = (
+                r.reference(inst, r.param(inst, rel, 2)?, "rep_1")?,
+                r.reference(inst, r.param(inst, rel, 3)?, "rep_2")?,
+            );
+            let (Some(&ka), Some(&kb)) = (index.get(&a), index.get(&b)) else {
+                return Err(r.fail(inst, "rep_1 and rep_2 must be representations"));
+            };
+            match inst.record("REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION") {
+                Some(t) => transformed.push((inst, ka, kb, r.reference(inst, r.param(inst, t, 0)?, "transformation")?)),
+                None => {
+                    let (ra, rb) = (root(&mut uf, ka), root(&mut uf, kb));
+                    uf[ra] = rb;
+                }
+            }
+        }
+        let space: HashMap<u64, usize> = reps.iter().enumerate().map(|(k, i)| (i.id, root(&mut uf, k))).collect();
+        let mut g = Graph { space, holders: HashMap::new(), parents: HashMap::new(), product: HashMap::new() };
+        let definitions = g.products(r);
+        let components = components(r);
+        for &(inst, ka, kb, t) in &transformed {
+            let (sa, sb) = (g.space[&reps[ka].id], g.space[&reps[kb].id]);
+            let m = r.transformation(t)?;
+            // rep_1 → rep_2 maps the component into the assembly, unless the occurrence says
+            // rep_2 is the component (exporters write both orders).
+            let component = components.get(&inst.id).and_then(|pd| definitions.get(pd)).copied();
+            let link = if component == Some(sb) && component != Some(sa) {
+                (sb, Link { parent: sa, transform: inverse(&m), by: inst.id })
+            } else {
+                (sa, Link { parent: sb, transform: m, by: inst.id })
+            };
+            g.parents.entry(link.0).or_default().push(link.1);
+        }
+        for rep in &reps {
+            let s = g.space[&rep.id];
+            for item in representation_items(rep).unwrap_or_default() {
+                let Value::Ref(id) = item else { continue };
+                let Some(it) = ex.get(*id) else { continue };
+                if body_shells(r, it)?.is_some() {
+                    let h = g.holders.entry(*id).or_default();
+                    if !h.contains(&s) {
+                        h.push(s);
+                    }
+                } else if let Some(m) = it.record("MAPPED_ITEM") {
+                    let map = r.get(r.reference(it, r.param(it, m, 1)?, "mapping_source")?)?;
+                    let rm = r.record(map, "REPRESENTATION_MAP")?;
+                    let origin = r.reference(map, r.param(map, rm, 0)?, "mapping_origin")?;
+                    let mapped = r.reference(map, r.param(map, rm, 1)?, "mapped_representation")?;
+                    let target = r.reference(it, r.param(it, m, 2)?, "mapping_target")?;
+                    let Some(&child) = g.space.get(&mapped) else {
+                        return Err(r.fail(map, "mapped_representation must be a representation"));
+                    };
+                    let transform = frame_matrix(r, target)? * inverse(&frame_matrix(r, origin)?);
+                    g.parents.entry(child).or_default().push(Link { parent: s, transform, by: it.id });
+                }
+            }
+        }
+        Ok(g)
+    }
+
+    /// Each space's product name (from SHAPE_DEFINITION_REPRESENTATION → PRODUCT_DEFINITION_SHAPE
+    /// → PRODUCT_DEFINITION → …FORMATION → PRODUCT), and the space of each product definition.
+    fn products(&mut self, r: &Reader) -> HashMap<u64, usize> {
+        let mut definitions = HashMap::new();
+        for inst in &r.exchange().instances {
+            let Some(sdr) = inst.record("SHAPE_DEFINITION_REPRESENTATION") else { continue };
+            let (Some(Value::Ref(pds)), Some(Value::Ref(rep))) = (sdr.params.first(), sdr.params.get(1)) else {
+                continue;
+            };
+            let Some(&s) = self.space.get(rep) else { continue };
+            let Some(pd) = definition_of(r, *pds) else { continue };
+            definitions.insert(pd, s);
+            if let Some(name) = product_name(r, pd) {
+                self.product.entry(s).or_insert(name);
+            }
+        }
+        definitions
+    }
+
+    /// Every placement of space `s` in the file's coordinates (one per path to a root).
+    fn placements(&self, r: &Reader, s: usize) -> Result<Vec<Option<Matrix4<f64>>>, StepError> {
+        let mut out = Vec::new();
+        self.walk(r, s, None, &mut Vec::new(), &mut out)?;
+        Ok(out)
+    }
+
+    fn walk(
+        &self,
+        r: &Reader,
+        s: usize,
+        below: Option<Matrix4<f64>>,
+        path: &mut Vec<usize>,
+        out: &mut Vec<Option<Matrix4<f64>>>,
+    ) -> Result<(), StepError> {
+        let Some(links) = self.parents.get(&s).filter(|l| !l.is_empty()) else {
+            out.push(below);
+            return Ok(());
+        };
+        path.push(s);
+        for l in links {
+            if path.contains(&l.parent) {
+                return Err(r.fail(r.get(l.by)?, "the assembly places a representation inside itself (a cycle)"));
+            }
+            let m = below.map_or(l.transform, |b| l.transform * b);
+            self.walk(r, l.parent, Some(m), path, out)?;
+            if out.len() > MAX_BODIES {
+                return Err(r.fail(r.get(l.by)?, format!("the assembly places more than {MAX_BODIES} bodies")));
+            }
+        }
+        path.pop();
+        Ok(())
+    }
+}
+
+/// Relationship id → the component's PRODUCT_DEFINITION, from each
+/// CONTEXT_DEPENDENT_SHAPE_REPRESENTATION (relationship, PRODUCT_DEFINITION_SHAPE of a
+/// NEXT_ASSEMBLY_USAGE_OCCURRENCE, whose related_product_definition is the component).
+fn components(r: &Reader) -> HashMap<u64, u64> {
+    let mut out = HashMap::new();
+    for inst in &r.exchange().instances {
+        let Some(cdsr) = inst.record("CONTEXT_DEPENDENT_SHAPE_REPRESENTATION") else { continue };
+        let (Some(Value::Ref(rel)), Some(Value::Ref(pds))) = (cdsr.params.first(), cdsr.params.get(1)) else {
+            continue;
+        };
+        let Some(occurrence) = definition_of(r, *pds).and_then(|o| r.exchange().get(o)) else { continue };
+        let Some(Value::Ref(child)) =
+            occurrence.records.iter().find(|x| x.params.len() >= 5).and_then(|x| x.params.get(4))
+        else {
+            continue;
+        };
+        out.insert(*rel, *child);
+    }
+    out
+}
+
+/// The definition a PRODUCT_DEFINITION_SHAPE (or PROPERTY_DEFINITION) is of.
+fn definition_of(r: &Reader, pds: u64) -> Option<u64> {
+    let inst = r.exchange().get(pds)?;
+    let rec = inst.record("PRODUCT_DEFINITION_SHAPE").or_else(|| inst.record("PROPERTY_DEFINITION"))?;
+    match rec.params.get(2) {
+        Some(Value::Ref(d)) => Some(*d),
+        _ => None,
+    }
+}
+
+/// PRODUCT_DEFINITION → formation → PRODUCT: its name (or its id when the name is empty).
+fn product_name(r: &Reader, pd: u64) -> Option<String> {
+    let ex = r.exchange();
+    let d = ex.get(pd)?;
+    let Some(Value::Ref(f)) = d.record("PRODUCT_DEFINITION")?.params.get(2) else { return None };
+    let formation = ex.get(*f)?;
+    let rec = formation.records.iter().find(|x| x.name.starts_with("PRODUCT_DEFINITION_FORMATION"))?;
+    let Some(Value::Ref(p)) = rec.params.get(2) else { return None };
+    let product = ex.get(*p)?.record("PRODUCT")?;
+    let text = |k: usize| match product.params.get(k) {
+        Some(Value::Str(s)) if !s.trim().is_empty() => Some(s.trim().to_string()),
+        _ => None,
+    };
+    text(1).or_else(|| text(0))
+}
+
+/// A placement's frame as the matrix from its local coordinates to its representation's.
+fn frame_matrix(r: &Reader, id: u64) -> Result<Matrix4<f64>, StepError> {
+    let f = r.frame(id)?;
+    Ok(Matrix4::new(
+        f.x.x, f.y.x, f.z.x, f.o.x, f.x.y, f.y.y, f.z.y, f.o.y, f.x.z, f.y.z, f.z.z, f.o.z, 0.0, 0.0, 0.0, 1.0,
+    ))
+}
+
+/// The inverse of a rigid motion [R t; 0 1]: [Rᵀ −Rᵀt; 0 1].
+fn inverse(m: &Matrix4<f64>) -> Matrix4<f64> {
+    let rt = m.fixed_view::<3, 3>(0, 0).transpose();
+    let t = -(rt * m.fixed_view::<3, 1>(0, 3));
+    let mut out = Matrix4::identity();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
+    out.fixed_view_mut::<3, 1>(0, 3).copy_from(&t);
+    out
+}
+
+impl Reader<'_> {
+    /// A relationship's transformation operator as the matrix from rep_1's coordinates to rep_2's.
+    fn transformation(&self, id: u64) -> Result<Matrix4<f64>, StepError> {
+        let inst = self.get(id)?;
+        let Some(t) = inst.record("ITEM_DEFINED_TRANSFORMATION") else {
+            return Err(self.fail(
+                inst,
+                "an assembly placement that sourcegrid does not read (ITEM_DEFINED_TRANSFORMATION between two AXIS2_PLACEMENT_3Ds is read)",
+            ));
+        };
+        let a = self.reference(inst, self.param(inst, t, 2)?, "transform_item_1")?;
+        let b = self.reference(inst, self.param(inst, t, 3)?, "transform_item_2")?;
+        Ok(frame_matrix(self, b)? * inverse(&frame_matrix(self, a)?))
+    }
+}
+
+/// A product name as a tag: letters, digits, `_`, `-` and `.` kept, every other run of
+/// characters one `_` (solver patch names are single words).
+pub fn tag_name(product: &str) -> String {
+    let mut out = String::new();
+    for c in product.chars() {
+        if c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.') {
+            out.push(c);
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    let t = out.trim_matches('_').to_string();
+    if t.is_empty() {
+        "body".into()
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inverse_of_a_rigid_motion_undoes_it() {
+        let m = Matrix4::new(0.0, -1.0, 0.0, 3.0, 1.0, 0.0, 0.0, -2.0, 0.0, 0.0, 1.0, 5.0, 0.0, 0.0, 0.0, 1.0);
+        let p = nalgebra::Vector4::new(0.3, 0.7, -1.1, 1.0);
+        let back = inverse(&m) * (m * p);
+        assert!((back - p).norm() < 1e-15, "{back}");
+    }
+
+    #[test]
+    fn product_names_become_single_words() {
+        assert_eq!(tag_name("Open CASCADE STEP translator 6.8 1"), "Open_CASCADE_STEP_translator_6.8_1");
+        assert_eq!(tag_name("  wing/left (v2) "), "wing_left_v2");
+        assert_eq!(tag_name("***"), "body");
+    }
+}
