@@ -7,8 +7,8 @@
 //! ```
 //!
 //! (Green: ∮ M dv = ∬ ∂M/∂u). The inner integral runs knot span by knot span with Gauss–Legendre
-//! rules; the outer one follows each trimming curve with globally adaptive quadrature (the piece
-//! of largest error bisected first, one tolerance for the whole boundary). With the integrand
+//! rules; the outer one follows each trimming curve with globally adaptive Gauss–Kronrod
+//! quadrature (the piece of largest error bisected first, one tolerance for the whole boundary). With the integrand
 //! |S_u × S_v| this is the face's area, exact up to quadrature error (≈1e-10 relative) for any trim.
 //! When the u direction has more knot spans than v, the roles swap (∬ f = −∮ G du).
 //! Area, enclosed-volume term and vector area come out of one pass, on the surface moved to its
@@ -107,64 +107,96 @@ fn thinned(breaks: Vec<f64>, max: usize) -> Vec<f64> {
     breaks.into_iter().step_by(k).collect()
 }
 
-/// One interval of a boundary piece under refinement: its halves' sum (the value) and the
-/// difference from the rule over the whole interval (the error estimate).
+/// The 15-point Kronrod nodes on [0, 1] (the positive half; x = 0 last) and weights, and the
+/// weights of the 7-point Gauss rule on the odd-indexed nodes (Kronrod 1965; the values of
+/// QUADPACK's QK15).
+const KRONROD_X: [f64; 8] = [
+    0.991_455_371_120_812_6,
+    0.949_107_912_342_758_5,
+    0.864_864_423_359_769_1,
+    0.741_531_185_599_394_4,
+    0.586_087_235_467_691_1,
+    0.405_845_151_377_397_2,
+    0.207_784_955_007_898_5,
+    0.0,
+];
+const KRONROD_W: [f64; 8] = [
+    0.022_935_322_010_529_22,
+    0.063_092_092_629_978_55,
+    0.104_790_010_322_250_2,
+    0.140_653_259_715_525_9,
+    0.169_004_726_639_267_9,
+    0.190_350_578_064_785_4,
+    0.204_432_940_075_298_9,
+    0.209_482_141_084_727_8,
+];
+const GAUSS7_W: [f64; 4] =
+    [0.129_484_966_168_869_7, 0.279_705_391_489_276_7, 0.381_830_050_505_118_9, 0.417_959_183_673_469_4];
+
+/// One interval of a boundary piece: its 15-point Kronrod value and error estimate.
 struct Interval {
     curve: usize,
     a: f64,
     b: f64,
     depth: u8,
-    /// G(a, m) and G(m, b): the rules over the halves, kept for the children.
-    halves: [Pair; 2],
+    value: Pair,
     error: Pair,
 }
 
-impl Interval {
-    fn value(&self) -> Pair {
-        add(self.halves[0], self.halves[1])
+/// The Gauss–Kronrod 7–15 rule on [a, b]: the Kronrod value, and QUADPACK's error estimate
+/// from its difference d to the Gauss value, e = r·min(1, (200 d / r)^1.5) with r = ∫|f − mean|
+/// (the difference overstates the error of a smooth integrand by orders; the power brings it
+/// near the true one, and a rough integrand keeps e ≈ d). A non-finite integrand, or an
+/// interval bisected `MAX_DEPTH` times, reports no error: it is not refined.
+fn kronrod(curve: usize, a: f64, b: f64, depth: u8, f: &mut dyn FnMut(usize, f64) -> Pair) -> Interval {
+    let (h, c) = (0.5 * (b - a), 0.5 * (a + b));
+    let mut values = [[0.0; K]; 15];
+    for (i, x) in KRONROD_X.iter().enumerate() {
+        values[i] = f(curve, c - h * x);
+        if i < 7 {
+            values[14 - i] = f(curve, c + h * x);
+        }
     }
+    let weight = |i: usize| KRONROD_W[i.min(14 - i)];
+    let gauss = |i: usize| if i.min(14 - i) % 2 == 1 { GAUSS7_W[i.min(14 - i) / 2] } else { 0.0 };
+    let mut value = [0.0; K];
+    let mut error = [0.0; K];
+    for k in 0..K {
+        let (mut kv, mut gv) = (0.0, 0.0);
+        for (i, v) in values.iter().enumerate() {
+            kv += weight(i) * v[k];
+            gv += gauss(i) * v[k];
+        }
+        let mean = 0.5 * kv;
+        let asc: f64 = values.iter().enumerate().map(|(i, v)| weight(i) * (v[k] - mean).abs()).sum::<f64>() * h.abs();
+        let d = ((kv - gv) * h).abs();
+        value[k] = kv * h;
+        let e = if asc > 0.0 { asc * (200.0 * d / asc).powf(1.5).min(1.0) } else { d };
+        error[k] = if e.is_finite() && depth < MAX_DEPTH { e } else { 0.0 };
+    }
+    Interval { curve, a, b, depth, value, error }
 }
 
-/// Globally adaptive quadrature (as QUADPACK's QAG, with the 8-point Gauss rule on each half
-/// against the rule on the whole as the error estimate): the interval of largest error,
-/// relative to each component's tolerance, is bisected until the estimates' sum is within
-/// `tol` for every component, or the budget of [`MAX_EVALUATIONS`] is spent. One tolerance
-/// for the whole boundary, spent where the error is: with a share of it per piece, refined
-/// depth first, the seam test's faces took 2²⁴ evaluations to agree to 10⁻⁸; this way 2²¹
-/// give 4·10⁻¹³, and a budget that runs out leaves the error even, not the last pieces
+/// Globally adaptive quadrature (QUADPACK's QAG with the 7–15 rule): the interval of largest
+/// error, relative to each component's tolerance, is bisected until the estimates' sum is
+/// within `tol` for every component, or the budget of [`MAX_EVALUATIONS`] is spent. One
+/// tolerance for the whole boundary, spent where the error is: with a share of it per piece,
+/// refined depth first, the seam test's faces took 2²⁴ evaluations to agree to 10⁻⁸; this way
+/// 2²¹ give 4·10⁻¹³, and a budget that runs out leaves the error even, not the last pieces
 /// unrefined.
 fn adaptive_sum(
-    initial: Vec<(usize, f64, f64, Pair)>,
+    mut intervals: Vec<Interval>,
     f: &mut dyn FnMut(usize, f64) -> Pair,
     tol: Pair,
     spent: &Cell<u64>,
 ) -> Pair {
-    let split = |curve: usize, a: f64, b: f64, whole: Pair, depth: u8, f: &mut dyn FnMut(usize, f64) -> Pair| {
-        let m = 0.5 * (a + b);
-        let halves = [gauss_pair(a, m, &mut |t| f(curve, t)), gauss_pair(m, b, &mut |t| f(curve, t))];
-        let sum = add(halves[0], halves[1]);
-        let error = std::array::from_fn(|k| {
-            let e = (sum[k] - whole[k]).abs();
-            // A non-finite integrand cannot converge: the piece is not refined (the face is
-            // reported by its area).
-            if e.is_finite() && depth < MAX_DEPTH {
-                e
-            } else {
-                0.0
-            }
-        });
-        Interval { curve, a, b, depth, halves, error }
-    };
     // The priority of an interval: its largest error relative to the component's tolerance.
     let weight = |e: &Pair| (0..K).map(|k| e[k] / tol[k]).fold(0.0, f64::max);
-    let mut intervals: Vec<Interval> = Vec::with_capacity(initial.len());
     let mut queue = std::collections::BinaryHeap::new();
     let mut total_error = [0.0; K];
-    for (curve, a, b, whole) in initial {
-        let i = split(curve, a, b, whole, 0, f);
+    for (k, i) in intervals.iter().enumerate() {
         total_error = add(total_error, i.error);
-        queue.push((Priority(weight(&i.error)), std::cmp::Reverse(intervals.len())));
-        intervals.push(i);
+        queue.push((Priority(weight(&i.error)), std::cmp::Reverse(k)));
     }
     let mut leaf = vec![true; intervals.len()];
     while (0..K).any(|k| total_error[k] > tol[k]) && spent.get() <= MAX_EVALUATIONS {
@@ -172,22 +204,22 @@ fn adaptive_sum(
         if !(w > 0.0) {
             break;
         }
-        let (curve, a, b, depth, halves, error) = {
+        let (curve, a, b, depth, error) = {
             let i = &intervals[worst];
-            (i.curve, i.a, i.b, i.depth, i.halves, i.error)
+            (i.curve, i.a, i.b, i.depth, i.error)
         };
         leaf[worst] = false;
         let m = 0.5 * (a + b);
         total_error = add(total_error, error.map(|e| -e));
-        for (x0, x1, whole) in [(a, m, halves[0]), (m, b, halves[1])] {
-            let child = split(curve, x0, x1, whole, depth + 1, f);
+        for (x0, x1) in [(a, m), (m, b)] {
+            let child = kronrod(curve, x0, x1, depth + 1, f);
             total_error = add(total_error, child.error);
             queue.push((Priority(weight(&child.error)), std::cmp::Reverse(intervals.len())));
             intervals.push(child);
             leaf.push(true);
         }
     }
-    intervals.iter().zip(&leaf).filter(|(_, &l)| l).fold([0.0; K], |s, (i, _)| add(s, i.value()))
+    intervals.iter().zip(&leaf).filter(|(_, &l)| l).fold([0.0; K], |s, (i, _)| add(s, i.value))
 }
 
 /// A total order on the error weights (finite by construction), for the queue.
@@ -268,22 +300,23 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
             }
         }
     }
-    let mut pieces: Vec<(usize, f64, f64, Pair)> = Vec::new();
+    let mut pieces: Vec<Interval> = Vec::new();
     let mut scale = [0.0f64; K];
     let curves: Vec<&crate::nurbs::Curve> =
         loops.iter().flat_map(|lp| lp.coedges.iter().map(|ce| &ce.pcurve)).chain(gaps.iter()).collect();
     let curve_count = curves.len().max(1);
+    let mut f = |i: usize, t: f64| outer(curves[i], t);
     for (i, c) in curves.iter().enumerate() {
         let (t0, t1) = c.range();
         let mut cuts = vec![t0];
         cuts.extend(thinned(c.breaks(), (MAX_PIECES / curve_count).max(1)));
         cuts.push(t1);
         for w in cuts.windows(2) {
-            let est = gauss_pair(w[0], w[1], &mut |t| outer(c, t));
+            let piece = kronrod(i, w[0], w[1], 0, &mut f);
             for k in 0..K {
-                scale[k] += est[k].abs();
+                scale[k] += piece.value[k].abs();
             }
-            pieces.push((i, w[0], w[1], est));
+            pieces.push(piece);
         }
     }
     // Each component to its own scale, but the volume term (about the face's centre) at least
@@ -293,7 +326,7 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
     let tol: Pair = std::array::from_fn(|k| 1e-12 * scale[k].max(floor[k]).max(1e-300));
     // The refinement's budget counts from here (the first estimates are bounded by the pieces).
     spent.set(0);
-    adaptive_sum(pieces, &mut |i, t| outer(curves[i], t), tol, &spent)
+    adaptive_sum(pieces, &mut f, tol, &spent)
 }
 
 #[cfg(test)]
@@ -315,32 +348,43 @@ mod tests {
 
     /// ∫₋₁¹ √|t| dt = 4/3 over 3 000 pieces, the singular one in the middle: the global queue
     /// refines there alone, past the 14 levels a piece could take before, and meets the
-    /// tolerance (the other components, polynomials, are exact after the first split).
+    /// tolerance (the other components, polynomials, are exact on every piece at once).
     #[test]
     fn global_refinement_spends_where_the_error_is() {
         let n = 3000;
         let calls = Cell::new(0u64);
-        let f = |t: f64| -> Pair { [t.abs().sqrt(), 0.0, 1.0, t, t * t] };
-        let pieces: Vec<(usize, f64, f64, Pair)> = (0..n)
+        let mut f = |_: usize, t: f64| -> Pair {
+            calls.set(calls.get() + 1);
+            [t.abs().sqrt(), 0.0, 1.0, t, t * t]
+        };
+        let pieces: Vec<Interval> = (0..n)
             .map(|i| {
                 let (a, b) = (-1.0 + 2.0 * i as f64 / n as f64, -1.0 + 2.0 * (i + 1) as f64 / n as f64);
-                (0, a, b, gauss_pair(a, b, &mut |t| f(t)))
+                kronrod(0, a, b, 0, &mut f)
             })
             .collect();
+        assert_eq!(calls.get(), 3000 * 15);
         let tol = [1e-12; K];
-        let r = adaptive_sum(
-            pieces,
-            &mut |_, t| {
-                calls.set(calls.get() + 1);
-                f(t)
-            },
-            tol,
-            &calls,
-        );
+        let spent = Cell::new(0u64);
+        let r = adaptive_sum(pieces, &mut f, tol, &spent);
         assert!((r[0] - 4.0 / 3.0).abs() < 1e-12, "{}", r[0] - 4.0 / 3.0);
         assert!((r[2] - 2.0).abs() < 1e-13 && r[3].abs() < 1e-13 && (r[4] - 2.0 / 3.0).abs() < 1e-13, "{r:?}");
-        // The first split of every piece (3 000 × 16), then the singular piece's refinement.
-        assert!(calls.get() < 3000 * 16 + 2_000, "{} evaluations", calls.get());
+        // The first rule on every piece, then the singular pieces' refinement alone.
+        assert!(calls.get() < 3000 * 15 + 2_000, "{} evaluations", calls.get());
+    }
+
+    /// The rule's error estimate: far below the Gauss–Kronrod difference on a smooth integrand
+    /// (e^t on [0, 1], where both rules are exact to round-off), the difference itself where the
+    /// integrand has a kink inside the interval.
+    #[test]
+    fn the_error_estimate_follows_the_integrands_smoothness() {
+        let smooth = kronrod(0, 0.0, 1.0, 0, &mut |_, t| [t.exp(); K]);
+        assert!((smooth.value[0] - (1f64.exp() - 1.0)).abs() < 1e-15);
+        assert!(smooth.error[0] < 1e-15, "{:e}", smooth.error[0]);
+        let kink = kronrod(0, 0.0, 1.0, 0, &mut |_, t| [(t - 0.3).abs(); K]);
+        let exact = 0.5 * (0.09 + 0.49);
+        let true_error = (kink.value[0] - exact).abs();
+        assert!(kink.error[0] >= true_error && kink.error[0] > 1e-5, "{:e} vs {:e}", kink.error[0], true_error);
     }
 
     /// The unit square of a plane, its bottom side a polyline of 20 000 segments (a trimming
@@ -374,9 +418,9 @@ mod tests {
             [n.norm(), 0.0, n.x, n.y, n.z]
         });
         assert!((r[0] - 1.0).abs() < 1e-9, "area {}", r[0]);
-        // First estimates and their first split: at most MAX_PIECES + 3 pieces × (8 + 16)
-        // points × one span's 16 points; then the refinement's budget.
-        let bound = (MAX_PIECES as u64 + 3) * 24 * 16 + MAX_EVALUATIONS + 64 * 16;
+        // First rules: at most MAX_PIECES + 3 pieces × 15 points × one span's 16 points; then
+        // the refinement's budget (and its last bisection).
+        let bound = (MAX_PIECES as u64 + 3) * 15 * 16 + MAX_EVALUATIONS + 30 * 16;
         assert!(calls.get() <= bound, "{} evaluations", calls.get());
     }
 }
