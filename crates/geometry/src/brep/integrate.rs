@@ -313,8 +313,8 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
         cuts.push(t1);
         for w in cuts.windows(2) {
             let piece = kronrod(i, w[0], w[1], 0, &mut f);
-            for k in 0..K {
-                scale[k] += piece.value[k].abs();
+            for (s, v) in scale.iter_mut().zip(piece.value) {
+                *s += v.abs();
             }
             pieces.push(piece);
         }
