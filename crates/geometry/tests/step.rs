@@ -42,6 +42,18 @@ fn the_m6_as_step_and_as_iges_is_one_model() {
     .unwrap()
     .model;
     assert_eq!(step.faces.len(), iges.faces.len());
+    // Face by face on the same side of the symmetry plane y = 0: the far-field hemisphere's
+    // boundary is one great circle through its poles, which leaves the side to its loop's
+    // direction (its patch once covered y < 0, with the same area).
+    for (k, (s, i)) in step.faces.iter().zip(&iges.faces).enumerate() {
+        let (bs, bi) = (s.surface.bbox(), i.surface.bbox());
+        let size = (bi.max - bi.min).norm();
+        assert!(
+            (bs.min.y - bi.min.y).abs() < 0.1 * size && (bs.max.y - bi.max.y).abs() < 0.1 * size,
+            "face {}: {bs:?} against {bi:?}",
+            k + 1
+        );
+    }
     let names = |m: &geometry::Model| m.tags.iter().map(|t| t.name.clone()).collect::<Vec<_>>();
     assert_eq!(names(&step), names(&iges));
     let sorted = |m: &geometry::Model| {
@@ -239,6 +251,55 @@ fn a_cylinder_of_circles_and_a_cylindrical_surface_is_exact() {
         assert!(rel(area, exact) < 1e-10, "start {start}°: {area} vs {exact}");
         assert!(m.shells[0].closed, "start {start}°: {:?}", m.open_edges());
         assert!(rel(m.shells[0].volume, PI * 4.0 * 3.0) < 1e-10, "start {start}°: {}", m.shells[0].volume);
+    }
+}
+
+/// A lune of the sphere of radius `r` about z, from angle `a0` counter-clockwise to `a1`
+/// (degrees): one face bounded by two meridian half-circles from pole to pole, its loop with
+/// the face on its left seen from outside (up the meridian at a1, down the one at a0).
+fn lune_file(r: f64, a0: f64, a1: f64) -> String {
+    let mut w = Writer::default();
+    let (south, north) = (w.point([0.0, 0.0, -r]), w.point([0.0, 0.0, r]));
+    let (vs, vn) = (w.add(format!("VERTEX_POINT('',#{south})")), w.add(format!("VERTEX_POINT('',#{north})")));
+    // The meridian at angle a: a circle in the plane of z and radial(a), from the south pole
+    // (its x axis −z) through the equator at a (its y axis) to the north pole.
+    let meridian = |w: &mut Writer, deg: f64| {
+        let a = deg.to_radians();
+        let pl = w.placement([0.0; 3], [a.sin(), -a.cos(), 0.0], [0.0, 0.0, -1.0]);
+        let c = w.add(format!("CIRCLE('',#{pl},{r:?})"));
+        w.add(format!("EDGE_CURVE('',#{vs},#{vn},#{c},.T.)"))
+    };
+    let (e0, e1) = (meridian(&mut w, a0), meridian(&mut w, a1));
+    let up = w.add(format!("ORIENTED_EDGE('',*,*,#{e1},.T.)"));
+    let down = w.add(format!("ORIENTED_EDGE('',*,*,#{e0},.F.)"));
+    let lp = w.add(format!("EDGE_LOOP('',(#{up},#{down}))"));
+    let b = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+    let pl = w.placement([0.0; 3], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+    let sphere = w.add(format!("SPHERICAL_SURFACE('',#{pl},{r:?})"));
+    let f = w.add(format!("ADVANCED_FACE('',(#{b}),#{sphere},.T.)"));
+    w.add(format!("OPEN_SHELL('',(#{f}))"));
+    file(&w.lines)
+}
+
+/// A face's boundary may leave the side of an analytic surface it lies on open: two meridians
+/// leave two gaps, equal for a hemisphere (the M6 far field). The loop's direction decides:
+/// each lune's area is 2αr² for its own angle α, and its patch covers its middle meridian,
+/// not the opposite one.
+#[test]
+fn a_lune_of_a_sphere_lies_on_the_side_its_loop_bounds() {
+    let r = 2.0;
+    for (a0, a1) in [(90.0, 270.0), (270.0, 450.0), (0.0, 180.0), (30.0, 330.0), (330.0, 390.0), (-10.0, 80.0)] {
+        let m = read(&lune_file(r, a0, a1)).unwrap_or_else(|e| panic!("{a0}..{a1}: {e}")).model;
+        let alpha = (a1 - a0) * PI / 180.0;
+        let area = face_area(&m.faces[0]);
+        assert!(rel(area, 2.0 * alpha * r * r) < 1e-12, "{a0}..{a1}: area {area} against {}", 2.0 * alpha * r * r);
+        let mid = 0.5 * (a0 + a1) * PI / 180.0;
+        let b = m.faces[0].surface.bbox();
+        let inside = |p: [f64; 3]| (0..3).all(|k| p[k] >= b.min[k] - 1e-12 && p[k] <= b.max[k] + 1e-12);
+        assert!(inside([r * mid.cos(), r * mid.sin(), 0.0]), "{a0}..{a1}: patch {b:?}");
+        if alpha <= PI + 1e-9 {
+            assert!(!inside([-r * mid.cos(), -r * mid.sin(), 0.0]), "{a0}..{a1}: patch {b:?} holds the far side");
+        }
     }
 }
 

@@ -51,6 +51,20 @@ impl Frame {
     }
 }
 
+/// The orientation of a face's boundary samples: the loops' tangents at them (the face on
+/// their left, seen from the face's normal) and whether the face's normal is the surface's
+/// (ADVANCED_FACE same_sense).
+#[derive(Clone, Copy)]
+pub struct Sense<'s> {
+    /// The loop's direction at each boundary sample.
+    pub tangents: &'s [Vector3],
+    /// The face's normal is the surface's.
+    pub same_sense: bool,
+}
+
+/// A face's orientation with the surface's normal as a function of the point.
+type Orientation<'s> = (Sense<'s>, &'s dyn Fn(&Point3) -> Vector3);
+
 /// A face's surface, as the mapping hands it on.
 pub enum FaceSurface {
     /// A plane: its frame (the loops are planar curves).
@@ -331,7 +345,13 @@ impl Reader<'_> {
     }
 
     /// The surface `id` as a face's surface, made to cover the points `boundary` of its face.
-    pub fn face_surface(&self, id: u64, boundary: &[Point3], depth: usize) -> Result<FaceSurface, StepError> {
+    pub fn face_surface(
+        &self,
+        id: u64,
+        boundary: &[Point3],
+        sense: Option<Sense>,
+        depth: usize,
+    ) -> Result<FaceSurface, StepError> {
         let inst = self.get(id)?;
         if depth > super::MAX_DEPTH {
             return Err(self.fail(inst, "surfaces nested too deep (a reference cycle?)"));
@@ -346,7 +366,11 @@ impl Reader<'_> {
             "CYLINDRICAL_SURFACE" => {
                 let f = frame(1)?;
                 let radius = self.positive_length(inst, self.param(inst, r, 2)?, "radius")?;
-                revolved(&f, boundary, |a, (h0, h1)| {
+                let normal = |p: &Point3| {
+                    let d = p - f.o;
+                    d - f.z * d.dot(&f.z)
+                };
+                revolved(&f, boundary, oriented(sense, &normal), |a, (h0, h1)| {
                     Ok(Curve::line(f.o + f.radial(a) * radius + f.z * h0, f.o + f.radial(a) * radius + f.z * h1))
                 })
                 .map_err(fail)?
@@ -359,13 +383,23 @@ impl Reader<'_> {
                     return Err(self.fail(inst, format!("a semi-angle of {half} radians")));
                 }
                 let at = |a: f64, h: f64| f.o + f.radial(a) * (radius + h * half.tan()) + f.z * h;
-                revolved(&f, boundary, |a, (h0, h1)| Ok(Curve::line(at(a, h0), at(a, h1)))).map_err(fail)?
+                // σ_u × σ_v of STEP's cone: away from the axis, tilted back by the semi-angle.
+                let normal = |p: &Point3| {
+                    let d = p - f.o;
+                    let radial = d - f.z * d.dot(&f.z);
+                    radial.normalize() * half.cos() - f.z * half.sin()
+                };
+                revolved(&f, boundary, oriented(sense, &normal), |a, (h0, h1)| Ok(Curve::line(at(a, h0), at(a, h1))))
+                    .map_err(fail)?
             }
             "SPHERICAL_SURFACE" => {
                 let f = frame(1)?;
                 let radius = self.positive_length(inst, self.param(inst, r, 2)?, "radius")?;
-                revolved(&f, boundary, |a, _| Curve::arc(f.o, f.radial(a), f.z, radius, -0.5 * PI, 0.5 * PI))
-                    .map_err(fail)?
+                let normal = |p: &Point3| p - f.o;
+                revolved(&f, boundary, oriented(sense, &normal), |a, _| {
+                    Curve::arc(f.o, f.radial(a), f.z, radius, -0.5 * PI, 0.5 * PI)
+                })
+                .map_err(fail)?
             }
             "TOROIDAL_SURFACE" => {
                 let f = frame(1)?;
@@ -381,15 +415,20 @@ impl Reader<'_> {
                         h.atan2(rho - major)
                     })
                     .collect();
-                let (p0, p1) = angular_range(&phis);
-                revolved(&f, boundary, |a, _| Curve::arc(f.o + f.radial(a) * major, f.radial(a), f.z, minor, p0, p1))
+                let (p0, p1) = angular_range(&phis, None);
+                let normal = |p: &Point3| {
+                    let d = p - f.o;
+                    let radial = d - f.z * d.dot(&f.z);
+                    p - (f.o + radial.normalize() * major)
+                };
+                revolved(&f, boundary, oriented(sense, &normal), |a, _| Curve::arc(f.o + f.radial(a) * major, f.radial(a), f.z, minor, p0, p1))
                     .map_err(fail)?
             }
             "SURFACE_OF_REVOLUTION" => {
                 let profile = self.curve(self.reference(inst, self.param(inst, r, 1)?, "swept_curve")?, depth + 1)?;
                 let f = frame(2)?;
                 let start = f.angle(&profile.point(0.5 * (profile.range().0 + profile.range().1)));
-                revolved(&f, boundary, |a, _| {
+                revolved(&f, boundary, None, |a, _| {
                     let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(f.z), a - start);
                     let m = nalgebra::Translation3::from(f.o.coords)
                         * rot
@@ -408,7 +447,11 @@ impl Reader<'_> {
             "RECTANGULAR_TRIMMED_SURFACE" => {
                 // The face's loops bound it: the basis surface is enough.
                 let basis = self.reference(inst, self.param(inst, r, 1)?, "basis_surface")?;
-                return self.face_surface(basis, boundary, depth + 1);
+                // One parameter against the basis's turns the normal round.
+                let usense = self.boolean(inst, self.param(inst, r, 6)?, "usense")?;
+                let vsense = self.boolean(inst, self.param(inst, r, 7)?, "vsense")?;
+                let sense = sense.map(|s| Sense { same_sense: s.same_sense == (usense == vsense), ..s });
+                return self.face_surface(basis, boundary, sense, depth + 1);
             }
             "B_SPLINE_SURFACE_WITH_KNOTS" => self.bspline_surface(inst)?,
             _ if inst.record("B_SPLINE_SURFACE").is_some() => self.bspline_surface(inst)?,
@@ -446,20 +489,48 @@ fn conic_arc(f: &Frame, a: f64, b: f64, t0: f64, t1: f64) -> Result<Curve, crate
 
 /// The angular range covering `angles` (radians): the complement of the largest gap between
 /// them on the circle, widened by [`MARGIN`] of its span on each side (at most once round).
+/// With `sides` (for each angle, the component along increasing angle of the unit direction
+/// into the face there), the gap is the largest one the face turns away from at both ends —
+/// the boundary of a face may leave gaps the face covers (a hemisphere bounded by a meridian
+/// circle leaves two equal ones, a sphere less a slice its largest) —, and the largest gap
+/// when none is.
 /// Returns (start, end) with end > start.
-pub fn angular_range(angles: &[f64]) -> (f64, f64) {
-    let mut a: Vec<f64> = angles.iter().map(|x| x.rem_euclid(2.0 * PI)).collect();
+pub fn angular_range(angles: &[f64], sides: Option<&[f64]>) -> (f64, f64) {
+    let mut a: Vec<(f64, f64)> =
+        angles.iter().enumerate().map(|(i, x)| (x.rem_euclid(2.0 * PI), sides.map_or(0.0, |s| s[i]))).collect();
     if a.is_empty() {
         return (0.0, 2.0 * PI);
     }
-    a.sort_by(f64::total_cmp);
-    // The largest gap, the wrap-around one included.
-    let (mut gap, mut after) = (a[0] + 2.0 * PI - a[a.len() - 1], a[0]);
-    for w in a.windows(2) {
-        if w[1] - w[0] > gap {
-            (gap, after) = (w[1] - w[0], w[1]);
+    a.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let n = a.len();
+    // Gap k runs from a[k] to a[k + 1] (the last one round to a[0] + 2π).
+    let gap_of = |k: usize| if k + 1 < n { a[k + 1].0 - a[k].0 } else { a[0].0 + 2.0 * PI - a[n - 1].0 };
+    // How clearly the face turns away from gap k: into decreasing angles at its start, into
+    // increasing ones at its end, summed over the samples at those angles (a meridian's).
+    let window = 1e-9;
+    let away = |k: usize| {
+        let (start, end) = (a[k].0, a[(k + 1) % n].0);
+        let near = |x: f64, y: f64| {
+            let d = (x - y).rem_euclid(2.0 * PI);
+            d.min(2.0 * PI - d) <= window
+        };
+        a.iter().filter(|s| near(s.0, start)).map(|s| -s.1).sum::<f64>()
+            + a.iter().filter(|s| near(s.0, end)).map(|s| s.1).sum::<f64>()
+    };
+    let mut best: Option<(bool, f64, usize)> = None;
+    // The wrap-around gap first: of equal gaps, the first found is kept.
+    for k in std::iter::once(n - 1).chain(0..n - 1) {
+        let g = gap_of(k);
+        if g <= window {
+            continue;
+        }
+        let key = (sides.is_some() && away(k) > 0.5, g, k);
+        if best.is_none_or(|b| (key.0, key.1) > (b.0, b.1)) {
+            best = Some(key);
         }
     }
+    let Some((_, gap, k)) = best else { return (a[0].0 - PI, a[0].0 + PI) };
+    let after = a[(k + 1) % n].0;
     let span = 2.0 * PI - gap;
     let pad = (MARGIN * span).min(0.5 * gap);
     if span + 2.0 * pad >= 2.0 * PI - 1e-9 || gap < 1e-3 {
@@ -468,6 +539,15 @@ pub fn angular_range(angles: &[f64]) -> (f64, f64) {
         return (start, start + 2.0 * PI);
     }
     (after - pad, after + span + pad)
+}
+
+/// The surface normal of an oriented face as a function of the point, with the loops'
+/// tangents: `Some` when both are known.
+fn oriented<'s>(
+    sense: Option<Sense<'s>>,
+    normal: &'s dyn Fn(&Point3) -> Vector3,
+) -> Option<Orientation<'s>> {
+    sense.map(|s| (s, normal))
 }
 
 /// The axial range of `boundary` along the frame's axis, with [`MARGIN`].
@@ -480,17 +560,49 @@ fn axial_range(f: &Frame, boundary: &[Point3]) -> (f64, f64) {
 
 /// A surface of revolution about the frame's axis covering `boundary`: `profile(a, (h0, h1))`
 /// gives the generatrix at angle a (and the axial range h0..h1 where it needs one); it is swept
-/// counter-clockwise about z over the boundary's angular range.
+/// counter-clockwise about z over the boundary's angular range. With the face's orientation
+/// (the loops' tangents at the boundary samples and the surface's normal), the range is the
+/// side the face lies on ([`angular_range`]).
 fn revolved(
     f: &Frame,
     boundary: &[Point3],
+    sense: Option<Orientation>,
     profile: impl Fn(f64, (f64, f64)) -> Result<Curve, crate::nurbs::NurbsError>,
 ) -> Result<Surface, crate::nurbs::NurbsError> {
-    let angles: Vec<f64> = boundary.iter().map(|p| f.angle(p)).collect();
-    let (a0, a1) = angular_range(&angles);
+    // Points on the axis (a pole, an apex) have no angle: they are left out of the range.
+    let radius = |p: &Point3| {
+        let d = p - f.o;
+        (d - f.z * d.dot(&f.z)).norm()
+    };
+    let largest = boundary.iter().map(radius).fold(0.0, f64::max);
+    let off_axis: Vec<usize> = (0..boundary.len()).filter(|&k| radius(&boundary[k]) > ON_AXIS * largest).collect();
+    let angles: Vec<f64> = off_axis.iter().map(|&k| f.angle(&boundary[k])).collect();
+    let sides: Option<Vec<f64>> = sense.map(|(s, normal)| {
+        off_axis
+            .iter()
+            .map(|&k| (&boundary[k], &s.tangents[k]))
+            .zip(&angles)
+            .map(|((p, t), &a)| {
+                let n = normal(p) * if s.same_sense { 1.0 } else { -1.0 };
+                // The unit direction into the face, along increasing angle.
+                let w = n.cross(t);
+                let len = w.norm();
+                if len > 0.0 {
+                    w.dot(&f.z.cross(&f.radial(a))) / len
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    });
+    let (a0, a1) = angular_range(&angles, sides.as_deref());
     let generatrix = profile(a0, axial_range(f, boundary))?;
     Surface::revolve(&generatrix, &f.o, &f.z, a1 - a0)
 }
+
+/// A boundary point nearer the axis than this fraction of the farthest one is on it (its angle
+/// is round-off).
+const ON_AXIS: f64 = 1e-9;
 
 /// The surface swept by `curve` along the unit direction `d`, over the range of `boundary`
 /// along d (degree 1 in v).

@@ -15,7 +15,7 @@ use std::collections::{BTreeSet, HashMap};
 use rayon::prelude::*;
 
 use super::assembly::{self, Body};
-use super::geometry::FaceSurface;
+use super::geometry::{FaceSurface, Sense};
 use super::part21::{Instance, Value};
 use super::{Context, Reader, StepError};
 use crate::brep::{close_in_parameter_space, fit_pcurve, planar_face, sew, RawCoedge, RawFace, RawLoop};
@@ -23,7 +23,7 @@ use crate::nurbs::{Curve, SurfaceProjector};
 use crate::tolerance::Tolerances;
 use nalgebra::Matrix4;
 
-use crate::{Aabb, Model, Point3, Tag};
+use crate::{Aabb, Model, Point3, Tag, Vector3};
 
 /// Samples per curve for the extent of a face (its patch and the model size).
 const SAMPLES: usize = 16;
@@ -270,8 +270,16 @@ fn face(
     let on_face = |e: StepError| StepError { message: format!("{} (of face #{})", e.message, inst.id), ..e };
     let boundary: Vec<Point3> =
         loops.iter().flatten().flat_map(|c| c.sample(SAMPLES).into_iter().map(|(_, p)| p)).collect();
+    // The loops' directions at those samples, and the face's same_sense: the face lies to the
+    // left of its loops seen from its normal's side, which decides the side of an analytic
+    // surface its patch covers where the boundary alone does not (a hemisphere bounded by a
+    // great circle through the poles).
+    let tangents: Vec<Vector3> =
+        loops.iter().flatten().flat_map(|c| c.sample(SAMPLES).into_iter().map(|(t, _)| c.tangent(t))).collect();
+    let same_sense = r.boolean(inst, r.param(inst, rec, 3)?, "same_sense")?;
+    let sense = Sense { tangents: &tangents, same_sense };
     let kind = surface_kind(r, geometry, 0)?;
-    match r.face_surface(geometry, &boundary, 0).map_err(on_face)? {
+    match r.face_surface(geometry, &boundary, Some(sense), 0).map_err(on_face)? {
         FaceSurface::Plane(f) => {
             let off = boundary.iter().map(|p| (p - f.o).dot(&f.z).abs()).fold(0.0, f64::max);
             if off > tol.pcurve {
