@@ -14,7 +14,8 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn the_public_step_files_read_as_open_cascade_reads_them() {
-    for name in ["hemisph-cyl.stp", "cube_filet.stp", "onera-m6-sharp-te.stp", "Block.stp"] {
+    for name in ["hemisph-cyl.stp", "cube_filet.stp", "onera-m6-sharp-te.stp", "Block.stp", "seam-cylinder-in-box.stp"]
+    {
         let m = read_file(&testdata::cad(name)).unwrap_or_else(|e| panic!("{e}")).model;
         let occ = testdata::reference(name);
         assert_eq!(m.faces.len(), occ.faces.len(), "{name}: faces");
@@ -301,6 +302,80 @@ fn a_lune_of_a_sphere_lies_on_the_side_its_loop_bounds() {
             assert!(!inside([-r * mid.cos(), -r * mid.sin(), 0.0]), "{a0}..{a1}: patch {b:?} holds the far side");
         }
     }
+}
+
+/// A full cylinder of radius r and height h about z as most exporters write it: the side one
+/// face whose loop runs round the bottom circle, up the seam edge, back round the top circle
+/// and down the seam again; the circles start (and the seam stands) at `seam_deg`, and the
+/// caps are bounded by the circles alone. With `seam = false` the side is bounded by the two
+/// circles as two loops and no seam edge.
+fn seam_cylinder_file(r: f64, h: f64, seam_deg: f64, seam: bool) -> String {
+    let mut w = Writer::default();
+    let a = seam_deg.to_radians();
+    let (x, y) = (r * a.cos(), r * a.sin());
+    let v0 = w.point([x, y, 0.0]);
+    let v0 = w.add(format!("VERTEX_POINT('',#{v0})"));
+    let v1 = w.point([x, y, h]);
+    let v1 = w.add(format!("VERTEX_POINT('',#{v1})"));
+    let circle = |w: &mut Writer, z: f64, v: usize| {
+        let pl = w.placement([0.0, 0.0, z], [0.0, 0.0, 1.0], [a.cos(), a.sin(), 0.0]);
+        let c = w.add(format!("CIRCLE('',#{pl},{r:?})"));
+        w.add(format!("EDGE_CURVE('',#{v},#{v},#{c},.T.)"))
+    };
+    let (bottom, top) = (circle(&mut w, 0.0, v0), circle(&mut w, h, v1));
+    let oe = |w: &mut Writer, e: usize, fwd: bool| {
+        w.add(format!("ORIENTED_EDGE('',*,*,#{e},{})", if fwd { ".T." } else { ".F." }))
+    };
+    let pl = w.placement([0.0; 3], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+    let surface = w.add(format!("CYLINDRICAL_SURFACE('',#{pl},{r:?})"));
+    let side_bounds = if seam {
+        let p = w.point([x, y, 0.0]);
+        let d = w.direction([0.0, 0.0, 1.0]);
+        let v = w.add(format!("VECTOR('',#{d},1.)"));
+        let line = w.add(format!("LINE('',#{p},#{v})"));
+        let seam = w.add(format!("EDGE_CURVE('',#{v0},#{v1},#{line},.T.)"));
+        let edges = [oe(&mut w, bottom, true), oe(&mut w, seam, true), oe(&mut w, top, false), oe(&mut w, seam, false)];
+        let lp = w.add(format!("EDGE_LOOP('',(#{},#{},#{},#{}))", edges[0], edges[1], edges[2], edges[3]));
+        format!("#{}", w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)")))
+    } else {
+        let (eb, et) = (oe(&mut w, bottom, true), oe(&mut w, top, false));
+        let (lb, lt) = (w.add(format!("EDGE_LOOP('',(#{eb}))")), w.add(format!("EDGE_LOOP('',(#{et}))")));
+        let b = w.add(format!("FACE_OUTER_BOUND('',#{lb},.T.)"));
+        let t = w.add(format!("FACE_BOUND('',#{lt},.T.)"));
+        format!("#{b},#{t}")
+    };
+    let side = w.add(format!("ADVANCED_FACE('',({side_bounds}),#{surface},.T.)"));
+    let mut faces = vec![side];
+    for (z, e, n) in [(0.0, bottom, -1.0), (h, top, 1.0)] {
+        let edge = oe(&mut w, e, n > 0.0);
+        let lp = w.add(format!("EDGE_LOOP('',(#{edge}))"));
+        let b = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+        let pl = w.placement([0.0, 0.0, z], [0.0, 0.0, n], [1.0, 0.0, 0.0]);
+        let plane = w.add(format!("PLANE('',#{pl})"));
+        faces.push(w.add(format!("ADVANCED_FACE('',(#{b}),#{plane},.T.)")));
+    }
+    let list: Vec<String> = faces.iter().map(|f| format!("#{f}")).collect();
+    let shell = w.add(format!("CLOSED_SHELL('',({}))", list.join(",")));
+    w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
+    file(&w.lines)
+}
+
+/// A face that goes round its closed surface: its patch is the full revolution, and the seam
+/// edge's two uses lie a period apart in parameter space, so the loop closes there. Without
+/// the seam edge the face is refused naming it (it was read as a face of no area before).
+#[test]
+fn a_full_cylinder_with_a_seam_edge_is_exact() {
+    let (r, h) = (2.0, 3.0);
+    for seam_deg in [0.0, 75.0, 200.0] {
+        let m = read(&seam_cylinder_file(r, h, seam_deg, true)).unwrap_or_else(|e| panic!("{seam_deg}°: {e}")).model;
+        assert_eq!(m.faces.len(), 3);
+        let side = face_area(&m.faces[0]);
+        assert!(rel(side, 2.0 * PI * r * h) < 1e-12, "{seam_deg}°: side {side}");
+        assert!(m.shells.len() == 1 && m.shells[0].closed, "{seam_deg}°: {:?} {:?}", m.notes, m.open_edges());
+        assert!(rel(m.shells[0].volume, PI * r * r * h) < 1e-12, "{seam_deg}°: volume {}", m.shells[0].volume);
+    }
+    let e = error_of(&seam_cylinder_file(r, h, 30.0, false));
+    assert!(e.message.contains("seam") && e.message.contains("ADVANCED_FACE"), "{e}");
 }
 
 #[test]

@@ -556,3 +556,31 @@ fn the_step_hemisphere_cylinder_meshes_to_a_valid_grid() {
         assert!(v < exact && exact - v < chordal, "{file}: {v} vs {exact} ± {chordal}");
     }
 }
+
+/// A full cylinder whose side face closes through its seam edge (cad/seam-cylinder-in-box.stp),
+/// inside a box: a valid grid of the box less the cylinder, its volume above the exact one by
+/// at most the chords' cut of the cylinder (24 or more sides at θ = 15°: 1.2 %).
+#[test]
+fn a_step_cylinder_with_a_seam_edge_meshes_to_a_valid_grid() {
+    let out_dir = testdata::Scratch::new("step-seam");
+    let case = out_dir.join("seam.toml");
+    let file = testdata::cad("seam-cylinder-in-box.stp");
+    std::fs::write(
+        &case,
+        format!(
+            "[geometry]\nfile = {:?}\n[[geometry.tag]]\nfaces = [1, 2, 3]\nname = \"body\"\nbc = 4000\n[[geometry.tag]]\nfaces = [4, 5, 6, 7, 8, 9]\nname = \"farfield\"\nbc = 5000\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.1\nmax_spacing = 4.0\n[[source]]\nkind = \"surface\"\nfaces = \"body\"\ncurvature_angle = 15.0\n",
+            file.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{}", report["defects"]);
+    let c = read_back(&out_dir.join("seam.ugrid"), &report);
+    let v = c["volume"].as_f64().unwrap();
+    let cylinder = std::f64::consts::PI * 4.0 * 3.0;
+    let exact = 8000.0 - cylinder;
+    assert!(v > exact && v - exact < 0.012 * cylinder, "volume {v} against {exact}");
+}

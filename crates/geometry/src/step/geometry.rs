@@ -543,10 +543,7 @@ pub fn angular_range(angles: &[f64], sides: Option<&[f64]>) -> (f64, f64) {
 
 /// The surface normal of an oriented face as a function of the point, with the loops'
 /// tangents: `Some` when both are known.
-fn oriented<'s>(
-    sense: Option<Sense<'s>>,
-    normal: &'s dyn Fn(&Point3) -> Vector3,
-) -> Option<Orientation<'s>> {
+fn oriented<'s>(sense: Option<Sense<'s>>, normal: &'s dyn Fn(&Point3) -> Vector3) -> Option<Orientation<'s>> {
     sense.map(|s| (s, normal))
 }
 
@@ -595,9 +592,24 @@ fn revolved(
             })
             .collect()
     });
-    let (a0, a1) = angular_range(&angles, sides.as_deref());
+    let (a0, a1) =
+        if goes_round(&angles) { (angles[0], angles[0] + 2.0 * PI) } else { angular_range(&angles, sides.as_deref()) };
     let generatrix = profile(a0, axial_range(f, boundary))?;
     Surface::revolve(&generatrix, &f.o, &f.z, a1 - a0)
+}
+
+/// True when the boundary samples, in their order along the loops, turn once round the axis
+/// somewhere: a full circle of the boundary (a seam face's, whose loop runs round and back).
+/// Consecutive samples are taken to be less than half a turn apart.
+fn goes_round(angles: &[f64]) -> bool {
+    let (mut turned, mut lo, mut hi) = (0.0f64, 0.0f64, 0.0f64);
+    for w in angles.windows(2) {
+        let d = (w[1] - w[0] + PI).rem_euclid(2.0 * PI) - PI;
+        turned += d;
+        lo = lo.min(turned);
+        hi = hi.max(turned);
+    }
+    hi - lo >= 2.0 * PI - 1e-6
 }
 
 /// A boundary point nearer the axis than this fraction of the farthest one is on it (its angle

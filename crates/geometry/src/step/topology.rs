@@ -296,13 +296,23 @@ fn face(
             let fit_tol = (1e-2 * tol.sew).max(1e-12 * tol.model_size);
             let mut raw_loops = Vec::with_capacity(loops.len());
             for l in loops {
-                let mut coedges = Vec::with_capacity(l.len());
+                let mut coedges: Vec<RawCoedge> = Vec::with_capacity(l.len());
                 for c in l {
                     let (pc, off) = fit_pcurve(&proj, &c, fit_tol).map_err(|e| r.fail(inst, e))?;
                     if off > tol.pcurve {
                         notes.push(format!("{what}: an edge lies up to {off:.3e} from the face's surface"));
                     }
+                    let pc = match coedges.last() {
+                        Some(prev) => following(pc, prev.pcurve.ends().1, &surface),
+                        None => pc,
+                    };
                     coedges.push(RawCoedge { pcurve: pc, curve: Some(c) });
+                }
+                if winds_round(&coedges, &surface) {
+                    return Err(r.fail(
+                        inst,
+                        "a loop of the face goes once round its closed surface without a seam edge (a face between two full circles written without its seam); sourcegrid reads such faces with their seam edge",
+                    ));
                 }
                 close_in_parameter_space(&mut coedges, &surface, tol.sew);
                 raw_loops.push(RawLoop { coedges });
@@ -310,6 +320,36 @@ fn face(
             Ok(Some(RawFace { surface, loops: raw_loops, tag: 0, kind: kind.into(), origin: what }))
         }
     }
+}
+
+/// The periods of a closed patch's parameters (0 where it is not closed).
+fn periods(surface: &crate::Surface) -> (f64, f64) {
+    let ((u0, u1), (v0, v1)) = surface.domain();
+    let (pu, pv) = surface.periodic();
+    (if pu { u1 - u0 } else { 0.0 }, if pv { v1 - v0 } else { 0.0 })
+}
+
+/// A pcurve moved by whole periods of a closed patch so that it starts where the loop's
+/// previous one ends: a seam edge, used twice by its face, is at u = 0 on one use and at one
+/// period on the other, and projection alone cannot tell which.
+fn following(pc: Curve, previous_end: Point3, surface: &crate::Surface) -> Curve {
+    let (pu, pv) = periods(surface);
+    let start = pc.ends().0;
+    let shift = |d: f64, p: f64| if p > 0.0 { (d / p).round() * p } else { 0.0 };
+    let (du, dv) = (shift(previous_end.x - start.x, pu), shift(previous_end.y - start.y, pv));
+    if du == 0.0 && dv == 0.0 {
+        return pc;
+    }
+    pc.transformed(&nalgebra::Translation3::new(du, dv, 0.0).to_homogeneous())
+}
+
+/// A loop whose parameter-space image ends a whole period from where it starts: it goes round
+/// the closed patch (a full circle bounding a face with no seam edge).
+fn winds_round(coedges: &[RawCoedge], surface: &crate::Surface) -> bool {
+    let (Some(first), Some(last)) = (coedges.first(), coedges.last()) else { return false };
+    let (a, b) = (first.pcurve.ends().0, last.pcurve.ends().1);
+    let (pu, pv) = periods(surface);
+    (pu > 0.0 && (b.x - a.x).abs() > 0.5 * pu) || (pv > 0.0 && (b.y - a.y).abs() > 0.5 * pv)
 }
 
 /// A curve where its body is placed.
