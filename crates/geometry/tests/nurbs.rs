@@ -51,6 +51,18 @@ proptest! {
     }
 
     #[test]
+    fn iso_lines_give_curvos_first_derivatives(s in random_surface(), a in 0.0f64..=1.0, b in 0.0f64..=1.0, along_u: bool, end in 0u8..4) {
+        let (a, b) = match end { 0 => (0.0, b), 1 => (a, 1.0), _ => (a, b) };
+        let y = s.derivatives_curvo(a, b);
+        let line = if along_u { s.iso_line(true, b) } else { s.iso_line(false, a) };
+        let (p, su, sv) = line.first_derivatives(if along_u { a } else { b });
+        let scale = 1.0 + y.su.norm() + y.sv.norm();
+        for (x, q) in [(p.coords, y.point.coords), (su, y.su), (sv, y.sv)] {
+            prop_assert!((x - q).norm() <= 1e-10 * scale, "{x:?} vs {q:?} at ({a}, {b}), along u {along_u}");
+        }
+    }
+
+    #[test]
     fn projection_of_a_surface_point_returns_it(s in random_surface(), a in 0.0f64..=1.0, b in 0.0f64..=1.0) {
         let x = s.point(a, b);
         let proj = SurfaceProjector::new(&s).project(&x);

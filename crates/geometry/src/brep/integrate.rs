@@ -257,6 +257,7 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
         cuts.extend(thinned(s.breaks_between(along_u, lo, hi), MAX_INNER_SPANS));
         cuts.push(hi);
         spent.set(spent.get() + 16 * (cuts.len() as u64 - 1));
+        let line = s.iso_line(along_u, if along_u { v } else { u });
         let mut sum = [0.0; K];
         for w in cuts.windows(2) {
             let m = 0.5 * (w[0] + w[1]);
@@ -264,8 +265,7 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
                 sum = add(
                     sum,
                     gauss_pair(x0, x1, &mut |t| {
-                        let (uu, vv) = if along_u { (t, v) } else { (u, t) };
-                        let (p, su, sv) = s.first_derivatives(uu, vv);
+                        let (p, su, sv) = line.first_derivatives(t);
                         f(&p, &su, &sv)
                     }),
                 );

@@ -34,13 +34,14 @@ pub(crate) fn find_span(knots: &[f64], n: usize, p: usize, t: f64) -> usize {
     mid
 }
 
-/// A2.3: the non-zero basis functions N_{span−p+j,p}(t) and their first and second derivatives,
-/// `ders[k][j]` for k = 0, 1, 2.
+/// A2.3: the non-zero basis functions N_{span−p+j,p}(t) and their derivatives up to `order`
+/// (at most 2), `ders[k][j]` for k = 0, 1, 2 (the rows above `order` zero).
 pub(crate) fn basis_derivatives<const N: usize>(
     knots: &[f64],
     span: usize,
     p: usize,
     t: f64,
+    order: usize,
     ders: &mut [[f64; N]; 3],
 ) {
     let mut ndu = [[0.0f64; N]; N];
@@ -62,7 +63,7 @@ pub(crate) fn basis_derivatives<const N: usize>(
     for j in 0..=p {
         ders[0][j] = ndu[j][p];
     }
-    let nd = 2.min(p);
+    let nd = order.min(2).min(p);
     let mut a = [[0.0f64; N]; 2];
     for r in 0..=p {
         let (mut s1, mut s2) = (0usize, 1usize);
@@ -141,8 +142,8 @@ fn surface_derivatives_n<const N: usize>(
     let sv = find_span(kv, m, q, v);
     let mut nu = [[0.0; N]; 3];
     let mut nv = [[0.0; N]; 3];
-    basis_derivatives::<N>(ku, su, p, u, &mut nu);
-    basis_derivatives::<N>(kv, sv, q, v, &mut nv);
+    basis_derivatives::<N>(ku, su, p, u, order, &mut nu);
+    basis_derivatives::<N>(kv, sv, q, v, order, &mut nv);
     // Homogeneous derivatives A^{(k,l)} (with w as 4th component), k + l ≤ order.
     let mut h = [[0.0f64; 4]; 6]; // (0,0) (1,0) (0,1) (2,0) (1,1) (0,2)
     let combos: [(usize, usize); 6] = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)];
@@ -182,6 +183,87 @@ fn surface_derivatives_n<const N: usize>(
     let s_uv = (a(4) - s_v * w(1) - s_u * w(2) - s * w(4)) / w0;
     let s_vv = (a(5) - s_v * (2.0 * w(2)) - s * w(5)) / w0;
     [s, s_u, s_v, s_uu, s_uv, s_vv]
+}
+
+/// One iso-parameter line of a rational surface: its control net collapsed along the fixed
+/// parameter, with the net of the derivative across the line, so that each point along the
+/// line costs one basis evaluation (the face integrals' inner integrals run along such lines).
+pub(crate) struct IsoLine<'s> {
+    knots: &'s [f64],
+    degree: usize,
+    /// Σ_j N_j(fixed) P_ij: the line's homogeneous control points.
+    points: Vec<Point4<f64>>,
+    /// Σ_j N_j'(fixed) P_ij: those of the derivative across it.
+    across: Vec<Point4<f64>>,
+}
+
+impl<'s> IsoLine<'s> {
+    /// The line of `cp` (rows along u) at `fixed` of the other parameter: along u (fixed v,
+    /// knots `kv`, degree `q`) when `along_u`, else along v (fixed u, knots `ku`, degree `p`).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        cp: &[Vec<Point4<f64>>],
+        ku: &'s [f64],
+        kv: &'s [f64],
+        p: usize,
+        q: usize,
+        along_u: bool,
+        fixed: f64,
+    ) -> IsoLine<'s> {
+        let (n, m) = (cp.len() - 1, cp[0].len() - 1);
+        let (fk, fd, fcount) = if along_u { (kv, q, m) } else { (ku, p, n) };
+        let span = find_span(fk, fcount, fd, fixed);
+        let b = first_basis(fk, span, fd, fixed);
+        let count = if along_u { n + 1 } else { m + 1 };
+        let (mut points, mut across) = (vec![Point4::origin(); count], vec![Point4::origin(); count]);
+        for k in 0..count {
+            let (mut a, mut d) = (nalgebra::Vector4::zeros(), nalgebra::Vector4::zeros());
+            for j in 0..=fd {
+                let c = if along_u { cp[k][span - fd + j] } else { cp[span - fd + j][k] };
+                a += c.coords * b[0][j];
+                d += c.coords * b[1][j];
+            }
+            points[k] = Point4::from(a);
+            across[k] = Point4::from(d);
+        }
+        let (knots, degree) = if along_u { (ku, p) } else { (kv, q) };
+        IsoLine { knots, degree, points, across }
+    }
+
+    /// S, ∂S/∂t along the line and ∂S/∂s across it, at t.
+    pub(crate) fn first_derivatives(&self, t: f64) -> (Vector3, Vector3, Vector3) {
+        let (p, last) = (self.degree, self.points.len() - 1);
+        let span = find_span(self.knots, last, p, t);
+        let b = first_basis(self.knots, span, p, t);
+        let (mut a, mut at, mut ac) = (nalgebra::Vector4::zeros(), nalgebra::Vector4::zeros(), nalgebra::Vector4::zeros());
+        let first = span - p;
+        for (i, (n, dn)) in b[0].iter().zip(&b[1]).take(p + 1).enumerate() {
+            let (c, d) = (self.points[first + i].coords, self.across[first + i].coords);
+            a += c * *n;
+            at += c * *dn;
+            ac += d * *n;
+        }
+        let s = a.xyz() / a.w;
+        (s, (at.xyz() - s * at.w) / a.w, (ac.xyz() - s * ac.w) / a.w)
+    }
+}
+
+/// The basis functions and their first derivatives at t ([`basis_derivatives`] of order 1), in
+/// arrays of the maximal degree (filled up to `p`), computed in small ones for the usual degrees.
+fn first_basis(knots: &[f64], span: usize, p: usize, t: f64) -> [[f64; M]; 2] {
+    let mut out = [[0.0; M]; 2];
+    if p < SMALL {
+        let mut b = [[0.0; SMALL]; 3];
+        basis_derivatives::<SMALL>(knots, span, p, t, 1, &mut b);
+        for k in 0..2 {
+            out[k][..SMALL].copy_from_slice(&b[k]);
+        }
+    } else {
+        let mut b = [[0.0; M]; 3];
+        basis_derivatives::<M>(knots, span, p, t, 1, &mut b);
+        out.copy_from_slice(&b[..2]);
+    }
+    out
 }
 
 /// The point of [`surface_derivatives`] as a point.

@@ -19,7 +19,7 @@ mod surface;
 pub use curve::Curve;
 pub use error::NurbsError;
 pub use projection::{CurveProjection, SurfaceProjection, SurfaceProjector};
-pub use surface::{FundamentalForms, PrincipalCurvatures, Surface, SurfaceDerivatives};
+pub use surface::{FundamentalForms, IsoLine, PrincipalCurvatures, Surface, SurfaceDerivatives};
 
 /// Largest degree accepted from a file. Degrees above ~25 are numerically meaningless; a file
 /// claiming more is refused before anything is allocated.

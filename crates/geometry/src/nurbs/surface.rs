@@ -18,6 +18,23 @@ pub struct Surface {
     periodic: (bool, bool),
 }
 
+/// An iso-parameter line of a [`Surface`] ([`Surface::iso_line`]).
+pub struct IsoLine<'s> {
+    line: super::eval::IsoLine<'s>,
+    surface: &'s Surface,
+    along_u: bool,
+}
+
+impl IsoLine<'_> {
+    /// S, S_u and S_v at parameter t along the line (wrapped as [`Surface::wrap`] does).
+    pub fn first_derivatives(&self, t: f64) -> (Point3, Vector3, Vector3) {
+        let t = if self.along_u { self.surface.wrap(t, 0.0).0 } else { self.surface.wrap(0.0, t).1 };
+        let (p, along, across) = self.line.first_derivatives(t);
+        let (su, sv) = if self.along_u { (along, across) } else { (across, along) };
+        (Point3::from(p), su, sv)
+    }
+}
+
 /// The point and its partial derivatives up to second order at (u, v).
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceDerivatives {
@@ -276,6 +293,23 @@ impl Surface {
             suv: d[1][1],
             svv: d[0][2],
         }
+    }
+
+    /// The iso-parameter line at `fixed` of the other parameter, along u when `along_u`: the
+    /// point and first derivatives at any parameter along it for one basis evaluation each.
+    pub fn iso_line(&self, along_u: bool, fixed: f64) -> IsoLine<'_> {
+        let (u, v) = if along_u { self.wrap(0.0, fixed) } else { self.wrap(fixed, 0.0) };
+        let n = &self.nurbs;
+        let line = super::eval::IsoLine::new(
+            n.control_points(),
+            n.u_knots().as_slice(),
+            n.v_knots().as_slice(),
+            n.u_degree(),
+            n.v_degree(),
+            along_u,
+            if along_u { v } else { u },
+        );
+        IsoLine { line, surface: self, along_u }
     }
 
     fn eval(&self, u: f64, v: f64, order: usize) -> [Vector3; 6] {
