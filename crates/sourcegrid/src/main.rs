@@ -110,7 +110,7 @@ enum Command {
         /// The case file.
         case: PathBuf,
     },
-    /// The model of a case or an IGES file, as JSON.
+    /// The model of a case or of a CAD file (IGES, STEP), as JSON.
     Inspect {
         /// A case file (.toml), an IGES file (.igs, .iges) or a STEP file (.stp, .step).
         input: PathBuf,
