@@ -233,3 +233,74 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
     }
     Ok(model)
 }
+
+/// Open edges a refusal lists one by one (the rest are counted).
+const LISTED_OPEN_EDGES: usize = 8;
+
+/// Samples along an open edge for its gap to the others.
+const GAP_SAMPLES: usize = 8;
+
+/// A grid's domain needs a closed boundary: a model with open edges (used by one face, or by
+/// more than two) is refused before any grid is made, each edge named with its faces, its ends
+/// and its length, and the gap to the nearest other open edge (gaps within a few sewing
+/// tolerances are a file whose edges do not meet to its own tolerance; large ones a missing
+/// face). Without this the surface stage meshes the open boundary and the volume front runs
+/// for minutes before it fails.
+pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
+    let open = model.open_edges();
+    if open.is_empty() {
+        return Ok(());
+    }
+    let samples: Vec<Vec<Point3>> = open
+        .iter()
+        .map(|o| (0..=GAP_SAMPLES).map(|k| model.edge_point(o.edge, k as f64 / GAP_SAMPLES as f64)).collect())
+        .collect();
+    // One-sided distance from edge i to the nearest other open edge, over i's samples.
+    let gap = |i: usize| -> Option<f64> {
+        (0..open.len())
+            .filter(|&j| j != i)
+            .map(|j| {
+                samples[i]
+                    .iter()
+                    .map(|p| samples[j].iter().map(|q| (p - q).norm()).fold(f64::INFINITY, f64::min))
+                    .fold(0.0, f64::max)
+            })
+            .min_by(f64::total_cmp)
+    };
+    let p = |x: &Point3| format!("({:.6}, {:.6}, {:.6})", x.x, x.y, x.z);
+    let mut lines = Vec::new();
+    for (i, o) in open.iter().enumerate().take(LISTED_OPEN_EDGES) {
+        let faces: Vec<String> = o.faces.iter().map(|f| (f.0 + 1).to_string()).collect();
+        let uses =
+            if o.faces.len() == 1 { format!("face {}", faces[0]) } else { format!("faces {}", faces.join(", ")) };
+        let near = match gap(i) {
+            Some(g) => format!(", {g:.3e} from the nearest other open edge"),
+            None => String::new(),
+        };
+        lines.push(format!(
+            "edge {} of {uses}, from {} to {}, length {:.3e}{near}",
+            o.edge.0 + 1,
+            p(&o.ends[0]),
+            p(&o.ends[1]),
+            o.length
+        ));
+    }
+    if open.len() > LISTED_OPEN_EDGES {
+        lines.push(format!("and {} more", open.len() - LISTED_OPEN_EDGES));
+    }
+    let at = if case.file.geometry.file.is_some() {
+        vec![Seg::Key("geometry"), Seg::Key("file")]
+    } else {
+        vec![Seg::Key("geometry")]
+    };
+    Err(case.error_at(
+        &at,
+        format!(
+            "the model is not closed, so it bounds no domain to mesh: {} open edge(s) (sewing tolerance {:.3e}): {} \
+             (edge and face numbers as `sourcegrid inspect` lists them; a face missing from the file, or edges that do not meet to its tolerance)",
+            open.len(),
+            model.tolerances.sew,
+            lines.join("; ")
+        ),
+    ))
+}

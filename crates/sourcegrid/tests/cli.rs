@@ -245,3 +245,39 @@ fn the_projects_own_iges_fixtures() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("truncated.igs:"));
 }
+
+/// A model whose faces do not close a domain is refused at once (exit 2, before any grid): the
+/// cylinder of cad/seam-cylinder-in-box.stp without its caps leaves its two circles open, each
+/// named with its face, ends and length, and 3 (the height) from the other. Nothing is written.
+#[test]
+fn an_open_model_is_refused_before_any_grid_naming_its_open_edges() {
+    let dir = testdata::Scratch::new("open-model");
+    let text = std::fs::read_to_string(testdata::cad("seam-cylinder-in-box.stp")).unwrap();
+    let shell = text.lines().find(|l| l.contains("CLOSED_SHELL('',(#") && l.matches('#').count() == 4).unwrap();
+    let side = shell.split("(#").nth(1).unwrap().split(',').next().unwrap();
+    let id = &shell[..shell.find('=').unwrap()];
+    let open = text.replace(shell, &format!("{id}=OPEN_SHELL('',(#{side}));"));
+    std::fs::write(dir.join("open.stp"), open).unwrap();
+    std::fs::write(
+        dir.join("open.toml"),
+        "[geometry]\nfile = \"open.stp\"\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.1\nmax_spacing = 4.0\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let t = std::time::Instant::now();
+    let out = bin().arg("mesh").arg(dir.join("open.toml")).arg("-o").arg(&out_dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(t.elapsed().as_secs_f64() < 10.0);
+    for want in [
+        "open.toml:2:",
+        "not closed",
+        "2 open edge(s)",
+        "of face 1,",
+        "length 1.257e1",
+        "3.000e0 from the nearest other open edge",
+    ] {
+        assert!(err.contains(want), "no `{want}` in: {err}");
+    }
+    assert!(!out_dir.exists(), "files written for a refused model");
+}

@@ -235,7 +235,8 @@ impl<'s> IsoLine<'s> {
         let (p, last) = (self.degree, self.points.len() - 1);
         let span = find_span(self.knots, last, p, t);
         let b = first_basis(self.knots, span, p, t);
-        let (mut a, mut at, mut ac) = (nalgebra::Vector4::zeros(), nalgebra::Vector4::zeros(), nalgebra::Vector4::zeros());
+        let (mut a, mut at, mut ac) =
+            (nalgebra::Vector4::zeros(), nalgebra::Vector4::zeros(), nalgebra::Vector4::zeros());
         let first = span - p;
         for (i, (n, dn)) in b[0].iter().zip(&b[1]).take(p + 1).enumerate() {
             let (c, d) = (self.points[first + i].coords, self.across[first + i].coords);
