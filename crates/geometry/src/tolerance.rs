@@ -36,4 +36,16 @@ impl Tolerances {
         };
         Tolerances { model_size: size, sew, pcurve: (PCURVE_RELATIVE * size).min(10.0 * sew).max(sew) }
     }
+
+    /// These tolerances with the sewing tolerance the user gives, when given (a file whose edges
+    /// do not meet to its own tolerance); the trimming-curve tolerance follows it as in
+    /// [`Tolerances::for_model`].
+    pub fn with_sew(self, given: Option<f64>) -> Self {
+        match given {
+            Some(sew) if sew > 0.0 && sew.is_finite() => {
+                Tolerances { sew, pcurve: (PCURVE_RELATIVE * self.model_size).min(10.0 * sew).max(sew), ..self }
+            }
+            _ => self,
+        }
+    }
 }

@@ -141,7 +141,7 @@ fn onera_m6_wing_symmetry_plane_and_far_field_form_one_closed_domain() {
     // second time with every pcurve recomputed by projection; up to 4e-6 on the tip faces).
     let again = geometry::iges::read_file_with(
         &testdata::cad("onera-m6-sharp-te.igs"),
-        geometry::iges::ReadOptions { reproject_trims: true },
+        geometry::iges::ReadOptions { reproject_trims: true, ..Default::default() },
     )
     .unwrap()
     .model;

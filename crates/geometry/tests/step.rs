@@ -38,7 +38,7 @@ fn the_m6_as_step_and_as_iges_is_one_model() {
     // (tests/iges.rs); the STEP faces are trimmed by their model curves, so compare with those.
     let iges = geometry::iges::read_file_with(
         &testdata::cad("onera-m6-sharp-te.igs"),
-        geometry::iges::ReadOptions { reproject_trims: true },
+        geometry::iges::ReadOptions { reproject_trims: true, ..Default::default() },
     )
     .unwrap()
     .model;

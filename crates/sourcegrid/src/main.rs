@@ -130,7 +130,7 @@ struct Limits {
 
 fn inspect(input: &Path) -> Result<(), Failure> {
     let json = if model::is_cad(input) {
-        let model = model::read_cad(input, false)?;
+        let model = model::read_cad(input, false, None)?;
         inspect::summary(&model, &input.display().to_string(), None)
     } else {
         let case = Case::load(input)?;

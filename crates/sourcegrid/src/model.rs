@@ -69,8 +69,9 @@ pub fn is_cad(path: &Path) -> bool {
     cad_kind(path).is_some()
 }
 
-/// The sewn model of a CAD file: IGES (`reproject_trims` recomputes its trimming curves) or STEP.
-pub fn read_cad(path: &Path, reproject_trims: bool) -> Result<Model, InputError> {
+/// The sewn model of a CAD file: IGES (`reproject_trims` recomputes its trimming curves) or STEP,
+/// sewn to `sew_tolerance` when given (else the file's own).
+pub fn read_cad(path: &Path, reproject_trims: bool, sew_tolerance: Option<f64>) -> Result<Model, InputError> {
     let error = |file: Option<PathBuf>, line: usize, message: String| InputError {
         file: file.unwrap_or(path.to_path_buf()),
         line,
@@ -80,11 +81,13 @@ pub fn read_cad(path: &Path, reproject_trims: bool) -> Result<Model, InputError>
         snippet: None,
     };
     match cad_kind(path) {
-        Some("step") => geometry::step::read_file(path).map(|imp| imp.model).map_err(|e| {
-            let at = e.id.map(|i| format!("#{i}: ")).unwrap_or_default();
-            error(e.file, e.line, format!("{at}{}", e.message))
-        }),
-        _ => read_file_with(path, ReadOptions { reproject_trims })
+        Some("step") => geometry::step::read_file_with(path, geometry::step::ReadOptions { sew_tolerance })
+            .map(|imp| imp.model)
+            .map_err(|e| {
+                let at = e.id.map(|i| format!("#{i}: ")).unwrap_or_default();
+                error(e.file, e.line, format!("{at}{}", e.message))
+            }),
+        _ => read_file_with(path, ReadOptions { reproject_trims, sew_tolerance })
             .map(|imp| imp.model)
             .map_err(|e| error(e.file, e.line, e.message)),
     }
@@ -99,7 +102,7 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
         if !is_cad(&path) {
             return Err(case.error_at(&[K("geometry"), K("file")], format!("`{file}` is not a CAD file sourcegrid reads: give an IGES (.igs, .iges) or STEP (.stp, .step) file")));
         }
-        let model = read_cad(&path, g.reproject_trims)?;
+        let model = read_cad(&path, g.reproject_trims, g.sew_tolerance)?;
         if !g.primitive.is_empty() || g.farfield.is_some() {
             return Err(
                 case.error_at(&[K("geometry"), K("file")], "give either a CAD `file` or primitives, not both (yet)")
@@ -237,6 +240,10 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
 /// Open edges a refusal lists one by one (the rest are counted).
 const LISTED_OPEN_EDGES: usize = 8;
 
+/// The widest gap between open edges (fraction of the model size) that a sewing tolerance is
+/// suggested for; wider ones are missing faces, not loose edges.
+const SMALL_GAP: f64 = 1e-3;
+
 /// Samples along an open edge for its gap to the others.
 const GAP_SAMPLES: usize = 8;
 
@@ -268,12 +275,13 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
             .min_by(f64::total_cmp)
     };
     let p = |x: &Point3| format!("({:.6}, {:.6}, {:.6})", x.x, x.y, x.z);
+    let gaps: Vec<Option<f64>> = (0..open.len()).map(gap).collect();
     let mut lines = Vec::new();
     for (i, o) in open.iter().enumerate().take(LISTED_OPEN_EDGES) {
         let faces: Vec<String> = o.faces.iter().map(|f| (f.0 + 1).to_string()).collect();
         let uses =
             if o.faces.len() == 1 { format!("face {}", faces[0]) } else { format!("faces {}", faces.join(", ")) };
-        let near = match gap(i) {
+        let near = match gaps[i] {
             Some(g) => format!(", {g:.3e} from the nearest other open edge"),
             None => String::new(),
         };
@@ -288,6 +296,16 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
     if open.len() > LISTED_OPEN_EDGES {
         lines.push(format!("and {} more", open.len() - LISTED_OPEN_EDGES));
     }
+    // Gaps no wider than SMALL_GAP of the model: edges that meet only to a looser tolerance.
+    let widest = gaps.iter().map(|g| g.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
+    let hint = if case.file.geometry.file.is_some() && widest <= SMALL_GAP * model.tolerances.model_size {
+        format!(
+            "; every open edge lies within {widest:.3e} of another, so a looser sewing tolerance joins them: `[geometry] sew_tolerance = {:.1e}`",
+            2.0 * widest
+        )
+    } else {
+        String::new()
+    };
     let at = if case.file.geometry.file.is_some() {
         vec![Seg::Key("geometry"), Seg::Key("file")]
     } else {
@@ -297,7 +315,7 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
         &at,
         format!(
             "the model is not closed, so it bounds no domain to mesh: {} open edge(s) (sewing tolerance {:.3e}): {} \
-             (edge and face numbers as `sourcegrid inspect` lists them; a face missing from the file, or edges that do not meet to its tolerance)",
+             (edge and face numbers as `sourcegrid inspect` lists them; a face missing from the file, or edges that do not meet to its tolerance){hint}",
             open.len(),
             model.tolerances.sew,
             lines.join("; ")

@@ -93,6 +93,9 @@ const SPHERE: &str = "[geometry]\nfarfield = { kind = \"box\", min = [-4, -4, -4
 #[test]
 fn bad_case_files_name_the_line_and_the_key() {
     refused(&format!("{SPHERE}[sizing]\ngrowht = 0.1\n"), 8, &["unknown field `growht`", "growth"]);
+    let sew = |v: &str| SPHERE.replacen("[geometry]\n", &format!("[geometry]\nsew_tolerance = {v}\n"), 1);
+    refused(&sew("-1e-4"), 2, &["geometry.sew_tolerance", "positive"]);
+    refused(&sew("1e-4"), 2, &["geometry.sew_tolerance", "CAD file"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = \"fast\"\n"), 8, &["`growth`", "invalid type", "expected a number"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = -0.1\n"), 8, &["sizing.growth", "positive"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = 0\n"), 8, &["sizing.growth"]);
@@ -280,4 +283,40 @@ fn an_open_model_is_refused_before_any_grid_naming_its_open_edges() {
         assert!(err.contains(want), "no `{want}` in: {err}");
     }
     assert!(!out_dir.exists(), "files written for a refused model");
+}
+
+/// A file whose edges do not meet to its own tolerance: cad/seam-cylinder-in-box.stp with its
+/// top cap 1e-4 above the side's top circle, on its own circle. The refusal names the gap and
+/// the `sew_tolerance` that joins it; with that key the model closes and meshes to a valid grid.
+#[test]
+fn a_gap_wider_than_the_files_tolerance_is_closed_by_the_sew_tolerance_it_suggests() {
+    let dir = testdata::Scratch::new("gap-model");
+    let text = std::fs::read_to_string(testdata::cad("seam-cylinder-in-box.stp")).unwrap();
+    let (cap_edge, cap_origin) = ("#52=ORIENTED_EDGE('',*,*,#25,.T.);", "#55=CARTESIAN_POINT('',(0.0,0.0,3.0));");
+    assert!(text.contains(cap_edge) && text.contains(cap_origin), "cad/seam-cylinder-in-box.stp changed");
+    let gap = text
+        .replace(cap_edge, "#52=ORIENTED_EDGE('',*,*,#9102,.T.);")
+        .replace(cap_origin, "#55=CARTESIAN_POINT('',(0.0,0.0,3.0001));")
+        .replace(
+            "ENDSEC;\nEND-ISO",
+            "#9100=CARTESIAN_POINT('',(2.0,0.0,3.0001));\n#9101=VERTEX_POINT('',#9100);\n#9103=AXIS2_PLACEMENT_3D('',#55,#20,#21);\n#9104=CIRCLE('',#9103,2.0);\n#9102=EDGE_CURVE('',#9101,#9101,#9104,.T.);\nENDSEC;\nEND-ISO",
+        );
+    std::fs::write(dir.join("gap.stp"), gap).unwrap();
+    let case = |extra: &str| {
+        format!(
+            "[geometry]\nfile = \"gap.stp\"\n{extra}\n[[geometry.tag]]\nfaces = [1, 2, 3]\nname = \"body\"\nbc = 4000\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.1\nmax_spacing = 4.0\n[[source]]\nkind = \"surface\"\nfaces = \"body\"\ncurvature_angle = 15.0\n"
+        )
+    };
+    std::fs::write(dir.join("gap.toml"), case("")).unwrap();
+    let out = bin().arg("mesh").arg(dir.join("gap.toml")).arg("-o").arg(dir.join("out")).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for want in ["2 open edge(s)", "1.000e-4 from the nearest other open edge", "sew_tolerance = 2.0e-4"] {
+        assert!(err.contains(want), "no `{want}` in: {err}");
+    }
+    std::fs::write(dir.join("gap.toml"), case("sew_tolerance = 2.0e-4")).unwrap();
+    let out = bin().arg("mesh").arg(dir.join("gap.toml")).arg("-o").arg(dir.join("out")).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("2 shells (2 closed)") && err.contains("valid: true"), "{err}");
 }

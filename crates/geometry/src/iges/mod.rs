@@ -89,6 +89,8 @@ pub struct ReadOptions {
     /// Recompute every trimming curve's parameter-space image by projecting its model-space
     /// curve, even where the file gives a usable one (for files whose parameter curves are poor).
     pub reproject_trims: bool,
+    /// The sewing tolerance, in model units, instead of the file's (or the default).
+    pub sew_tolerance: Option<f64>,
 }
 
 /// Read and sew an IGES file.
@@ -152,7 +154,7 @@ pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> 
     // The model size is that of the geometry; the global section's "maximum coordinate" is only
     // a claim (the cube file states 1e7 for a cube of 500).
     let size = if bbox.is_empty() { file.global.max_coordinate.unwrap_or(1.0) } else { bbox.diagonal() };
-    let tol = Tolerances::for_model(size, file.global.resolution);
+    let tol = Tolerances::for_model(size, file.global.resolution).with_sew(options.sew_tolerance);
     reader.tol = tol;
     let mut faces: Vec<RawFace> = Vec::new();
     let mut skipped: BTreeMap<i64, usize> = BTreeMap::new();

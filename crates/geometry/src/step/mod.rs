@@ -56,8 +56,20 @@ pub struct Import {
     pub schemas: Vec<String>,
 }
 
+/// Choices of the reader.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReadOptions {
+    /// The sewing tolerance, in the file's length unit, instead of the file's uncertainty.
+    pub sew_tolerance: Option<f64>,
+}
+
 /// Read and sew a STEP file.
 pub fn read_file(path: &Path) -> Result<Import, StepError> {
+    read_file_with(path, ReadOptions::default())
+}
+
+/// Read and sew a STEP file with options.
+pub fn read_file_with(path: &Path, options: ReadOptions) -> Result<Import, StepError> {
     let with_file = |mut e: StepError| {
         e.file = Some(path.to_path_buf());
         e
@@ -71,16 +83,21 @@ pub fn read_file(path: &Path) -> Result<Import, StepError> {
         )));
     }
     let bytes = std::fs::read(path).map_err(|e| with_file(StepError::at(0, None, format!("cannot read: {e}"))))?;
-    read(&String::from_utf8_lossy(&bytes)).map_err(with_file)
+    read_with(&String::from_utf8_lossy(&bytes), options).map_err(with_file)
 }
 
 /// Read and sew STEP text.
 pub fn read(text: &str) -> Result<Import, StepError> {
+    read_with(text, ReadOptions::default())
+}
+
+/// Read and sew STEP text with options.
+pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, StepError> {
     let ex = part21::parse(text)?;
     let mut reader = Reader { ex: &ex, angle_scale: 1.0 };
     let context = reader.context()?;
     reader.angle_scale = context.angle_scale;
-    let model = topology::model(&reader, &context)?;
+    let model = topology::model(&reader, &context, &options)?;
     Ok(Import { model, schemas: ex.schemas() })
 }
 

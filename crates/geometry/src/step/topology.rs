@@ -32,7 +32,7 @@ const SAMPLES: usize = 16;
 type MadeFace = (Option<RawFace>, Vec<String>);
 
 /// The model of the file: its bodies' faces, placed where the assembly puts them, and sewn.
-pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
+pub fn model(r: &Reader, context: &Context, options: &super::ReadOptions) -> Result<Model, StepError> {
     let mut bodies = assembly::bodies(r)?;
     let uses = face_uses(r, &bodies)?;
     if bodies.is_empty() {
@@ -60,7 +60,7 @@ pub fn model(r: &Reader, context: &Context) -> Result<Model, StepError> {
             bbox = bbox.union(&placed_curve(c, bodies[b].placement.as_ref()).bbox());
         }
     }
-    let tol = Tolerances::for_model(bbox.diagonal(), context.uncertainty);
+    let tol = Tolerances::for_model(bbox.diagonal(), context.uncertainty).with_sew(options.sew_tolerance);
     // The faces' patches and trimming curves in parallel; their faults and notes in the file's
     // order, so that any thread count gives the same model and the same first fault.
     let made: Vec<Result<MadeFace, StepError>> = loops

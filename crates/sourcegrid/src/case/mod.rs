@@ -63,6 +63,8 @@ pub struct GeometrySection {
     /// Recompute trimming curves by projection (see `geometry::iges::ReadOptions`).
     #[serde(default)]
     pub reproject_trims: bool,
+    /// The sewing tolerance in model units, instead of the file's.
+    pub sew_tolerance: Option<f64>,
 }
 
 /// A primitive (`[[geometry.primitive]]` or `farfield`).
@@ -397,6 +399,15 @@ impl Case {
                 return Err(self.error_at(
                     &[K("geometry"), K("file")],
                     format!("the geometry file {} does not exist (paths are relative to the case file)", p.display()),
+                ));
+            }
+        }
+        if let Some(t) = g.sew_tolerance {
+            positive(&[K("geometry"), K("sew_tolerance")], "sew_tolerance", t)?;
+            if g.file.is_none() {
+                return Err(self.error_at(
+                    &[K("geometry"), K("sew_tolerance")],
+                    "sew_tolerance applies to a CAD file's faces (`file = …`); primitives are made closed",
                 ));
             }
         }
