@@ -1,5 +1,5 @@
-//! Building the geometry model a case describes: a CAD file (IGES or STEP), or primitives inside a far field,
-//! with boundary tags; and the checks that need the model (face ids that exist, bodies inside the
+//! Building the geometry model a case describes: a CAD file (IGES or STEP) and primitives, inside a
+//! far field when one is given, with boundary tags; and the checks that need the model (face ids that exist, bodies inside the
 //! far field).
 
 use geometry::brep::{sew, RawFace};
@@ -93,22 +93,43 @@ pub fn read_cad(path: &Path, reproject_trims: bool, sew_tolerance: Option<f64>) 
     }
 }
 
+/// A far field given by `size` made explicit round the bodies' box: centred on it, its radius
+/// (sphere) or half-width (box) `size` times the box's largest side. Others as given.
+fn sized_farfield(p: &PrimitiveSpec, bodies: &[(Vec<Seg>, Aabb)]) -> PrimitiveSpec {
+    let Some(size) = p.size else { return p.clone() };
+    let b = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b));
+    let c = nalgebra::center(&b.min, &b.max);
+    let h = size * (0..3).map(|k| b.max[k] - b.min[k]).fold(0.0, f64::max);
+    let mut out = p.clone();
+    match p.kind.as_str() {
+        "sphere" => {
+            out.center = Some(c.into());
+            out.radius = Some(crate::case::OneOrTwo::One(h));
+        }
+        _ => {
+            out.min = Some([c.x - h, c.y - h, c.z - h]);
+            out.max = Some([c.x + h, c.y + h, c.z + h]);
+        }
+    }
+    out
+}
+
 /// The model of `case`.
 pub fn build(case: &Case) -> Result<Model, InputError> {
     use Seg::{Index as I, Key as K};
     let g = &case.file.geometry;
-    let mut model = if let Some(file) = &g.file {
-        let path = case.folder().join(file);
-        if !is_cad(&path) {
-            return Err(case.error_at(&[K("geometry"), K("file")], format!("`{file}` is not a CAD file sourcegrid reads: give an IGES (.igs, .iges) or STEP (.stp, .step) file")));
+    let cad = match &g.file {
+        Some(file) => {
+            let path = case.folder().join(file);
+            if !is_cad(&path) {
+                return Err(case.error_at(&[K("geometry"), K("file")], format!("`{file}` is not a CAD file sourcegrid reads: give an IGES (.igs, .iges) or STEP (.stp, .step) file")));
+            }
+            Some(read_cad(&path, g.reproject_trims, g.sew_tolerance)?)
         }
-        let model = read_cad(&path, g.reproject_trims, g.sew_tolerance)?;
-        if !g.primitive.is_empty() || g.farfield.is_some() {
-            return Err(
-                case.error_at(&[K("geometry"), K("file")], "give either a CAD `file` or primitives, not both (yet)")
-            );
-        }
-        model
+        None => None,
+    };
+    let built = if g.primitive.is_empty() && g.farfield.is_none() {
+        None
     } else {
         let mut tags: Vec<Tag> = Vec::new();
         let mut tag_index = |name: String, bc: i32| -> usize {
@@ -120,7 +141,11 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
             }
         };
         let mut faces = Vec::new();
+        // The bodies (the CAD file's as one), for the check that they lie inside the far field.
         let mut bodies: Vec<(Vec<Seg>, Aabb)> = Vec::new();
+        if let Some(m) = &cad {
+            bodies.push((vec![K("geometry"), K("file")], m.bbox()));
+        }
         for (i, p) in g.primitive.iter().enumerate() {
             let at = vec![K("geometry"), K("primitive"), I(i)];
             let t = tag_index(p.tag.clone().unwrap_or_else(|| "body".into()), p.bc.unwrap_or(BC_WALL));
@@ -131,6 +156,7 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
         if let Some(p) = &g.farfield {
             let at = vec![K("geometry"), K("farfield")];
             let t = tag_index(p.tag.clone().unwrap_or_else(|| "farfield".into()), p.bc.unwrap_or(BC_FARFIELD));
+            let p = &sized_farfield(p, &bodies);
             let f = primitive_faces(case, &at, p, t)?;
             let outer = f.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()));
             // A body must lie inside the far field (checked on boxes: a body poking out of it
@@ -147,7 +173,15 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
             faces.extend(f);
         }
         let size = RawFace::extent(&faces).diagonal();
-        sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new())
+        Some(sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new()))
+    };
+    // The CAD file's faces first (numbered as `inspect` numbers the file's), then the built ones.
+    let mut model = match (cad, built) {
+        (Some(c), Some(b)) => c.with(b),
+        (Some(m), None) | (None, Some(m)) => m,
+        (None, None) => {
+            return Err(case.error_at(&[K("geometry")], "no geometry: give a CAD `file`, primitives or a `farfield`"))
+        }
     };
     // [[geometry.tag]]: rename faces by id.
     for (i, t) in g.tag.iter().enumerate() {

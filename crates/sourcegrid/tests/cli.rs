@@ -96,6 +96,23 @@ fn bad_case_files_name_the_line_and_the_key() {
     let sew = |v: &str| SPHERE.replacen("[geometry]\n", &format!("[geometry]\nsew_tolerance = {v}\n"), 1);
     refused(&sew("-1e-4"), 2, &["geometry.sew_tolerance", "positive"]);
     refused(&sew("1e-4"), 2, &["geometry.sew_tolerance", "CAD file"]);
+    let body = "[[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1.0\n";
+    refused(
+        &format!("[geometry]\nfarfield = {{ kind = \"sphere\", size = 10, center = [0, 0, 0] }}\n{body}"),
+        2,
+        &["geometry.farfield.center", "either `size`"],
+    );
+    refused(
+        &format!("[geometry]\nfarfield = {{ kind = \"torus\", size = 10 }}\n{body}"),
+        2,
+        &["geometry.farfield.kind", "\"sphere\" or a \"box\""],
+    );
+    refused(
+        &format!("[geometry]\nfarfield = {{ kind = \"box\", size = -1 }}\n{body}"),
+        2,
+        &["geometry.farfield.size", "positive"],
+    );
+    refused("[geometry]\nfarfield = { kind = \"box\", size = 10 }\n", 2, &["geometry.farfield.size", "there are none"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = \"fast\"\n"), 8, &["`growth`", "invalid type", "expected a number"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = -0.1\n"), 8, &["sizing.growth", "positive"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = 0\n"), 8, &["sizing.growth"]);

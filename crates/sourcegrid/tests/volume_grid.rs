@@ -557,30 +557,69 @@ fn the_step_hemisphere_cylinder_meshes_to_a_valid_grid() {
     }
 }
 
-/// A full cylinder whose side face closes through its seam edge (cad/seam-cylinder-in-box.stp),
-/// inside a box: a valid grid of the box less the cylinder, its volume above the exact one by
-/// at most the chords' cut of the cylinder (24 or more sides at θ = 15°: 1.2 %).
+/// A full cylinder whose side face closes through its seam edge, inside a box: as one STEP file
+/// (cad/seam-cylinder-in-box.stp); as the cylinder alone in its file with the box a far field
+/// of the case; and inside a box and a sphere placed round it by `size`. Each a valid grid of
+/// the far field less the cylinder, its volume above the exact one by at most the chords' cut of
+/// the cylinder (24 or more sides at θ = 15°: 1.2 %), below it by the sphere's chords.
 #[test]
 fn a_step_cylinder_with_a_seam_edge_meshes_to_a_valid_grid() {
     let out_dir = testdata::Scratch::new("step-seam");
-    let case = out_dir.join("seam.toml");
-    let file = testdata::cad("seam-cylinder-in-box.stp");
-    std::fs::write(
-        &case,
-        format!(
-            "[geometry]\nfile = {:?}\n[[geometry.tag]]\nfaces = [1, 2, 3]\nname = \"body\"\nbc = 4000\n[[geometry.tag]]\nfaces = [4, 5, 6, 7, 8, 9]\nname = \"farfield\"\nbc = 5000\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.1\nmax_spacing = 4.0\n[[source]]\nkind = \"surface\"\nfaces = \"body\"\ncurvature_angle = 15.0\n",
-            file.display().to_string()
-        ),
-    )
-    .unwrap();
-    let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["valid"], true, "{}", report["defects"]);
-    let c = read_back(&out_dir.join("seam.ugrid"), &report);
-    let v = c["volume"].as_f64().unwrap();
+    let text = std::fs::read_to_string(testdata::cad("seam-cylinder-in-box.stp")).unwrap();
+    // The cylinder alone: the box's solid and shell taken out of the file.
+    let alone: String = text
+        .lines()
+        .filter(|l| !(l.contains("MANIFOLD_SOLID_BREP('',#") || l.contains("CLOSED_SHELL")) || l.contains("#61"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let alone = alone.replace("(#62,#212)", "(#62)");
+    assert!(!alone.contains("#211=") && alone.contains("(#62)"), "cad/seam-cylinder-in-box.stp changed");
+    std::fs::write(out_dir.join("cylinder.stp"), &alone).unwrap();
+    let sizing = "[[geometry.tag]]\nfaces = [1, 2, 3]\nname = \"body\"\nbc = 4000\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.1\nmax_spacing = 4.0\n[[source]]\nkind = \"surface\"\nfaces = \"body\"\ncurvature_angle = 15.0\n";
     let cylinder = std::f64::consts::PI * 4.0 * 3.0;
-    let exact = 8000.0 - cylinder;
-    assert!(v > exact && v - exact < 0.012 * cylinder, "volume {v} against {exact}");
+    // The case, and the domain's exact volume and how far above it the grid's may be: the
+    // cylinder's chords (1.2 % of it); for the sphere far field also its own chords, h²/4R of
+    // its area per unit (h ≤ √2·4, R = 20).
+    let far = |farfield: &str| format!("[geometry]\nfile = \"cylinder.stp\"\nfarfield = {farfield}\n{sizing}");
+    // `size` counts from the bodies' box as `inspect` gives it (their control nets', which hold
+    // them: the cylinder's patch reaches 2 % past its faces).
+    let inspect = bin().arg("inspect").arg(out_dir.join("cylinder.stp")).output().unwrap();
+    let model: serde_json::Value = serde_json::from_slice(&inspect.stdout).unwrap();
+    let (lo, hi) = (&model["bbox"]["min"], &model["bbox"]["max"]);
+    let extent = (0..3).map(|k| hi[k].as_f64().unwrap() - lo[k].as_f64().unwrap()).fold(0.0, f64::max);
+    assert!((extent - 4.0).abs() < 0.2, "extent {extent}");
+    let (half, radius) = (2.0 * extent, 5.0 * extent);
+    let sphere_chords = 32.0 / (4.0 * radius) * 4.0 * std::f64::consts::PI * radius * radius;
+    let cases = [
+        (
+            format!(
+                "[geometry]\nfile = {:?}\n{sizing}",
+                testdata::cad("seam-cylinder-in-box.stp").display().to_string()
+            ),
+            8000.0 - cylinder,
+            0.0,
+        ),
+        (far("{ kind = \"box\", min = [-10, -10, -10], max = [10, 10, 10] }"), 8000.0 - cylinder, 0.0),
+        // Placed by size round the cylinder's box: half-width 2 × its extent, radius 5 ×.
+        (far("{ kind = \"box\", size = 2 }"), (2.0 * half).powi(3) - cylinder, 0.0),
+        (
+            far("{ kind = \"sphere\", size = 5 }"),
+            4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) - cylinder,
+            sphere_chords,
+        ),
+    ];
+    for (k, (text, exact, below)) in cases.iter().enumerate() {
+        let case = out_dir.join(format!("seam{k}.toml"));
+        std::fs::write(&case, text).unwrap();
+        let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
+        assert!(out.status.success(), "case {k}: {}", String::from_utf8_lossy(&out.stderr));
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["valid"], true, "case {k}: {}", report["defects"]);
+        let c = read_back(&out_dir.join(format!("seam{k}.ugrid")), &report);
+        let v = c["volume"].as_f64().unwrap();
+        assert!(v > exact - below && v - exact < 0.012 * cylinder, "case {k}: volume {v} against {exact}");
+        let tags: Vec<&str> = c["tags"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+        assert!(tags.contains(&"body"), "case {k}: tags {tags:?}");
+    }
 }

@@ -301,3 +301,44 @@ pub(crate) fn uv(c: &Curve, t: f64) -> Point2 {
     let p = c.point(t);
     Point2::new(p.x, p.y)
 }
+
+impl Model {
+    /// The union of this model and `other`, whose geometry lies apart from it (a far field made
+    /// around a CAD body): the other's faces, edges, vertices and shells follow this model's,
+    /// renumbered, its tags merged by name (a tag of both keeps this model's BC). The tolerances
+    /// and units are this model's.
+    pub fn with(mut self, other: Model) -> Model {
+        let (nf, ne, nv) = (self.faces.len() as u32, self.edges.len() as u32, self.vertices.len() as u32);
+        let tag_of: Vec<usize> = other
+            .tags
+            .iter()
+            .map(|t| {
+                self.tags.iter().position(|s| s.name == t.name).unwrap_or_else(|| {
+                    self.tags.push(t.clone());
+                    self.tags.len() - 1
+                })
+            })
+            .collect();
+        for mut f in other.faces {
+            f.tag = tag_of[f.tag];
+            for ce in f.loops.iter_mut().flat_map(|l| l.coedges.iter_mut()) {
+                ce.edge = EdgeId(ce.edge.0 + ne);
+            }
+            self.faces.push(f);
+        }
+        for mut e in other.edges {
+            e.vertices = e.vertices.map(|v| VertexId(v.0 + nv));
+            for u in &mut e.uses {
+                u.0 = FaceId(u.0 .0 + nf);
+            }
+            self.edges.push(e);
+        }
+        self.vertices.extend(other.vertices);
+        for mut s in other.shells {
+            s.faces = s.faces.iter().map(|f| FaceId(f.0 + nf)).collect();
+            self.shells.push(s);
+        }
+        self.notes.extend(other.notes);
+        self
+    }
+}

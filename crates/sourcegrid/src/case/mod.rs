@@ -87,6 +87,9 @@ pub struct PrimitiveSpec {
     pub span: Option<f64>,
     pub sweep_deg: Option<f64>,
     pub origin: Option<[f64; 3]>,
+    /// Far field only: placed round the bodies, its radius (sphere) or half-width (box) this
+    /// many times their largest extent.
+    pub size: Option<f64>,
     pub tag: Option<String>,
     pub bc: Option<i32>,
 }
@@ -414,8 +417,20 @@ impl Case {
         for (i, p) in g.primitive.iter().enumerate() {
             self.check_primitive(&[K("geometry"), K("primitive"), I(i)], p)?;
         }
+        for (i, p) in g.primitive.iter().enumerate() {
+            if p.size.is_some() {
+                return Err(self.error_at(
+                    &[K("geometry"), K("primitive"), I(i), K("size")],
+                    "`size` places a far field round the bodies; a primitive body takes its own dimensions",
+                ));
+            }
+        }
         if let Some(p) = &g.farfield {
-            self.check_primitive(&[K("geometry"), K("farfield")], p)?;
+            let at = [K("geometry"), K("farfield")];
+            match p.size {
+                Some(size) => self.check_sized_farfield(&at, p, size)?,
+                None => self.check_primitive(&at, p)?,
+            }
         }
         for (i, t) in g.tag.iter().enumerate() {
             if t.name.trim().is_empty() {
@@ -545,6 +560,38 @@ impl Case {
                     ),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// A far field given by `size`: a sphere or a box, with no dimensions of its own.
+    fn check_sized_farfield(&self, at: &[Seg], p: &PrimitiveSpec, size: f64) -> Result<(), InputError> {
+        use Seg::Key as K;
+        let key = |k: &'static str| -> Vec<Seg> { at.iter().cloned().chain([K(k)]).collect() };
+        if !matches!(p.kind.as_str(), "sphere" | "box") {
+            return Err(self.error_at(
+                &key("kind"),
+                format!("a far field placed by `size` is a \"sphere\" or a \"box\" (got `{}`)", p.kind),
+            ));
+        }
+        if !(size > 0.0 && size.is_finite() && size <= 1e6) {
+            return Err(self.error_at(&key("size"), format!("size must be a positive number up to 1e6 (got {size})")));
+        }
+        for (k, given) in [
+            ("center", p.center.is_some()),
+            ("radius", p.radius.is_some()),
+            ("min", p.min.is_some()),
+            ("max", p.max.is_some()),
+        ] {
+            if given {
+                return Err(self.error_at(
+                    &key(k),
+                    format!("give either `size` (the far field placed round the bodies) or `{k}`, not both"),
+                ));
+            }
+        }
+        if self.file.geometry.file.is_none() && self.file.geometry.primitive.is_empty() {
+            return Err(self.error_at(&key("size"), "`size` places the far field round the bodies, and there are none"));
         }
         Ok(())
     }
