@@ -378,6 +378,100 @@ fn a_full_cylinder_with_a_seam_edge_is_exact() {
     assert!(e.message.contains("seam") && e.message.contains("ADVANCED_FACE"), "{e}");
 }
 
+/// A cone of base radius 1 at z = 0 and semi-angle 45° (apex at z = −1) as exporters write it:
+/// the side bounded by the base circle and a seam edge from the base to the apex, used both
+/// ways (the loop runs along the apex between them); a flat cap.
+fn apex_cone_file() -> String {
+    let mut w = Writer::default();
+    let (b, a) = (w.point([1.0, 0.0, 0.0]), w.point([0.0, 0.0, -1.0]));
+    let (vb, va) = (w.add(format!("VERTEX_POINT('',#{b})")), w.add(format!("VERTEX_POINT('',#{a})")));
+    let pl = w.placement([0.0; 3], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+    let c = w.add(format!("CIRCLE('',#{pl},1.0)"));
+    let circle = w.add(format!("EDGE_CURVE('',#{vb},#{vb},#{c},.T.)"));
+    let p = w.point([1.0, 0.0, 0.0]);
+    let d = w.direction([-std::f64::consts::FRAC_1_SQRT_2, 0.0, -std::f64::consts::FRAC_1_SQRT_2]);
+    let v = w.add(format!("VECTOR('',#{d},1.)"));
+    let line = w.add(format!("LINE('',#{p},#{v})"));
+    let seam = w.add(format!("EDGE_CURVE('',#{vb},#{va},#{line},.T.)"));
+    let oe = |w: &mut Writer, e: usize, f: bool| {
+        w.add(format!("ORIENTED_EDGE('',*,*,#{e},{})", if f { ".T." } else { ".F." }))
+    };
+    let edges = [oe(&mut w, circle, false), oe(&mut w, seam, true), oe(&mut w, seam, false)];
+    let lp = w.add(format!("EDGE_LOOP('',(#{},#{},#{}))", edges[0], edges[1], edges[2]));
+    let bound = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+    let cone = w.add(format!("CONICAL_SURFACE('',#{pl},1.0,{:?})", std::f64::consts::FRAC_PI_4));
+    let side = w.add(format!("ADVANCED_FACE('',(#{bound}),#{cone},.T.)"));
+    let e = oe(&mut w, circle, true);
+    let lp = w.add(format!("EDGE_LOOP('',(#{e}))"));
+    let bound = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+    let cap_pl = w.placement([0.0; 3], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+    let plane = w.add(format!("PLANE('',#{cap_pl})"));
+    let cap = w.add(format!("ADVANCED_FACE('',(#{bound}),#{plane},.T.)"));
+    let shell = w.add(format!("CLOSED_SHELL('',(#{side},#{cap}))"));
+    w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
+    file(&w.lines)
+}
+
+/// The seam loop runs along the apex, where the angle is free: its second use of the seam is
+/// where the loop began, and the cone is exact (side π√2, volume π/3).
+#[test]
+fn a_cone_closed_through_its_apex_is_exact() {
+    let m = read(&apex_cone_file()).unwrap_or_else(|e| panic!("{e}")).model;
+    let side = face_area(&m.faces[0]);
+    assert!(rel(side, PI * 2f64.sqrt()) < 1e-10, "side {side}");
+    assert!(m.shells.len() == 1 && m.shells[0].closed, "{:?} {:?}", m.notes, m.open_edges());
+    assert!(rel(m.shells[0].volume, PI / 3.0) < 1e-10, "volume {}", m.shells[0].volume);
+}
+
+/// A box of side 3 with a void of side 1 inside (BREP_WITH_VOIDS, the void an
+/// ORIENTED_CLOSED_SHELL turned inside out): two closed shells, 27 and 1 enclosed.
+#[test]
+fn a_solid_with_a_void_reads_both_shells() {
+    let mut w = Writer::default();
+    let mut shells = Vec::new();
+    for (o, a) in [([0.0; 3], 3.0), ([1.0, 1.0, 1.0], 1.0)] {
+        w.edges.clear();
+        w.vertices.clear();
+        let pts: Vec<[f64; 3]> = (0..8)
+            .map(|k| [o[0] + a * (k & 1) as f64, o[1] + a * ((k >> 1) & 1) as f64, o[2] + a * ((k >> 2) & 1) as f64])
+            .collect();
+        for p in &pts {
+            let pp = w.point(*p);
+            let v = w.add(format!("VERTEX_POINT('',#{pp})"));
+            w.vertices.push(v);
+        }
+        let sides: [([usize; 4], [f64; 3]); 6] = [
+            ([0, 2, 3, 1], [0.0, 0.0, -1.0]),
+            ([4, 5, 7, 6], [0.0, 0.0, 1.0]),
+            ([0, 1, 5, 4], [0.0, -1.0, 0.0]),
+            ([2, 6, 7, 3], [0.0, 1.0, 0.0]),
+            ([0, 4, 6, 2], [-1.0, 0.0, 0.0]),
+            ([1, 3, 7, 5], [1.0, 0.0, 0.0]),
+        ];
+        let mut faces = Vec::new();
+        for (c, n) in sides {
+            let edges: Vec<String> = (0..4).map(|k| w.line_edge(&pts, c[k], c[(k + 1) % 4])).collect();
+            let lp = w.add(format!("EDGE_LOOP('',({}))", edges.join(",")));
+            let bound = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+            let x = if n[0] == 0.0 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+            let pl = w.placement(pts[c[0]], n, x);
+            let plane = w.add(format!("PLANE('',#{pl})"));
+            faces.push(format!("#{}", w.add(format!("ADVANCED_FACE('',(#{bound}),#{plane},.T.)"))));
+        }
+        shells.push(w.add(format!("CLOSED_SHELL('',({}))", faces.join(","))));
+    }
+    let void = w.add(format!("ORIENTED_CLOSED_SHELL('',*,#{},.F.)", shells[1]));
+    w.add(format!("BREP_WITH_VOIDS('',#{},(#{void}))", shells[0]));
+    let m = read(&file(&w.lines)).unwrap_or_else(|e| panic!("{e}")).model;
+    assert_eq!((m.faces.len(), m.shells.len()), (12, 2));
+    let mut volumes: Vec<f64> = m.shells.iter().map(|s| s.volume).collect();
+    volumes.sort_by(f64::total_cmp);
+    assert!(
+        m.shells.iter().all(|s| s.closed) && rel(volumes[0], 1.0) < 1e-12 && rel(volumes[1], 27.0) < 1e-12,
+        "{volumes:?}"
+    );
+}
+
 #[test]
 fn a_rational_patch_in_its_complex_form() {
     // A quarter of a cylinder of radius 1 and height 2 as a rational B-spline surface (the

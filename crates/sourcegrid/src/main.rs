@@ -231,7 +231,9 @@ fn mesh(case_path: &Path, output: Option<PathBuf>, surface_only: bool, limits: L
     for n in &model.notes {
         eprintln!("  note: {n}");
     }
-    model::require_closed(&case, &model)?;
+    if !surface_only {
+        model::require_closed(&case, &model)?;
+    }
     let t1 = std::time::Instant::now();
     let field = field::build(&case, &model, None)?;
     for w in field.warnings() {

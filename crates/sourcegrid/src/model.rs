@@ -124,7 +124,17 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
             if !is_cad(&path) {
                 return Err(case.error_at(&[K("geometry"), K("file")], format!("`{file}` is not a CAD file sourcegrid reads: give an IGES (.igs, .iges) or STEP (.stp, .step) file")));
             }
-            Some(read_cad(&path, g.reproject_trims, g.sew_tolerance)?)
+            let model = read_cad(&path, g.reproject_trims, g.sew_tolerance)?;
+            if let Some(t) = g.sew_tolerance {
+                let size = model.tolerances.model_size;
+                if t > MAX_SEW_RELATIVE * size {
+                    return Err(case.error_at(
+                        &[K("geometry"), K("sew_tolerance")],
+                        format!("sew_tolerance {t:e} is more than 1 % of the model's size ({size:.4e}): edges that far apart are not one edge (a face is missing, or the exponent is wrong)"),
+                    ));
+                }
+            }
+            Some(model)
         }
         None => None,
     };
@@ -271,6 +281,9 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
     Ok(model)
 }
 
+/// The largest `sew_tolerance` taken, as a fraction of the model size.
+const MAX_SEW_RELATIVE: f64 = 1e-2;
+
 /// Open edges a refusal lists one by one (the rest are counted).
 const LISTED_OPEN_EDGES: usize = 8;
 
@@ -278,8 +291,14 @@ const LISTED_OPEN_EDGES: usize = 8;
 /// suggested for; wider ones are missing faces, not loose edges.
 const SMALL_GAP: f64 = 1e-3;
 
-/// Samples along an open edge for its gap to the others.
+/// Points of an open edge measured for its gap to the others, and the segments each other open
+/// edge is drawn with to find its nearest part (the distance is then to the curve itself).
 const GAP_SAMPLES: usize = 8;
+const GAP_SEGMENTS: usize = 64;
+
+/// Beyond this many open edges their gaps are not measured (a bag of faces, not a few loose
+/// edges: the message lists them without).
+const MAX_GAP_EDGES: usize = 400;
 
 /// A grid's domain needs a closed boundary: a model with open edges (used by one face, or by
 /// more than two) is refused before any grid is made, each edge named with its faces, its ends
@@ -292,21 +311,50 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
     if open.is_empty() {
         return Ok(());
     }
-    let samples: Vec<Vec<Point3>> = open
+    // Each open edge as a polyline, and the one-sided distance from edge i's samples to the
+    // nearest other open edge (to the segments of any of them, so that an edge matched by two
+    // shorter ones, or by one parameterised otherwise, measures its true gap).
+    let lines: Vec<Vec<Point3>> = open
         .iter()
-        .map(|o| (0..=GAP_SAMPLES).map(|k| model.edge_point(o.edge, k as f64 / GAP_SAMPLES as f64)).collect())
+        .map(|o| (0..=GAP_SEGMENTS).map(|k| model.edge_point(o.edge, k as f64 / GAP_SEGMENTS as f64)).collect())
         .collect();
-    // One-sided distance from edge i to the nearest other open edge, over i's samples.
+    let to_segment = |x: &Point3, a: &Point3, b: &Point3| {
+        let d = b - a;
+        let t = if d.norm_squared() > 0.0 { ((x - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        (x - (a + d * t)).norm()
+    };
     let gap = |i: usize| -> Option<f64> {
-        (0..open.len())
-            .filter(|&j| j != i)
-            .map(|j| {
-                samples[i]
-                    .iter()
-                    .map(|p| samples[j].iter().map(|q| (p - q).norm()).fold(f64::INFINITY, f64::min))
-                    .fold(0.0, f64::max)
+        if open.len() < 2 || open.len() > MAX_GAP_EDGES {
+            return None;
+        }
+        let step = GAP_SEGMENTS / GAP_SAMPLES;
+        let worst = lines[i]
+            .iter()
+            .step_by(step)
+            .map(|x| {
+                // The nearest segment of the other open edges, then the nearest point of that
+                // edge's curve about it (golden section over the segment and its neighbours).
+                let (j, k, _) = (0..open.len())
+                    .filter(|&j| j != i)
+                    .flat_map(|j| lines[j].windows(2).enumerate().map(move |(k, w)| (j, k, w)))
+                    .map(|(j, k, w)| (j, k, to_segment(x, &w[0], &w[1])))
+                    .fold((0, 0, f64::INFINITY), |a, b| if b.2 < a.2 { b } else { a });
+                let n = GAP_SEGMENTS as f64;
+                let d = |s: f64| (model.edge_point(open[j].edge, s) - x).norm();
+                let (mut a, mut b) = (((k as f64 - 1.0) / n).max(0.0), ((k as f64 + 2.0) / n).min(1.0));
+                let g = 0.5 * (5f64.sqrt() - 1.0);
+                for _ in 0..40 {
+                    let (c, e) = (b - g * (b - a), a + g * (b - a));
+                    if d(c) < d(e) {
+                        b = e;
+                    } else {
+                        a = c;
+                    }
+                }
+                d(0.5 * (a + b))
             })
-            .min_by(f64::total_cmp)
+            .fold(0.0, f64::max);
+        Some(worst)
     };
     let p = |x: &Point3| format!("({:.6}, {:.6}, {:.6})", x.x, x.y, x.z);
     let gaps: Vec<Option<f64>> = (0..open.len()).map(gap).collect();
@@ -332,7 +380,8 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
     }
     // Gaps no wider than SMALL_GAP of the model: edges that meet only to a looser tolerance.
     let widest = gaps.iter().map(|g| g.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
-    let hint = if case.file.geometry.file.is_some() && widest <= SMALL_GAP * model.tolerances.model_size {
+    let hint = if case.file.geometry.file.is_some() && widest > 0.0 && widest <= SMALL_GAP * model.tolerances.model_size
+    {
         format!(
             "; every open edge lies within {widest:.3e} of another, so a looser sewing tolerance joins them: `[geometry] sew_tolerance = {:.1e}`",
             2.0 * widest

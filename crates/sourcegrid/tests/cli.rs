@@ -268,7 +268,8 @@ fn the_projects_own_iges_fixtures() {
 
 /// A model whose faces do not close a domain is refused at once (exit 2, before any grid): the
 /// cylinder of cad/seam-cylinder-in-box.stp without its caps leaves its two circles open, each
-/// named with its face, ends and length, and 3 (the height) from the other. Nothing is written.
+/// named with its face, ends and length, and 3 (the height) from the other. Nothing is written;
+/// `--surface-only` still meshes its faces.
 #[test]
 fn an_open_model_is_refused_before_any_grid_naming_its_open_edges() {
     let dir = testdata::Scratch::new("open-model");
@@ -300,10 +301,15 @@ fn an_open_model_is_refused_before_any_grid_naming_its_open_edges() {
         assert!(err.contains(want), "no `{want}` in: {err}");
     }
     assert!(!out_dir.exists(), "files written for a refused model");
+    // A surface grid alone may be made of an open model.
+    let out =
+        bin().arg("mesh").arg(dir.join("open.toml")).arg("--surface-only").arg("-o").arg(&out_dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 /// A file whose edges do not meet to its own tolerance: cad/seam-cylinder-in-box.stp with its
-/// top cap 1e-4 above the side's top circle, on its own circle. The refusal names the gap and
+/// top cap 1e-4 above the side's top circle, on its own circle starting a quarter turn further
+/// (so that the two circles' points do not pair up). The refusal names the gap and
 /// the `sew_tolerance` that joins it; with that key the model closes and meshes to a valid grid.
 #[test]
 fn a_gap_wider_than_the_files_tolerance_is_closed_by_the_sew_tolerance_it_suggests() {
@@ -316,7 +322,7 @@ fn a_gap_wider_than_the_files_tolerance_is_closed_by_the_sew_tolerance_it_sugges
         .replace(cap_origin, "#55=CARTESIAN_POINT('',(0.0,0.0,3.0001));")
         .replace(
             "ENDSEC;\nEND-ISO",
-            "#9100=CARTESIAN_POINT('',(2.0,0.0,3.0001));\n#9101=VERTEX_POINT('',#9100);\n#9103=AXIS2_PLACEMENT_3D('',#55,#20,#21);\n#9104=CIRCLE('',#9103,2.0);\n#9102=EDGE_CURVE('',#9101,#9101,#9104,.T.);\nENDSEC;\nEND-ISO",
+            "#9100=CARTESIAN_POINT('',(0.0,2.0,3.0001));\n#9101=VERTEX_POINT('',#9100);\n#9105=DIRECTION('',(0.0,1.0,0.0));\n#9103=AXIS2_PLACEMENT_3D('',#55,#20,#9105);\n#9104=CIRCLE('',#9103,2.0);\n#9102=EDGE_CURVE('',#9101,#9101,#9104,.T.);\nENDSEC;\nEND-ISO",
         );
     std::fs::write(dir.join("gap.stp"), gap).unwrap();
     let case = |extra: &str| {

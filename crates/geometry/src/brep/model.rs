@@ -305,18 +305,24 @@ pub(crate) fn uv(c: &Curve, t: f64) -> Point2 {
 impl Model {
     /// The union of this model and `other`, whose geometry lies apart from it (a far field made
     /// around a CAD body): the other's faces, edges, vertices and shells follow this model's,
-    /// renumbered, its tags merged by name (a tag of both keeps this model's BC). The tolerances
-    /// and units are this model's.
+    /// renumbered, its tags merged by name (a tag of both keeps this model's BC, or the other's
+    /// where this one has none, 0). The tolerances and units are this model's.
     pub fn with(mut self, other: Model) -> Model {
         let (nf, ne, nv) = (self.faces.len() as u32, self.edges.len() as u32, self.vertices.len() as u32);
         let tag_of: Vec<usize> = other
             .tags
             .iter()
-            .map(|t| {
-                self.tags.iter().position(|s| s.name == t.name).unwrap_or_else(|| {
+            .map(|t| match self.tags.iter().position(|s| s.name == t.name) {
+                Some(k) => {
+                    if self.tags[k].bc == 0 {
+                        self.tags[k].bc = t.bc;
+                    }
+                    k
+                }
+                None => {
                     self.tags.push(t.clone());
                     self.tags.len() - 1
-                })
+                }
             })
             .collect();
         for mut f in other.faces {

@@ -75,22 +75,28 @@ pub fn bodies(r: &Reader) -> Result<Vec<Body>, StepError> {
     Ok(out)
 }
 
-/// The shells of a body item, or `None` when `inst` is not one.
+/// The shells of a body item (CLOSED_SHELL / OPEN_SHELL ids, an ORIENTED_… shell taken as the
+/// shell it orients: sewing orients every shell itself), or `None` when `inst` is not one.
 fn body_shells(r: &Reader, inst: &Instance) -> Result<Option<Vec<u64>>, StepError> {
-    for name in ["MANIFOLD_SOLID_BREP", "FACETED_BREP"] {
-        if let Some(rec) = inst.record(name) {
-            return Ok(Some(vec![r.reference(inst, r.param(inst, rec, 1)?, "outer")?]));
+    let shell = |id: u64| -> Result<u64, StepError> {
+        let s = r.get(id)?;
+        match s.record("ORIENTED_CLOSED_SHELL").or_else(|| s.record("ORIENTED_OPEN_SHELL")) {
+            Some(rec) => r.reference(s, r.param(s, rec, 2)?, "shell element"),
+            None => Ok(id),
         }
-    }
-    if let Some(rec) = inst.record("BREP_WITH_VOIDS") {
+    };
+    let ids = if let Some(rec) = inst.record("MANIFOLD_SOLID_BREP").or_else(|| inst.record("FACETED_BREP")) {
+        vec![r.reference(inst, r.param(inst, rec, 1)?, "outer")?]
+    } else if let Some(rec) = inst.record("BREP_WITH_VOIDS") {
         let mut s = vec![r.reference(inst, r.param(inst, rec, 1)?, "outer")?];
         s.extend(r.references(inst, r.param(inst, rec, 2)?, "voids")?);
-        return Ok(Some(s));
-    }
-    if let Some(rec) = inst.record("SHELL_BASED_SURFACE_MODEL") {
-        return Ok(Some(r.references(inst, r.param(inst, rec, 1)?, "sbsm_boundary")?));
-    }
-    Ok(None)
+        s
+    } else if let Some(rec) = inst.record("SHELL_BASED_SURFACE_MODEL") {
+        r.references(inst, r.param(inst, rec, 1)?, "sbsm_boundary")?
+    } else {
+        return Ok(None);
+    };
+    ids.into_iter().map(shell).collect::<Result<Vec<_>, _>>().map(Some)
 }
 
 /// A representation's record (`…REPRESENTATION` with an item list), if `inst` is one.

@@ -389,8 +389,21 @@ impl Reader<'_> {
                     let radial = d - f.z * d.dot(&f.z);
                     radial.normalize() * half.cos() - f.z * half.sin()
                 };
-                revolved(&f, boundary, oriented(sense, &normal), |a, (h0, h1)| Ok(Curve::line(at(a, h0), at(a, h1))))
-                    .map_err(fail)?
+                // The patch stops at the apex (h = −R/tan α): past it the generatrix would sweep
+                // the other nappe, where |S_u × S_v| has a kink the face integrals do not see.
+                let apex = -radius / half.tan();
+                let nappe = |(h0, h1): (f64, f64)| {
+                    if 0.5 * (h0 + h1) >= apex {
+                        (h0.max(apex), h1)
+                    } else {
+                        (h0, h1.min(apex))
+                    }
+                };
+                revolved(&f, boundary, oriented(sense, &normal), |a, h| {
+                    let (h0, h1) = nappe(h);
+                    Ok(Curve::line(at(a, h0), at(a, h1)))
+                })
+                .map_err(fail)?
             }
             "SPHERICAL_SURFACE" => {
                 let f = frame(1)?;

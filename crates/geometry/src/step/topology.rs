@@ -302,16 +302,18 @@ fn face(
                     if off > tol.pcurve {
                         notes.push(format!("{what}: an edge lies up to {off:.3e} from the face's surface"));
                     }
-                    let pc = match coedges.last() {
-                        Some(prev) => following(pc, prev.pcurve.ends().1, &surface),
-                        None => pc,
+                    let pc = match (coedges.first(), coedges.last()) {
+                        (Some(first), Some(prev)) => {
+                            following(pc, prev.pcurve.ends().1, first.pcurve.ends().0, &surface, tol.sew)
+                        }
+                        _ => pc,
                     };
                     coedges.push(RawCoedge { pcurve: pc, curve: Some(c) });
                 }
                 if winds_round(&coedges, &surface) {
                     return Err(r.fail(
                         inst,
-                        "a loop of the face goes once round its closed surface without a seam edge (a face between two full circles written without its seam); sourcegrid reads such faces with their seam edge",
+                        "a loop of the face goes once round its closed surface and does not close in parameter space (a face between two full circles, or a cap round a pole, written without a seam edge); sourcegrid reads such faces with their seam edge",
                     ));
                 }
                 close_in_parameter_space(&mut coedges, &surface, tol.sew);
@@ -331,12 +333,20 @@ fn periods(surface: &crate::Surface) -> (f64, f64) {
 
 /// A pcurve moved by whole periods of a closed patch so that it starts where the loop's
 /// previous one ends: a seam edge, used twice by its face, is at u = 0 on one use and at one
-/// period on the other, and projection alone cannot tell which.
-fn following(pc: Curve, previous_end: Point3, surface: &crate::Surface) -> Curve {
+/// period on the other, and projection alone cannot tell which. Where the previous one ends at
+/// a pole (the iso-line there collapses to a point: a cone's apex, a sphere's pole) the loop
+/// runs along the collapsed side, so that parameter is free; it is then taken nearest the loop's
+/// start, which closes a seam loop round an apex.
+fn following(pc: Curve, previous_end: Point3, loop_start: Point3, surface: &crate::Surface, tol: f64) -> Curve {
     let (pu, pv) = periods(surface);
     let start = pc.ends().0;
     let shift = |d: f64, p: f64| if p > 0.0 { (d / p).round() * p } else { 0.0 };
-    let (du, dv) = (shift(previous_end.x - start.x, pu), shift(previous_end.y - start.y, pv));
+    let at = |u: f64, v: f64| surface.point(u, v);
+    let (e, ex) = (previous_end, at(previous_end.x, previous_end.y));
+    let pole_u = pu > 0.0 && (at(e.x + 0.5 * pu, e.y) - ex).norm() <= tol;
+    let pole_v = pv > 0.0 && (at(e.x, e.y + 0.5 * pv) - ex).norm() <= tol;
+    let du = shift(if pole_u { loop_start.x } else { e.x } - start.x, pu);
+    let dv = shift(if pole_v { loop_start.y } else { e.y } - start.y, pv);
     if du == 0.0 && dv == 0.0 {
         return pc;
     }

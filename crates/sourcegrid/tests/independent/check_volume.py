@@ -18,6 +18,16 @@ import numpy as np
 
 m = meshio.read(sys.argv[1])
 p = np.asarray(m.points, dtype=float)
+# meshio (5.3) reads an ASCII UGRID file's coordinates as float32, which moves a grid's volume by
+# about 1e-8 of itself: the coordinates are read again here in double precision (the header's
+# first number is the node count, one node per line after it).
+if sys.argv[1].endswith(".ugrid") and m.points.dtype != np.float64:
+    with open(sys.argv[1], "rb") as f:
+        head = f.readline()
+        if head.strip() and all(c in b"0123456789 \t\r\n" for c in head):
+            n = int(head.split()[0])
+            p = np.loadtxt(f, max_rows=n, dtype=np.float64)
+            assert p.shape == (n, 3), p.shape
 
 
 def cells(kind, width):
