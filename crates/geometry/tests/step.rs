@@ -139,10 +139,23 @@ impl Writer {
 /// The box [0, a] × [0, b] × [0, c] as a closed shell of six planes.
 fn box_file(size: [f64; 3]) -> String {
     let mut w = Writer::default();
+    let shell = box_shell(&mut w, [0.0; 3], size);
+    w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
+    file(&w.lines)
+}
+
+/// The box from `o` of sides `size` as a CLOSED_SHELL of six planes, its faces turned out;
+/// returns the shell's id.
+fn box_shell(w: &mut Writer, o: [f64; 3], size: [f64; 3]) -> usize {
+    w.edges.clear();
+    w.vertices.clear();
     let pts: Vec<[f64; 3]> = (0..8)
-        .map(|k| [size[0] * (k & 1) as f64, size[1] * ((k >> 1) & 1) as f64, size[2] * ((k >> 2) & 1) as f64])
+        .map(|k| {
+            let bit = |i: usize| ((k >> i) & 1) as f64;
+            [o[0] + size[0] * bit(0), o[1] + size[1] * bit(1), o[2] + size[2] * bit(2)]
+        })
         .collect();
-    for p in &pts.clone() {
+    for p in &pts {
         let pp = w.point(*p);
         let v = w.add(format!("VERTEX_POINT('',#{pp})"));
         w.vertices.push(v);
@@ -166,9 +179,7 @@ fn box_file(size: [f64; 3]) -> String {
         let plane = w.add(format!("PLANE('',#{pl})"));
         ids.push(format!("#{}", w.add(format!("ADVANCED_FACE('',(#{bound}),#{plane},.T.)"))));
     }
-    let shell = w.add(format!("CLOSED_SHELL('',({}))", ids.join(",")));
-    w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
-    file(&w.lines)
+    w.add(format!("CLOSED_SHELL('',({}))", ids.join(",")))
 }
 
 #[test]
@@ -428,38 +439,7 @@ fn a_cone_closed_through_its_apex_is_exact() {
 #[test]
 fn a_solid_with_a_void_reads_both_shells() {
     let mut w = Writer::default();
-    let mut shells = Vec::new();
-    for (o, a) in [([0.0; 3], 3.0), ([1.0, 1.0, 1.0], 1.0)] {
-        w.edges.clear();
-        w.vertices.clear();
-        let pts: Vec<[f64; 3]> = (0..8)
-            .map(|k| [o[0] + a * (k & 1) as f64, o[1] + a * ((k >> 1) & 1) as f64, o[2] + a * ((k >> 2) & 1) as f64])
-            .collect();
-        for p in &pts {
-            let pp = w.point(*p);
-            let v = w.add(format!("VERTEX_POINT('',#{pp})"));
-            w.vertices.push(v);
-        }
-        let sides: [([usize; 4], [f64; 3]); 6] = [
-            ([0, 2, 3, 1], [0.0, 0.0, -1.0]),
-            ([4, 5, 7, 6], [0.0, 0.0, 1.0]),
-            ([0, 1, 5, 4], [0.0, -1.0, 0.0]),
-            ([2, 6, 7, 3], [0.0, 1.0, 0.0]),
-            ([0, 4, 6, 2], [-1.0, 0.0, 0.0]),
-            ([1, 3, 7, 5], [1.0, 0.0, 0.0]),
-        ];
-        let mut faces = Vec::new();
-        for (c, n) in sides {
-            let edges: Vec<String> = (0..4).map(|k| w.line_edge(&pts, c[k], c[(k + 1) % 4])).collect();
-            let lp = w.add(format!("EDGE_LOOP('',({}))", edges.join(",")));
-            let bound = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
-            let x = if n[0] == 0.0 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-            let pl = w.placement(pts[c[0]], n, x);
-            let plane = w.add(format!("PLANE('',#{pl})"));
-            faces.push(format!("#{}", w.add(format!("ADVANCED_FACE('',(#{bound}),#{plane},.T.)"))));
-        }
-        shells.push(w.add(format!("CLOSED_SHELL('',({}))", faces.join(","))));
-    }
+    let shells = [box_shell(&mut w, [0.0; 3], [3.0; 3]), box_shell(&mut w, [1.0; 3], [1.0; 3])];
     let void = w.add(format!("ORIENTED_CLOSED_SHELL('',*,#{},.F.)", shells[1]));
     w.add(format!("BREP_WITH_VOIDS('',#{},(#{void}))", shells[0]));
     let m = read(&file(&w.lines)).unwrap_or_else(|e| panic!("{e}")).model;
