@@ -272,8 +272,9 @@ fn fuzz_iges_reader() {
 
 #[test]
 fn fuzz_step_reader() {
-    // The small public files (the M6 and the block are slow to re-read in a debug build).
-    let seeds: Vec<Vec<u8>> = ["hemisph-cyl.stp", "cube_filet.stp"]
+    // The small files (the M6 and the block are slow to re-read in a debug build): public ones,
+    // an assembly and a seam face.
+    let seeds: Vec<Vec<u8>> = ["hemisph-cyl.stp", "cube_filet.stp", "nested-assembly.stp", "seam-cylinder-in-box.stp"]
         .iter()
         .map(|n| std::fs::read(root().join("cad").join(n)).unwrap())
         .collect();
