@@ -20,6 +20,7 @@
 pub mod aabb;
 pub mod brep;
 pub mod iges;
+pub mod minimize;
 pub mod nurbs;
 pub mod primitives;
 pub mod quadrature;

@@ -311,53 +311,12 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
     if open.is_empty() {
         return Ok(());
     }
-    // Each open edge as a polyline, and the one-sided distance from edge i's samples to the
-    // nearest other open edge (to the segments of any of them, so that an edge matched by two
-    // shorter ones, or by one parameterised otherwise, measures its true gap).
-    let lines: Vec<Vec<Point3>> = open
-        .iter()
-        .map(|o| (0..=GAP_SEGMENTS).map(|k| model.edge_point(o.edge, k as f64 / GAP_SEGMENTS as f64)).collect())
-        .collect();
-    let to_segment = |x: &Point3, a: &Point3, b: &Point3| {
-        let d = b - a;
-        let t = if d.norm_squared() > 0.0 { ((x - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
-        (x - (a + d * t)).norm()
-    };
-    let gap = |i: usize| -> Option<f64> {
-        if open.len() < 2 || open.len() > MAX_GAP_EDGES {
-            return None;
-        }
-        let step = GAP_SEGMENTS / GAP_SAMPLES;
-        let worst = lines[i]
-            .iter()
-            .step_by(step)
-            .map(|x| {
-                // The nearest segment of the other open edges, then the nearest point of that
-                // edge's curve about it (golden section over the segment and its neighbours).
-                let (j, k, _) = (0..open.len())
-                    .filter(|&j| j != i)
-                    .flat_map(|j| lines[j].windows(2).enumerate().map(move |(k, w)| (j, k, w)))
-                    .map(|(j, k, w)| (j, k, to_segment(x, &w[0], &w[1])))
-                    .fold((0, 0, f64::INFINITY), |a, b| if b.2 < a.2 { b } else { a });
-                let n = GAP_SEGMENTS as f64;
-                let d = |s: f64| (model.edge_point(open[j].edge, s) - x).norm();
-                let (mut a, mut b) = (((k as f64 - 1.0) / n).max(0.0), ((k as f64 + 2.0) / n).min(1.0));
-                let g = 0.5 * (5f64.sqrt() - 1.0);
-                for _ in 0..40 {
-                    let (c, e) = (b - g * (b - a), a + g * (b - a));
-                    if d(c) < d(e) {
-                        b = e;
-                    } else {
-                        a = c;
-                    }
-                }
-                d(0.5 * (a + b))
-            })
-            .fold(0.0, f64::max);
-        Some(worst)
+    let gaps = if open.len() <= MAX_GAP_EDGES {
+        model.open_edge_gaps(&open, GAP_SAMPLES, GAP_SEGMENTS)
+    } else {
+        vec![None; open.len()]
     };
     let p = |x: &Point3| format!("({:.6}, {:.6}, {:.6})", x.x, x.y, x.z);
-    let gaps: Vec<Option<f64>> = (0..open.len()).map(gap).collect();
     let mut lines = Vec::new();
     for (i, o) in open.iter().enumerate().take(LISTED_OPEN_EDGES) {
         let faces: Vec<String> = o.faces.iter().map(|f| (f.0 + 1).to_string()).collect();

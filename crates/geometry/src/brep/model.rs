@@ -159,6 +159,40 @@ impl Model {
             .collect()
     }
 
+    /// For each of `open` (from [`Model::open_edges`]), the one-sided distance from its points
+    /// to the nearest other open edge: the largest, over `samples` + 1 points along it, of the
+    /// distance to the curves of the others — the nearest of their `segments`-piece polylines
+    /// found first, then the curve near it — so that an edge matched by two shorter ones, or by
+    /// one parameterised otherwise, measures its true gap. `None` when there is no other.
+    pub fn open_edge_gaps(&self, open: &[OpenEdge], samples: usize, segments: usize) -> Vec<Option<f64>> {
+        let (samples, segments) = (samples.max(1), segments.max(1));
+        let lines: Vec<Vec<Point3>> = open
+            .iter()
+            .map(|o| (0..=segments).map(|k| self.edge_point(o.edge, k as f64 / segments as f64)).collect())
+            .collect();
+        let to_segment = |x: &Point3, a: &Point3, b: &Point3| {
+            let d = b - a;
+            let t = if d.norm_squared() > 0.0 { ((x - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            (x - (a + d * t)).norm()
+        };
+        let n = segments as f64;
+        let gap = |i: usize| -> f64 {
+            (0..=samples)
+                .map(|k| self.edge_point(open[i].edge, k as f64 / samples as f64))
+                .map(|x| {
+                    let (j, k, _) = (0..open.len())
+                        .filter(|&j| j != i)
+                        .flat_map(|j| lines[j].windows(2).enumerate().map(move |(k, w)| (j, k, w)))
+                        .map(|(j, k, w)| (j, k, to_segment(&x, &w[0], &w[1])))
+                        .fold((0, 0, f64::INFINITY), |a, b| if b.2 < a.2 { b } else { a });
+                    let (a, b) = (((k as f64 - 1.0) / n).max(0.0), ((k as f64 + 2.0) / n).min(1.0));
+                    crate::minimize::golden_section(|s| (self.edge_point(open[j].edge, s) - x).norm(), a, b).1
+                })
+                .fold(0.0, f64::max)
+        };
+        (0..open.len()).map(|i| (open.len() > 1).then(|| gap(i))).collect()
+    }
+
     /// Point on a coedge's curve in model space: S(pcurve(t)).
     pub fn coedge_point(&self, face: FaceId, coedge: &Coedge, t: f64) -> Point3 {
         let p = coedge.pcurve.point(t);

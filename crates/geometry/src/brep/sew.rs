@@ -97,31 +97,9 @@ fn closest_on_piece(surface: &Surface, p: &Piece, x: &Point3) -> (f64, f64) {
     let s = &p.samples;
     let k =
         (0..s.len()).min_by(|&a, &b| (s[a].1 - x).norm_squared().total_cmp(&(s[b].1 - x).norm_squared())).unwrap_or(0);
-    let (mut a, mut b) = (s[k.saturating_sub(1)].0, s[(k + 1).min(s.len() - 1)].0);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let f = |t: f64| (image(surface, &p.pcurve, t) - x).norm();
-    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..80 {
-        if (b - a).abs() <= 1e-15 * (1.0 + a.abs()) {
-            break;
-        }
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    let t = 0.5 * (a + b);
-    (t, f(t).min(s[k].1.coords.metric_distance(&x.coords)))
+    let (a, b) = (s[k.saturating_sub(1)].0, s[(k + 1).min(s.len() - 1)].0);
+    let (t, d) = crate::minimize::golden_section(|t| (image(surface, &p.pcurve, t) - x).norm(), a, b);
+    (t, d.min(s[k].1.coords.metric_distance(&x.coords)))
 }
 
 fn make_piece(surface: &Surface, face: usize, pcurve: Curve, curve: Option<Curve>, tol: &Tolerances) -> Piece {

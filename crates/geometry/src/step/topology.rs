@@ -12,6 +12,7 @@
 
 use std::collections::{BTreeSet, HashMap};
 
+use nalgebra::Matrix4;
 use rayon::prelude::*;
 
 use super::assembly::{self, Body};
@@ -21,8 +22,6 @@ use super::{Context, Reader, StepError};
 use crate::brep::{close_in_parameter_space, fit_pcurve, planar_face, sew, RawCoedge, RawFace, RawLoop};
 use crate::nurbs::{Curve, SurfaceProjector};
 use crate::tolerance::Tolerances;
-use nalgebra::Matrix4;
-
 use crate::{Aabb, Model, Point3, Tag, Vector3};
 
 /// Samples per curve for the extent of a face (its patch and the model size).
