@@ -11,6 +11,7 @@ mod model;
 mod pcurve;
 mod planar;
 mod sew;
+mod symmetry;
 
 pub use integrate::{face_area, face_integrals, face_volume_term};
 pub use model::{
@@ -19,3 +20,4 @@ pub use model::{
 pub use pcurve::{close_in_parameter_space, fit_pcurve, loop_signed_area};
 pub use planar::{planar_face, plane_axes};
 pub use sew::{sew, RawCoedge, RawFace, RawLoop};
+pub use symmetry::{FreeLoops, Plane};

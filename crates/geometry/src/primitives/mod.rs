@@ -6,9 +6,11 @@
 //! are exact rational quadratics; the wing's sections are cubic interpolants of the NACA formulas
 //! (the NACA thickness law has a √x term no NURBS reproduces exactly).
 
+mod half;
 mod naca;
 mod solids;
 
+pub use half::{half_box_faces, half_sphere_faces, HalfTags, Side};
 pub use naca::{Naca4, WingSpec};
 pub use solids::{box_faces, cone_faces, cylinder_faces, sphere_faces, torus_faces, wing_faces};
 
