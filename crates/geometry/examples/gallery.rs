@@ -46,7 +46,7 @@ fn main() {
 
 /// Sew `faces` (tags index `tags`), check every shell is closed, write IGES.
 fn write(out: &std::path::Path, faces: Vec<RawFace>, tags: &[&str]) {
-    let tags = tags.iter().map(|&name| Tag { name: name.into(), bc: 0 }).collect();
+    let tags = tags.iter().map(|&name| Tag::new(name, 0)).collect();
     let tol = Tolerances::for_model(RawFace::extent(&faces).diagonal(), None);
     let model = sew(faces, tags, tol, "M", Vec::new());
     assert!(model.shells.iter().all(|s| s.closed), "{}: a shell is not closed", out.display());

@@ -186,7 +186,7 @@ fn onera_m6_wing_symmetry_plane_and_far_field_form_one_closed_domain() {
 
 fn sewn(faces: Vec<geometry::brep::RawFace>) -> Model {
     let size = geometry::brep::RawFace::extent(&faces).diagonal();
-    sew(faces, vec![Tag { name: "body".into(), bc: 0 }], Tolerances::for_model(size, None), "model", Vec::new())
+    sew(faces, vec![Tag::new("body", 0)], Tolerances::for_model(size, None), "model", Vec::new())
 }
 
 #[test]

@@ -12,8 +12,7 @@ use geometry::{Model, Point3, Tag, Vector3};
 
 fn model(faces: Vec<RawFace>) -> Model {
     let size = RawFace::extent(&faces).diagonal();
-    let m =
-        sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new());
+    let m = sew(faces, vec![Tag::new("body", 4000)], Tolerances::for_model(size, None), "model", Vec::new());
     m.validate().unwrap_or_else(|e| panic!("invalid topology: {e:?}"));
     m
 }
@@ -128,13 +127,7 @@ fn what_does_not_close_is_reported_not_guessed() {
     let top = faces.pop().unwrap();
     let lift = nalgebra::Matrix4::new_translation(&Vector3::new(0.0, 0.0, 1e-3));
     faces.push(RawFace { surface: top.surface.transformed(&lift), ..top });
-    let m = sew(
-        faces,
-        vec![Tag { name: "body".into(), bc: 0 }],
-        Tolerances::for_model(3f64.sqrt(), None),
-        "model",
-        Vec::new(),
-    );
+    let m = sew(faces, vec![Tag::new("body", 0)], Tolerances::for_model(3f64.sqrt(), None), "model", Vec::new());
     assert!(m.shells.iter().all(|s| !s.closed));
     assert_eq!(m.open_edges().len(), 8);
 }

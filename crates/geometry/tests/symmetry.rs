@@ -13,7 +13,7 @@ use geometry::{Curve, Model, Point3, Tag};
 const Y0: Plane = Plane { axis: 1, value: 0.0 };
 
 fn tags() -> Vec<Tag> {
-    ["wing", "farfield", "symmetry"].iter().map(|n| Tag { name: n.to_string(), bc: 0 }).collect()
+    ["wing", "farfield", "symmetry"].iter().map(|n| Tag::new(n.to_string(), 0)).collect()
 }
 
 const HALF: HalfTags = HalfTags { sides: [1; 6], plane: 2 };
@@ -158,7 +158,7 @@ fn a_half_box_has_five_sides_and_the_plane() {
     let (min, max) = (Point3::new(-10.0, -8.0, -6.0), Point3::new(12.0, 9.0, 7.0));
     let sides = HalfTags { sides: [3, 4, 5, 6, 7, 8], plane: 2 };
     let mut names = tags();
-    names.extend(["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"].iter().map(|n| Tag { name: n.to_string(), bc: 0 }));
+    names.extend(["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"].iter().map(|n| Tag::new(n.to_string(), 0)));
     let mut faces = open.to_raw(|_| true);
     faces.extend(half_box_faces(min, max, &Y0, Side::Above, &holes, sides).unwrap());
     let m = sew(faces, names, Tolerances::for_model(3.0, None), "model", Vec::new());
@@ -175,7 +175,7 @@ fn a_half_box_has_five_sides_and_the_plane() {
     let below = half_box_faces(min, max, &Y0, Side::Below, &[], sides).unwrap();
     let m = sew(
         below,
-        tags().into_iter().chain((0..6).map(|k| Tag { name: k.to_string(), bc: 0 })).collect(),
+        tags().into_iter().chain((0..6).map(|k| Tag::new(k.to_string(), 0))).collect(),
         Tolerances::for_model(30.0, None),
         "model",
         Vec::new(),

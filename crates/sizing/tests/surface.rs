@@ -10,7 +10,7 @@ use sizing::{BoxMode, Direction, SizingField, SizingParams, Source, Stretch, Sur
 
 fn model(faces: Vec<RawFace>) -> Model {
     let size = RawFace::extent(&faces).diagonal();
-    sew(faces, vec![Tag { name: "body".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new())
+    sew(faces, vec![Tag::new("body", 4000)], Tolerances::for_model(size, None), "model", Vec::new())
 }
 
 /// A deterministic pseudo-random sequence in [0, 1).

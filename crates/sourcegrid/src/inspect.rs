@@ -67,6 +67,7 @@ pub fn summary(model: &Model, source: &str, sources: Option<usize>) -> Value {
             json!({
                 "name": t.name,
                 "bc": t.bc,
+                "group": t.group,
                 "faces": model.faces.iter().enumerate().filter(|(_, f)| f.tag == k).map(|(i, _)| i + 1).collect::<Vec<_>>(),
             })
         })

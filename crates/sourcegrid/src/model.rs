@@ -2,16 +2,17 @@
 //! far field when one is given, with boundary tags; and the checks that need the model (face ids that exist, bodies inside the
 //! far field).
 
-use geometry::brep::{sew, RawFace};
+use geometry::brep::{sew, OpenEdge, Plane, RawFace};
 use geometry::iges::{read_file_with, ReadOptions};
 use geometry::primitives::{
-    box_faces, cone_faces, cylinder_faces, sphere_faces, torus_faces, wing_faces, Naca4, WingSpec,
+    box_faces, cone_faces, cylinder_faces, half_box_faces, half_sphere_faces, sphere_faces, torus_faces, wing_faces,
+    HalfTags, Naca4, Side, WingSpec,
 };
 use geometry::tolerance::Tolerances;
 use geometry::{Aabb, Model, Point3, Tag, Vector3};
 use std::path::{Path, PathBuf};
 
-use crate::case::{Case, FaceSelection, PrimitiveSpec, Seg};
+use crate::case::{CadEntry, Case, FaceSelection, PrimitiveSpec, Seg, BOX_SIDES};
 use crate::error::InputError;
 
 /// Default BC numbers (FUN3D's): viscous wall for bodies, far field for the outer boundary.
@@ -93,12 +94,98 @@ pub fn read_cad(path: &Path, reproject_trims: bool, sew_tolerance: Option<f64>) 
     }
 }
 
-/// A far field given by `size` made explicit round the bodies' box: centred on it, its radius
-/// (sphere) or half-width (box) `size` times the box's largest side. Others as given.
-fn sized_farfield(p: &PrimitiveSpec, bodies: &[(Vec<Seg>, Aabb)]) -> PrimitiveSpec {
+/// Tags of a domain being built, merged by name (a tag given twice keeps the first non-zero BC).
+#[derive(Default)]
+struct TagList(Vec<Tag>);
+
+impl TagList {
+    fn index(&mut self, tag: Tag) -> usize {
+        match self.0.iter().position(|t| t.name == tag.name) {
+            Some(k) => {
+                if self.0[k].bc == 0 {
+                    self.0[k].bc = tag.bc;
+                }
+                k
+            }
+            None => {
+                self.0.push(tag);
+                self.0.len() - 1
+            }
+        }
+    }
+}
+
+/// One CAD file of the case, sewn; with `faces`, only those faces (sewn again on their own).
+fn read_part(case: &Case, entry: &CadEntry) -> Result<Model, InputError> {
+    use Seg::{Index as I, Key as K};
+    let g = &case.file.geometry;
+    let path = case.folder().join(entry.path);
+    if !is_cad(&path) {
+        return Err(case.error_at(
+            &entry.path_at(),
+            format!(
+                "`{}` is not a CAD file sourcegrid reads: give an IGES (.igs, .iges) or STEP (.stp, .step) file",
+                entry.path
+            ),
+        ));
+    }
+    let model = read_cad(&path, g.reproject_trims, g.sew_tolerance)?;
+    if let Some(t) = g.sew_tolerance {
+        let size = model.tolerances.model_size;
+        if t > MAX_SEW_RELATIVE * size {
+            return Err(case.error_at(
+                &[K("geometry"), K("sew_tolerance")],
+                format!("sew_tolerance {t:e} is more than 1 % of the model's size ({size:.4e}): edges that far apart are not one edge (a face is missing, or the exponent is wrong)"),
+            ));
+        }
+    }
+    let Some(ids) = entry.faces else { return Ok(model) };
+    let mut keep = vec![false; model.faces.len()];
+    for (k, &id) in ids.iter().enumerate() {
+        if id as usize > model.faces.len() {
+            let at: Vec<Seg> = entry.at.iter().cloned().chain([K("faces"), I(k)]).collect();
+            return Err(case.error_at(
+                &at,
+                format!("face {id} does not exist: {} has faces 1 to {}", entry.path, model.faces.len()),
+            ));
+        }
+        keep[id as usize - 1] = true;
+    }
+    let raw = model.to_raw(|f| keep[f.index()]);
+    Ok(sew(raw, model.tags.clone(), model.tolerances, &model.units, model.notes.clone()))
+}
+
+/// The far field's tags, one per box side (x−, x+, y−, y+, z−, z+; a sphere's one tag six
+/// times), all in the group `tag` (default `farfield`). A side named in `tags` takes that name;
+/// the others the `tag` when it is given, else `farfield_xmin` … — so a box far field reaches a
+/// solver as six named patches unless its one `tag` asks for one.
+fn farfield_tags(p: &PrimitiveSpec, tags: &mut TagList) -> [usize; 6] {
+    let base = p.tag.clone().unwrap_or_else(|| "farfield".into());
+    let bc = p.bc.unwrap_or(BC_FARFIELD);
+    if p.kind != "box" {
+        return [tags.index(Tag::new(base, bc)); 6];
+    }
+    BOX_SIDES.map(|side| {
+        let name = match (p.tags.as_ref().and_then(|t| t.get(side)), &p.tag) {
+            (Some(name), _) => name.clone(),
+            (None, Some(tag)) => tag.clone(),
+            (None, None) => format!("{base}_{side}"),
+        };
+        let group = (name != base).then(|| base.clone());
+        tags.index(Tag { name, bc, group })
+    })
+}
+
+/// A far field given by `size` made explicit round the bodies' box: centred on it (on the
+/// symmetry plane when there is one), its radius (sphere) or half-width (box) `size` times the
+/// box's largest side. Others as given.
+fn sized_farfield(p: &PrimitiveSpec, bodies: &[(Vec<Seg>, Aabb)], plane: Option<&Plane>) -> PrimitiveSpec {
     let Some(size) = p.size else { return p.clone() };
     let b = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b));
-    let c = nalgebra::center(&b.min, &b.max);
+    let mut c = nalgebra::center(&b.min, &b.max);
+    if let Some(plane) = plane {
+        c[plane.axis] = plane.value;
+    }
     let h = size * (0..3).map(|k| b.max[k] - b.min[k]).fold(0.0, f64::max);
     let mut out = p.clone();
     match p.kind.as_str() {
@@ -114,83 +201,76 @@ fn sized_farfield(p: &PrimitiveSpec, bodies: &[(Vec<Seg>, Aabb)]) -> PrimitiveSp
     out
 }
 
+/// A body must lie inside the far field (checked on boxes: a body poking out of it leaves no
+/// valid domain); on a symmetry plane's side it may touch the plane.
+fn check_inside(
+    case: &Case,
+    bodies: &[(Vec<Seg>, Aabb)],
+    outer: &Aabb,
+    cut: Option<(&Plane, Side)>,
+) -> Result<(), InputError> {
+    for (at, b) in bodies {
+        let inside = (0..3).all(|k| match cut {
+            Some((plane, Side::Above)) if plane.axis == k => b.max[k] < outer.max[k],
+            Some((plane, Side::Below)) if plane.axis == k => b.min[k] > outer.min[k],
+            _ => b.min[k] > outer.min[k] && b.max[k] < outer.max[k],
+        });
+        if !inside {
+            return Err(
+                case.error_at(at, "this body is not inside the farfield: the domain is the farfield minus the bodies")
+            );
+        }
+    }
+    Ok(())
+}
+
 /// The model of `case`.
 pub fn build(case: &Case) -> Result<Model, InputError> {
     use Seg::{Index as I, Key as K};
     let g = &case.file.geometry;
-    let cad = match &g.file {
-        Some(file) => {
-            let path = case.folder().join(file);
-            if !is_cad(&path) {
-                return Err(case.error_at(&[K("geometry"), K("file")], format!("`{file}` is not a CAD file sourcegrid reads: give an IGES (.igs, .iges) or STEP (.stp, .step) file")));
+    let entries = g.files();
+    let mut parts = Vec::new();
+    for e in &entries {
+        parts.push(read_part(case, e)?);
+    }
+    // The bodies, for the checks that they lie inside the far field and on one side of a plane.
+    let mut bodies: Vec<(Vec<Seg>, Aabb)> = entries.iter().zip(&parts).map(|(e, m)| (e.at.clone(), m.bbox())).collect();
+    let mut tags = TagList::default();
+    let mut faces = Vec::new();
+    for (i, p) in g.primitive.iter().enumerate() {
+        let at = vec![K("geometry"), K("primitive"), I(i)];
+        let t = tags.index(Tag::new(p.tag.clone().unwrap_or_else(|| "body".into()), p.bc.unwrap_or(BC_WALL)));
+        let f = primitive_faces(case, &at, p, t)?;
+        bodies.push((at, RawFace::extent(&f)));
+        faces.extend(f);
+    }
+    let mut model = match g.symmetry_plane() {
+        Some(plane) => symmetric_domain(case, &plane, &entries, parts, faces, tags, &bodies)?,
+        None => {
+            if let Some(p) = &g.farfield {
+                let at = vec![K("geometry"), K("farfield")];
+                let sides = farfield_tags(p, &mut tags);
+                let mut f = primitive_faces(case, &at, &sized_farfield(p, &bodies, None), sides[0])?;
+                if p.kind == "box" {
+                    f.iter_mut().zip(sides).for_each(|(f, t)| f.tag = t);
+                }
+                check_inside(case, &bodies, &RawFace::extent(&f), None)?;
+                faces.extend(f);
             }
-            let model = read_cad(&path, g.reproject_trims, g.sew_tolerance)?;
-            if let Some(t) = g.sew_tolerance {
-                let size = model.tolerances.model_size;
-                if t > MAX_SEW_RELATIVE * size {
-                    return Err(case.error_at(
-                        &[K("geometry"), K("sew_tolerance")],
-                        format!("sew_tolerance {t:e} is more than 1 % of the model's size ({size:.4e}): edges that far apart are not one edge (a face is missing, or the exponent is wrong)"),
-                    ));
+            // The CAD files' faces first (numbered as `inspect` numbers the files'), then the built
+            // ones: the parts lie apart, so each keeps its own sewing.
+            let built = (!faces.is_empty()).then(|| {
+                let size = RawFace::extent(&faces).diagonal();
+                sew(faces, tags.0, Tolerances::for_model(size, None), "model", Vec::new())
+            });
+            match parts.into_iter().chain(built).reduce(Model::with) {
+                Some(m) => m,
+                None => {
+                    return Err(
+                        case.error_at(&[K("geometry")], "no geometry: give a CAD `file`, primitives or a `farfield`")
+                    )
                 }
             }
-            Some(model)
-        }
-        None => None,
-    };
-    let built = if g.primitive.is_empty() && g.farfield.is_none() {
-        None
-    } else {
-        let mut tags: Vec<Tag> = Vec::new();
-        let mut tag_index = |name: String, bc: i32| -> usize {
-            if let Some(k) = tags.iter().position(|t| t.name == name) {
-                k
-            } else {
-                tags.push(Tag { name, bc });
-                tags.len() - 1
-            }
-        };
-        let mut faces = Vec::new();
-        // The bodies (the CAD file's as one), for the check that they lie inside the far field.
-        let mut bodies: Vec<(Vec<Seg>, Aabb)> = Vec::new();
-        if let Some(m) = &cad {
-            bodies.push((vec![K("geometry"), K("file")], m.bbox()));
-        }
-        for (i, p) in g.primitive.iter().enumerate() {
-            let at = vec![K("geometry"), K("primitive"), I(i)];
-            let t = tag_index(p.tag.clone().unwrap_or_else(|| "body".into()), p.bc.unwrap_or(BC_WALL));
-            let f = primitive_faces(case, &at, p, t)?;
-            bodies.push((at, f.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()))));
-            faces.extend(f);
-        }
-        if let Some(p) = &g.farfield {
-            let at = vec![K("geometry"), K("farfield")];
-            let t = tag_index(p.tag.clone().unwrap_or_else(|| "farfield".into()), p.bc.unwrap_or(BC_FARFIELD));
-            let p = &sized_farfield(p, &bodies);
-            let f = primitive_faces(case, &at, p, t)?;
-            let outer = f.iter().fold(Aabb::empty(), |b, f| b.union(&f.surface.bbox()));
-            // A body must lie inside the far field (checked on boxes: a body poking out of it
-            // leaves no valid domain).
-            for (at, b) in &bodies {
-                let inside = (0..3).all(|k| b.min[k] > outer.min[k] && b.max[k] < outer.max[k]);
-                if !inside {
-                    return Err(case.error_at(
-                        at,
-                        "this body is not inside the farfield: the domain is the farfield minus the bodies",
-                    ));
-                }
-            }
-            faces.extend(f);
-        }
-        let size = RawFace::extent(&faces).diagonal();
-        Some(sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new()))
-    };
-    // The CAD file's faces first (numbered as `inspect` numbers the file's), then the built ones.
-    let mut model = match (cad, built) {
-        (Some(c), Some(b)) => c.with(b),
-        (Some(m), None) | (None, Some(m)) => m,
-        (None, None) => {
-            return Err(case.error_at(&[K("geometry")], "no geometry: give a CAD `file`, primitives or a `farfield`"))
         }
     };
     // [[geometry.tag]]: rename faces by id.
@@ -212,7 +292,7 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
                 k
             }
             None => {
-                model.tags.push(Tag { name: t.name.clone(), bc });
+                model.tags.push(Tag::new(t.name.clone(), bc));
                 model.tags.len() - 1
             }
         };
@@ -250,14 +330,14 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
                 }
                 Ok(())
             }
-            FaceSelection::Named(name) if name == "all" || model.tags.iter().any(|t| &t.name == name) => Ok(()),
+            FaceSelection::Named(name) if name == "all" || model.tags.iter().any(|t| t.answers_to(name)) => Ok(()),
             FaceSelection::Named(name) => {
                 let names: Vec<&str> = model.tags.iter().map(|t| t.name.as_str()).collect();
                 Err(case.error_at(&at, format!("no face is tagged `{name}`; tags: {} (or \"all\")", names.join(", "))))
             }
             FaceSelection::Names(list) => {
                 for (k, name) in list.iter().enumerate() {
-                    if !model.tags.iter().any(|t| &t.name == name) {
+                    if !model.tags.iter().any(|t| t.answers_to(name)) {
                         let names: Vec<&str> = model.tags.iter().map(|t| t.name.as_str()).collect();
                         let mut key = at.clone();
                         key.push(I(k));
@@ -281,6 +361,142 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
     Ok(model)
 }
 
+/// BC number of a symmetry plane (FUN3D's y-symmetry; any plane takes it unless retagged).
+pub const BC_SYMMETRY: i32 = 6662;
+
+/// The side of `plane` the bodies lie on: their boxes' centre's side, every part's boundary
+/// curves (and every primitive's box) within the sewing tolerance `tol` of that side. Without
+/// bodies, the side above the plane.
+fn side_of(
+    case: &Case,
+    plane: &Plane,
+    parts: &[(Vec<Seg>, &Model)],
+    bodies: &[(Vec<Seg>, Aabb)],
+    tol: f64,
+) -> Result<Side, InputError> {
+    let all = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b));
+    if bodies.is_empty() {
+        return Ok(Side::Above);
+    }
+    let side = if plane.distance(&nalgebra::center(&all.min, &all.max)) >= 0.0 { Side::Above } else { Side::Below };
+    let beyond = |p: &Point3| plane.distance(p) * side.sign() < -tol;
+    let crosses = |at: &[Seg], reach: f64| {
+        case.error_at(
+            at,
+            format!(
+                "this body crosses the symmetry plane {} (it reaches {} = {reach:.6} on the other side): a half model lies on one side of its plane",
+                plane.name(),
+                ["x", "y", "z"][plane.axis]
+            ),
+        )
+    };
+    for (at, m) in parts {
+        for e in 0..m.edges.len() {
+            for k in 0..=EDGE_SAMPLES {
+                let p = m.edge_point(geometry::brep::EdgeId(e as u32), k as f64 / EDGE_SAMPLES as f64);
+                if beyond(&p) {
+                    return Err(crosses(at, p[plane.axis]));
+                }
+            }
+        }
+    }
+    for (at, b) in bodies.iter().skip(parts.len()) {
+        for p in [b.min, b.max] {
+            if beyond(&p) {
+                return Err(crosses(at, p[plane.axis]));
+            }
+        }
+    }
+    Ok(side)
+}
+
+/// Points of each edge tested against the symmetry plane's other side.
+const EDGE_SAMPLES: usize = 8;
+
+/// A half model closed by its symmetry plane: the far field cut by the plane, the plane's face
+/// with every part's free loops on it cut out, and the parts' faces and the primitives, all sewn
+/// into one model (the parts touch the plane's face, so they are sewn again with it, to the
+/// largest of their sewing tolerances).
+fn symmetric_domain(
+    case: &Case,
+    plane: &Plane,
+    entries: &[CadEntry],
+    parts: Vec<Model>,
+    mut faces: Vec<RawFace>,
+    mut tags: TagList,
+    bodies: &[(Vec<Seg>, Aabb)],
+) -> Result<Model, InputError> {
+    use Seg::Key as K;
+    let at_plane = [K("geometry"), K("symmetry")];
+    let sew_tol = parts.iter().map(|m| m.tolerances.sew).fold(0.0, f64::max);
+    let extent = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b)).diagonal();
+    let located: Vec<(Vec<Seg>, &Model)> = entries.iter().map(|e| e.at.clone()).zip(&parts).collect();
+    let side = side_of(case, plane, &located, bodies, if sew_tol > 0.0 { sew_tol } else { 1e-9 * extent })?;
+    let mut holes = Vec::new();
+    for (at, m) in &located {
+        let free = m.free_loops_on(plane);
+        if !free.off_plane.is_empty() {
+            let lines = open_edge_lines(&free.off_plane, &vec![None; free.off_plane.len()]);
+            return Err(case.error_at(
+                at,
+                format!(
+                    "the model is open off the symmetry plane {}: {} open edge(s) do not lie on it (sewing tolerance {:.3e}): {} (edge and face numbers as `sourcegrid inspect` lists them)",
+                    plane.name(),
+                    free.off_plane.len(),
+                    m.tolerances.sew,
+                    lines.join("; ")
+                ),
+            ));
+        }
+        if let Some(p) = free.branch_points.first() {
+            return Err(case.error_at(
+                at,
+                format!(
+                    "the model's open edges on the symmetry plane {} do not form closed loops: at ({:.6}, {:.6}, {:.6}) other than two of them meet",
+                    plane.name(),
+                    p.x,
+                    p.y,
+                    p.z
+                ),
+            ));
+        }
+        holes.extend(free.loops);
+    }
+    let Some(p) = &case.file.geometry.farfield else {
+        return Err(case.error_at(&at_plane, "a symmetry plane cuts the far field in half, and there is none"));
+    };
+    let at = vec![K("geometry"), K("farfield")];
+    let half = HalfTags { sides: farfield_tags(p, &mut tags), plane: tags.index(Tag::new("symmetry", BC_SYMMETRY)) };
+    let p = sized_farfield(p, bodies, Some(plane));
+    let pt = |v: Option<[f64; 3]>| Point3::from(v.unwrap_or([0.0; 3]));
+    let far = match p.kind.as_str() {
+        "sphere" => {
+            let r = p.radius.map(|r| r.ends()[0]).unwrap_or(0.0);
+            half_sphere_faces(pt(p.center), r, plane, side, &holes, half)
+        }
+        _ => half_box_faces(pt(p.min), pt(p.max), plane, side, &holes, half),
+    }
+    .map_err(|e| case.error_at(&at, e.to_string()))?;
+    check_inside(case, bodies, &RawFace::extent(&far), Some((plane, side)))?;
+    let mut raw = Vec::new();
+    let mut notes = Vec::new();
+    for m in &parts {
+        let map: Vec<usize> = m.tags.iter().map(|t| tags.index(t.clone())).collect();
+        raw.extend(m.to_raw(|_| true).into_iter().map(|mut f| {
+            f.tag = map[f.tag];
+            f
+        }));
+        notes.extend(m.notes.iter().cloned());
+    }
+    raw.append(&mut faces);
+    raw.extend(far);
+    let (tolerances, units) = match parts.first() {
+        Some(m) => (m.tolerances.with_sew(Some(sew_tol)), m.units.clone()),
+        None => (Tolerances::for_model(RawFace::extent(&raw).diagonal(), None), "model".to_string()),
+    };
+    Ok(sew(raw, tags.0, tolerances, &units, notes))
+}
+
 /// The largest `sew_tolerance` taken, as a fraction of the model size.
 const MAX_SEW_RELATIVE: f64 = 1e-2;
 
@@ -300,22 +516,9 @@ const GAP_SEGMENTS: usize = 64;
 /// edges: the message lists them without).
 const MAX_GAP_EDGES: usize = 400;
 
-/// A grid's domain needs a closed boundary: a model with open edges (used by one face, or by
-/// more than two) is refused before any grid is made, each edge named with its faces, its ends
-/// and its length, and the gap to the nearest other open edge (gaps within a few sewing
-/// tolerances are a file whose edges do not meet to its own tolerance; large ones a missing
-/// face). Without this the surface stage meshes the open boundary and the volume front runs
-/// for minutes before it fails.
-pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
-    let open = model.open_edges();
-    if open.is_empty() {
-        return Ok(());
-    }
-    let gaps = if open.len() <= MAX_GAP_EDGES {
-        model.open_edge_gaps(&open, GAP_SAMPLES, GAP_SEGMENTS)
-    } else {
-        vec![None; open.len()]
-    };
+/// One line per open edge (the first [`LISTED_OPEN_EDGES`], then a count): its number, faces,
+/// ends, length and, when measured, its gap to the nearest other open edge.
+fn open_edge_lines(open: &[OpenEdge], gaps: &[Option<f64>]) -> Vec<String> {
     let p = |x: &Point3| format!("({:.6}, {:.6}, {:.6})", x.x, x.y, x.z);
     let mut lines = Vec::new();
     for (i, o) in open.iter().enumerate().take(LISTED_OPEN_EDGES) {
@@ -337,6 +540,41 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
     if open.len() > LISTED_OPEN_EDGES {
         lines.push(format!("and {} more", open.len() - LISTED_OPEN_EDGES));
     }
+    lines
+}
+
+/// The coordinate plane all of `open` lie on (within the sewing tolerance, at five points each),
+/// when there is one: a half model given without its symmetry plane.
+fn common_plane(model: &Model, open: &[OpenEdge]) -> Option<Plane> {
+    let tol = model.tolerances.sew;
+    let first = open.first()?.ends[0];
+    (0..3).find_map(|axis| {
+        let value = if first[axis].abs() <= tol { 0.0 } else { first[axis] };
+        let plane = Plane { axis, value };
+        let on = open.iter().all(|o| {
+            (0..=4).all(|k| plane.distance(&model.edge_point(o.edge, k as f64 / 4.0)).abs() <= tol)
+        });
+        on.then_some(plane)
+    })
+}
+
+/// A grid's domain needs a closed boundary: a model with open edges (used by one face, or by
+/// more than two) is refused before any grid is made, each edge named with its faces, its ends
+/// and its length, and the gap to the nearest other open edge (gaps within a few sewing
+/// tolerances are a file whose edges do not meet to its own tolerance; large ones a missing
+/// face). Without this the surface stage meshes the open boundary and the volume front runs
+/// for minutes before it fails.
+pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
+    let open = model.open_edges();
+    if open.is_empty() {
+        return Ok(());
+    }
+    let gaps = if open.len() <= MAX_GAP_EDGES {
+        model.open_edge_gaps(&open, GAP_SAMPLES, GAP_SEGMENTS)
+    } else {
+        vec![None; open.len()]
+    };
+    let lines = open_edge_lines(&open, &gaps);
     // Gaps no wider than SMALL_GAP of the model: edges that meet only to a looser tolerance.
     let widest = gaps.iter().map(|g| g.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
     let hint = if case.file.geometry.file.is_some() && widest > 0.0 && widest <= SMALL_GAP * model.tolerances.model_size
@@ -344,6 +582,12 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
         format!(
             "; every open edge lies within {widest:.3e} of another, so a looser sewing tolerance joins them: `[geometry] sew_tolerance = {:.1e}`",
             2.0 * widest
+        )
+    } else if let Some(plane) = common_plane(model, &open) {
+        let text = format!("{}={}", ["x", "y", "z"][plane.axis], plane.value);
+        format!(
+            "; every open edge lies on the plane {}: a half model closes on its symmetry plane with `[geometry] symmetry = \"{text}\"` and a `farfield`",
+            plane.name()
         )
     } else {
         String::new()

@@ -10,10 +10,12 @@ use std::path::{Path, PathBuf};
 use common::{bin, independent, python, root};
 use serde_json::Value;
 
-/// A coarse sphere in a box with every format asked for, meshed once into `dir`.
+/// A coarse sphere in a box with every format asked for, meshed once into `dir`; the box's
+/// sides x− and x+ are the patches `inlet` and `outlet`, the other four `farfield`.
 fn mesh_every_format(dir: &Path) -> Value {
     let case = std::fs::read_to_string(root().join("examples/sphere-in-box.toml"))
         .unwrap()
+        .replace("tag = \"farfield\"", "tag = \"farfield\", tags = { xmin = \"inlet\", xmax = \"outlet\" }")
         .replace("spacing = 0.05", "spacing = 0.35")
         .replace("max_spacing = 0.8", "max_spacing = 1.6")
         .replace(
@@ -65,7 +67,7 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
         assert_eq!(c["boundary_triangles_turned"], 0, "{name}: sourcegrid's triangles face out already");
         if name != "ball.vtu" {
             let names: Vec<&str> = c["tags"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
-            assert_eq!(names, ["sphere", "farfield"], "{name}");
+            assert_eq!(names, ["sphere", "inlet", "outlet", "farfield"], "{name}");
         }
         let (Some(m), Some(reference)) = (independent("read_grid.py", &out.join(name)), &reference) else { continue };
         let sum = &reference["coordinate_sum"];
@@ -98,7 +100,8 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
         assert_eq!(&g["nodes"], nodes, "{name}");
         assert_eq!(&g["elements"]["2"]["2"], tris, "{name}: triangles");
         assert_eq!(&g["elements"]["3"]["4"], tets, "{name}: tetrahedra");
-        assert_eq!(g["groups"], serde_json::json!({"sphere": 2, "farfield": 2, "fluid": 3}), "{name}");
+        let groups = serde_json::json!({"sphere": 2, "inlet": 2, "outlet": 2, "farfield": 2, "fluid": 3});
+        assert_eq!(g["groups"], groups, "{name}");
     }
     // VGRID's set (in vgrid/, since the UGRID .mapbc has the same name), by struct.
     let cogsg = out.join("vgrid/ball.cogsg");
@@ -134,7 +137,9 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
         assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 10_000, "{file}");
     }
     let mapbc = std::fs::read_to_string(out.join("vgrid/ball.mapbc")).unwrap();
-    assert!(mapbc.contains("sphere") && mapbc.contains("farfield"), "{mapbc}");
+    for t in ["sphere", "inlet", "outlet", "farfield"] {
+        assert!(mapbc.contains(t), "{t}: {mapbc}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -254,7 +254,7 @@ fn half_model(dir: &std::path::Path, name: &str, body: Vec<geometry::brep::RawFa
             .unwrap(),
     );
     faces.extend(body);
-    let tags = ["body", "symmetry", "farfield"].map(|n| geometry::Tag { name: n.into(), bc: 0 }).to_vec();
+    let tags = ["body", "symmetry", "farfield"].map(|n| geometry::Tag::new(n, 0)).to_vec();
     let tol = geometry::tolerance::Tolerances::for_model(geometry::brep::RawFace::extent(&faces).diagonal(), None);
     let model = sew(faces, tags, tol, "M", Vec::new());
     assert!(model.shells.iter().all(|s| s.closed), "the half model is not closed");

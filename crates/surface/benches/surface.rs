@@ -22,7 +22,7 @@ fn wing() -> Model {
     };
     let faces = wing_faces(&spec, 0).unwrap();
     let size = RawFace::extent(&faces).diagonal();
-    sew(faces, vec![Tag { name: "wing".into(), bc: 4000 }], Tolerances::for_model(size, None), "model", Vec::new())
+    sew(faces, vec![Tag::new("wing", 4000)], Tolerances::for_model(size, None), "model", Vec::new())
 }
 
 fn m6() -> Model {

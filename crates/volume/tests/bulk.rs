@@ -20,7 +20,7 @@ fn sphere_in_box() -> (Model, SizingField) {
     let mut faces = sphere_faces(Point3::origin(), 1.0, 0).unwrap();
     faces.extend(box_faces(Point3::new(-3., -3., -3.), Point3::new(3., 3., 3.), 1).unwrap());
     let size = RawFace::extent(&faces).diagonal();
-    let tags = vec![Tag { name: "body".into(), bc: 4000 }, Tag { name: "farfield".into(), bc: 5000 }];
+    let tags = vec![Tag::new("body", 4000), Tag::new("farfield", 5000)];
     let m = sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new());
     let opts = SurfaceOptions { curvature_angle: None, spacing: Some(0.1), ..SurfaceOptions::default() };
     let src = SurfaceSource::from_face(&m, FaceId(0), &opts, Bounds { min: 0.05, max: 0.8 }).unwrap();

@@ -65,7 +65,7 @@ fn the_predicted_count_is_within_15_percent_of_a_real_grid() {
     let mut faces = sphere_faces(Point3::new(0.5, 0.0, 0.2), 0.8, 0).unwrap();
     faces.extend(box_faces(Point3::new(-3., -2.5, -3.), Point3::new(3.5, 3., 3.), 1).unwrap());
     let size = RawFace::extent(&faces).diagonal();
-    let tags = vec![Tag { name: "body".into(), bc: 4000 }, Tag { name: "farfield".into(), bc: 5000 }];
+    let tags = vec![Tag::new("body", 4000), Tag::new("farfield", 5000)];
     let model = sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new());
     let opts = SurfaceOptions { spacing: Some(0.2), ..SurfaceOptions::default() };
     let bounds = Bounds { min: 0.05, max: 1.2 };

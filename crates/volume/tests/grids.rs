@@ -14,7 +14,7 @@ use sizing::{Bounds, BoxMode, SizingField, SizingParams, Source, SurfaceOptions,
 
 fn model(faces: Vec<RawFace>) -> Model {
     let size = RawFace::extent(&faces).diagonal();
-    let tags = vec![Tag { name: "body".into(), bc: 4000 }, Tag { name: "farfield".into(), bc: 5000 }];
+    let tags = vec![Tag::new("body", 4000), Tag::new("farfield", 5000)];
     sew(faces, tags, Tolerances::for_model(size, None), "model", Vec::new())
 }
 

@@ -28,6 +28,22 @@ pub struct Tag {
     pub name: String,
     /// Solver boundary-condition number (e.g. FUN3D 4000 viscous wall, 5000 far field).
     pub bc: i32,
+    /// The name of the set of tags this one belongs to, when it is one of several made from one
+    /// thing (a box far field's six sides, `farfield_xmin` … in the group `farfield`): a face
+    /// selection by the group's name selects them all.
+    pub group: Option<String>,
+}
+
+impl Tag {
+    /// A tag of its own (no group).
+    pub fn new(name: impl Into<String>, bc: i32) -> Tag {
+        Tag { name: name.into(), bc, group: None }
+    }
+
+    /// Whether a selection by `name` takes this tag: its own name or its group's.
+    pub fn answers_to(&self, name: &str) -> bool {
+        self.name == name || self.group.as_deref() == Some(name)
+    }
 }
 
 /// A model vertex.
@@ -282,12 +298,12 @@ impl Model {
         self.faces.iter().map(|f| f.area).sum()
     }
 
-    /// Faces carrying the tag named `name`.
+    /// Faces carrying the tag named `name`, or a tag of the group `name`.
     pub fn faces_tagged(&self, name: &str) -> Vec<FaceId> {
         self.faces
             .iter()
             .enumerate()
-            .filter(|(_, f)| self.tags[f.tag].name == name)
+            .filter(|(_, f)| self.tags[f.tag].answers_to(name))
             .map(|(i, _)| FaceId(i as u32))
             .collect()
     }

@@ -194,7 +194,7 @@ pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> 
             "the file defines no surface that sourcegrid reads (entities 128, 120, 143, 144)",
         ));
     }
-    let tags = (0..faces.len()).map(|i| Tag { name: format!("face{}", i + 1), bc: 0 }).collect();
+    let tags = (0..faces.len()).map(|i| Tag::new(format!("face{}", i + 1), 0)).collect();
     let model = sew(faces, tags, tol, &file.global.units, notes);
     Ok(Import { model, global: file.global, skipped })
 }

@@ -91,7 +91,7 @@ pub fn model(r: &Reader, context: &Context, options: &super::ReadOptions) -> Res
             _ => format!("face{}", raw.len() + 1),
         };
         face.tag = tags.iter().position(|t| t.name == name).unwrap_or_else(|| {
-            tags.push(Tag { name, bc: 0 });
+            tags.push(Tag::new(name, 0));
             tags.len() - 1
         });
         if let Some(p) = &bodies[b].name {

@@ -46,12 +46,67 @@ pub enum FaceSelection {
     Names(Vec<String>),
 }
 
+/// `[geometry] file`: one CAD file or several.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum Files {
+    /// One file.
+    One(CadFile),
+    /// Several, each a body of the domain.
+    Many(Vec<CadFile>),
+}
+
+/// A CAD file: its path, or `{ path = "…", faces = [..] }` to keep only those of its faces.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum CadFile {
+    /// The whole file.
+    Path(String),
+    /// Some of its faces.
+    Part(CadPart),
+}
+
+/// `{ path = "…", faces = [..] }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CadPart {
+    pub path: String,
+    /// Face ids as `sourcegrid inspect FILE` lists them.
+    pub faces: Option<Vec<i64>>,
+}
+
+/// One CAD file of a case, with where it is written (for errors).
+#[derive(Clone, Debug)]
+pub struct CadEntry<'a> {
+    /// The key of the entry (`geometry.file`, `geometry.file[2]`).
+    pub at: Vec<Seg>,
+    /// Its path, relative to the case file.
+    pub path: &'a str,
+    /// The faces kept, when not all.
+    pub faces: Option<&'a [i64]>,
+    /// Written as a table (`{ path = … }`).
+    pub table: bool,
+}
+
+impl CadEntry<'_> {
+    /// The key of the path itself.
+    pub fn path_at(&self) -> Vec<Seg> {
+        let mut at = self.at.clone();
+        if self.table {
+            at.push(Seg::Key("path"));
+        }
+        at
+    }
+}
+
 /// `[geometry]`.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeometrySection {
-    /// IGES file, relative to the case file.
-    pub file: Option<String>,
+    /// CAD files (IGES or STEP), relative to the case file.
+    pub file: Option<Files>,
+    /// The symmetry plane of a half model (`"y=0"`).
+    pub symmetry: Option<String>,
     /// Built-in bodies.
     #[serde(default)]
     pub primitive: Vec<PrimitiveSpec>,
@@ -90,9 +145,40 @@ pub struct PrimitiveSpec {
     /// Far field only: placed round the bodies, its radius (sphere) or half-width (box) this
     /// many times their largest extent.
     pub size: Option<f64>,
+    /// Box far field only: tag names of its sides (`{ xmin = "inlet", xmax = "outlet" }`); the
+    /// others are `<tag>_xmin` ….
+    pub tags: Option<std::collections::BTreeMap<String, String>>,
     pub tag: Option<String>,
     pub bc: Option<i32>,
 }
+
+impl GeometrySection {
+    /// The CAD files in order.
+    pub fn files(&self) -> Vec<CadEntry<'_>> {
+        use Seg::{Index as I, Key as K};
+        fn entry(at: Vec<Seg>, f: &CadFile) -> CadEntry<'_> {
+            match f {
+                CadFile::Path(p) => CadEntry { at, path: p, faces: None, table: false },
+                CadFile::Part(p) => CadEntry { at, path: &p.path, faces: p.faces.as_deref(), table: true },
+            }
+        }
+        match &self.file {
+            None => Vec::new(),
+            Some(Files::One(f)) => vec![entry(vec![K("geometry"), K("file")], f)],
+            Some(Files::Many(list)) => {
+                list.iter().enumerate().map(|(i, f)| entry(vec![K("geometry"), K("file"), I(i)], f)).collect()
+            }
+        }
+    }
+
+    /// The symmetry plane, when one is given (checked when the case is loaded).
+    pub fn symmetry_plane(&self) -> Option<geometry::brep::Plane> {
+        self.symmetry.as_deref().and_then(|s| geometry::brep::Plane::parse(s).ok())
+    }
+}
+
+/// The six sides of a box far field, in the order of their faces, as `tags = { … }` names them.
+pub const BOX_SIDES: [&str; 6] = ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"];
 
 /// `[[geometry.tag]]`.
 #[derive(Clone, Debug, Deserialize)]
@@ -341,6 +427,14 @@ impl Case {
                     "expected a number or an array of two numbers [end1, end2]",
                 ),
                 (
+                    "data did not match any variant of untagged enum Files",
+                    "expected a file path, a table { path = \"…\", faces = [..] }, or an array of them",
+                ),
+                (
+                    "data did not match any variant of untagged enum CadFile",
+                    "expected a file path or a table { path = \"…\", faces = [..] }",
+                ),
+                (
                     "data did not match any variant of untagged enum FaceSelection",
                     "expected \"all\", a tag name, a list of tag names, or a list of face ids",
                 ),
@@ -396,13 +490,51 @@ impl Case {
                 "no geometry: give `file = \"model.igs\"`, `[[geometry.primitive]]` bodies, or a `farfield`",
             ));
         }
-        if let Some(file) = &g.file {
-            let p = self.folder().join(file);
+        for entry in g.files() {
+            let p = self.folder().join(entry.path);
             if !p.is_file() {
                 return Err(self.error_at(
-                    &[K("geometry"), K("file")],
+                    &entry.path_at(),
                     format!("the geometry file {} does not exist (paths are relative to the case file)", p.display()),
                 ));
+            }
+            if let Some(faces) = entry.faces {
+                let at = |k: Option<usize>| -> Vec<Seg> {
+                    entry.at.iter().cloned().chain([K("faces")]).chain(k.map(I)).collect()
+                };
+                if faces.is_empty() {
+                    return Err(self.error_at(&at(None), "`faces` keeps the faces listed, and lists none"));
+                }
+                if let Some(k) = faces.iter().position(|&id| id < 1) {
+                    return Err(
+                        self.error_at(&at(Some(k)), "face ids start at 1 (as `sourcegrid inspect FILE` lists them)")
+                    );
+                }
+            }
+        }
+        if matches!(&g.file, Some(Files::Many(l)) if l.is_empty()) {
+            return Err(self.error_at(
+                &[K("geometry"), K("file")],
+                "`file = []` names no file: give one or more, or leave `file` out",
+            ));
+        }
+        if let Some(s) = &g.symmetry {
+            let at = [K("geometry"), K("symmetry")];
+            geometry::brep::Plane::parse(s).map_err(|e| self.error_at(&at, e))?;
+            match &g.farfield {
+                Some(p) if matches!(p.kind.as_str(), "sphere" | "box") => {}
+                Some(p) => {
+                    return Err(self.error_at(
+                        &[K("geometry"), K("farfield"), K("kind")],
+                        format!("a symmetry plane cuts a \"sphere\" or a \"box\" far field (got `{}`)", p.kind),
+                    ))
+                }
+                None => {
+                    return Err(self.error_at(
+                        &at,
+                        "a symmetry plane cuts the far field in half, and there is none: add `farfield = { kind = \"sphere\", size = 20 }`",
+                    ))
+                }
             }
         }
         if let Some(t) = g.sew_tolerance {
@@ -425,8 +557,36 @@ impl Case {
                 ));
             }
         }
+        for (i, p) in g.primitive.iter().enumerate() {
+            if p.tags.is_some() {
+                return Err(self.error_at(
+                    &[K("geometry"), K("primitive"), I(i), K("tags")],
+                    "`tags` names a box far field's sides; a primitive body takes one `tag`",
+                ));
+            }
+        }
         if let Some(p) = &g.farfield {
             let at = [K("geometry"), K("farfield")];
+            if let Some(tags) = &p.tags {
+                let key = [K("geometry"), K("farfield"), K("tags")];
+                if p.kind != "box" {
+                    return Err(self.error_at(
+                        &key,
+                        format!("`tags` names a box far field's six sides; a {} far field takes one `tag`", p.kind),
+                    ));
+                }
+                for (side, name) in tags {
+                    if !BOX_SIDES.contains(&side.as_str()) {
+                        return Err(self.error_at(
+                            &key,
+                            format!("`{side}` is not a side of the box: sides are {}", BOX_SIDES.join(", ")),
+                        ));
+                    }
+                    if name.trim().is_empty() {
+                        return Err(self.error_at(&key, format!("the side `{side}` needs a non-empty tag name")));
+                    }
+                }
+            }
             match p.size {
                 Some(size) => self.check_sized_farfield(&at, p, size)?,
                 None => self.check_primitive(&at, p)?,
