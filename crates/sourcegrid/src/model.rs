@@ -551,9 +551,9 @@ fn common_plane(model: &Model, open: &[OpenEdge]) -> Option<Plane> {
     (0..3).find_map(|axis| {
         let value = if first[axis].abs() <= tol { 0.0 } else { first[axis] };
         let plane = Plane { axis, value };
-        let on = open.iter().all(|o| {
-            (0..=4).all(|k| plane.distance(&model.edge_point(o.edge, k as f64 / 4.0)).abs() <= tol)
-        });
+        let on = open
+            .iter()
+            .all(|o| (0..=4).all(|k| plane.distance(&model.edge_point(o.edge, k as f64 / 4.0)).abs() <= tol));
         on.then_some(plane)
     })
 }

@@ -159,3 +159,67 @@ fn an_open_model_off_the_plane_or_across_it_is_refused() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("there is none"));
 }
+
+/// Wing triangles of a surface-only run of `case` (its faces `wing`, as the report lists them).
+fn wing_triangles(dir: &Path, name: &str, text: &str, wing: std::ops::Range<usize>) -> u64 {
+    let out_dir = dir.join(name);
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let out = bin().arg("mesh").arg(&path).arg("-o").arg(&out_dir).arg("--surface-only").output().unwrap();
+    assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{name}");
+    report["faces"].as_array().unwrap()[wing].iter().map(|f| f["triangles"].as_u64().unwrap()).sum()
+}
+
+#[test]
+fn the_m6_wing_alone_on_its_plane_meshes_as_the_whole_file() {
+    // The shared ONERA M6 STEP file: far field 1, symmetry 2, wing 3–12. Its wing faces alone,
+    // closed by the plane and an automatic far field, against the file's own domain.
+    let dir = testdata::Scratch::new("symmetry-m6");
+    let file = testdata::cad("onera-m6-sharp-te.stp");
+    let sizing = |wing: &str, base: &str| {
+        format!(
+            "[sizing]\ngrowth = 0.4\nmin_spacing = 0.001\nmax_spacing = 40.0\n\
+             [[source]]\nkind = \"surface\"\nfaces = {wing}\ncurvature_angle = 30.0\n\
+             [[source]]\nkind = \"surface\"\nfaces = {base}\ncells_across = 1\n"
+        )
+    };
+    let whole = format!("[geometry]\nfile = {file:?}\n{}", sizing("[3, 4, 5, 6, 7, 8, 9, 10, 11, 12]", "[5, 6]"));
+    let half = format!(
+        "[geometry]\nfile = {{ path = {file:?}, faces = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12] }}\nsymmetry = \"y=0\"\n\
+         farfield = {{ kind = \"sphere\", size = 60 }}\n{}",
+        sizing("[1, 2, 3, 4, 5, 6, 7, 8, 9, 10]", "[3, 4]")
+    );
+    let a = wing_triangles(&dir, "whole", &whole, 2..12);
+    let b = wing_triangles(&dir, "half", &half, 0..10);
+    let change = (b as f64 - a as f64).abs() / a as f64;
+    assert!(change < 0.01, "wing triangles: {b} alone vs {a} in the whole file ({:.2} %)", 100.0 * change);
+    let model = inspect(&dir.join("half.toml"));
+    assert_eq!(model["faces"].as_array().unwrap().len(), 12, "ten wing faces, the far field, the plane");
+    assert_eq!(faces_tagged(&model, "symmetry")[0]["loops"], 2, "the root cut out of the plane");
+}
+
+#[test]
+fn several_files_are_one_domain_numbered_in_order() {
+    let dir = testdata::Scratch::new("symmetry-files");
+    let (sphere, m6) = (testdata::cad("sphere-rational.igs"), testdata::cad("onera-m6-sharp-te.igs"));
+    let text = format!("[geometry]\nfile = [{sphere:?}, {{ path = {m6:?}, faces = [4, 3] }}]\n");
+    let case = dir.join("files.toml");
+    std::fs::write(&case, text).unwrap();
+    let model = inspect(&case);
+    let faces = model["faces"].as_array().unwrap();
+    assert_eq!(faces.len(), 3);
+    assert!((faces[0]["area"].as_f64().unwrap() - 4.0 * PI).abs() < 1e-9, "the unit sphere first");
+    // The kept faces in the file's order (3 then 4, whatever the list's), with their areas.
+    let whole = inspect(&m6);
+    for (k, id) in [(1, 2), (2, 3)] {
+        assert!((faces[k]["area"].as_f64().unwrap() - whole["faces"][id]["area"].as_f64().unwrap()).abs() < 1e-9);
+    }
+    // A face id past the file's is refused, naming the entry.
+    std::fs::write(&case, format!("[geometry]\nfile = [{sphere:?}, {{ path = {m6:?}, faces = [3, 40] }}]\n")).unwrap();
+    let out = bin().arg("inspect").arg(&case).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("geometry.file[2].faces[2]") && err.contains("face 40 does not exist"), "{err}");
+}
