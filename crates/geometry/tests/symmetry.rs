@@ -182,3 +182,84 @@ fn a_half_box_has_five_sides_and_the_plane() {
     );
     assert!(m.shells[0].closed && (m.shells[0].volume - 22.0 * 8.0 * 13.0).abs() < 1e-9);
 }
+
+/// The cap y ≥ 0 of a sphere of radius `r` about (cx, 0, 0): one face whose rim, on y = 0, is a
+/// closed edge; with `rim` its model-space curve (a full circle, either way round).
+fn dome(cx: f64, r: f64, rim: Option<bool>) -> Vec<RawFace> {
+    let centre = Point3::new(cx, 0.0, 0.0);
+    let mut f = half_sphere_faces(centre, r, &Y0, Side::Above, &[], HalfTags { sides: [0; 6], plane: 0 }).unwrap();
+    f.truncate(1);
+    if let Some(forward) = rim {
+        let surface = f[0].surface.clone();
+        for ce in &mut f[0].loops[0].coedges {
+            let (t0, t1) = ce.pcurve.range();
+            let image = |t: f64| {
+                let p = ce.pcurve.point(t);
+                surface.point(p.x, p.y)
+            };
+            let (a, b) = (image(t0), image(t0 + 0.25 * (t1 - t0)));
+            if a.y.abs() < 1e-12 && b.y.abs() < 1e-12 && (a - b).norm() > 1e-6 {
+                // The circle from `a` along the coedge: written forward, or backward and reversed
+                // (as a file's reversed oriented edge gives it: its ends a rounding apart).
+                let x = (a - centre).normalize();
+                let q = b - centre;
+                let y = (q - x * q.dot(&x)).normalize();
+                ce.curve = Some(if forward {
+                    Curve::arc(centre, x, y, r, 0.0, 2.0 * PI).unwrap()
+                } else {
+                    Curve::arc(centre, x, -y, r, 0.0, 2.0 * PI).unwrap().reversed()
+                });
+            }
+        }
+    }
+    f
+}
+
+#[test]
+fn a_closed_edge_keeps_the_direction_of_its_first_use() {
+    for rim in [None, Some(true), Some(false)] {
+        let body = sew(dome(0.0, 0.5, rim), tags(), Tolerances::for_model(1.0, None), "model", Vec::new());
+        let again = sew(body.to_raw(|_| true), tags(), body.tolerances, "model", Vec::new());
+        for m in [&body, &again] {
+            for (i, e) in m.edges.iter().enumerate().filter(|(_, e)| !e.degenerate) {
+                let (f, l, k) = e.uses[0];
+                let ce = &m.faces[f.index()].loops[l].coedges[k];
+                let (t0, t1) = ce.pcurve.range();
+                let t = if ce.same_sense { t0 + 0.3 * (t1 - t0) } else { t1 - 0.3 * (t1 - t0) };
+                let along = m.coedge_point(f, ce, t);
+                let edge = geometry::brep::EdgeId(i as u32);
+                assert!((m.edge_point(edge, 0.3) - along).norm() < 1e-9, "{rim:?}: edge {i}");
+                let c = m.edge_curve(edge);
+                let (c0, c1) = c.range();
+                assert!((c.point(c0 + 0.3 * (c1 - c0)) - along).norm() < 1e-9, "{rim:?}: edge {i}");
+            }
+        }
+    }
+}
+
+#[test]
+fn loops_of_one_closed_edge_are_holes_and_must_lie_inside_the_cut() {
+    // Two domes on the plane: their rims, one closed edge each, are two holes.
+    let mut raw = dome(-2.0, 0.5, None);
+    raw.extend(dome(2.0, 0.7, Some(false)));
+    let body = sew(raw, tags(), Tolerances::for_model(5.0, None), "model", Vec::new());
+    let holes = body.free_loops_on(&Y0).loops;
+    assert_eq!(holes.iter().map(Vec::len).collect::<Vec<_>>(), [1, 1]);
+    let mut faces = body.to_raw(|_| true);
+    faces.extend(half_sphere_faces(Point3::origin(), 10.0, &Y0, Side::Above, &holes, HALF).unwrap());
+    let m = sewn(faces, 5.0);
+    assert!(m.shells.len() == 1 && m.shells[0].closed && m.shells[0].oriented, "{:?}", m.open_edges());
+    let sym = &m.faces[face_tagged(&m, "symmetry")];
+    let want = PI * (100.0 - 0.25 - 0.49);
+    assert!((sym.area - want).abs() < 1e-9 * want, "{} vs {want}", sym.area);
+    let want = 2.0 / 3.0 * PI * (1000.0 - 0.125 - 0.343);
+    assert!((m.shells[0].volume - want).abs() < 1e-9 * want, "{}", m.shells[0].volume);
+    // A centre 8 above the plane cuts a circle of radius 6: a hole at x ∈ [7, 8] lies outside it.
+    let outside = sew(dome(7.5, 0.5, None), tags(), Tolerances::for_model(1.0, None), "model", Vec::new());
+    let holes = outside.free_loops_on(&Y0).loops;
+    let e = half_sphere_faces(Point3::new(0.0, 8.0, 0.0), 10.0, &Y0, Side::Above, &holes, HALF).unwrap_err();
+    assert!(e.to_string().contains("outside the far field's cut circle (radius 6.000000"), "{e}");
+    let e = half_box_faces(Point3::new(-7.0, -1.0, -1.0), Point3::new(7.7, 1.0, 1.0), &Y0, Side::Above, &holes, HALF)
+        .unwrap_err();
+    assert!(e.to_string().contains("outside the far-field box's side"), "{e}");
+}

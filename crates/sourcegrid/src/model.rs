@@ -115,8 +115,35 @@ impl TagList {
     }
 }
 
+/// A body of the domain: a CAD file's model (or the primitives' faces, sewn), where the case
+/// writes it, and for each of its faces the number its file gives it.
+struct Part {
+    at: Vec<Seg>,
+    /// The file's path as the case gives it, or "the primitives".
+    label: String,
+    model: Model,
+    file_ids: Vec<usize>,
+}
+
+impl Part {
+    /// `face N of FILE`, by the file's numbering.
+    fn face(&self, f: geometry::FaceId) -> String {
+        format!("face {} of {}", self.file_ids[f.index()], self.label)
+    }
+
+    /// This part with only the faces for which `keep` holds, sewn again on their own.
+    fn keeping(self, keep: impl Fn(geometry::FaceId) -> bool) -> Part {
+        let m = &self.model;
+        let kept: Vec<usize> =
+            (0..m.faces.len()).filter(|&i| keep(geometry::FaceId(i as u32))).map(|i| self.file_ids[i]).collect();
+        let raw = m.to_raw(keep);
+        let model = sew(raw, m.tags.clone(), m.tolerances, &m.units, m.notes.clone());
+        Part { model, file_ids: kept, ..self }
+    }
+}
+
 /// One CAD file of the case, sewn; with `faces`, only those faces (sewn again on their own).
-fn read_part(case: &Case, entry: &CadEntry) -> Result<Model, InputError> {
+fn read_part(case: &Case, entry: &CadEntry) -> Result<Part, InputError> {
     use Seg::{Index as I, Key as K};
     let g = &case.file.geometry;
     let path = case.folder().join(entry.path);
@@ -139,20 +166,38 @@ fn read_part(case: &Case, entry: &CadEntry) -> Result<Model, InputError> {
             ));
         }
     }
-    let Some(ids) = entry.faces else { return Ok(model) };
-    let mut keep = vec![false; model.faces.len()];
+    let file_ids = (1..=model.faces.len()).collect();
+    let part = Part { at: entry.at.clone(), label: entry.path.to_string(), model, file_ids };
+    let Some(ids) = entry.faces else { return Ok(part) };
+    let mut keep = vec![false; part.model.faces.len()];
     for (k, &id) in ids.iter().enumerate() {
-        if id as usize > model.faces.len() {
+        if id as usize > keep.len() {
             let at: Vec<Seg> = entry.at.iter().cloned().chain([K("faces"), I(k)]).collect();
-            return Err(case.error_at(
-                &at,
-                format!("face {id} does not exist: {} has faces 1 to {}", entry.path, model.faces.len()),
-            ));
+            return Err(
+                case.error_at(&at, format!("face {id} does not exist: {} has faces 1 to {}", entry.path, keep.len()))
+            );
         }
         keep[id as usize - 1] = true;
     }
-    let raw = model.to_raw(|f| keep[f.index()]);
-    Ok(sew(raw, model.tags.clone(), model.tolerances, &model.units, model.notes.clone()))
+    Ok(part.keeping(|f| keep[f.index()]))
+}
+
+/// Several files name their faces' tags alike (`face1`, … by default): each file's default tags
+/// take its name (`wing_face1`), so that faces of different files stay apart.
+fn distinct_default_tags(parts: &mut [Part]) {
+    if parts.len() < 2 {
+        return;
+    }
+    for p in parts {
+        let stem = Path::new(&p.label).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        for t in &mut p.model.tags {
+            let default =
+                t.name.strip_prefix("face").is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()));
+            if default {
+                t.name = format!("{stem}_{}", t.name);
+            }
+        }
+    }
 }
 
 /// The far field's tags, one per box side (x−, x+, y−, y+, z−, z+; a sphere's one tag six
@@ -233,8 +278,9 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
     for e in &entries {
         parts.push(read_part(case, e)?);
     }
+    distinct_default_tags(&mut parts);
     // The bodies, for the checks that they lie inside the far field and on one side of a plane.
-    let mut bodies: Vec<(Vec<Seg>, Aabb)> = entries.iter().zip(&parts).map(|(e, m)| (e.at.clone(), m.bbox())).collect();
+    let mut bodies: Vec<(Vec<Seg>, Aabb)> = parts.iter().map(|p| (p.at.clone(), p.model.bbox())).collect();
     let mut tags = TagList::default();
     let mut faces = Vec::new();
     for (i, p) in g.primitive.iter().enumerate() {
@@ -245,7 +291,7 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
         faces.extend(f);
     }
     let mut model = match g.symmetry_plane() {
-        Some(plane) => symmetric_domain(case, &plane, &entries, parts, faces, tags, &bodies)?,
+        Some(plane) => symmetric_domain(case, &plane, parts, faces, tags, &bodies)?,
         None => {
             if let Some(p) = &g.farfield {
                 let at = vec![K("geometry"), K("farfield")];
@@ -263,7 +309,7 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
                 let size = RawFace::extent(&faces).diagonal();
                 sew(faces, tags.0, Tolerances::for_model(size, None), "model", Vec::new())
             });
-            match parts.into_iter().chain(built).reduce(Model::with) {
+            match parts.into_iter().map(|p| p.model).chain(built).reduce(Model::with) {
                 Some(m) => m,
                 None => {
                     return Err(
@@ -361,112 +407,183 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
     Ok(model)
 }
 
-/// BC number of a symmetry plane (FUN3D's y-symmetry; any plane takes it unless retagged).
-pub const BC_SYMMETRY: i32 = 6662;
+/// FUN3D's symmetry BCs: 6661 for a plane x = const, 6662 for y, 6663 for z.
+pub fn bc_symmetry(plane: &Plane) -> i32 {
+    6661 + plane.axis as i32
+}
 
-/// The side of `plane` the bodies lie on: their boxes' centre's side, every part's boundary
-/// curves (and every primitive's box) within the sewing tolerance `tol` of that side. Without
-/// bodies, the side above the plane.
-fn side_of(
-    case: &Case,
-    plane: &Plane,
-    parts: &[(Vec<Seg>, &Model)],
-    bodies: &[(Vec<Seg>, Aabb)],
-    tol: f64,
-) -> Result<Side, InputError> {
-    let all = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b));
-    if bodies.is_empty() {
-        return Ok(Side::Above);
-    }
-    let side = if plane.distance(&nalgebra::center(&all.min, &all.max)) >= 0.0 { Side::Above } else { Side::Below };
+/// Points of each edge tested against the symmetry plane's other side, and the (u, v) grid of
+/// each face reaching across the plane whose points in the face are tested.
+const EDGE_SAMPLES: usize = 8;
+const FACE_SAMPLES: usize = 8;
+
+/// The first point of `part` beyond `plane` on the other side from `side` by more than `tol`:
+/// on an edge, or inside a face whose surface reaches across (its points on an (u, v) grid that
+/// lie in the trimmed face).
+fn point_across(part: &Part, plane: &Plane, side: Side, tol: f64) -> Option<Point3> {
+    let m = &part.model;
     let beyond = |p: &Point3| plane.distance(p) * side.sign() < -tol;
-    let crosses = |at: &[Seg], reach: f64| {
-        case.error_at(
-            at,
-            format!(
-                "this body crosses the symmetry plane {} (it reaches {} = {reach:.6} on the other side): a half model lies on one side of its plane",
-                plane.name(),
-                ["x", "y", "z"][plane.axis]
-            ),
-        )
-    };
-    for (at, m) in parts {
-        for e in 0..m.edges.len() {
-            for k in 0..=EDGE_SAMPLES {
-                let p = m.edge_point(geometry::brep::EdgeId(e as u32), k as f64 / EDGE_SAMPLES as f64);
-                if beyond(&p) {
-                    return Err(crosses(at, p[plane.axis]));
+    let on_edges = (0..m.edges.len()).flat_map(|e| {
+        (0..=EDGE_SAMPLES).map(move |k| m.edge_point(geometry::brep::EdgeId(e as u32), k as f64 / EDGE_SAMPLES as f64))
+    });
+    if let Some(p) = on_edges.into_iter().find(|p| beyond(p)) {
+        return Some(p);
+    }
+    for f in &m.faces {
+        let b = f.surface.bbox();
+        if !beyond(&b.min) && !beyond(&b.max) {
+            continue;
+        }
+        let ((u0, u1), (v0, v1)) = f.surface.domain();
+        for i in 0..FACE_SAMPLES {
+            for j in 0..FACE_SAMPLES {
+                let (u, v) = (
+                    u0 + (u1 - u0) * (i as f64 + 0.5) / FACE_SAMPLES as f64,
+                    v0 + (v1 - v0) * (j as f64 + 0.5) / FACE_SAMPLES as f64,
+                );
+                let p = f.surface.point(u, v);
+                if beyond(&p) && f.contains_uv(u, v, 16) {
+                    return Some(p);
                 }
             }
         }
     }
-    for (at, b) in bodies.iter().skip(parts.len()) {
-        for p in [b.min, b.max] {
-            if beyond(&p) {
-                return Err(crosses(at, p[plane.axis]));
-            }
+    None
+}
+
+/// The side of `plane` the bodies lie on: their boxes' centre's side; every part's edges and
+/// faces must lie within the sewing tolerance `tol` of that side. Without bodies, the side above
+/// the plane.
+fn side_of(
+    case: &Case,
+    plane: &Plane,
+    parts: &[Part],
+    bodies: &[(Vec<Seg>, Aabb)],
+    tol: f64,
+) -> Result<Side, InputError> {
+    if bodies.is_empty() {
+        return Ok(Side::Above);
+    }
+    let all = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b));
+    let side = if plane.distance(&nalgebra::center(&all.min, &all.max)) >= 0.0 { Side::Above } else { Side::Below };
+    for p in parts {
+        if let Some(x) = point_across(p, plane, side, tol) {
+            return Err(case.error_at(
+                &p.at,
+                format!(
+                    "this body crosses the symmetry plane {}: it reaches ({:.6}, {:.6}, {:.6}) on the other side, and a half model lies on one side of its plane",
+                    plane.name(),
+                    x.x,
+                    x.y,
+                    x.z
+                ),
+            ));
         }
     }
     Ok(side)
 }
 
-/// Points of each edge tested against the symmetry plane's other side.
-const EDGE_SAMPLES: usize = 8;
+/// The part without its faces lying in the plane (a closed half body's root cap): the plane's
+/// face takes their place, their loops becoming free loops on it. Each is said in a note.
+fn without_faces_on(part: Part, plane: &Plane) -> Part {
+    let on = part.model.faces_on(plane);
+    if on.is_empty() {
+        return part;
+    }
+    let said: Vec<String> = on.iter().map(|&f| part.face(f)).collect();
+    let mut out = part.keeping(|f| !on.contains(&f));
+    out.model.notes.push(format!(
+        "{} lie(s) on the symmetry plane {}: left out, the plane's face takes their place",
+        said.join(", "),
+        plane.name()
+    ));
+    out
+}
+
+/// The free loops of `part` on the plane, or the refusal naming what keeps them from closing it.
+fn loops_on(case: &Case, part: &Part, plane: &Plane) -> Result<Vec<Vec<geometry::Curve>>, InputError> {
+    let m = &part.model;
+    let free = m.free_loops_on(plane);
+    let tol = m.tolerances.sew;
+    let refuse = |what: String| case.error_at(&part.at, what);
+    if !free.non_manifold.is_empty() {
+        let lines = open_edge_lines(&free.non_manifold, &vec![None; free.non_manifold.len()], &|f| part.face(f), false);
+        return Err(refuse(format!(
+            "{} edge(s) are used by more than two faces, so the model bounds no domain (a face given twice?): {}",
+            free.non_manifold.len(),
+            lines.join("; ")
+        )));
+    }
+    if !free.off_plane.is_empty() {
+        let lines = open_edge_lines(&free.off_plane, &vec![None; free.off_plane.len()], &|f| part.face(f), false);
+        return Err(refuse(format!(
+            "the model is open off the symmetry plane {}: {} open edge(s) do not lie on it (sewing tolerance {tol:.3e}): {}",
+            plane.name(),
+            free.off_plane.len(),
+            lines.join("; ")
+        )));
+    }
+    if let Some(p) = free.branch_points.first() {
+        return Err(refuse(format!(
+            "the model's open edges on the symmetry plane {} do not form closed loops: at ({:.6}, {:.6}, {:.6}) other than two of them meet",
+            plane.name(),
+            p.x,
+            p.y,
+            p.z
+        )));
+    }
+    Ok(free.loops)
+}
 
 /// A half model closed by its symmetry plane: the far field cut by the plane, the plane's face
-/// with every part's free loops on it cut out, and the parts' faces and the primitives, all sewn
-/// into one model (the parts touch the plane's face, so they are sewn again with it, to the
-/// largest of their sewing tolerances).
+/// with every body's free loops on it cut out, and the bodies' faces, all sewn into one model
+/// (the bodies touch the plane's face, so they are sewn again with it, to the largest of their
+/// sewing tolerances). The primitives are sewn as one more body first.
 fn symmetric_domain(
     case: &Case,
     plane: &Plane,
-    entries: &[CadEntry],
-    parts: Vec<Model>,
-    mut faces: Vec<RawFace>,
+    mut parts: Vec<Part>,
+    faces: Vec<RawFace>,
     mut tags: TagList,
     bodies: &[(Vec<Seg>, Aabb)],
 ) -> Result<Model, InputError> {
     use Seg::Key as K;
-    let at_plane = [K("geometry"), K("symmetry")];
-    let sew_tol = parts.iter().map(|m| m.tolerances.sew).fold(0.0, f64::max);
-    let extent = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b)).diagonal();
-    let located: Vec<(Vec<Seg>, &Model)> = entries.iter().map(|e| e.at.clone()).zip(&parts).collect();
-    let side = side_of(case, plane, &located, bodies, if sew_tol > 0.0 { sew_tol } else { 1e-9 * extent })?;
-    let mut holes = Vec::new();
-    for (at, m) in &located {
-        let free = m.free_loops_on(plane);
-        if !free.off_plane.is_empty() {
-            let lines = open_edge_lines(&free.off_plane, &vec![None; free.off_plane.len()]);
-            return Err(case.error_at(
-                at,
-                format!(
-                    "the model is open off the symmetry plane {}: {} open edge(s) do not lie on it (sewing tolerance {:.3e}): {} (edge and face numbers as `sourcegrid inspect` lists them)",
-                    plane.name(),
-                    free.off_plane.len(),
-                    m.tolerances.sew,
-                    lines.join("; ")
-                ),
-            ));
-        }
-        if let Some(p) = free.branch_points.first() {
-            return Err(case.error_at(
-                at,
-                format!(
-                    "the model's open edges on the symmetry plane {} do not form closed loops: at ({:.6}, {:.6}, {:.6}) other than two of them meet",
-                    plane.name(),
-                    p.x,
-                    p.y,
-                    p.z
-                ),
-            ));
-        }
-        holes.extend(free.loops);
+    let g = &case.file.geometry;
+    let files = parts.len();
+    if !faces.is_empty() {
+        let size = RawFace::extent(&faces).diagonal();
+        let model = sew(faces, tags.0.clone(), Tolerances::for_model(size, None), "model", Vec::new());
+        let file_ids = (1..=model.faces.len()).collect();
+        parts.push(Part { at: vec![K("geometry"), K("primitive")], label: "the primitives".into(), model, file_ids });
     }
-    let Some(p) = &case.file.geometry.farfield else {
-        return Err(case.error_at(&at_plane, "a symmetry plane cuts the far field in half, and there is none"));
+    let sew_tol = parts.iter().map(|p| p.model.tolerances.sew).fold(0.0, f64::max);
+    let extent = bodies.iter().fold(Aabb::empty(), |a, (_, b)| a.union(b)).diagonal();
+    let side = side_of(case, plane, &parts, bodies, if sew_tol > 0.0 { sew_tol } else { 1e-9 * extent })?;
+    let parts: Vec<Part> = parts.into_iter().map(|p| without_faces_on(p, plane)).collect();
+    let mut holes = Vec::new();
+    for p in &parts {
+        holes.extend(loops_on(case, p, plane)?);
+    }
+    let Some(p) = &g.farfield else {
+        return Err(case.error_at(
+            &[K("geometry"), K("symmetry")],
+            "a symmetry plane cuts the far field in half, and there is none",
+        ));
     };
     let at = vec![K("geometry"), K("farfield")];
-    let half = HalfTags { sides: farfield_tags(p, &mut tags), plane: tags.index(Tag::new("symmetry", BC_SYMMETRY)) };
+    // The box side the plane replaces takes no name.
+    let cut = BOX_SIDES[2 * plane.axis + usize::from(side == Side::Below)];
+    if p.kind == "box" && p.tags.as_ref().is_some_and(|t| t.contains_key(cut)) {
+        return Err(case.error_at(
+            &[K("geometry"), K("farfield"), K("tags")],
+            format!(
+                "the side `{cut}` is cut away by the symmetry plane {} (the plane's face replaces it): name the others",
+                plane.name()
+            ),
+        ));
+    }
+    let half =
+        HalfTags { sides: farfield_tags(p, &mut tags), plane: tags.index(Tag::new("symmetry", bc_symmetry(plane))) };
     let p = sized_farfield(p, bodies, Some(plane));
     let pt = |v: Option<[f64; 3]>| Point3::from(v.unwrap_or([0.0; 3]));
     let far = match p.kind.as_str() {
@@ -480,7 +597,8 @@ fn symmetric_domain(
     check_inside(case, bodies, &RawFace::extent(&far), Some((plane, side)))?;
     let mut raw = Vec::new();
     let mut notes = Vec::new();
-    for m in &parts {
+    for part in &parts {
+        let m = &part.model;
         let map: Vec<usize> = m.tags.iter().map(|t| tags.index(t.clone())).collect();
         raw.extend(m.to_raw(|_| true).into_iter().map(|mut f| {
             f.tag = map[f.tag];
@@ -488,10 +606,9 @@ fn symmetric_domain(
         }));
         notes.extend(m.notes.iter().cloned());
     }
-    raw.append(&mut faces);
     raw.extend(far);
-    let (tolerances, units) = match parts.first() {
-        Some(m) => (m.tolerances.with_sew(Some(sew_tol)), m.units.clone()),
+    let (tolerances, units) = match parts.first().filter(|_| files > 0) {
+        Some(p) => (p.model.tolerances.with_sew(Some(sew_tol)), p.model.units.clone()),
         None => (Tolerances::for_model(RawFace::extent(&raw).diagonal(), None), "model".to_string()),
     };
     Ok(sew(raw, tags.0, tolerances, &units, notes))
@@ -518,20 +635,24 @@ const MAX_GAP_EDGES: usize = 400;
 
 /// One line per open edge (the first [`LISTED_OPEN_EDGES`], then a count): its number, faces,
 /// ends, length and, when measured, its gap to the nearest other open edge.
-fn open_edge_lines(open: &[OpenEdge], gaps: &[Option<f64>]) -> Vec<String> {
+fn open_edge_lines(
+    open: &[OpenEdge],
+    gaps: &[Option<f64>],
+    face: &dyn Fn(geometry::FaceId) -> String,
+    numbered: bool,
+) -> Vec<String> {
     let p = |x: &Point3| format!("({:.6}, {:.6}, {:.6})", x.x, x.y, x.z);
     let mut lines = Vec::new();
     for (i, o) in open.iter().enumerate().take(LISTED_OPEN_EDGES) {
-        let faces: Vec<String> = o.faces.iter().map(|f| (f.0 + 1).to_string()).collect();
-        let uses =
-            if o.faces.len() == 1 { format!("face {}", faces[0]) } else { format!("faces {}", faces.join(", ")) };
+        let uses: Vec<String> = o.faces.iter().map(|&f| face(f)).collect();
+        let uses = uses.join(", ");
         let near = match gaps[i] {
             Some(g) => format!(", {g:.3e} from the nearest other open edge"),
             None => String::new(),
         };
         lines.push(format!(
-            "edge {} of {uses}, from {} to {}, length {:.3e}{near}",
-            o.edge.0 + 1,
+            "{} of {uses}, from {} to {}, length {:.3e}{near}",
+            if numbered { format!("edge {}", o.edge.0 + 1) } else { "an edge".to_string() },
             p(&o.ends[0]),
             p(&o.ends[1]),
             o.length
@@ -574,7 +695,7 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
     } else {
         vec![None; open.len()]
     };
-    let lines = open_edge_lines(&open, &gaps);
+    let lines = open_edge_lines(&open, &gaps, &|f| format!("face {}", f.0 + 1), true);
     // Gaps no wider than SMALL_GAP of the model: edges that meet only to a looser tolerance.
     let widest = gaps.iter().map(|g| g.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
     let hint = if case.file.geometry.file.is_some() && widest > 0.0 && widest <= SMALL_GAP * model.tolerances.model_size
@@ -583,7 +704,7 @@ pub fn require_closed(case: &Case, model: &Model) -> Result<(), InputError> {
             "; every open edge lies within {widest:.3e} of another, so a looser sewing tolerance joins them: `[geometry] sew_tolerance = {:.1e}`",
             2.0 * widest
         )
-    } else if let Some(plane) = common_plane(model, &open) {
+    } else if let Some(plane) = common_plane(model, &open).filter(|_| case.file.geometry.symmetry.is_none()) {
         let text = format!("{}={}", ["x", "y", "z"][plane.axis], plane.value);
         format!(
             "; every open edge lies on the plane {}: a half model closes on its symmetry plane with `[geometry] symmetry = \"{text}\"` and a `farfield`",

@@ -80,10 +80,10 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
             let (a, b) = (&m["coordinate_sum"][k], &sum[k]);
             assert!(close(a, b, tolerance), "{name}: {a} vs {b}");
         }
-        // The two tags (sphere, far field) as the file's integer tags 1 and 2 (Gmsh's volume
-        // group is 3, VTU's tetrahedra carry 0).
+        // The four tags (sphere, inlet, outlet, far field) as the file's integer tags 1 to 4
+        // (Gmsh's volume group is 5, VTU's tetrahedra carry 0).
         let t: Vec<i64> = m["tags"].as_array().unwrap().iter().map(|t| t.as_i64().unwrap()).collect();
-        assert!(t.contains(&1) && t.contains(&2) && t.iter().all(|&x| (0..=3).contains(&x)), "{name}: {t:?}");
+        assert!((1..=4).all(|k| t.contains(&k)) && t.iter().all(|&x| (0..=5).contains(&x)), "{name}: {t:?}");
     }
     // The surface alone as STL.
     let c = check(&out.join("ball.stl"), None);

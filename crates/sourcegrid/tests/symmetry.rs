@@ -135,7 +135,7 @@ fn an_open_model_off_the_plane_or_across_it_is_refused() {
     };
     for (plane, words) in [
         ("y=0.5", &["geometry.file", "crosses the symmetry plane y = 0.5"][..]),
-        ("x=-1", &["geometry.file", "open off the symmetry plane x = -1", "edge "][..]),
+        ("x=-1", &["geometry.file", "open off the symmetry plane x = -1", "an edge of face 1 of half-wing.igs"][..]),
         ("w=0", &["geometry.symmetry", "is not a plane"][..]),
     ] {
         let (out, _) = run(&dir, "refused.toml", &case(plane));
@@ -210,6 +210,9 @@ fn several_files_are_one_domain_numbered_in_order() {
     let model = inspect(&case);
     let faces = model["faces"].as_array().unwrap();
     assert_eq!(faces.len(), 3);
+    // Each file's default tags take its name: face 1 of each file stays its own patch.
+    let tags: Vec<&str> = faces.iter().map(|f| f["tag"].as_str().unwrap()).collect();
+    assert_eq!(tags, ["sphere-rational_face1", "onera-m6-sharp-te_face3", "onera-m6-sharp-te_face4"]);
     assert!((faces[0]["area"].as_f64().unwrap() - 4.0 * PI).abs() < 1e-9, "the unit sphere first");
     // The kept faces in the file's order (3 then 4, whatever the list's), with their areas.
     let whole = inspect(&m6);
@@ -222,4 +225,61 @@ fn several_files_are_one_domain_numbered_in_order() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("geometry.file[2].faces[2]") && err.contains("face 40 does not exist"), "{err}");
+}
+
+#[test]
+fn a_closed_half_body_leaves_its_face_on_the_plane_out() {
+    let dir = testdata::Scratch::new("symmetry-closed");
+    std::fs::write(dir.join("closed.igs"), geometry::iges::write_model(&half_wing(true))).unwrap();
+    let root_area = open_half_wing(&dir);
+    let far = "farfield = { kind = \"sphere\", center = [0.5, 0, 0], radius = 20 }";
+    for (name, geometry) in [
+        ("closed", format!("file = \"closed.igs\"\n{far}")),
+        (
+            "primitive",
+            format!("{far}\n[[geometry.primitive]]\nkind = \"wing\"\nnaca = \"0012\"\nroot_chord = 1.0\ntip_chord = 0.6\nspan = 2.0\nsweep_deg = 20.0"),
+        ),
+    ] {
+        let case = dir.join(format!("{name}.toml"));
+        std::fs::write(&case, format!("[geometry]\nsymmetry = \"y=0\"\n{geometry}\n")).unwrap();
+        let model = inspect(&case);
+        assert_eq!(model["shells"].as_array().unwrap().len(), 1, "{name}: {}", model["shells"]);
+        assert_eq!(model["shells"][0]["closed"], true, "{name}");
+        assert_eq!(model["faces"].as_array().unwrap().len(), 5, "{name}: upper, lower, tip, far field, plane");
+        let sym = faces_tagged(&model, "symmetry");
+        let want = PI * 400.0 - root_area;
+        assert!((sym[0]["area"].as_f64().unwrap() - want).abs() < 1e-6 * root_area, "{name}: {}", sym[0]["area"]);
+        let notes = model["notes"].to_string();
+        assert!(notes.contains("on the symmetry plane y = 0: left out"), "{name}: {notes}");
+    }
+}
+
+#[test]
+fn the_plane_takes_its_axis_bc_and_refuses_what_it_cuts_away() {
+    let dir = testdata::Scratch::new("symmetry-bc");
+    let case = dir.join("z.toml");
+    // A sphere above z = 0: the plane's BC is FUN3D's z-symmetry, 6663.
+    let body = "[[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1.0\n";
+    std::fs::write(&case, format!("[geometry]\nsymmetry = \"z=0\"\nfarfield = {{ kind = \"box\", size = 5 }}\n{body}"))
+        .unwrap();
+    let model = inspect(&case);
+    assert_eq!(faces_tagged(&model, "symmetry")[0]["bc"], 6663);
+    assert_eq!(model["faces"].as_array().unwrap().len(), 7, "sphere, five box sides, plane");
+    // Naming the box side the plane replaces is refused, at the key.
+    let text = format!("[geometry]\nsymmetry = \"z=0\"\nfarfield = {{ kind = \"box\", size = 5, tags = {{ zmin = \"floor\" }} }}\n{body}");
+    std::fs::write(&case, text).unwrap();
+    let out = bin().arg("inspect").arg(&case).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("geometry.farfield.tags") && err.contains("`zmin` is cut away"), "{err}");
+    // A body whose edges lie on one side but whose face reaches across: the unit sphere (its
+    // seam and poles on y = 0) against y = 0.5.
+    let sphere = testdata::cad("sphere-rational.igs");
+    let text =
+        format!("[geometry]\nfile = {sphere:?}\nsymmetry = \"y=0.5\"\nfarfield = {{ kind = \"sphere\", size = 10 }}\n");
+    std::fs::write(&case, text).unwrap();
+    let out = bin().arg("inspect").arg(&case).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("crosses the symmetry plane y = 0.5"), "{err}");
 }

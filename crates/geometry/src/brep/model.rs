@@ -107,6 +107,34 @@ pub struct Face {
     pub origin: String,
 }
 
+impl Face {
+    /// Whether (u, v) lies in the face's trimmed domain: inside its outer loop and outside its
+    /// holes, by the even–odd rule on its loops drawn with `per_coedge` points per coedge.
+    pub fn contains_uv(&self, u: f64, v: f64, per_coedge: usize) -> bool {
+        let n = per_coedge.max(2);
+        let mut inside = false;
+        for l in &self.loops {
+            let pts: Vec<Point2> = l
+                .coedges
+                .iter()
+                .flat_map(|c| {
+                    let (t0, t1) = c.pcurve.range();
+                    (0..n).map(move |k| uv(&c.pcurve, t0 + (t1 - t0) * k as f64 / n as f64))
+                })
+                .collect();
+            let mut crossings = false;
+            for k in 0..pts.len() {
+                let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                if (a.y > v) != (b.y > v) && u < a.x + (v - a.y) * (b.x - a.x) / (b.y - a.y) {
+                    crossings = !crossings;
+                }
+            }
+            inside ^= crossings;
+        }
+        inside
+    }
+}
+
 /// A connected set of faces.
 #[derive(Clone, Debug)]
 pub struct Shell {
@@ -227,18 +255,33 @@ impl Model {
         let e = &self.edges[edge.index()];
         let s = s.clamp(0.0, 1.0);
         if let Some(c) = &e.curve {
+            let c = self.oriented_edge_curve(edge, c);
             let (t0, t1) = c.range();
-            // The model curve runs along its first use; orient by the vertices.
-            let forward = (c.point(t0) - self.vertices[e.vertices[0].index()].point).norm()
-                <= (c.point(t1) - self.vertices[e.vertices[0].index()].point).norm();
-            let t = if forward { t0 + s * (t1 - t0) } else { t1 - s * (t1 - t0) };
-            return c.point(t);
+            return c.point(t0 + s * (t1 - t0));
         }
         let Some(&(f, l, k)) = e.uses.first() else { return self.vertices[e.vertices[0].index()].point };
         let ce = &self.faces[f.index()].loops[l].coedges[k];
         let (t0, t1) = ce.pcurve.range();
         let t = if ce.same_sense { t0 + s * (t1 - t0) } else { t1 - s * (t1 - t0) };
         self.coedge_point(f, ce, t)
+    }
+
+    /// The model curve `c` of `edge` running from its first vertex to its second: turned when
+    /// its end lies nearer the first vertex than its start. A closed edge's curve is kept as
+    /// sewing stored it — along its first use — since both its ends are at the vertex and the
+    /// comparison would be rounding.
+    pub(crate) fn oriented_edge_curve<'c>(&self, edge: EdgeId, c: &'c Curve) -> std::borrow::Cow<'c, Curve> {
+        let e = &self.edges[edge.index()];
+        if e.vertices[0] == e.vertices[1] {
+            return std::borrow::Cow::Borrowed(c);
+        }
+        let (t0, t1) = c.range();
+        let v0 = self.vertices[e.vertices[0].index()].point;
+        if (c.point(t0) - v0).norm() <= (c.point(t1) - v0).norm() {
+            std::borrow::Cow::Borrowed(c)
+        } else {
+            std::borrow::Cow::Owned(c.reversed())
+        }
     }
 
     /// Check the topology's invariants: every coedge starts and ends (on its surface) at its

@@ -66,26 +66,47 @@ const FIT_FRACTION: f64 = 1e-2;
 pub struct FreeLoops {
     /// Each loop's model-space curves in order, each running from where the previous one ends.
     pub loops: Vec<Vec<Curve>>,
-    /// Open edges (one use, or more than two) not lying on the plane within the sewing tolerance.
+    /// Open edges (one use) not lying on the plane within the sewing tolerance.
     pub off_plane: Vec<OpenEdge>,
+    /// Edges used by more than two faces (on the plane or not).
+    pub non_manifold: Vec<OpenEdge>,
     /// Where the edges on the plane do not chain into loops: a vertex met by other than two of them.
     pub branch_points: Vec<Point3>,
 }
 
 impl Model {
-    /// The model's free loops on `plane`: its edges with one use whose points all lie within the
-    /// sewing tolerance of the plane, chained at their shared vertices into closed loops (a hole
-    /// each in the plane's face). Edges with more than two uses, and open edges off the plane, are
-    /// returned for the caller to report; so are vertices where the chains branch or stop.
-    pub fn free_loops_on(&self, plane: &Plane) -> FreeLoops {
+    /// Whether an edge lies on `plane`: its points, at [`PLANE_SAMPLES`] + 1 along it, within the
+    /// sewing tolerance of it.
+    pub fn edge_on(&self, edge: EdgeId, plane: &Plane) -> bool {
         let tol = self.tolerances.sew;
+        (0..=PLANE_SAMPLES)
+            .all(|k| plane.distance(&self.edge_point(edge, k as f64 / PLANE_SAMPLES as f64)).abs() <= tol)
+    }
+
+    /// The faces lying in `plane`: their surface's control net within the sewing tolerance of it
+    /// (a planar face on a symmetry plane, such as a closed half wing's root cap).
+    pub fn faces_on(&self, plane: &Plane) -> Vec<FaceId> {
+        let tol = self.tolerances.sew;
+        (0..self.faces.len())
+            .filter(|&i| {
+                let b = self.faces[i].surface.bbox();
+                plane.distance(&b.min).abs() <= tol && plane.distance(&b.max).abs() <= tol
+            })
+            .map(|i| FaceId(i as u32))
+            .collect()
+    }
+
+    /// The model's free loops on `plane`: its edges with one use that lie on the plane
+    /// ([`Model::edge_on`]), chained at their shared vertices into closed loops (a hole each in
+    /// the plane's face). Open edges off the plane and edges with more than two uses are returned
+    /// for the caller to report; so are vertices where the chains branch or stop.
+    pub fn free_loops_on(&self, plane: &Plane) -> FreeLoops {
         let mut out = FreeLoops::default();
         let mut on: Vec<EdgeId> = Vec::new();
         for o in self.open_edges() {
-            let flat = o.faces.len() == 1
-                && (0..=PLANE_SAMPLES)
-                    .all(|k| plane.distance(&self.edge_point(o.edge, k as f64 / PLANE_SAMPLES as f64)).abs() <= tol);
-            if flat {
+            if o.faces.len() > 2 {
+                out.non_manifold.push(o);
+            } else if self.edge_on(o.edge, plane) {
                 on.push(o.edge);
             } else {
                 out.off_plane.push(o);
@@ -132,14 +153,13 @@ impl Model {
     }
 
     /// An edge's model-space curve from its first vertex to its second: the file's curve when it
-    /// gave one, else a C¹ cubic Hermite fit of its image on the first face using it, with the
-    /// surface's exact tangents, refined until it lies within a hundredth of the sewing tolerance.
+    /// gave one (a closed edge's along its first use), else a C¹ cubic Hermite
+    /// fit of its image on the first face using it, with the surface's exact tangents, refined
+    /// until it lies within a hundredth of the sewing tolerance.
     pub fn edge_curve(&self, edge: EdgeId) -> Curve {
         let e = &self.edges[edge.index()];
         if let Some(c) = &e.curve {
-            let (t0, t1) = c.range();
-            let v0 = self.vertices[e.vertices[0].index()].point;
-            return if (c.point(t0) - v0).norm() <= (c.point(t1) - v0).norm() { c.clone() } else { c.reversed() };
+            return self.oriented_edge_curve(edge, c).into_owned();
         }
         let (f, l, k) = e.uses[0];
         let face = &self.faces[f.index()];

@@ -56,6 +56,23 @@ fn plane_face(
         .ok_or_else(|| degenerate("the symmetry face has no extent"))
 }
 
+/// Points of each hole curve checked to lie inside the plane's face.
+const HOLE_SAMPLES: usize = 32;
+
+/// Every hole's points must lie strictly inside the plane's face (`inside`), or the face would
+/// not be a face with holes.
+fn holes_inside(holes: &[Vec<Curve>], inside: impl Fn(&Point3) -> bool, what: &str) -> Result<(), PrimitiveError> {
+    for c in holes.iter().flatten() {
+        if let Some((_, p)) = c.sample(HOLE_SAMPLES).into_iter().find(|(_, p)| !inside(p)) {
+            return Err(degenerate(format!(
+                "the model's loop on the symmetry plane reaches ({:.6}, {:.6}, {:.6}), outside {what}: the far field must hold the body's section on the plane",
+                p.x, p.y, p.z
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// The sphere of `radius` about `center` cut by `plane`, the cap on `side` kept: a surface of
 /// revolution about the plane's normal (the meridian arc from the pole to the cut circle, exact)
 /// and the disk of the cut circle with `holes` cut out of it. The plane must cut the sphere.
@@ -80,6 +97,9 @@ pub fn half_sphere_faces(
     }
     let rho = (radius * radius - h * h).sqrt();
     let foot = center - n * h;
+    let what =
+        format!("the far field's cut circle (radius {rho:.6} about ({:.6}, {:.6}, {:.6}))", foot.x, foot.y, foot.z);
+    holes_inside(holes, |p| (p - foot).norm() < rho, &what)?;
     let (e1, e2) = plane_axes(&n);
     // In the (e1, n) half plane about the centre: from the cut circle (angle atan2(−h, ρ)) to the pole.
     let meridian = Curve::arc(center, e1, n, radius, (-h).atan2(rho), PI / 2.0).map_err(degenerate)?;
@@ -124,6 +144,8 @@ pub fn half_box_faces(
         }
     }
     let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+    let inside = |p: &Point3| lo[i] < p[i] && p[i] < hi[i] && lo[j] < p[j] && p[j] < hi[j];
+    holes_inside(holes, inside, "the far-field box's side on the plane")?;
     let corner = |a: f64, b: f64| {
         let mut p = lo;
         p[i] = a;
