@@ -103,6 +103,17 @@ fn every_format_is_read_back_by_an_independent_reader_and_by_check() {
         let groups = serde_json::json!({"sphere": 2, "inlet": 2, "outlet": 2, "farfield": 2, "fluid": 3});
         assert_eq!(g["groups"], groups, "{name}");
     }
+    // OpenFOAM's gmshToFoam makes each tag a patch by name — the box's x sides `inlet` and
+    // `outlet` — with its triangles as faces, and checkMesh passes the grid.
+    if let Some(f) = independent("foam_patches.py", &out.join("ball_v2.msh")) {
+        let c = check(&out.join("ball_v2.msh"), None);
+        let tags = c["tags"].as_array().unwrap();
+        assert_eq!(f["patches"].as_object().unwrap().len(), tags.len(), "{f}");
+        for t in tags {
+            assert_eq!(f["patches"][t["name"].as_str().unwrap()], t["triangles"], "{f}");
+        }
+        assert_eq!((&f["cells"], &f["mesh_ok"]), (tets, &Value::Bool(true)), "{f}");
+    }
     // VGRID's set (in vgrid/, since the UGRID .mapbc has the same name), by struct.
     let cogsg = out.join("vgrid/ball.cogsg");
     let c = check(&cogsg, None);
