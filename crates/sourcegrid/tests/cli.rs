@@ -113,6 +113,38 @@ fn bad_case_files_name_the_line_and_the_key() {
         &["geometry.farfield.size", "positive"],
     );
     refused("[geometry]\nfarfield = { kind = \"box\", size = 10 }\n", 2, &["geometry.farfield.size", "there are none"]);
+    refused(
+        &format!("[geometry]\nfarfield = {{ kind = \"sphere\", size = 10, span = 3.0 }}\n{body}"),
+        2,
+        &["geometry.farfield.span", "does not apply to a sphere far field placed by `size`"],
+    );
+    // The symmetry key's own refusals, located.
+    refused(
+        &format!("[geometry]\nsymmetry = \"q=1\"\nfarfield = {{ kind = \"box\", size = 5 }}\n{body}"),
+        2,
+        &["geometry.symmetry", "is not a plane"],
+    );
+    refused(
+        &format!("[geometry]\nsymmetry = \"y=0\"\nfarfield = {{ kind = \"cylinder\", end1 = [0, 0, 0], end2 = [1, 0, 0], radius = 9.0 }}\n{body}"),
+        3,
+        &["geometry.farfield.kind", "cuts a \"sphere\" or a \"box\""],
+    );
+    refused(
+        &format!("[geometry]\nfarfield = {{ kind = \"sphere\", size = 10, tags = {{ xmin = \"inlet\" }} }}\n{body}"),
+        2,
+        &["geometry.farfield.tags", "box far field"],
+    );
+    refused(
+        &format!("[geometry]\nfarfield = {{ kind = \"box\", size = 10, tags = {{ front = \"inlet\" }} }}\n{body}"),
+        2,
+        &["geometry.farfield.tags", "`front` is not a side"],
+    );
+    refused("[geometry]\nfile = []\n", 2, &["geometry.file", "names no file"]);
+    refused(
+        "[geometry]\nfile = { path = \"x.igs\", faces = [1], colour = 2 }\n",
+        2,
+        &["`file`", "expected a file path, a table { path"],
+    );
     refused(&format!("{SPHERE}[sizing]\ngrowth = \"fast\"\n"), 8, &["`growth`", "invalid type", "expected a number"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = -0.1\n"), 8, &["sizing.growth", "positive"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = 0\n"), 8, &["sizing.growth"]);

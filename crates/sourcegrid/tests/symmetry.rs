@@ -180,8 +180,8 @@ fn the_m6_wing_alone_on_its_plane_meshes_as_the_whole_file() {
     let file = testdata::cad("onera-m6-sharp-te.stp");
     let sizing = |wing: &str, base: &str| {
         format!(
-            "[sizing]\ngrowth = 0.4\nmin_spacing = 0.001\nmax_spacing = 40.0\n\
-             [[source]]\nkind = \"surface\"\nfaces = {wing}\ncurvature_angle = 30.0\n\
+            "[sizing]\ngrowth = 0.5\nmin_spacing = 0.002\nmax_spacing = 40.0\n\
+             [[source]]\nkind = \"surface\"\nfaces = {wing}\ncurvature_angle = 40.0\n\
              [[source]]\nkind = \"surface\"\nfaces = {base}\ncells_across = 1\n"
         )
     };

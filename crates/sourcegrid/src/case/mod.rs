@@ -180,6 +180,29 @@ impl GeometrySection {
 /// The six sides of a box far field, in the order of their faces, as `tags = { … }` names them.
 pub const BOX_SIDES: [&str; 6] = ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"];
 
+impl PrimitiveSpec {
+    /// Each dimension key of a primitive, and whether it is given.
+    fn given(&self) -> [(&'static str, bool); 15] {
+        [
+            ("center", self.center.is_some()),
+            ("radius", self.radius.is_some()),
+            ("axis", self.axis.is_some()),
+            ("major_radius", self.major_radius.is_some()),
+            ("minor_radius", self.minor_radius.is_some()),
+            ("min", self.min.is_some()),
+            ("max", self.max.is_some()),
+            ("end1", self.end1.is_some()),
+            ("end2", self.end2.is_some()),
+            ("naca", self.naca.is_some()),
+            ("root_chord", self.root_chord.is_some()),
+            ("tip_chord", self.tip_chord.is_some()),
+            ("span", self.span.is_some()),
+            ("sweep_deg", self.sweep_deg.is_some()),
+            ("origin", self.origin.is_some()),
+        ]
+    }
+}
+
 /// `[[geometry.tag]]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -737,16 +760,17 @@ impl Case {
         if !(size > 0.0 && size.is_finite() && size <= 1e6) {
             return Err(self.error_at(&key("size"), format!("size must be a positive number up to 1e6 (got {size})")));
         }
-        for (k, given) in [
-            ("center", p.center.is_some()),
-            ("radius", p.radius.is_some()),
-            ("min", p.min.is_some()),
-            ("max", p.max.is_some()),
-        ] {
-            if given {
+        for (k, given) in p.given() {
+            if given && matches!(k, "center" | "radius" | "min" | "max") {
                 return Err(self.error_at(
                     &key(k),
                     format!("give either `size` (the far field placed round the bodies) or `{k}`, not both"),
+                ));
+            }
+            if given {
+                return Err(self.error_at(
+                    &key(k),
+                    format!("`{k}` does not apply to a {} far field placed by `size` (it takes kind, size, tag, bc, and tags for a box)", p.kind),
                 ));
             }
         }
@@ -765,26 +789,9 @@ impl Case {
                 self.error_at(&key("kind"), format!("`{}` is not a primitive; accepted: {}", p.kind, kinds.join(", ")))
             );
         };
-        let given: [(&str, bool); 15] = [
-            ("center", p.center.is_some()),
-            ("radius", p.radius.is_some()),
-            ("axis", p.axis.is_some()),
-            ("major_radius", p.major_radius.is_some()),
-            ("minor_radius", p.minor_radius.is_some()),
-            ("min", p.min.is_some()),
-            ("max", p.max.is_some()),
-            ("end1", p.end1.is_some()),
-            ("end2", p.end2.is_some()),
-            ("naca", p.naca.is_some()),
-            ("root_chord", p.root_chord.is_some()),
-            ("tip_chord", p.tip_chord.is_some()),
-            ("span", p.span.is_some()),
-            ("sweep_deg", p.sweep_deg.is_some()),
-            ("origin", p.origin.is_some()),
-        ];
+        let given = p.given();
         for (k, present) in given {
             if present && !keys.contains(&k) {
-                let k: &'static str = given.iter().find(|g| g.0 == k).map(|g| g.0).unwrap_or("?");
                 return Err(self.error_at(
                     &key(k),
                     format!("`{k}` does not apply to a {} (it takes {})", p.kind, keys.join(", ")),
