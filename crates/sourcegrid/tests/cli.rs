@@ -140,10 +140,13 @@ fn bad_case_files_name_the_line_and_the_key() {
         &["geometry.farfield.tags", "`front` is not a side"],
     );
     refused("[geometry]\nfile = []\n", 2, &["geometry.file", "names no file"]);
+    refused("[geometry]\nfile = 3\n", 2, &["expected a file path, a table"]);
+    refused("[geometry]\nfile = [\"a.igs\", { faces = [1] }]\n", 2, &["missing field `path`"]);
+    refused("[geometry]\nfile = { path = \"a.igs\", faces = [\"wing\"] }\n", 2, &["`faces` lists face ids"]);
     refused(
         "[geometry]\nfile = { path = \"x.igs\", faces = [1], colour = 2 }\n",
         2,
-        &["`file`", "expected a file path, a table { path"],
+        &["unknown field `colour`, expected `path` or `faces`"],
     );
     refused(&format!("{SPHERE}[sizing]\ngrowth = \"fast\"\n"), 8, &["`growth`", "invalid type", "expected a number"]);
     refused(&format!("{SPHERE}[sizing]\ngrowth = -0.1\n"), 8, &["sizing.growth", "positive"]);

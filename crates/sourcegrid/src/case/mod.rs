@@ -47,8 +47,7 @@ pub enum FaceSelection {
 }
 
 /// `[geometry] file`: one CAD file or several.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug)]
 pub enum Files {
     /// One file.
     One(CadFile),
@@ -57,8 +56,7 @@ pub enum Files {
 }
 
 /// A CAD file: its path, or `{ path = "…", faces = [..] }` to keep only those of its faces.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug)]
 pub enum CadFile {
     /// The whole file.
     Path(String),
@@ -67,12 +65,61 @@ pub enum CadFile {
 }
 
 /// `{ path = "…", faces = [..] }`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug)]
 pub struct CadPart {
     pub path: String,
     /// Face ids as `sourcegrid inspect FILE` lists them.
     pub faces: Option<Vec<i64>>,
+}
+
+/// The keys of a file table.
+const CAD_PART_KEYS: &[&str] = &["path", "faces"];
+
+impl<'de> Deserialize<'de> for Files {
+    /// Read by hand rather than as untagged enums, whose refusal ("did not match any variant")
+    /// would hide which key of which file table is wrong.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match toml::Value::deserialize(d)? {
+            toml::Value::Array(list) => {
+                list.into_iter().map(CadFile::from_value).collect::<Result<_, _>>().map(Files::Many)
+            }
+            v => CadFile::from_value(v).map(Files::One),
+        }
+    }
+}
+
+impl CadFile {
+    fn from_value<E: serde::de::Error>(v: toml::Value) -> Result<CadFile, E> {
+        let table = match v {
+            toml::Value::String(path) => return Ok(CadFile::Path(path)),
+            toml::Value::Table(t) => t,
+            _ => {
+                return Err(E::custom(
+                    "expected a file path, a table { path = \"…\", faces = [..] }, or an array of them",
+                ))
+            }
+        };
+        if let Some(k) = table.keys().find(|k| !CAD_PART_KEYS.contains(&k.as_str())) {
+            return Err(E::unknown_field(k, CAD_PART_KEYS));
+        }
+        let path = match table.get("path") {
+            Some(toml::Value::String(p)) => p.clone(),
+            Some(_) => return Err(E::custom("a file table's `path` is a string")),
+            None => return Err(E::missing_field("path")),
+        };
+        let faces = match table.get("faces") {
+            None => None,
+            Some(toml::Value::Array(ids)) => Some(
+                ids.iter()
+                    .map(|id| {
+                        id.as_integer().ok_or_else(|| E::custom("a file table's `faces` lists face ids (integers)"))
+                    })
+                    .collect::<Result<Vec<i64>, E>>()?,
+            ),
+            Some(_) => return Err(E::custom("a file table's `faces` is an array of face ids")),
+        };
+        Ok(CadFile::Part(CadPart { path, faces }))
+    }
 }
 
 /// One CAD file of a case, with where it is written (for errors).
@@ -448,14 +495,6 @@ impl Case {
                 (
                     "data did not match any variant of untagged enum OneOrTwo",
                     "expected a number or an array of two numbers [end1, end2]",
-                ),
-                (
-                    "data did not match any variant of untagged enum Files",
-                    "expected a file path, a table { path = \"…\", faces = [..] }, or an array of them",
-                ),
-                (
-                    "data did not match any variant of untagged enum CadFile",
-                    "expected a file path or a table { path = \"…\", faces = [..] }",
                 ),
                 (
                     "data did not match any variant of untagged enum FaceSelection",
