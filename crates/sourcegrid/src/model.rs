@@ -572,7 +572,7 @@ fn symmetric_domain(
     };
     let at = vec![K("geometry"), K("farfield")];
     // The box side the plane replaces takes no name.
-    let cut = BOX_SIDES[2 * plane.axis + usize::from(side == Side::Below)];
+    let cut = BOX_SIDES[side.cut_box_side(plane)];
     if p.kind == "box" && p.tags.as_ref().is_some_and(|t| t.contains_key(cut)) {
         return Err(case.error_at(
             &[K("geometry"), K("farfield"), K("tags")],

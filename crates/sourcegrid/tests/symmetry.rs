@@ -43,6 +43,17 @@ fn open_half_wing(dir: &Path) -> f64 {
 const SIZING: &str = "[sizing]\ngrowth = 0.3\nmin_spacing = 0.004\nmax_spacing = 20.0\n\
     [[source]]\nkind = \"surface\"\nfaces = \"wing\"\ncurvature_angle = 25.0\n";
 
+/// Mesh `text` as `dir/<name>.toml`: the run succeeds, the report says valid, and the UGRID file
+/// reads back valid (`read_back`). The case's path.
+fn meshed(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
+    let (out, case) = run(dir, &format!("{name}.toml"), text);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{}", report["defects"]);
+    read_back(&dir.join(format!("{name}.ugrid")), &report);
+    case
+}
+
 fn run(dir: &Path, case: &str, text: &str) -> (std::process::Output, std::path::PathBuf) {
     let path = dir.join(case);
     std::fs::write(&path, text).unwrap();
@@ -68,11 +79,7 @@ fn an_open_half_wing_closes_on_its_symmetry_plane() {
          [[geometry.tag]]\nfaces = [1, 2, 3]\nname = \"wing\"\nbc = 4000\n{SIZING}\
          [output]\nformats = [\"ugrid\"]\n"
     );
-    let (out, case) = run(&dir, "half-wing.toml", &text);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let report: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["valid"], true, "{}", report["defects"]);
-    read_back(&dir.join("half-wing.ugrid"), &report);
+    let case = meshed(&dir, "half-wing", &text);
     // The domain: one closed shell; the plane's face a disk of the sphere's radius (30 times the
     // wing's largest extent, its control net's 2 along y) with the root section cut out.
     let model = inspect(&case);
@@ -105,11 +112,7 @@ fn the_wing_body_faces_alone_close_on_their_centre_plane() {
          [[geometry.tag]]\nfaces = [1, 2, 3, 4, 5, 6, 7, 8]\nname = \"wing\"\nbc = 4000\n{SIZING}\
          [output]\nformats = [\"ugrid\", \"msh2\"]\n"
     );
-    let (out, case) = run(&dir, "wing-body.toml", &text);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let report: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["valid"], true, "{}", report["defects"]);
-    read_back(&dir.join("wing-body.ugrid"), &report);
+    let case = meshed(&dir, "wing-body", &text);
     let model = inspect(&case);
     assert_eq!(model["shells"].as_array().unwrap().len(), 1);
     assert_eq!(model["shells"][0]["closed"], true);

@@ -26,6 +26,12 @@ impl Side {
             Side::Below => -1.0,
         }
     }
+
+    /// The index (x−, x+, y−, y+, z−, z+) of the box side that `plane` replaces when this side
+    /// is kept: the kept part's lower side on the plane's axis above it, its upper side below.
+    pub fn cut_box_side(self, plane: &Plane) -> usize {
+        2 * plane.axis + usize::from(self == Side::Below)
+    }
 }
 
 /// Tag indices of a cut far field: its curved or box faces, and the plane's face.
@@ -135,7 +141,7 @@ pub fn half_box_faces(
         Side::Above => lo[k] = plane.value,
         Side::Below => hi[k] = plane.value,
     }
-    let cut = 2 * k + usize::from(side == Side::Below);
+    let cut = side.cut_box_side(plane);
     let mut faces = Vec::new();
     for (i, mut f) in box_faces(lo, hi, 0)?.into_iter().enumerate() {
         if i != cut {
