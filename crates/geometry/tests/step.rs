@@ -147,6 +147,12 @@ fn box_file(size: [f64; 3]) -> String {
 /// The box from `o` of sides `size` as a CLOSED_SHELL of six planes, its faces turned out;
 /// returns the shell's id.
 fn box_shell(w: &mut Writer, o: [f64; 3], size: [f64; 3]) -> usize {
+    box_shell_with(w, o, size, 0.0, true)
+}
+
+/// [`box_shell`] with its top face's plane lifted by `lift` off the top edges, and with its
+/// faces sharing their edges or (`share_edges` false) each face writing its own four.
+fn box_shell_with(w: &mut Writer, o: [f64; 3], size: [f64; 3], lift: f64, share_edges: bool) -> usize {
     w.edges.clear();
     w.vertices.clear();
     let pts: Vec<[f64; 3]> = (0..8)
@@ -171,11 +177,18 @@ fn box_shell(w: &mut Writer, o: [f64; 3], size: [f64; 3]) -> usize {
     ];
     let mut ids = Vec::new();
     for (c, n) in faces {
+        if !share_edges {
+            w.edges.clear();
+        }
         let edges: Vec<String> = (0..4).map(|k| w.line_edge(&pts, c[k], c[(k + 1) % 4])).collect();
         let lp = w.add(format!("EDGE_LOOP('',({}))", edges.join(",")));
         let bound = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
         let x = if n[0] == 0.0 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-        let pl = w.placement(pts[c[0]], n, x);
+        let mut at = pts[c[0]];
+        if n[2] > 0.0 {
+            at[2] += lift;
+        }
+        let pl = w.placement(at, n, x);
         let plane = w.add(format!("PLANE('',#{pl})"));
         ids.push(format!("#{}", w.add(format!("ADVANCED_FACE('',(#{bound}),#{plane},.T.)"))));
     }
@@ -191,6 +204,33 @@ fn a_box_written_here_is_closed_with_its_area_and_volume() {
     assert!(m.shells.len() == 1 && m.shells[0].closed, "{:?}", m.open_edges());
     assert!(rel(m.shells[0].volume, 6.0) < 1e-12, "{}", m.shells[0].volume);
     assert_eq!(m.units, "MM");
+}
+
+/// The file's topology is the model's: a top face written 1e-4 off its edges — a thousand
+/// times the file's uncertainty, beyond what sewing matches — still shares them with the sides,
+/// and the box is closed. A box whose faces share no edge (a bag of faces) is sewn instead.
+#[test]
+fn a_files_shared_edges_are_shared_and_a_bag_of_faces_is_sewn() {
+    for (lift, share) in [(1e-4, true), (0.0, false)] {
+        let mut w = Writer::default();
+        let shell = box_shell_with(&mut w, [0.0; 3], [1.0, 2.0, 3.0], lift, share);
+        w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
+        let m = read(&file(&w.lines)).unwrap_or_else(|e| panic!("{e}")).model;
+        assert_eq!((m.faces.len(), m.edges.len(), m.vertices.len()), (6, 12, 8), "lift {lift}, shared {share}");
+        assert!(m.shells.len() == 1 && m.shells[0].closed, "lift {lift}: {:?}", m.open_edges());
+        // (1/3)∮ x·n dA: the lifted top adds (1/3)·lift·(its area 2), the sides are unchanged.
+        let volume = 6.0 + 2.0 * lift / 3.0;
+        assert!(rel(m.shells[0].volume, volume) < 1e-9, "lift {lift}: volume {}", m.shells[0].volume);
+        if lift > 0.0 {
+            assert!(m.notes.iter().any(|n| n.contains("off its plane")), "{:?}", m.notes);
+        }
+    }
+    // Without the file's edges the lifted top is left open: the test above is the file's doing.
+    let mut w = Writer::default();
+    let shell = box_shell_with(&mut w, [0.0; 3], [1.0, 2.0, 3.0], 1e-4, false);
+    w.add(format!("MANIFOLD_SOLID_BREP('',#{shell})"));
+    let m = read(&file(&w.lines)).unwrap().model;
+    assert!(!m.shells.iter().any(|s| s.closed && s.faces.len() == 6), "{:?}", m.shells);
 }
 
 /// A cylinder of radius r from z = 0 to z = h: two half side faces on one CYLINDRICAL_SURFACE
@@ -588,6 +628,44 @@ fn an_assembly_cycle_or_an_unread_placement_is_refused() {
     let m = read(&wrapped).unwrap_or_else(|e| panic!("{e}")).model;
     assert_eq!((m.shells.len(), m.tags[0].name.as_str()), (1, "face1"));
     assert!(rel(m.shells[0].volume, 1.0) < 1e-12);
+}
+
+/// The box [0, 1] × [0, 2] × [0, 3] written in the part's unit, placed with its origin at
+/// x = 100 of the assembly's unit; `inch_part` says which of the two is in inches (the other in
+/// millimetres, the box file's own context #4).
+fn mixed_units_file(inch_part: bool) -> String {
+    let good = box_file([1.0, 2.0, 3.0]);
+    let brep = good.lines().find(|l| l.contains("MANIFOLD_SOLID_BREP")).unwrap();
+    let brep = &brep[..brep.find('=').unwrap()];
+    let (part, assembly) = if inch_part { ("#903", "#4") } else { ("#4", "#903") };
+    let extra = format!(
+        "#900=(LENGTH_UNIT()NAMED_UNIT(*)CONVERSION_BASED_UNIT('INCH',#901));\n\
+         #901=LENGTH_MEASURE_WITH_UNIT(LENGTH_MEASURE(25.4),#1);\n\
+         #902=UNCERTAINTY_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E-06),#900,'distance_accuracy_value','');\n\
+         #903=(GEOMETRIC_REPRESENTATION_CONTEXT(3)GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT((#902))GLOBAL_UNIT_ASSIGNED_CONTEXT((#900,#2))REPRESENTATION_CONTEXT('',''));\n\
+         #904=CARTESIAN_POINT('',(0.,0.,0.));\n#905=AXIS2_PLACEMENT_3D('',#904,$,$);\n\
+         #906=ADVANCED_BREP_SHAPE_REPRESENTATION('part',(#905,{brep}),{part});\n\
+         #907=CARTESIAN_POINT('',(100.,0.,0.));\n#908=AXIS2_PLACEMENT_3D('',#907,$,$);\n\
+         #909=SHAPE_REPRESENTATION('assembly',(#908),{assembly});\n\
+         #910=ITEM_DEFINED_TRANSFORMATION('','',#905,#908);\n\
+         #911=(REPRESENTATION_RELATIONSHIP('','',#906,#909)REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION(#910)SHAPE_REPRESENTATION_RELATIONSHIP());\n\
+         ENDSEC;\nEND-ISO"
+    );
+    good.replacen("ENDSEC;\nEND-ISO", &extra, 1)
+}
+
+/// An inch part in a millimetre assembly is read in millimetres, and a millimetre part in an
+/// inch assembly in inches: the model is in its root's unit, each part scaled into it.
+#[test]
+fn a_part_in_other_units_is_scaled_into_its_assemblys() {
+    for (inch_part, units, k) in [(true, "MM", 25.4), (false, "INCH", 1.0 / 25.4)] {
+        let m = read(&mixed_units_file(inch_part)).unwrap_or_else(|e| panic!("{e}")).model;
+        assert_eq!(m.units, units);
+        let b = shell_boxes(&m)[0];
+        let want = [100.0, 0.0, 0.0, 100.0 + k, 2.0 * k, 3.0 * k];
+        assert!(close(&b, &want, 1e-9 * (100.0 + k)), "{units}: {b:?} against {want:?}");
+        assert!(m.shells[0].closed && rel(m.shells[0].volume, 6.0 * k * k * k) < 1e-12, "{}", m.shells[0].volume);
+    }
 }
 
 #[track_caller]

@@ -76,6 +76,6 @@ pub fn run(grid_path: &Path, case: Option<&Path>) -> Result<(), Failure> {
     });
     let text =
         serde_json::to_string_pretty(&out).map_err(|e| Failure::Internal { stage: "check", message: e.to_string() })?;
-    println!("{text}");
+    crate::print_out(&text);
     Ok(())
 }

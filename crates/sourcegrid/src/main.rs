@@ -137,12 +137,18 @@ fn inspect(input: &Path) -> Result<(), Failure> {
         let model = model::build(&case)?;
         inspect::summary(&model, &input.display().to_string(), Some(case.file.sources.len()))
     };
-    println!(
-        "{}",
-        serde_json::to_string_pretty(&json)
-            .map_err(|e| Failure::Internal { stage: "inspect", message: e.to_string() })?
+    print_out(
+        &serde_json::to_string_pretty(&json)
+            .map_err(|e| Failure::Internal { stage: "inspect", message: e.to_string() })?,
     );
     Ok(())
+}
+
+/// A report on standard output. A reader that closes early (`| head`) has what it asked for:
+/// the rest is dropped without a panic.
+pub(crate) fn print_out(text: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stdout().lock(), "{text}");
 }
 
 /// The layer request of a case: walls by model face, heights, kind of cells.
@@ -535,10 +541,9 @@ fn estimate(case_path: &Path) -> Result<(), Failure> {
         },
         "seconds": { "surface": t1.duration_since(t0).as_secs_f64(), "integral": t1.elapsed().as_secs_f64() },
     });
-    println!(
-        "{}",
-        serde_json::to_string_pretty(&json)
-            .map_err(|e| Failure::Internal { stage: "estimate", message: e.to_string() })?
+    print_out(
+        &serde_json::to_string_pretty(&json)
+            .map_err(|e| Failure::Internal { stage: "estimate", message: e.to_string() })?,
     );
     Ok(())
 }

@@ -240,6 +240,38 @@ impl Ord for Priority {
     }
 }
 
+/// Parameters where a trimming curve crosses a knot line of the surface (of the neighbouring
+/// periods too): the integrand is only piecewise smooth in (u, v), kinked there, and a boundary
+/// piece cut at the kinks meets the tolerance with its first rule where one across them needs
+/// many bisections. Found from sign changes between samples, then bisected to rounding.
+fn crossings(s: &crate::Surface, c: &crate::nurbs::Curve) -> Vec<f64> {
+    let ts = c.sample_parameters(8);
+    let pts: Vec<Point3> = ts.iter().map(|&t| c.point(t)).collect();
+    let b = c.bbox();
+    let mut out = Vec::new();
+    for (axis, along_u) in [(0usize, true), (1, false)] {
+        for k in s.breaks_between(along_u, b.min[axis], b.max[axis]) {
+            for (w, p) in ts.windows(2).zip(pts.windows(2)) {
+                if (p[0][axis] - k) * (p[1][axis] - k) >= 0.0 {
+                    continue;
+                }
+                let (mut lo, mut hi) = (w[0], w[1]);
+                let below = p[0][axis] < k;
+                for _ in 0..60 {
+                    let m = 0.5 * (lo + hi);
+                    if (c.point(m)[axis] < k) == below {
+                        lo = m;
+                    } else {
+                        hi = m;
+                    }
+                }
+                out.push(0.5 * (lo + hi));
+            }
+        }
+    }
+    out
+}
+
 /// The integrals of `f` over the trimmed domain; `size` is the face's extent (it scales the
 /// tolerances of the components that may cancel to nothing: the volume term and the vector
 /// area are asked to area × size and area).
@@ -308,8 +340,12 @@ fn integrate(s: &crate::Surface, loops: &[Loop], size: f64, f: &Integrand) -> Pa
     let mut f = |i: usize, t: f64| outer(curves[i], t);
     for (i, c) in curves.iter().enumerate() {
         let (t0, t1) = c.range();
+        let mut breaks = c.breaks();
+        breaks.extend(crossings(s, c));
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup();
         let mut cuts = vec![t0];
-        cuts.extend(thinned(c.breaks(), (MAX_PIECES / curve_count).max(1)));
+        cuts.extend(thinned(breaks, (MAX_PIECES / curve_count).max(1)));
         cuts.push(t1);
         for w in cuts.windows(2) {
             let piece = kronrod(i, w[0], w[1], 0, &mut f);

@@ -19,5 +19,5 @@ pub use model::{
 };
 pub use pcurve::{close_in_parameter_space, fit_pcurve, loop_signed_area};
 pub use planar::{planar_face, plane_axes};
-pub use sew::{sew, RawCoedge, RawFace, RawLoop};
+pub use sew::{sew, FileEdge, RawCoedge, RawFace, RawLoop};
 pub use symmetry::{FreeLoops, Plane};

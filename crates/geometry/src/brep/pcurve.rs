@@ -105,6 +105,14 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
                 uvs[k].y = uvs[nb].y;
             }
         }
+        // A curve along an iso-line of the surface (a cylinder's rulings and circles, a cone's,
+        // a torus's or a sphere's meridians and parallels) has the straight segment between its
+        // ends as its exact parameter-space image: one piece, where an interpolant needs many.
+        if per_span == 4 {
+            if let Some(line) = iso_line(proj, curve, &ts, &uvs, tol) {
+                return Ok((line, off_surface));
+            }
+        }
         // Tangents in (u, v): the curve's derivative mapped through the surface's Jacobian,
         // dC/dt = S_u du/dt + S_v dv/dt (least squares); where that is singular (a pole), the
         // finite difference of the neighbouring nodes. The pcurve then shares the curve's own
@@ -153,6 +161,48 @@ pub fn fit_pcurve(proj: &SurfaceProjector, curve: &Curve, tol: f64) -> Result<(C
     }
 }
 
+/// The segment from the first foot point to the last, on the iso-line u = const (or v = const)
+/// they share, when the curve lies on that iso-line: every sample's foot point and every
+/// mid-sample's has the iso-line's parameter to within `tol` in model space (|S(c, v_k) − C(t_k)|
+/// ≤ tol), and the other parameter runs strictly one way. The segment keeps the curve's own
+/// parameter range, so that a parameter of one is near the same point of the other.
+fn iso_line(proj: &SurfaceProjector, curve: &Curve, ts: &[f64], uvs: &[Point3], tol: f64) -> Option<Curve> {
+    let surface = proj.surface();
+    let n = uvs.len();
+    if n < 2 {
+        return None;
+    }
+    let (a, b) = (uvs[0], uvs[n - 1]);
+    let on = |fixed_u: bool, c: f64, uv: &Point3, x: &Point3| {
+        let q = if fixed_u { surface.point(c, uv.y) } else { surface.point(uv.x, c) };
+        (q - x).norm() <= tol
+    };
+    let monotone = |fixed_u: bool| {
+        let along = |p: &Point3| if fixed_u { p.y } else { p.x };
+        let s = (along(&b) - along(&a)).signum();
+        s != 0.0 && uvs.windows(2).all(|w| (along(&w[1]) - along(&w[0])) * s > 0.0)
+    };
+    let fixed_u = [true, false].into_iter().find(|&fu| {
+        let c = if fu { a.x } else { a.y };
+        monotone(fu) && uvs.iter().zip(ts).all(|(uv, &t)| on(fu, c, uv, &curve.point(t)))
+    })?;
+    let c = if fixed_u { a.x } else { a.y };
+    let (t0, t1) = curve.range();
+    let end = |p: &Point3| if fixed_u { Point3::new(c, p.y, 0.0) } else { Point3::new(p.x, c, 0.0) };
+    let line = Curve::from_raw(1, vec![t0, t0, t1, t1], &[1.0, 1.0], &[end(&a), end(&b)], None).ok()?;
+    // Between the samples: the curve's foot points there stay on the iso-line too.
+    for w in ts.windows(2) {
+        let t = 0.5 * (w[0] + w[1]);
+        let x = curve.point(t);
+        let q = line.point(t);
+        let foot = proj.project_from(&x, q.x, q.y);
+        if !on(fixed_u, c, &Point3::new(foot.u, foot.v, 0.0), &x) {
+            return None;
+        }
+    }
+    Some(line)
+}
+
 /// Join consecutive parameter-space curves whose ends do not meet in (u, v) but do on the surface
 /// (a point in model space, such as a pole, is a line in parameter space) by straight segments.
 /// A gap on the surface is left open, for sewing to report.
@@ -173,8 +223,61 @@ pub fn close_in_parameter_space(coedges: &mut Vec<super::RawCoedge>, surface: &c
             out.push(super::RawCoedge {
                 pcurve: Curve::line(Point3::new(end.x, end.y, 0.0), Point3::new(next_start.x, next_start.y, 0.0)),
                 curve: None,
+                edge: None,
             });
         }
     }
     *coedges = out;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitives::cylinder_faces;
+
+    /// A cylinder of radius 2 about z from z = 0 to z = 3 (its side surface).
+    fn side() -> crate::Surface {
+        cylinder_faces(Point3::origin(), Point3::new(0.0, 0.0, 3.0), 2.0, 0).unwrap().remove(0).surface
+    }
+
+    #[test]
+    fn a_circle_and_a_ruling_of_a_cylinder_are_segments_in_its_parameters() {
+        let s = side();
+        let proj = SurfaceProjector::new(&s);
+        let x = Vector3::x();
+        let circle = Curve::arc(Point3::new(0.0, 0.0, 1.2), x, Vector3::y(), 2.0, 0.3, 2.9).unwrap();
+        let ruling = Curve::line(Point3::new(0.0, 2.0, 0.5), Point3::new(0.0, 2.0, 2.5));
+        for c in [circle, ruling] {
+            let (pc, off) = fit_pcurve(&proj, &c, 1e-9).unwrap();
+            assert!(off < 1e-9, "{off}");
+            assert_eq!((pc.degree(), pc.breaks().len()), (1, 0), "a segment");
+            assert_eq!(pc.range(), c.range());
+            for (t, e) in [(c.range().0, c.ends().0), (c.range().1, c.ends().1)] {
+                let q = pc.point(t);
+                assert!((s.point(q.x, q.y) - e).norm() < 1e-9, "the ends meet the curve's");
+            }
+            for k in 0..=10 {
+                let t = c.range().0 + (c.range().1 - c.range().0) * k as f64 / 10.0;
+                // The segment's image is the curve (traced at its own pace): each of its
+                // points lies on the curve, and its ends are the curve's.
+                let q = pc.point(t);
+                let x = s.point(q.x, q.y);
+                let near = c.closest_point(&x);
+                assert!((c.point(near.t) - x).norm() < 1e-9, "off the curve at {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_helix_is_not_taken_for_an_iso_line() {
+        let s = side();
+        let proj = SurfaceProjector::new(&s);
+        let pts: Vec<Point3> = (0..=12)
+            .map(|k| k as f64 * 0.2)
+            .map(|a| Point3::new(2.0 * a.cos(), 2.0 * a.sin(), 0.5 + 0.4 * a))
+            .collect();
+        let helix = Curve::interpolate(&pts).unwrap();
+        let (pc, _) = fit_pcurve(&proj, &helix, 1e-6).unwrap();
+        assert!(pc.degree() > 1 || !pc.breaks().is_empty(), "a helix is no segment");
+    }
 }

@@ -79,7 +79,10 @@ pub fn planar_face(
     let raw_loops = loops
         .into_iter()
         .map(|l| RawLoop {
-            coedges: l.into_iter().map(|c| RawCoedge { pcurve: c.transformed(&to_uv), curve: Some(c) }).collect(),
+            coedges: l
+                .into_iter()
+                .map(|c| RawCoedge { pcurve: c.transformed(&to_uv), curve: Some(c), edge: None })
+                .collect(),
         })
         .collect();
     Some(RawFace { surface, loops: raw_loops, tag, kind: kind.to_string(), origin: origin_note })

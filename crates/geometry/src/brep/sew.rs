@@ -31,6 +31,20 @@ pub struct RawCoedge {
     pub pcurve: Curve,
     /// The model-space curve it stands for, same orientation, when the source has one.
     pub curve: Option<Curve>,
+    /// The edge the source says it uses, when the source has topology (STEP).
+    pub edge: Option<FileEdge>,
+}
+
+/// A source's own edge: coedges with one key are uses of one edge, and `forward` says which
+/// way each runs along it. Sewing takes such edges as the file gives them — their uses are
+/// shared without a geometric match and are not split at other vertices — wherever the file
+/// shares them (two uses or more); an edge the file uses once is sewn like any other curve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FileEdge {
+    /// (body instance, the file's edge id).
+    pub key: (u32, u64),
+    /// True when the coedge runs from the edge's start to its end.
+    pub forward: bool,
 }
 
 /// A closed chain of boundary curves.
@@ -68,7 +82,11 @@ impl RawFace {
         let coedges = (0..4)
             .map(|k| {
                 let (a, b) = (c[k], c[(k + 1) % 4]);
-                RawCoedge { pcurve: Curve::line(Point3::new(a.0, a.1, 0.0), Point3::new(b.0, b.1, 0.0)), curve: None }
+                RawCoedge {
+                    pcurve: Curve::line(Point3::new(a.0, a.1, 0.0), Point3::new(b.0, b.1, 0.0)),
+                    curve: None,
+                    edge: None,
+                }
             })
             .collect();
         RawFace { surface, loops: vec![RawLoop { coedges }], tag, kind: kind.to_string(), origin }
@@ -80,6 +98,7 @@ struct Piece {
     face: usize,
     pcurve: Curve,
     curve: Option<Curve>,
+    edge: Option<FileEdge>,
     samples: Vec<(f64, Point3)>,
     length: f64,
     degenerate: bool,
@@ -102,7 +121,14 @@ fn closest_on_piece(surface: &Surface, p: &Piece, x: &Point3) -> (f64, f64) {
     (t, d.min(s[k].1.coords.metric_distance(&x.coords)))
 }
 
-fn make_piece(surface: &Surface, face: usize, pcurve: Curve, curve: Option<Curve>, tol: &Tolerances) -> Piece {
+fn make_piece(
+    surface: &Surface,
+    face: usize,
+    pcurve: Curve,
+    curve: Option<Curve>,
+    edge: Option<FileEdge>,
+    tol: &Tolerances,
+) -> Piece {
     let mut ts = pcurve.sample_parameters(8);
     if ts.len() < 17 {
         let (t0, t1) = pcurve.range();
@@ -110,7 +136,7 @@ fn make_piece(surface: &Surface, face: usize, pcurve: Curve, curve: Option<Curve
     }
     let samples: Vec<(f64, Point3)> = ts.iter().map(|&t| (t, image(surface, &pcurve, t))).collect();
     let length: f64 = samples.windows(2).map(|w| (w[1].1 - w[0].1).norm()).sum();
-    Piece { face, pcurve, curve, samples, length, degenerate: length <= tol.sew, ends: [0, 0] }
+    Piece { face, pcurve, curve, edge, samples, length, degenerate: length <= tol.sew, ends: [0, 0] }
 }
 
 /// Vertices (other than its own ends) lying within the sewing tolerance of a piece's interior,
@@ -137,6 +163,18 @@ fn interior_vertices(p: &Piece, surface: &Surface, vertices: &[Vertex], tol: &To
     }
     cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
     cuts
+}
+
+/// The file edges that pieces share (two uses or more), each with its pieces in order.
+fn shared_edges(pieces: &[Piece]) -> std::collections::BTreeMap<(u32, u64), Vec<usize>> {
+    let mut by_key: std::collections::BTreeMap<(u32, u64), Vec<usize>> = Default::default();
+    for (i, p) in pieces.iter().enumerate() {
+        if let Some(e) = p.edge {
+            by_key.entry(e.key).or_default().push(i);
+        }
+    }
+    by_key.retain(|_, m| m.len() > 1);
+    by_key
 }
 
 struct UnionFind(Vec<usize>);
@@ -179,6 +217,9 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
                 for c in &mut l.coedges {
                     c.pcurve = c.pcurve.reversed();
                     c.curve = c.curve.as_ref().map(Curve::reversed);
+                    if let Some(e) = &mut c.edge {
+                        e.forward = !e.forward;
+                    }
                 }
             }
             f.loops.push(l);
@@ -194,7 +235,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             let mut ids = Vec::new();
             for c in &l.coedges {
                 ids.push(pieces.len());
-                pieces.push(make_piece(&f.surface, fi, c.pcurve.clone(), c.curve.clone(), &tol));
+                pieces.push(make_piece(&f.surface, fi, c.pcurve.clone(), c.curve.clone(), c.edge, &tol));
             }
             lps.push(ids);
         }
@@ -228,6 +269,17 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
         }
         grid.entry((kx, ky, kz)).or_default().push(i);
     }
+    // A file's shared edge joins its uses' ends: start with start where they run the same way.
+    let shared = shared_edges(&pieces);
+    for members in shared.values() {
+        let a = members[0];
+        for &b in &members[1..] {
+            let same = pieces[a].edge.map(|e| e.forward) == pieces[b].edge.map(|e| e.forward);
+            let (b0, b1) = if same { (2 * b, 2 * b + 1) } else { (2 * b + 1, 2 * b) };
+            uf.union(2 * a, b0);
+            uf.union(2 * a + 1, b1);
+        }
+    }
     let mut vertex_of_root: HashMap<usize, usize> = HashMap::new();
     let mut vertices: Vec<Vertex> = Vec::new();
     let end_vertex: Vec<usize> = (0..ends.len())
@@ -260,8 +312,11 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
     }
 
     // 4. Split pieces at vertices lying on their interior.
-    let cuts_of: Vec<Vec<(f64, usize)>> =
-        pieces.iter().map(|p| interior_vertices(p, &faces[p.face].surface, &vertices, &tol)).collect();
+    let is_shared = |p: &Piece| p.edge.is_some_and(|e| shared.contains_key(&e.key));
+    let cuts_of: Vec<Vec<(f64, usize)>> = pieces
+        .iter()
+        .map(|p| if is_shared(p) { Vec::new() } else { interior_vertices(p, &faces[p.face].surface, &vertices, &tol) })
+        .collect();
     let mut place = vec![(0, 0); pieces.len()];
     for (fi, f) in loop_pieces.iter().enumerate() {
         for (li, ids) in f.iter().enumerate() {
@@ -305,7 +360,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
                 prev_cut = Some(b);
                 c.restricted(a, b)
             });
-            let mut np = make_piece(surface, fi, sub, sub_curve, &tol);
+            let mut np = make_piece(surface, fi, sub, sub_curve, None, &tol);
             np.ends = [w[0].1, w[1].1];
             new_loop_pieces[fi][li].push(split_pieces.len());
             split_pieces.push(np);
@@ -343,15 +398,33 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
 
     // 5. Match pieces into edges.
     let match_tol = (10.0 * tol.sew).max(tol.pcurve);
-    let mut groups: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
-    for (i, p) in pieces.iter().enumerate() {
-        if !p.degenerate {
-            groups.entry((p.ends[0].min(p.ends[1]), p.ends[0].max(p.ends[1]))).or_default().push(i);
-        }
-    }
     let mut edge_of_piece = vec![usize::MAX; pieces.len()];
     let mut same_sense = vec![true; pieces.len()];
     let mut edges: Vec<Edge> = Vec::new();
+    // The file's shared edges as it gives them (split pieces carry no file edge).
+    for members in shared_edges(&pieces).values() {
+        let live: Vec<usize> = members.iter().copied().filter(|&i| !pieces[i].degenerate).collect();
+        let Some(&a) = live.first() else { continue };
+        let pa = &pieces[a];
+        let e = edges.len();
+        edges.push(Edge {
+            curve: pa.curve.clone(),
+            vertices: [VertexId(pa.ends[0] as u32), VertexId(pa.ends[1] as u32)],
+            uses: Vec::new(),
+            degenerate: false,
+            length: pa.length,
+        });
+        for &b in &live {
+            edge_of_piece[b] = e;
+            same_sense[b] = pieces[b].edge.map(|x| x.forward) == pa.edge.map(|x| x.forward);
+        }
+    }
+    let mut groups: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (i, p) in pieces.iter().enumerate() {
+        if !p.degenerate && edge_of_piece[i] == usize::MAX {
+            groups.entry((p.ends[0].min(p.ends[1]), p.ends[0].max(p.ends[1]))).or_default().push(i);
+        }
+    }
     let mut group_keys: Vec<_> = groups.keys().copied().collect();
     group_keys.sort();
     let probe = |p: &Piece, frac: f64| p.samples[((p.samples.len() - 1) as f64 * frac).round() as usize].1;
@@ -405,6 +478,17 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
                 length: 0.0,
             });
         }
+    }
+
+    // An edge's length is its model-space curve's arc length where it has one (the samples of
+    // its image may be few: an iso-line's pcurve is one segment), else its samples' chords.
+    {
+        use rayon::prelude::*;
+        edges.par_iter_mut().for_each(|e| {
+            if let Some(c) = &e.curve {
+                e.length = c.length();
+            }
+        });
     }
 
     // 6. Faces with their loops of coedges.

@@ -218,6 +218,7 @@ impl Model {
                                         c.reversed()
                                     }
                                 }),
+                                edge: None,
                             })
                             .collect(),
                     })

@@ -116,7 +116,8 @@ impl FaceReader<'_> {
                 }
                 if worst <= self.tol.pcurve && !worst.is_nan() {
                     usable = true;
-                    coedges = param.iter().map(|pc| RawCoedge { pcurve: pc.clone(), curve: None }).collect();
+                    coedges =
+                        param.iter().map(|pc| RawCoedge { pcurve: pc.clone(), curve: None, edge: None }).collect();
                 } else {
                     self.notes.push(format!("{what}: parameter-space trimming curves lie {worst:.3e} from their model-space curves; recomputed by projection"));
                 }
@@ -133,7 +134,7 @@ impl FaceReader<'_> {
                     if off > self.tol.pcurve {
                         self.notes.push(format!("{what}: a trimming curve lies up to {off:.3e} from its surface"));
                     }
-                    coedges.push(RawCoedge { pcurve: pc, curve: Some(c.clone()) });
+                    coedges.push(RawCoedge { pcurve: pc, curve: Some(c.clone()), edge: None });
                 }
             }
             close_in_parameter_space(&mut coedges, surface, self.tol.sew);

@@ -11,7 +11,11 @@
 //! - a MAPPED_ITEM, whose representation map's origin is carried onto its target.
 //!
 //! A relationship without a transformation (SHAPE_REPRESENTATION_RELATIONSHIP) joins two
-//! representations of one space. A space that no relationship places is a root, at the file's
+//! representations of one space. Each representation's lengths are in its own context's unit: a
+//! placement between spaces of two units scales by their ratio, x₂ = F(item₂) S(k₁/k₂)
+//! F(item₁)⁻¹ x₁ with kᵢ the metres per unit of space i, and every body is brought into the
+//! unit of the model — the first body's root space's — so an inch part in a millimetre
+//! assembly is read in millimetres. A space that no relationship places is a root, at the file's
 //! own coordinates; every path from a root down to a body is one instance of it, so a part used
 //! twice is two bodies. Each body's name is that of the PRODUCT of a
 //! SHAPE_DEFINITION_REPRESENTATION on its space, else the solid's own. This is what OpenCASCADE's STEP reader does with the same files (the tests
@@ -27,23 +31,37 @@ use super::{Reader, StepError};
 /// Bodies an assembly may expand to (nested instancing multiplies).
 pub const MAX_BODIES: usize = 10_000;
 
+/// The bodies of a file, and the context whose units the model is in.
+#[derive(Clone, Debug, Default)]
+pub struct Assembly {
+    /// Every placed body.
+    pub bodies: Vec<Body>,
+    /// The model's context: that of the first body's root space (none when no representation
+    /// holds a body).
+    pub context: Option<u64>,
+    /// The smallest distance uncertainty of the bodies' contexts, in the model's unit.
+    pub uncertainty: Option<f64>,
+}
+
 /// One placed body: its shells, where it is, and its product's name.
 #[derive(Clone, Debug)]
 pub struct Body {
     /// The shells (CLOSED_SHELL / OPEN_SHELL ids), outer shell first.
     pub shells: Vec<u64>,
-    /// From the body's coordinates to the file's (none: where it is defined).
+    /// From the body's coordinates to the model's, in the model's unit (none: where and as it
+    /// is defined).
     pub placement: Option<Matrix4<f64>>,
     /// Its PRODUCT's name, else the solid's own (when the file gives one).
     pub name: Option<String>,
 }
 
-/// Every body of the file with its placements, in file order (then instance order). Shells
-/// that no body item holds are one body each, where they are defined.
-pub fn bodies(r: &Reader) -> Result<Vec<Body>, StepError> {
+/// Every body of the file with its placements, in file order (then instance order), in the
+/// unit of the first body's root space. Shells that no body item holds are one body each, where
+/// they are defined.
+pub fn bodies(r: &Reader) -> Result<Assembly, StepError> {
     let ex = r.exchange();
     let graph = Graph::new(r)?;
-    let mut out = Vec::new();
+    let mut placed: Vec<(Body, Option<usize>, Option<usize>)> = Vec::new();
     let mut held = std::collections::BTreeSet::new();
     for inst in &ex.instances {
         let Some(shells) = body_shells(r, inst)? else { continue };
@@ -54,14 +72,14 @@ pub fn bodies(r: &Reader) -> Result<Vec<Body>, StepError> {
         };
         let spaces: Vec<usize> = graph.holders.get(&inst.id).cloned().unwrap_or_default();
         if spaces.is_empty() {
-            out.push(Body { shells, placement: None, name: own });
+            placed.push((Body { shells, placement: None, name: own }, None, None));
             continue;
         }
         for s in spaces {
             let name = graph.product.get(&s).cloned().or_else(|| own.clone());
-            for placement in graph.placements(r, s)? {
-                out.push(Body { shells: shells.clone(), placement, name: name.clone() });
-                if out.len() > MAX_BODIES {
+            for (placement, root) in graph.placements(r, s)? {
+                placed.push((Body { shells: shells.clone(), placement, name: name.clone() }, Some(root), Some(s)));
+                if placed.len() > MAX_BODIES {
                     return Err(r.fail(inst, format!("the assembly places more than {MAX_BODIES} bodies")));
                 }
             }
@@ -69,10 +87,37 @@ pub fn bodies(r: &Reader) -> Result<Vec<Body>, StepError> {
     }
     for inst in &ex.instances {
         if (inst.record("CLOSED_SHELL").is_some() || inst.record("OPEN_SHELL").is_some()) && !held.contains(&inst.id) {
-            out.push(Body { shells: vec![inst.id], placement: None, name: None });
+            placed.push((Body { shells: vec![inst.id], placement: None, name: None }, None, None));
         }
     }
-    Ok(out)
+    // The model's unit: the first body's root space's; every other root scaled into it.
+    let model = placed.iter().find_map(|(_, root, _)| *root);
+    let context = model.and_then(|m| graph.context.get(&m).copied());
+    let k_model = model.and_then(|m| graph.metres.get(&m).copied());
+    let mut uncertainty: Option<f64> = None;
+    let mut bodies = Vec::with_capacity(placed.len());
+    for (mut body, root, space) in placed {
+        let ratio = |s: Option<usize>| match (s.and_then(|s| graph.metres.get(&s)), k_model) {
+            (Some(k), Some(m)) => k / m,
+            _ => 1.0,
+        };
+        if let Some(u) = space.and_then(|s| graph.uncertainty.get(&s)) {
+            let u = u * ratio(space);
+            uncertainty = Some(uncertainty.map_or(u, |x| x.min(u)));
+        }
+        let k = ratio(root);
+        if k != 1.0 {
+            let m = scaling(k) * body.placement.unwrap_or_else(Matrix4::identity);
+            body.placement = Some(m);
+        }
+        bodies.push(body);
+    }
+    Ok(Assembly { bodies, context, uncertainty })
+}
+
+/// The uniform scaling by `k`.
+fn scaling(k: f64) -> Matrix4<f64> {
+    Matrix4::new_scaling(k).map_with_location(|i, j, x| if i == 3 && j == 3 { 1.0 } else { x })
 }
 
 /// The shells of a body item (CLOSED_SHELL / OPEN_SHELL ids, an ORIENTED_… shell taken as the
@@ -109,6 +154,9 @@ fn representation_items(inst: &Instance) -> Option<&[Value]> {
     })
 }
 
+/// A placement in a root space's coordinates (none: the identity), with that root.
+type Placed = (Option<Matrix4<f64>>, usize);
+
 /// A placement of one space in another: x_parent = transform · x_child.
 struct Link {
     parent: usize,
@@ -128,6 +176,12 @@ struct Graph {
     parents: HashMap<usize, Vec<Link>>,
     /// Space → its product's name.
     product: HashMap<usize, String>,
+    /// Space → its representations' context (the first one's).
+    context: HashMap<usize, u64>,
+    /// Space → metres per length unit of its context, where the context says.
+    metres: HashMap<usize, f64>,
+    /// Space → its context's distance uncertainty, in the context's unit.
+    uncertainty: HashMap<usize, f64>,
 }
 
 impl Graph {
@@ -168,19 +222,42 @@ impl Graph {
             }
         }
         let space: HashMap<u64, usize> = reps.iter().enumerate().map(|(k, i)| (i.id, root(&mut uf, k))).collect();
-        let mut g = Graph { space, holders: HashMap::new(), parents: HashMap::new(), product: HashMap::new() };
+        let mut g = Graph {
+            space,
+            holders: HashMap::new(),
+            parents: HashMap::new(),
+            product: HashMap::new(),
+            context: HashMap::new(),
+            metres: HashMap::new(),
+            uncertainty: HashMap::new(),
+        };
+        for rep in &reps {
+            let s = g.space[&rep.id];
+            let Some(id) = representation_context(rep) else { continue };
+            if g.context.contains_key(&s) || r.exchange().get(id).is_none() {
+                continue;
+            }
+            let c = r.context_of(id)?;
+            g.context.insert(s, id);
+            if let Some(m) = c.metres {
+                g.metres.insert(s, m);
+            }
+            if let Some(u) = c.uncertainty {
+                g.uncertainty.insert(s, u);
+            }
+        }
         let definitions = g.products(r);
         let components = components(r);
         for &(inst, ka, kb, t) in &transformed {
             let (sa, sb) = (g.space[&reps[ka].id], g.space[&reps[kb].id]);
-            let m = r.transformation(t)?;
+            let (a, b) = r.transformation(t)?;
             // rep_1 → rep_2 maps the component into the assembly, unless the occurrence says
             // rep_2 is the component (exporters write both orders).
             let component = components.get(&inst.id).and_then(|pd| definitions.get(pd)).copied();
             let link = if component == Some(sb) && component != Some(sa) {
-                (sb, Link { parent: sa, transform: inverse(&m), by: inst.id })
+                (sb, Link { parent: sa, transform: g.carry(r, (b, sb), (a, sa))?, by: inst.id })
             } else {
-                (sa, Link { parent: sb, transform: m, by: inst.id })
+                (sa, Link { parent: sb, transform: g.carry(r, (a, sa), (b, sb))?, by: inst.id })
             };
             g.parents.entry(link.0).or_default().push(link.1);
         }
@@ -203,7 +280,7 @@ impl Graph {
                     let Some(&child) = g.space.get(&mapped) else {
                         return Err(r.fail(map, "mapped_representation must be a representation"));
                     };
-                    let transform = frame_matrix(r, target)? * inverse(&frame_matrix(r, origin)?);
+                    let transform = g.carry(r, (origin, child), (target, s))?;
                     g.parents.entry(child).or_default().push(Link { parent: s, transform, by: it.id });
                 }
             }
@@ -230,8 +307,25 @@ impl Graph {
         definitions
     }
 
-    /// Every placement of space `s` in the file's coordinates (one per path to a root).
-    fn placements(&self, r: &Reader, s: usize) -> Result<Vec<Option<Matrix4<f64>>>, StepError> {
+    /// The map carrying space `from`'s coordinates into space `to`'s, which puts the placement
+    /// `item_from` (in `from`) onto `item_to` (in `to`): F(item_to) S(k_from/k_to) F(item_from)⁻¹.
+    fn carry(
+        &self,
+        r: &Reader,
+        (item_from, from): (u64, usize),
+        (item_to, to): (u64, usize),
+    ) -> Result<Matrix4<f64>, StepError> {
+        let k = match (self.metres.get(&from), self.metres.get(&to)) {
+            (Some(a), Some(b)) => a / b,
+            _ => 1.0,
+        };
+        let scale = if k == 1.0 { Matrix4::identity() } else { scaling(k) };
+        Ok(frame_matrix(r, item_to)? * scale * inverse(&frame_matrix(r, item_from)?))
+    }
+
+    /// Every placement of space `s` in its root's coordinates (one per path to a root), with
+    /// that root.
+    fn placements(&self, r: &Reader, s: usize) -> Result<Vec<Placed>, StepError> {
         let mut out = Vec::new();
         self.walk(r, s, None, &mut Vec::new(), &mut out)?;
         Ok(out)
@@ -243,10 +337,10 @@ impl Graph {
         s: usize,
         below: Option<Matrix4<f64>>,
         path: &mut Vec<usize>,
-        out: &mut Vec<Option<Matrix4<f64>>>,
+        out: &mut Vec<Placed>,
     ) -> Result<(), StepError> {
         let Some(links) = self.parents.get(&s).filter(|l| !l.is_empty()) else {
-            out.push(below);
+            out.push((below, s));
             return Ok(());
         };
         path.push(s);
@@ -263,6 +357,18 @@ impl Graph {
         path.pop();
         Ok(())
     }
+}
+
+/// A representation's context_of_items (its third parameter).
+fn representation_context(inst: &Instance) -> Option<u64> {
+    inst.records.iter().find_map(|rec| match (rec.params.get(1), rec.params.get(2)) {
+        (Some(Value::List(_)), Some(Value::Ref(c)))
+            if rec.name == "REPRESENTATION" || rec.name.ends_with("_REPRESENTATION") =>
+        {
+            Some(*c)
+        }
+        _ => None,
+    })
 }
 
 /// Relationship id → the component's PRODUCT_DEFINITION, from each
@@ -331,8 +437,9 @@ fn inverse(m: &Matrix4<f64>) -> Matrix4<f64> {
 }
 
 impl Reader<'_> {
-    /// A relationship's transformation operator as the matrix from rep_1's coordinates to rep_2's.
-    fn transformation(&self, id: u64) -> Result<Matrix4<f64>, StepError> {
+    /// A relationship's transformation operator: its two placements, the first in rep_1, the
+    /// second in rep_2.
+    fn transformation(&self, id: u64) -> Result<(u64, u64), StepError> {
         let inst = self.get(id)?;
         let Some(t) = inst.record("ITEM_DEFINED_TRANSFORMATION") else {
             return Err(self.fail(
@@ -342,7 +449,7 @@ impl Reader<'_> {
         };
         let a = self.reference(inst, self.param(inst, t, 2)?, "transform_item_1")?;
         let b = self.reference(inst, self.param(inst, t, 3)?, "transform_item_2")?;
-        Ok(frame_matrix(self, b)? * inverse(&frame_matrix(self, a)?))
+        Ok((a, b))
     }
 }
 

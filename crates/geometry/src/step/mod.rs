@@ -2,9 +2,10 @@
 //!
 //! [`part21`] reads the exchange structure; [`geometry`] turns curves and surfaces into exact
 //! NURBS; [`topology`] walks the shells, faces, loops and edges into the faces the B-rep is
-//! sewn from. Lengths stay in the file's unit (reported as `units`, e.g. `MM`, `INCH`); the
-//! representation context's uncertainty is the sewing tolerance, and its plane-angle unit scales
-//! the angles the file gives (a cone's semi-angle).
+//! sewn from. Lengths are in the unit of the model's context — that of the first body's root
+//! representation (reported as `units`, e.g. `MM`, `INCH`) — with parts of other units scaled
+//! into it ([`assembly`]); the contexts' smallest uncertainty is the sewing tolerance, and the
+//! model context's plane-angle unit scales the angles the file gives (a cone's semi-angle).
 //!
 //! Every fault is a [`StepError`] naming the file, the line and the instance `#id`; an entity
 //! sourcegrid does not read (an offset surface, say) is refused naming it and its face, never
@@ -95,17 +96,24 @@ pub fn read(text: &str) -> Result<Import, StepError> {
 pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, StepError> {
     let ex = part21::parse(text)?;
     let mut reader = Reader { ex: &ex, angle_scale: 1.0 };
-    let context = reader.context()?;
+    let found = assembly::bodies(&reader)?;
+    let mut context = match found.context {
+        Some(id) => reader.context_of(id)?,
+        None => reader.context()?,
+    };
+    context.uncertainty = found.uncertainty.or(context.uncertainty);
     reader.angle_scale = context.angle_scale;
-    let model = topology::model(&reader, &context, &options)?;
+    let model = topology::model(&reader, found.bodies, &context, &options)?;
     Ok(Import { model, schemas: ex.schemas() })
 }
 
-/// The global representation context: units and uncertainty.
+/// A representation context: units and uncertainty.
 #[derive(Clone, Debug)]
 pub struct Context {
     /// The length unit's name (`MM`, `M`, `INCH`, …).
     pub units: String,
+    /// Metres per length unit, when the file says (an SI unit, or a conversion down to one).
+    pub metres: Option<f64>,
     /// Radians per plane-angle unit of the file.
     pub angle_scale: f64,
     /// The distance uncertainty, in the length unit.
@@ -218,18 +226,26 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// The global context: the first GLOBAL_UNIT_ASSIGNED_CONTEXT's length and plane-angle units
-    /// and its GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT's distance uncertainty.
+    /// The file's first context (a GLOBAL_UNIT_ASSIGNED_CONTEXT), where the shapes' own contexts
+    /// are not known yet.
     fn context(&self) -> Result<Context, StepError> {
-        let mut c = Context { units: "unknown".into(), angle_scale: 1.0, uncertainty: None };
-        let Some(inst) = self.ex.instances.iter().find(|i| i.record("GLOBAL_UNIT_ASSIGNED_CONTEXT").is_some()) else {
-            return Ok(c);
-        };
-        let r = self.record(inst, "GLOBAL_UNIT_ASSIGNED_CONTEXT")?;
+        match self.ex.instances.iter().find(|i| i.record("GLOBAL_UNIT_ASSIGNED_CONTEXT").is_some()) {
+            Some(inst) => self.context_of(inst.id),
+            None => Ok(Context { units: "unknown".into(), metres: None, angle_scale: 1.0, uncertainty: None }),
+        }
+    }
+
+    /// A context's length and plane-angle units (GLOBAL_UNIT_ASSIGNED_CONTEXT) and its distance
+    /// uncertainty (GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT); a context without units has unknown ones.
+    pub fn context_of(&self, id: u64) -> Result<Context, StepError> {
+        let mut c = Context { units: "unknown".into(), metres: None, angle_scale: 1.0, uncertainty: None };
+        let inst = self.get(id)?;
+        let Some(r) = inst.record("GLOBAL_UNIT_ASSIGNED_CONTEXT") else { return Ok(c) };
         for id in self.references(inst, self.param(inst, r, 0)?, "units")? {
             let u = self.get(id)?;
             if u.record("LENGTH_UNIT").is_some() {
                 c.units = self.unit_name(u)?;
+                c.metres = self.metres_per_unit(u, 0)?;
             } else if u.record("PLANE_ANGLE_UNIT").is_some() {
                 c.angle_scale = self.radians_per_unit(u)?;
             }
@@ -272,6 +288,40 @@ impl<'a> Reader<'a> {
             }
         }
         Ok("unknown".into())
+    }
+
+    /// Metres per length unit: an SI unit's prefix, or a conversion's factor times its own unit's
+    /// metres (an inch is 25.4 millimetres); `None` when the file does not say.
+    fn metres_per_unit(&self, u: &Instance, depth: usize) -> Result<Option<f64>, StepError> {
+        if depth > MAX_DEPTH {
+            return Err(self.fail(u, "units defined in terms of each other (a reference cycle?)"));
+        }
+        if let Some(si) = u.record("SI_UNIT") {
+            let prefix = match self.param(u, si, 0)? {
+                Value::Enum(p) => match p.as_str() {
+                    "KILO" => 1e3,
+                    "HECTO" => 1e2,
+                    "DECA" => 1e1,
+                    "DECI" => 1e-1,
+                    "CENTI" => 1e-2,
+                    "MILLI" => 1e-3,
+                    "MICRO" => 1e-6,
+                    "NANO" => 1e-9,
+                    _ => return Ok(None),
+                },
+                _ => 1.0,
+            };
+            return Ok(Some(prefix));
+        }
+        let Some(cb) = u.record("CONVERSION_BASED_UNIT") else { return Ok(None) };
+        let m = self.get(self.reference(u, self.param(u, cb, 1)?, "conversion_factor")?)?;
+        let Some(r) = m.records.iter().find(|r| r.name.ends_with("MEASURE_WITH_UNIT")) else { return Ok(None) };
+        let f = self.real(m, self.param(m, r, 0)?, "value_component")?;
+        if !(f > 0.0 && f.is_finite()) {
+            return Err(self.fail(m, format!("a length unit of {f} of its base unit")));
+        }
+        let base = self.get(self.reference(m, self.param(m, r, 1)?, "unit_component")?)?;
+        Ok(self.metres_per_unit(base, depth + 1)?.map(|b| f * b))
     }
 
     /// Radians per plane-angle unit: 1 for the SI radian, else the conversion's factor.

@@ -19,7 +19,7 @@ use super::assembly::{self, Body};
 use super::geometry::{FaceSurface, Sense};
 use super::part21::{Instance, Value};
 use super::{Context, Reader, StepError};
-use crate::brep::{close_in_parameter_space, fit_pcurve, planar_face, sew, RawCoedge, RawFace, RawLoop};
+use crate::brep::{close_in_parameter_space, fit_pcurve, planar_face, sew, FileEdge, RawCoedge, RawFace, RawLoop};
 use crate::nurbs::{Curve, SurfaceProjector};
 use crate::tolerance::Tolerances;
 use crate::{Aabb, Model, Point3, Tag, Vector3};
@@ -30,9 +30,17 @@ const SAMPLES: usize = 16;
 /// A face as made (none when its loops enclose nothing) with its reader notes.
 type MadeFace = (Option<RawFace>, Vec<String>);
 
+/// A loop's curve in model space, with the file's edge it runs along and whether it runs from
+/// the edge's start to its end (none for a POLY_LOOP's sides).
+type LoopCurve = (Curve, Option<(u64, bool)>);
+
 /// The model of the file: its bodies' faces, placed where the assembly puts them, and sewn.
-pub fn model(r: &Reader, context: &Context, options: &super::ReadOptions) -> Result<Model, StepError> {
-    let mut bodies = assembly::bodies(r)?;
+pub fn model(
+    r: &Reader,
+    mut bodies: Vec<Body>,
+    context: &Context,
+    options: &super::ReadOptions,
+) -> Result<Model, StepError> {
     let uses = face_uses(r, &bodies)?;
     if bodies.is_empty() {
         bodies.push(Body { shells: Vec::new(), placement: None, name: None });
@@ -47,7 +55,7 @@ pub fn model(r: &Reader, context: &Context, options: &super::ReadOptions) -> Res
     // Every face's loops in model space first (once per face, however often it is placed): the
     // model size, and the tolerances, come from them where the bodies are.
     let mut edges: HashMap<(u64, bool), Curve> = HashMap::new();
-    let mut loops: Vec<(u64, Vec<Vec<Curve>>)> = Vec::new();
+    let mut loops: Vec<(u64, Vec<Vec<LoopCurve>>)> = Vec::new();
     let mut slot: HashMap<u64, usize> = HashMap::new();
     let mut bbox = Aabb::empty();
     for &(f, b) in &uses {
@@ -55,7 +63,7 @@ pub fn model(r: &Reader, context: &Context, options: &super::ReadOptions) -> Res
             e.insert(loops.len());
             loops.push((f, face_loops(r, f, &mut edges)?));
         }
-        for c in loops[slot[&f]].1.iter().flatten() {
+        for (c, _) in loops[slot[&f]].1.iter().flatten() {
             bbox = bbox.union(&placed_curve(c, bodies[b].placement.as_ref()).bbox());
         }
     }
@@ -85,6 +93,12 @@ pub fn model(r: &Reader, context: &Context, options: &super::ReadOptions) -> Res
     for &(f, b) in &uses {
         let Some(face) = &faces[slot[&f]] else { continue };
         let mut face = placed_face(face, bodies[b].placement.as_ref());
+        // The file's edges are shared within one placed body, not between two placements.
+        for ce in face.loops.iter_mut().flat_map(|l| l.coedges.iter_mut()) {
+            if let Some(e) = &mut ce.edge {
+                e.key.0 = b as u32;
+            }
+        }
         let name = match &bodies[b].name {
             Some(p) if by_name => assembly::tag_name(p),
             _ if by_name => "body".to_string(),
@@ -141,7 +155,7 @@ fn face_record<'b>(r: &Reader, inst: &'b Instance) -> Result<&'b super::part21::
 
 /// The loops of face `id` as model-space curves in loop order (a FACE_BOUND with orientation
 /// .F. reversed). VERTEX_LOOPs (a pole, an apex) bound nothing and are left out.
-fn face_loops(r: &Reader, id: u64, edges: &mut HashMap<(u64, bool), Curve>) -> Result<Vec<Vec<Curve>>, StepError> {
+fn face_loops(r: &Reader, id: u64, edges: &mut HashMap<(u64, bool), Curve>) -> Result<Vec<Vec<LoopCurve>>, StepError> {
     let inst = r.get(id)?;
     let rec = face_record(r, inst)?;
     let mut out = Vec::new();
@@ -162,14 +176,14 @@ fn face_loops(r: &Reader, id: u64, edges: &mut HashMap<(u64, bool), Curve>) -> R
         } else if let Some(pl) = lp.record("POLY_LOOP") {
             let pts = r.references(lp, r.param(lp, pl, 1)?, "polygon")?;
             let pts = pts.iter().map(|&p| r.point(p)).collect::<Result<Vec<_>, _>>()?;
-            (0..pts.len()).map(|k| Curve::line(pts[k], pts[(k + 1) % pts.len()])).collect()
+            (0..pts.len()).map(|k| (Curve::line(pts[k], pts[(k + 1) % pts.len()]), None)).collect()
         } else if lp.record("VERTEX_LOOP").is_some() {
             continue;
         } else {
             return Err(r.fail(lp, "a face bound's loop must be an EDGE_LOOP, POLY_LOOP or VERTEX_LOOP"));
         };
         if !forward {
-            curves = curves.iter().rev().map(Curve::reversed).collect();
+            curves = curves.iter().rev().map(|(c, e)| (c.reversed(), e.map(|(id, f)| (id, !f)))).collect();
         }
         if curves.is_empty() {
             return Err(r.fail(lp, "an empty loop"));
@@ -183,18 +197,18 @@ fn face_loops(r: &Reader, id: u64, edges: &mut HashMap<(u64, bool), Curve>) -> R
 }
 
 /// ORIENTED_EDGE (name, *, *, edge_element, orientation): its edge's curve, reversed when the
-/// orientation is .F.
-fn oriented_edge(r: &Reader, inst: &Instance, edges: &mut HashMap<(u64, bool), Curve>) -> Result<Curve, StepError> {
+/// orientation is .F., with the edge and the orientation.
+fn oriented_edge(r: &Reader, inst: &Instance, edges: &mut HashMap<(u64, bool), Curve>) -> Result<LoopCurve, StepError> {
     let rec = r.record(inst, "ORIENTED_EDGE")?;
     let edge = r.reference(inst, r.param(inst, rec, 3)?, "edge_element")?;
     let forward = r.boolean(inst, r.param(inst, rec, 4)?, "orientation")?;
     if let Some(c) = edges.get(&(edge, forward)) {
-        return Ok(c.clone());
+        return Ok((c.clone(), Some((edge, forward))));
     }
     let c = edge_curve(r, r.get(edge)?)?;
     let c = if forward { c } else { c.reversed() };
     edges.insert((edge, forward), c.clone());
-    Ok(c)
+    Ok((c, Some((edge, forward))))
 }
 
 /// EDGE_CURVE (name, start, end, geometry, same_sense): the geometry's piece from the start
@@ -259,10 +273,14 @@ fn underlying<'a>(r: &Reader<'a>, mut inst: &'a Instance) -> Result<&'a Instance
 fn face(
     r: &Reader,
     inst: &Instance,
-    loops: Vec<Vec<Curve>>,
+    loops: Vec<Vec<LoopCurve>>,
     tol: &Tolerances,
     notes: &mut Vec<String>,
 ) -> Result<Option<RawFace>, StepError> {
+    let file_edge = |e: Option<(u64, bool)>| e.map(|(id, forward)| FileEdge { key: (0, id), forward });
+    let ids: Vec<Vec<Option<FileEdge>>> =
+        loops.iter().map(|l| l.iter().map(|(_, e)| file_edge(*e)).collect()).collect();
+    let loops: Vec<Vec<Curve>> = loops.into_iter().map(|l| l.into_iter().map(|(c, _)| c).collect()).collect();
     let rec = face_record(r, inst)?;
     let geometry = r.reference(inst, r.param(inst, rec, 2)?, "face_geometry")?;
     let what = format!("STEP face #{}", inst.id);
@@ -284,7 +302,12 @@ fn face(
             if off > tol.pcurve {
                 notes.push(format!("{what}: its loops lie up to {off:.3e} off its plane; projected onto the plane"));
             }
-            let face = planar_face(f.o, f.x, f.y, loops, 0, "plane", what.clone());
+            let mut face = planar_face(f.o, f.x, f.y, loops, 0, "plane", what.clone());
+            for (l, ids) in face.iter_mut().flat_map(|f| f.loops.iter_mut()).zip(&ids) {
+                for (ce, id) in l.coedges.iter_mut().zip(ids) {
+                    ce.edge = *id;
+                }
+            }
             if face.is_none() {
                 notes.push(format!("{what}: its loops enclose no area; face skipped"));
             }
@@ -294,9 +317,9 @@ fn face(
             let proj = SurfaceProjector::new(&surface);
             let fit_tol = (1e-2 * tol.sew).max(1e-12 * tol.model_size);
             let mut raw_loops = Vec::with_capacity(loops.len());
-            for l in loops {
+            for (l, ids) in loops.into_iter().zip(&ids) {
                 let mut coedges: Vec<RawCoedge> = Vec::with_capacity(l.len());
-                for c in l {
+                for (c, id) in l.into_iter().zip(ids) {
                     let (pc, off) = fit_pcurve(&proj, &c, fit_tol).map_err(|e| r.fail(inst, e))?;
                     if off > tol.pcurve {
                         notes.push(format!("{what}: an edge lies up to {off:.3e} from the face's surface"));
@@ -307,7 +330,7 @@ fn face(
                         }
                         _ => pc,
                     };
-                    coedges.push(RawCoedge { pcurve: pc, curve: Some(c) });
+                    coedges.push(RawCoedge { pcurve: pc, curve: Some(c), edge: *id });
                 }
                 if winds_round(&coedges, &surface) {
                     return Err(r.fail(
