@@ -233,6 +233,69 @@ fn a_files_shared_edges_are_shared_and_a_bag_of_faces_is_sewn() {
     assert!(!m.shells.iter().any(|s| s.closed && s.faces.len() == 6), "{:?}", m.shells);
 }
 
+/// The triangle (0,0)–(1,0)–(0,1) on the bilinear B-spline patch S(u, v) = (u, v, 0), its
+/// diagonal a SURFACE_CURVE whose PCURVE runs from (1, 0) towards (−1, `slope`) in (u, v).
+fn pcurve_triangle_file(slope: f64) -> String {
+    let mut w = Writer::default();
+    let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    for p in pts {
+        let pp = w.point(p);
+        let v = w.add(format!("VERTEX_POINT('',#{pp})"));
+        w.vertices.push(v);
+    }
+    let c: Vec<usize> = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]].map(|p| w.point(p)).into();
+    let surface = w.add(format!(
+        "B_SPLINE_SURFACE_WITH_KNOTS('',1,1,((#{},#{}),(#{},#{})),.UNSPECIFIED.,.F.,.F.,.F.,(2,2),(2,2),(0.,1.),(0.,1.),.UNSPECIFIED.)",
+        c[0], c[1], c[2], c[3]
+    ));
+    let p3 = w.point([1.0, 0.0, 0.0]);
+    let d3 = w.direction([-1.0, 1.0, 0.0]);
+    let v3 = w.add(format!("VECTOR('',#{d3},{:?})", 2f64.sqrt()));
+    let line3 = w.add(format!("LINE('',#{p3},#{v3})"));
+    let p2 = w.add("CARTESIAN_POINT('',(1.,0.))".into());
+    let d2 = w.add(format!("DIRECTION('',(-1.,{slope:?}))"));
+    let v2 = w.add(format!("VECTOR('',#{d2},1.)"));
+    let line2 = w.add(format!("LINE('',#{p2},#{v2})"));
+    let ctx = w.add(
+        "(GEOMETRIC_REPRESENTATION_CONTEXT(2)PARAMETRIC_REPRESENTATION_CONTEXT()REPRESENTATION_CONTEXT('2D SPACE',''))"
+            .into(),
+    );
+    let rep = w.add(format!("DEFINITIONAL_REPRESENTATION('',(#{line2}),#{ctx})"));
+    let pc = w.add(format!("PCURVE('',#{surface},#{rep})"));
+    let sc = w.add(format!("SURFACE_CURVE('',#{line3},(#{pc}),.PCURVE_S1.)"));
+    let (v1, v2) = (w.vertices[1], w.vertices[2]);
+    let diagonal = w.add(format!("EDGE_CURVE('',#{v1},#{v2},#{sc},.T.)"));
+    let a = w.line_edge(&pts, 0, 1);
+    let b = w.add(format!("ORIENTED_EDGE('',*,*,#{diagonal},.T.)"));
+    let c2 = w.line_edge(&pts, 2, 0);
+    let lp = w.add(format!("EDGE_LOOP('',({a},#{b},{c2}))"));
+    let bound = w.add(format!("FACE_OUTER_BOUND('',#{lp},.T.)"));
+    let f = w.add(format!("ADVANCED_FACE('',(#{bound}),#{surface},.T.)"));
+    w.add(format!("OPEN_SHELL('',(#{f}))"));
+    file(&w.lines)
+}
+
+/// A B-spline face's PCURVE is its trimming curve as the file writes it (the diagonal's is a
+/// segment, where projection fits cubics); one whose image is not the edge is not taken, and
+/// the edge is projected.
+#[test]
+fn a_bspline_face_keeps_the_files_pcurve_where_it_is_the_edge() {
+    for (slope, given) in [(1.0, true), (0.5, false)] {
+        let m = read(&pcurve_triangle_file(slope)).unwrap_or_else(|e| panic!("{e}")).model;
+        let f = &m.faces[0];
+        assert!(rel(face_area(f), 0.5) < 1e-12, "slope {slope}: area {}", face_area(f));
+        let diagonal = f.loops[0]
+            .coedges
+            .iter()
+            .find(|ce| {
+                let (a, b) = ce.pcurve.ends();
+                (a.x - b.x).abs() > 0.5 && (a.y - b.y).abs() > 0.5
+            })
+            .expect("the diagonal");
+        assert_eq!(diagonal.pcurve.degree() == 1, given, "slope {slope}: degree {}", diagonal.pcurve.degree());
+    }
+}
+
 /// A cylinder of radius r from z = 0 to z = h: two half side faces on one CYLINDRICAL_SURFACE
 /// (bounded by two seam lines and half circles, one of which crosses the circle's start), and two
 /// flat caps bounded by the two circles' halves.

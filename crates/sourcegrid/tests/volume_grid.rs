@@ -557,6 +557,40 @@ fn the_step_hemisphere_cylinder_meshes_to_a_valid_grid() {
     }
 }
 
+/// The M6 as STEP and as IGES, meshed by one case: both grids valid, their surface grids within
+/// 1 % (the models are one, tests/step.rs in the geometry crate). The tetrahedra are compared
+/// more loosely: the volume front's count moves by 2.4 % on this case when the growth moves by
+/// 1e-5, so no closer agreement of two models can be seen in it.
+#[test]
+fn the_m6_as_step_and_as_iges_mesh_alike() {
+    let dir = testdata::Scratch::new("m6-step-iges");
+    let mut counts = Vec::new();
+    for file in ["onera-m6-sharp-te.stp", "onera-m6-sharp-te.igs"] {
+        let case = dir.join(format!("{file}.toml"));
+        std::fs::write(
+            &case,
+            format!(
+                "[geometry]\nfile = {:?}\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.002\nmax_spacing = 40.0\n\
+                 [[source]]\nkind = \"surface\"\nfaces = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]\ncurvature_angle = 40.0\n\
+                 [[source]]\nkind = \"surface\"\nfaces = [5, 6]\ncells_across = 1\n",
+                testdata::cad(file).display().to_string()
+            ),
+        )
+        .unwrap();
+        let out_dir = dir.join(file.replace('.', "-"));
+        let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
+        assert!(out.status.success(), "{file}: {}", String::from_utf8_lossy(&out.stderr));
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["valid"], true, "{file}: {}", report["defects"]);
+        counts.push((report["triangles"].as_f64().unwrap(), report["tetrahedra"].as_f64().unwrap()));
+    }
+    let change = |a: f64, b: f64| (a - b).abs() / b;
+    let ((ts, vs), (ti, vi)) = (counts[0], counts[1]);
+    assert!(change(ts, ti) < 0.01, "triangles: STEP {ts}, IGES {ti}");
+    assert!(change(vs, vi) < 0.05, "tetrahedra: STEP {vs}, IGES {vi}");
+}
+
 /// A full cylinder whose side face closes through its seam edge, inside a box: as one STEP file
 /// (cad/seam-cylinder-in-box.stp); as the cylinder alone in its file with the box a far field
 /// of the case; and inside a box and a sphere placed round it by `size`. Each a valid grid of

@@ -314,13 +314,23 @@ fn face(
             Ok(face)
         }
         FaceSurface::Nurbs(surface) => {
+            // A B-spline surface is made with the file's own parameters, in which its PCURVEs
+            // are written (an analytic surface's patch has parameters of its own).
+            let bspline = r.get(geometry)?.records.iter().any(|x| x.name.starts_with("B_SPLINE_SURFACE"));
             let proj = SurfaceProjector::new(&surface);
             let fit_tol = (1e-2 * tol.sew).max(1e-12 * tol.model_size);
             let mut raw_loops = Vec::with_capacity(loops.len());
             for (l, ids) in loops.into_iter().zip(&ids) {
                 let mut coedges: Vec<RawCoedge> = Vec::with_capacity(l.len());
                 for (c, id) in l.into_iter().zip(ids) {
-                    let (pc, off) = fit_pcurve(&proj, &c, fit_tol).map_err(|e| r.fail(inst, e))?;
+                    let given = match (id, bspline) {
+                        (Some(e), true) => file_pcurve(r, e.key.1, geometry, &surface, &c, tol.pcurve),
+                        _ => None,
+                    };
+                    let (pc, off) = match given {
+                        Some(found) => found,
+                        None => fit_pcurve(&proj, &c, fit_tol).map_err(|e| r.fail(inst, e))?,
+                    };
                     if off > tol.pcurve {
                         notes.push(format!("{what}: an edge lies up to {off:.3e} from the face's surface"));
                     }
@@ -344,6 +354,91 @@ fn face(
             Ok(Some(RawFace { surface, loops: raw_loops, tag: 0, kind: kind.into(), origin: what }))
         }
     }
+}
+
+/// The file's parameter-space curve of `edge` on the surface `surface_id` — the PCURVE of its
+/// SURFACE_CURVE (or SEAM_CURVE, once on the surface) whose basis surface that is — cut to the
+/// piece from the start of `curve` to its end, with the largest distance found between its image
+/// and the curve. `None` where the file gives none, where the edge is closed (its ends do not
+/// say which way round), where it is not one the reader reads, or where the image lies farther
+/// than `tol` from the curve: the curve is then projected, as for any edge.
+fn file_pcurve(
+    r: &Reader,
+    edge: u64,
+    surface_id: u64,
+    surface: &crate::Surface,
+    curve: &Curve,
+    tol: f64,
+) -> Option<(Curve, f64)> {
+    let Some(Value::Ref(g)) = r.get(edge).ok()?.record("EDGE_CURVE")?.params.get(3) else { return None };
+    let rec = &r.get(*g).ok()?.records[0];
+    if !matches!(rec.name.as_str(), "SURFACE_CURVE" | "SEAM_CURVE") {
+        return None;
+    }
+    let Some(Value::List(associated)) = rec.params.get(2) else { return None };
+    let mut on_face = Vec::new();
+    for a in associated {
+        let Value::Ref(a) = a else { continue };
+        let Some(pr) = r.get(*a).ok()?.record("PCURVE") else { continue };
+        if pr.params.get(1) != Some(&Value::Ref(surface_id)) {
+            continue;
+        }
+        let Some(Value::Ref(rep)) = pr.params.get(2) else { return None };
+        let Some(Value::List(items)) = r.get(*rep).ok()?.record("DEFINITIONAL_REPRESENTATION")?.params.get(1) else {
+            return None;
+        };
+        let Some(Value::Ref(item)) = items.first() else { return None };
+        let c = r.curve(*item, 0).ok()?;
+        // A LINE is unbounded; the reader's is one unit of its vector long.
+        let c = if r.get(*item).ok()?.records[0].name == "LINE" { across_domain(&c, surface) } else { c };
+        on_face.push(c);
+    }
+    let [pc] = on_face.as_slice() else { return None };
+    let (start, end) = curve.ends();
+    if (start - end).norm() <= tol {
+        return None;
+    }
+    let (t0, t1) = pc.range();
+    let image = |t: f64| {
+        let q = pc.point(t);
+        surface.point(q.x, q.y)
+    };
+    let nearest = |x: &Point3| {
+        let n = 64;
+        let k = (0..=n)
+            .min_by(|&a, &b| {
+                let at = |k: usize| t0 + (t1 - t0) * k as f64 / n as f64;
+                (image(at(a)) - x).norm().total_cmp(&(image(at(b)) - x).norm())
+            })
+            .unwrap_or(0);
+        let h = (t1 - t0) / n as f64;
+        let lo = (t0 + h * k as f64 - h).max(t0);
+        let hi = (t0 + h * k as f64 + h).min(t1);
+        crate::minimize::golden_section(|t| (image(t) - x).norm(), lo, hi)
+    };
+    let ((sa, da), (sb, db)) = (nearest(&start), nearest(&end));
+    if da > tol || db > tol || (sa - sb).abs() <= 1e-12 * (t1 - t0) {
+        return None;
+    }
+    let piece = pc.restricted(sa.min(sb), sa.max(sb));
+    let piece = if sa < sb { piece } else { piece.reversed() };
+    let mut off: f64 = 0.0;
+    for (t, _) in piece.sample(32) {
+        let q = piece.point(t);
+        let x = surface.point(q.x, q.y);
+        off = off.max((curve.point(curve.closest_point(&x).t) - x).norm());
+    }
+    (off <= tol).then_some((piece, off))
+}
+
+/// The parameter-space line through segment `c`, long enough to cross the patch's domain.
+fn across_domain(c: &Curve, surface: &crate::Surface) -> Curve {
+    let ((u0, u1), (v0, v1)) = surface.domain();
+    let (a, b) = c.ends();
+    let d = b - a;
+    let centre = Point3::new(0.5 * (u0 + u1), 0.5 * (v0 + v1), 0.0);
+    let reach = (Vector3::new(u1 - u0, v1 - v0, 0.0).norm() + (a - centre).norm()) / d.norm().max(1e-300);
+    Curve::line(a - d * reach, a + d * reach)
 }
 
 /// The periods of a closed patch's parameters (0 where it is not closed).
