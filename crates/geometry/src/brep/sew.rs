@@ -165,6 +165,17 @@ fn interior_vertices(p: &Piece, surface: &Surface, vertices: &[Vertex], tol: &To
     cuts
 }
 
+/// The edge a piece stands for (before its uses are listed).
+fn edge_of(p: &Piece) -> Edge {
+    Edge {
+        curve: p.curve.clone(),
+        vertices: [VertexId(p.ends[0] as u32), VertexId(p.ends[1] as u32)],
+        uses: Vec::new(),
+        degenerate: false,
+        length: p.length,
+    }
+}
+
 /// The file edges that pieces share (two uses or more), each with its pieces in order.
 fn shared_edges(pieces: &[Piece]) -> std::collections::BTreeMap<(u32, u64), Vec<usize>> {
     let mut by_key: std::collections::BTreeMap<(u32, u64), Vec<usize>> = Default::default();
@@ -407,13 +418,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
         let Some(&a) = live.first() else { continue };
         let pa = &pieces[a];
         let e = edges.len();
-        edges.push(Edge {
-            curve: pa.curve.clone(),
-            vertices: [VertexId(pa.ends[0] as u32), VertexId(pa.ends[1] as u32)],
-            uses: Vec::new(),
-            degenerate: false,
-            length: pa.length,
-        });
+        edges.push(edge_of(pa));
         for &b in &live {
             edge_of_piece[b] = e;
             same_sense[b] = pieces[b].edge.map(|x| x.forward) == pa.edge.map(|x| x.forward);
@@ -436,13 +441,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             }
             let e = edges.len();
             let pa = &pieces[a];
-            edges.push(Edge {
-                curve: pa.curve.clone(),
-                vertices: [VertexId(pa.ends[0] as u32), VertexId(pa.ends[1] as u32)],
-                uses: Vec::new(),
-                degenerate: false,
-                length: pa.length,
-            });
+            edges.push(edge_of(pa));
             edge_of_piece[a] = e;
             for &b in &members[a_idx + 1..] {
                 if edge_of_piece[b] != usize::MAX {
