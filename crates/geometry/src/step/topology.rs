@@ -417,7 +417,7 @@ fn file_pcurve(
         crate::minimize::golden_section(|t| (image(t) - x).norm(), lo, hi)
     };
     let ((sa, da), (sb, db)) = (nearest(&start), nearest(&end));
-    if da > tol || db > tol || (sa - sb).abs() <= 1e-12 * (t1 - t0) {
+    if !(da <= tol && db <= tol && (sa - sb).abs() > 1e-12 * (t1 - t0)) {
         return None;
     }
     let piece = pc.restricted(sa.min(sb), sa.max(sb));
@@ -428,7 +428,7 @@ fn file_pcurve(
         let x = surface.point(q.x, q.y);
         off = off.max((curve.point(curve.closest_point(&x).t) - x).norm());
     }
-    (off <= tol).then_some((piece, off))
+    (off <= tol).then_some((piece, off)) // a NaN distance is no match either
 }
 
 /// The parameter-space line through segment `c`, long enough to cross the patch's domain.
