@@ -234,8 +234,8 @@ fn a_files_shared_edges_are_shared_and_a_bag_of_faces_is_sewn() {
 }
 
 /// The triangle (0,0)–(1,0)–(0,1) on the bilinear B-spline patch S(u, v) = (u, v, 0), its
-/// diagonal a SURFACE_CURVE whose PCURVE runs from (1, 0) towards (−1, `slope`) in (u, v).
-fn pcurve_triangle_file(slope: f64) -> String {
+/// diagonal a SURFACE_CURVE whose PCURVE runs from (`u`, 0) towards (−1, `slope`) in (u, v).
+fn pcurve_triangle_file(u: f64, slope: f64) -> String {
     let mut w = Writer::default();
     let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     for p in pts {
@@ -252,7 +252,7 @@ fn pcurve_triangle_file(slope: f64) -> String {
     let d3 = w.direction([-1.0, 1.0, 0.0]);
     let v3 = w.add(format!("VECTOR('',#{d3},{:?})", 2f64.sqrt()));
     let line3 = w.add(format!("LINE('',#{p3},#{v3})"));
-    let p2 = w.add("CARTESIAN_POINT('',(1.,0.))".into());
+    let p2 = w.add(format!("CARTESIAN_POINT('',({u:?},0.))"));
     let d2 = w.add(format!("DIRECTION('',(-1.,{slope:?}))"));
     let v2 = w.add(format!("VECTOR('',#{d2},1.)"));
     let line2 = w.add(format!("LINE('',#{p2},#{v2})"));
@@ -277,11 +277,12 @@ fn pcurve_triangle_file(slope: f64) -> String {
 
 /// A B-spline face's PCURVE is its trimming curve as the file writes it (the diagonal's is a
 /// segment, where projection fits cubics); one whose image is not the edge is not taken, and
-/// the edge is projected.
+/// the edge is projected; nor is one far outside the patch's domain (a fuzzed file's, which
+/// once panicked evaluating the patch there).
 #[test]
 fn a_bspline_face_keeps_the_files_pcurve_where_it_is_the_edge() {
-    for (slope, given) in [(1.0, true), (0.5, false)] {
-        let m = read(&pcurve_triangle_file(slope)).unwrap_or_else(|e| panic!("{e}")).model;
+    for (u, slope, given) in [(1.0, 1.0, true), (1.0, 0.5, false), (2147483647.0, 1.0, false)] {
+        let m = read(&pcurve_triangle_file(u, slope)).unwrap_or_else(|e| panic!("{e}")).model;
         let f = &m.faces[0];
         assert!(rel(face_area(f), 0.5) < 1e-12, "slope {slope}: area {}", face_area(f));
         let diagonal = f.loops[0]
@@ -294,6 +295,19 @@ fn a_bspline_face_keeps_the_files_pcurve_where_it_is_the_edge() {
             .expect("the diagonal");
         assert_eq!(diagonal.pcurve.degree() == 1, given, "slope {slope}: degree {}", diagonal.pcurve.degree());
     }
+}
+
+/// The fuzzer's finding: one control point of an M6 PCURVE moved to u = 2³¹ − 1, far outside its
+/// wing patch, where evaluating the patch had panicked. The PCURVE is not taken, the edge is
+/// projected, and the model is the file's.
+#[test]
+fn a_pcurve_far_outside_its_patch_is_projected_instead() {
+    let text = std::fs::read_to_string(testdata::cad("onera-m6-sharp-te.stp")).unwrap();
+    let line = "#2250 = CARTESIAN_POINT('',(1.,0.524402001444));";
+    assert!(text.contains(line), "the file changed");
+    let m = read(&text.replace(line, "#2250 = CARTESIAN_POINT('',(2147483647,0.524402001444));")).unwrap().model;
+    assert_eq!(m.faces.len(), 12);
+    assert!(m.shells[0].closed, "{:?}", m.open_edges());
 }
 
 /// A cylinder of radius r from z = 0 to z = h: two half side faces on one CYLINDRICAL_SURFACE

@@ -273,11 +273,13 @@ fn fuzz_iges_reader() {
 #[test]
 fn fuzz_step_reader() {
     // The small files (the M6 and the block are slow to re-read in a debug build): public ones,
-    // an assembly and a seam face.
-    let seeds: Vec<Vec<u8>> = ["hemisph-cyl.stp", "cube_filet.stp", "nested-assembly.stp", "seam-cylinder-in-box.stp"]
-        .iter()
-        .map(|n| std::fs::read(root().join("cad").join(n)).unwrap())
-        .collect();
+    // an assembly and a seam face; in a release build the M6 too, for its B-spline faces'
+    // PCURVEs.
+    let mut names = vec!["hemisph-cyl.stp", "cube_filet.stp", "nested-assembly.stp", "seam-cylinder-in-box.stp"];
+    if !cfg!(debug_assertions) {
+        names.push("onera-m6-sharp-te.stp");
+    }
+    let seeds: Vec<Vec<u8>> = names.iter().map(|n| std::fs::read(root().join("cad").join(n)).unwrap()).collect();
     fuzz("step", &seeds, &|b| {
         let _ = geometry::step::read(&String::from_utf8_lossy(b));
     });

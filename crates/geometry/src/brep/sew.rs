@@ -13,8 +13,10 @@
 //!    uses, and is oriented consistently (each edge traversed once each way) with its normals
 //!    pointing out of the volume it encloses.
 //!
+//! A source with topology (STEP) names the edge of each coedge ([`FileEdge`]): uses of one edge
+//! share their vertices and are one edge without a geometric match or a split (steps 3–5).
 //! What does not match is left open and reported by [`Model::open_edges`]; nothing is merged on a
-//! guess.
+//! guess. [`sew`] is these steps in order, one function each.
 
 use std::collections::HashMap;
 
@@ -210,8 +212,28 @@ impl UnionFind {
 
 /// Sew `faces` into a model with the given tolerances. Tags are indexed by `RawFace::tag`.
 pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str, mut notes: Vec<String>) -> Model {
-    // 1. Orient loops; the largest becomes the outer one.
-    for f in &mut faces {
+    orient_loops(&mut faces);
+    let mut pieces = Pieces::of(&faces, &tol);
+    let vertices = join_ends(&mut pieces.all, &tol, &mut notes);
+    let pieces = split_at_vertices(pieces, &faces, &vertices, &tol);
+    let open_loops = open_loops(&pieces, &tol, &mut notes);
+    let matched = match_edges(&pieces.all, &faces, &tol);
+    let (mut model_faces, edges) = assemble_faces(faces, &pieces, matched);
+    let mut shells = shells_of(&mut model_faces, &edges, &open_loops);
+    integrate_shells(&mut model_faces, &mut shells);
+    let open = edges.iter().filter(|e| !e.degenerate && e.uses.len() != 2).count();
+    if open > 0 {
+        notes.push(format!(
+            "{open} edge(s) have one use or more than two: the model is not closed there (see open_edges)"
+        ));
+    }
+    Model { faces: model_faces, edges, vertices, shells, tags, units: units.to_string(), tolerances: tol, notes }
+}
+
+/// 1. Each face's loops oriented: the one of largest parameter area is the outer one,
+/// counter-clockwise in (u, v), first; the holes clockwise.
+fn orient_loops(faces: &mut [RawFace]) {
+    for f in faces.iter_mut() {
         let mut with_area: Vec<(f64, RawLoop)> = f
             .loops
             .drain(..)
@@ -236,26 +258,42 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             f.loops.push(l);
         }
     }
+}
 
-    // 2. Pieces.
-    let mut pieces: Vec<Piece> = Vec::new();
-    let mut loop_pieces: Vec<Vec<Vec<usize>>> = Vec::new();
-    for (fi, f) in faces.iter().enumerate() {
-        let mut lps = Vec::new();
-        for l in &f.loops {
-            let mut ids = Vec::new();
-            for c in &l.coedges {
-                ids.push(pieces.len());
-                pieces.push(make_piece(&f.surface, fi, c.pcurve.clone(), c.curve.clone(), c.edge, &tol));
+/// The boundary pieces of every face, and which pieces make each loop, in order.
+struct Pieces {
+    all: Vec<Piece>,
+    /// Face → loop → the loop's pieces (indices into `all`).
+    loops: Vec<Vec<Vec<usize>>>,
+}
+
+impl Pieces {
+    /// 2. One piece per coedge.
+    fn of(faces: &[RawFace], tol: &Tolerances) -> Pieces {
+        let mut pieces: Vec<Piece> = Vec::new();
+        let mut loop_pieces: Vec<Vec<Vec<usize>>> = Vec::new();
+        for (fi, f) in faces.iter().enumerate() {
+            let mut lps = Vec::new();
+            for l in &f.loops {
+                let mut ids = Vec::new();
+                for c in &l.coedges {
+                    ids.push(pieces.len());
+                    pieces.push(make_piece(&f.surface, fi, c.pcurve.clone(), c.curve.clone(), c.edge, tol));
+                }
+                lps.push(ids);
             }
-            lps.push(ids);
+            loop_pieces.push(lps);
         }
-        loop_pieces.push(lps);
+        Pieces { all: pieces, loops: loop_pieces }
     }
+}
 
-    // 3. Vertices: cluster all piece ends within the sewing tolerance (hash grid).
+/// 3. The vertices: all piece ends within the sewing tolerance clustered (hash grid), and the
+/// ends of a file's shared edge joined as the file says; each piece's `ends` set. A cluster
+/// wider than the tolerance is noted.
+fn join_ends(pieces: &mut [Piece], tol: &Tolerances, notes: &mut Vec<String>) -> Vec<Vertex> {
     let mut ends: Vec<Point3> = Vec::new();
-    for p in &pieces {
+    for p in pieces.iter() {
         ends.push(p.samples[0].1);
         ends.push(p.samples[p.samples.len() - 1].1);
     }
@@ -281,7 +319,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
         grid.entry((kx, ky, kz)).or_default().push(i);
     }
     // A file's shared edge joins its uses' ends: start with start where they run the same way.
-    let shared = shared_edges(&pieces);
+    let shared = shared_edges(pieces);
     for members in shared.values() {
         let a = members[0];
         for &b in &members[1..] {
@@ -321,12 +359,19 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             ));
         }
     }
+    vertices
+}
 
-    // 4. Split pieces at vertices lying on their interior.
+/// 4. Pieces split at the vertices that lie on their interior (within the sewing tolerance), so
+/// that a long edge of one face meets the shorter edges of its neighbours. A file's shared edge
+/// is not split: the file says what meets it.
+fn split_at_vertices(pieces: Pieces, faces: &[RawFace], vertices: &[Vertex], tol: &Tolerances) -> Pieces {
+    let Pieces { all: pieces, loops: loop_pieces } = pieces;
+    let shared = shared_edges(&pieces);
     let is_shared = |p: &Piece| p.edge.is_some_and(|e| shared.contains_key(&e.key));
     let cuts_of: Vec<Vec<(f64, usize)>> = pieces
         .iter()
-        .map(|p| if is_shared(p) { Vec::new() } else { interior_vertices(p, &faces[p.face].surface, &vertices, &tol) })
+        .map(|p| if is_shared(p) { Vec::new() } else { interior_vertices(p, &faces[p.face].surface, vertices, tol) })
         .collect();
     let mut place = vec![(0, 0); pieces.len()];
     for (fi, f) in loop_pieces.iter().enumerate() {
@@ -371,16 +416,19 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
                 prev_cut = Some(b);
                 c.restricted(a, b)
             });
-            let mut np = make_piece(surface, fi, sub, sub_curve, None, &tol);
+            let mut np = make_piece(surface, fi, sub, sub_curve, None, tol);
             np.ends = [w[0].1, w[1].1];
             new_loop_pieces[fi][li].push(split_pieces.len());
             split_pieces.push(np);
         }
     }
-    let pieces = split_pieces;
-    let loop_pieces = new_loop_pieces;
+    Pieces { all: split_pieces, loops: new_loop_pieces }
+}
 
-    // Loops must close: each piece ends at the vertex where the next one starts.
+/// The loops that do not close (a piece ends at a vertex other than where the next starts),
+/// as (face, loop), each gap noted.
+fn open_loops(pieces: &Pieces, tol: &Tolerances, notes: &mut Vec<String>) -> Vec<(usize, usize)> {
+    let (loop_pieces, pieces) = (&pieces.loops, &pieces.all);
     let mut open_loops: Vec<(usize, usize)> = Vec::new();
     for (fi, f) in loop_pieces.iter().enumerate() {
         for (li, ids) in f.iter().enumerate() {
@@ -406,14 +454,26 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             }
         }
     }
+    open_loops
+}
 
-    // 5. Match pieces into edges.
+/// Edges as matched: the edges, each piece's edge, and whether each runs along its edge.
+struct Matched {
+    edges: Vec<Edge>,
+    edge_of_piece: Vec<usize>,
+    same_sense: Vec<bool>,
+}
+
+/// 5. Pieces matched into edges: a file's shared edges as it gives them; other pieces with the
+/// same end vertices whose points lie within the matching tolerance of each other; each
+/// degenerate piece an edge of its own. Lengths are the model-space curves' arc lengths.
+fn match_edges(pieces: &[Piece], faces: &[RawFace], tol: &Tolerances) -> Matched {
     let match_tol = (10.0 * tol.sew).max(tol.pcurve);
     let mut edge_of_piece = vec![usize::MAX; pieces.len()];
     let mut same_sense = vec![true; pieces.len()];
     let mut edges: Vec<Edge> = Vec::new();
     // The file's shared edges as it gives them (split pieces carry no file edge).
-    for members in shared_edges(&pieces).values() {
+    for members in shared_edges(pieces).values() {
         let live: Vec<usize> = members.iter().copied().filter(|&i| !pieces[i].degenerate).collect();
         let Some(&a) = live.first() else { continue };
         let pa = &pieces[a];
@@ -489,8 +549,13 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             }
         });
     }
+    Matched { edges, edge_of_piece, same_sense }
+}
 
-    // 6. Faces with their loops of coedges.
+/// 6. The model's faces, their loops of coedges on the matched edges, and the edges' uses.
+fn assemble_faces(faces: Vec<RawFace>, pieces: &Pieces, matched: Matched) -> (Vec<Face>, Vec<Edge>) {
+    let Matched { mut edges, edge_of_piece, same_sense } = matched;
+    let (loop_pieces, pieces) = (&pieces.loops, &pieces.all);
     let mut model_faces: Vec<Face> = Vec::new();
     for (fi, f) in faces.into_iter().enumerate() {
         let mut loops = Vec::new();
@@ -517,11 +582,15 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             origin: f.origin,
         });
     }
+    (model_faces, edges)
+}
 
-    // 7. Shells, closure and orientation.
+/// 7. Shells (faces joined by edges), each closed when every edge has two uses and its loops
+/// close, and oriented breadth-first so that each edge of two uses runs once each way.
+fn shells_of(model_faces: &mut [Face], edges: &[Edge], open_loops: &[(usize, usize)]) -> Vec<Shell> {
     let nf = model_faces.len();
     let mut fuf = UnionFind::new(nf);
-    for e in &edges {
+    for e in edges {
         for w in e.uses.windows(2) {
             fuf.union(w[0].0.index(), w[1].0.index());
         }
@@ -537,20 +606,20 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
         shells[s].faces.push(FaceId(fi as u32));
     }
     let shell_of_face: Vec<usize> = (0..nf).map(|fi| shell_of_root[&fuf.find(fi)]).collect();
-    for e in &edges {
+    for e in edges {
         if !e.degenerate && e.uses.len() != 2 {
             if let Some(u) = e.uses.first() {
                 shells[shell_of_face[u.0.index()]].closed = false;
             }
         }
     }
-    for &(fi, _) in &open_loops {
+    for &(fi, _) in open_loops {
         shells[shell_of_face[fi]].closed = false;
     }
     // Breadth-first orientation: an edge with two uses must be traversed once each way.
     let mut assigned = vec![false; nf];
     let mut adjacency: Vec<Vec<(usize, bool, bool)>> = vec![Vec::new(); nf];
-    for e in &edges {
+    for e in edges {
         if e.uses.len() == 2 {
             let (a, b) = (e.uses[0], e.uses[1]);
             let sa = model_faces[a.0.index()].loops[a.1].coedges[a.2].same_sense;
@@ -586,12 +655,17 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
             }
         }
     }
-    // Areas and enclosed volumes from one integration per face, each face's volume term about
-    // the point of its shell's box nearest the coordinates' origin: the origin itself for a
-    // shell around or beside it, a point on the shell's box for one far away (the terms then
-    // keep the shell's size and their sum the volume's digits).
+    shells
+}
+
+/// Areas and enclosed volumes: one integration per face, each face's volume term about the
+/// point of its shell's box nearest the coordinates' origin (the origin itself for a shell
+/// around or beside it, a point on the shell's box for one far away: the terms then keep the
+/// shell's size and their sum the volume's digits). A closed, oriented shell of negative
+/// volume is turned out.
+fn integrate_shells(model_faces: &mut [Face], shells: &mut [Shell]) {
     let mut centre = vec![Point3::origin(); model_faces.len()];
-    for s in &shells {
+    for s in shells.iter() {
         let mut b = crate::Aabb::empty();
         for f in &s.faces {
             b = b.union(&model_faces[f.index()].surface.bbox());
@@ -608,7 +682,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
     for (f, (a, _)) in model_faces.iter_mut().zip(&integrals) {
         f.area = *a;
     }
-    for s in &mut shells {
+    for s in shells.iter_mut() {
         let v: f64 = s
             .faces
             .iter()
@@ -628,11 +702,4 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
         }
         s.volume = v.abs();
     }
-    let open = edges.iter().filter(|e| !e.degenerate && e.uses.len() != 2).count();
-    if open > 0 {
-        notes.push(format!(
-            "{open} edge(s) have one use or more than two: the model is not closed there (see open_edges)"
-        ));
-    }
-    Model { faces: model_faces, edges, vertices, shells, tags, units: units.to_string(), tolerances: tol, notes }
 }

@@ -399,10 +399,7 @@ fn file_pcurve(
         return None;
     }
     let (t0, t1) = pc.range();
-    let image = |t: f64| {
-        let q = pc.point(t);
-        surface.point(q.x, q.y)
-    };
+    let image = |t: f64| on_patch(surface, &pc.point(t));
     let nearest = |x: &Point3| {
         let n = 64;
         let k = (0..=n)
@@ -424,11 +421,27 @@ fn file_pcurve(
     let piece = if sa < sb { piece } else { piece.reversed() };
     let mut off: f64 = 0.0;
     for (t, _) in piece.sample(32) {
-        let q = piece.point(t);
-        let x = surface.point(q.x, q.y);
+        let x = on_patch(surface, &piece.point(t));
+        if !x.coords.iter().all(|c| c.is_finite()) {
+            return None;
+        }
         off = off.max((curve.point(curve.closest_point(&x).t) - x).norm());
     }
     (off <= tol).then_some((piece, off)) // a NaN distance is no match either
+}
+
+/// S(u, v) of a file's parameter-space point within the patch's domain (to 1e-6 of its size,
+/// then clamped to it); a point outside it, or not finite, has no image: infinite coordinates,
+/// to which no distance is small (a patch is not evaluated far outside its knots, where its
+/// basis overflows).
+fn on_patch(surface: &crate::Surface, q: &Point3) -> Point3 {
+    let ((u0, u1), (v0, v1)) = surface.domain();
+    let slack = 1e-6 * ((u1 - u0) + (v1 - v0));
+    let inside = q.x >= u0 - slack && q.x <= u1 + slack && q.y >= v0 - slack && q.y <= v1 + slack;
+    if !inside {
+        return Point3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    }
+    surface.point(q.x.clamp(u0, u1), q.y.clamp(v0, v1))
 }
 
 /// The parameter-space line through segment `c`, long enough to cross the patch's domain.
