@@ -230,7 +230,7 @@ pub fn sew(mut faces: Vec<RawFace>, tags: Vec<Tag>, tol: Tolerances, units: &str
     Model { faces: model_faces, edges, vertices, shells, tags, units: units.to_string(), tolerances: tol, notes }
 }
 
-/// 1. Each face's loops oriented: the one of largest parameter area is the outer one,
+/// Step 1: Each face's loops oriented: the one of largest parameter area is the outer one,
 /// counter-clockwise in (u, v), first; the holes clockwise.
 fn orient_loops(faces: &mut [RawFace]) {
     for f in faces.iter_mut() {
@@ -268,7 +268,7 @@ struct Pieces {
 }
 
 impl Pieces {
-    /// 2. One piece per coedge.
+    /// Step 2: One piece per coedge.
     fn of(faces: &[RawFace], tol: &Tolerances) -> Pieces {
         let mut pieces: Vec<Piece> = Vec::new();
         let mut loop_pieces: Vec<Vec<Vec<usize>>> = Vec::new();
@@ -288,7 +288,7 @@ impl Pieces {
     }
 }
 
-/// 3. The vertices: all piece ends within the sewing tolerance clustered (hash grid), and the
+/// Step 3: The vertices: all piece ends within the sewing tolerance clustered (hash grid), and the
 /// ends of a file's shared edge joined as the file says; each piece's `ends` set. A cluster
 /// wider than the tolerance is noted.
 fn join_ends(pieces: &mut [Piece], tol: &Tolerances, notes: &mut Vec<String>) -> Vec<Vertex> {
@@ -362,7 +362,7 @@ fn join_ends(pieces: &mut [Piece], tol: &Tolerances, notes: &mut Vec<String>) ->
     vertices
 }
 
-/// 4. Pieces split at the vertices that lie on their interior (within the sewing tolerance), so
+/// Step 4: Pieces split at the vertices that lie on their interior (within the sewing tolerance), so
 /// that a long edge of one face meets the shorter edges of its neighbours. A file's shared edge
 /// is not split: the file says what meets it.
 fn split_at_vertices(pieces: Pieces, faces: &[RawFace], vertices: &[Vertex], tol: &Tolerances) -> Pieces {
@@ -464,7 +464,7 @@ struct Matched {
     same_sense: Vec<bool>,
 }
 
-/// 5. Pieces matched into edges: a file's shared edges as it gives them; other pieces with the
+/// Step 5: Pieces matched into edges: a file's shared edges as it gives them; other pieces with the
 /// same end vertices whose points lie within the matching tolerance of each other; each
 /// degenerate piece an edge of its own. Lengths are the model-space curves' arc lengths.
 fn match_edges(pieces: &[Piece], faces: &[RawFace], tol: &Tolerances) -> Matched {
@@ -552,7 +552,7 @@ fn match_edges(pieces: &[Piece], faces: &[RawFace], tol: &Tolerances) -> Matched
     Matched { edges, edge_of_piece, same_sense }
 }
 
-/// 6. The model's faces, their loops of coedges on the matched edges, and the edges' uses.
+/// Step 6: The model's faces, their loops of coedges on the matched edges, and the edges' uses.
 fn assemble_faces(faces: Vec<RawFace>, pieces: &Pieces, matched: Matched) -> (Vec<Face>, Vec<Edge>) {
     let Matched { mut edges, edge_of_piece, same_sense } = matched;
     let (loop_pieces, pieces) = (&pieces.loops, &pieces.all);
@@ -585,7 +585,7 @@ fn assemble_faces(faces: Vec<RawFace>, pieces: &Pieces, matched: Matched) -> (Ve
     (model_faces, edges)
 }
 
-/// 7. Shells (faces joined by edges), each closed when every edge has two uses and its loops
+/// Step 7: Shells (faces joined by edges), each closed when every edge has two uses and its loops
 /// close, and oriented breadth-first so that each edge of two uses runs once each way.
 fn shells_of(model_faces: &mut [Face], edges: &[Edge], open_loops: &[(usize, usize)]) -> Vec<Shell> {
     let nf = model_faces.len();
