@@ -308,6 +308,19 @@ fn a_pcurve_far_outside_its_patch_is_projected_instead() {
     let m = read(&text.replace(line, "#2250 = CARTESIAN_POINT('',(2147483647,0.524402001444));")).unwrap().model;
     assert_eq!(m.faces.len(), 12);
     assert!(m.shells[0].closed, "{:?}", m.open_edges());
+    // The second finding: a wing point moved and a PCURVE point at u = 2³², where a patch's
+    // weights summed to zero and curvo's evaluation panicked; the file reads (the surface's
+    // point there is NaN, no point).
+    let (a, b) = (
+        "#1310 = CARTESIAN_POINT('',(0.989383044171,1.476017976116,\n    2.600754526591E-02));",
+        "#1861 = CARTESIAN_POINT('',(3.175581409347E-10,0.111068908842));",
+    );
+    let unix = text.replace("\r\n", "\n");
+    assert!(unix.contains(a) && unix.contains(b), "the file changed");
+    let mutated = unix
+        .replace(a, "#1310 = CARTESIAN_POINT('',(0.989383044171,1.476017976116,\n    2.0));")
+        .replace(b, "#1861 = CARTESIAN_POINT('',(4294967296,0.111068908842));");
+    assert!(read(&mutated).is_ok());
 }
 
 /// A cylinder of radius r from z = 0 to z = h: two half side faces on one CYLINDRICAL_SURFACE

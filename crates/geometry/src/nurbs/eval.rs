@@ -271,3 +271,14 @@ fn first_basis(knots: &[f64], span: usize, p: usize, t: f64) -> [[f64; M]; 2] {
 pub(crate) fn as_point(v: &Vector3) -> Point3 {
     Point3::from(*v)
 }
+
+/// The point of homogeneous coordinates (wx, wy, wz, w): (x, y, z) as curvo divides them, or
+/// NaN coordinates where w = 0 (curvo's own surface `point_at` panics there).
+pub(crate) fn projected(h: &nalgebra::Vector4<f64>) -> crate::Point3 {
+    let w = h[3];
+    if w != 0.0 {
+        crate::Point3::new(h[0] / w, h[1] / w, h[2] / w)
+    } else {
+        crate::Point3::new(f64::NAN, f64::NAN, f64::NAN)
+    }
+}

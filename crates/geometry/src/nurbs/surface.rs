@@ -264,10 +264,11 @@ impl Surface {
         )
     }
 
-    /// S(u, v).
+    /// S(u, v); far outside the knots, where the weights' sum vanishes, every coordinate NaN
+    /// (no point, and no panic).
     pub fn point(&self, u: f64, v: f64) -> Point3 {
         let (u, v) = self.wrap(u, v);
-        self.nurbs.point_at(u, v)
+        super::eval::projected(&self.nurbs.point(u, v).coords)
     }
 
     /// S_u and S_v at (u, v) with the point.
