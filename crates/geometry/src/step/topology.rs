@@ -430,18 +430,18 @@ fn file_pcurve(
     (off <= tol).then_some((piece, off)) // a NaN distance is no match either
 }
 
-/// S(u, v) of a file's parameter-space point within the patch's domain (to 1e-6 of its size,
-/// then clamped to it); a point outside it, or not finite, has no image: infinite coordinates,
-/// to which no distance is small (a patch is not evaluated far outside its knots, where its
-/// basis overflows).
+/// S(u, v) of a file's parameter-space point within the patch's domain, to 1 % of its size (a
+/// trim may run a little past it); a point farther out, or not finite, has no image: infinite
+/// coordinates, to which no distance is small (a patch is not evaluated far outside its knots,
+/// where its basis overflows).
 fn on_patch(surface: &crate::Surface, q: &Point3) -> Point3 {
     let ((u0, u1), (v0, v1)) = surface.domain();
-    let slack = 1e-6 * ((u1 - u0) + (v1 - v0));
+    let slack = 1e-2 * ((u1 - u0) + (v1 - v0));
     let inside = q.x >= u0 - slack && q.x <= u1 + slack && q.y >= v0 - slack && q.y <= v1 + slack;
     if !inside {
         return Point3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
     }
-    surface.point(q.x.clamp(u0, u1), q.y.clamp(v0, v1))
+    surface.point(q.x, q.y)
 }
 
 /// The parameter-space line through segment `c`, long enough to cross the patch's domain.
