@@ -117,7 +117,7 @@ pub fn bodies(r: &Reader) -> Result<Assembly, StepError> {
 
 /// The uniform scaling by `k`.
 fn scaling(k: f64) -> Matrix4<f64> {
-    Matrix4::new_scaling(k).map_with_location(|i, j, x| if i == 3 && j == 3 { 1.0 } else { x })
+    Matrix4::new_nonuniform_scaling(&nalgebra::Vector3::repeat(k))
 }
 
 /// The shells of a body item (CLOSED_SHELL / OPEN_SHELL ids, an ORIENTED_… shell taken as the
@@ -319,8 +319,7 @@ impl Graph {
             (Some(a), Some(b)) => a / b,
             _ => 1.0,
         };
-        let scale = if k == 1.0 { Matrix4::identity() } else { scaling(k) };
-        Ok(frame_matrix(r, item_to)? * scale * inverse(&frame_matrix(r, item_from)?))
+        Ok(frame_matrix(r, item_to)? * scaling(k) * inverse(&frame_matrix(r, item_from)?))
     }
 
     /// Every placement of space `s` in its root's coordinates (one per path to a root), with

@@ -268,19 +268,13 @@ impl<'a> Reader<'a> {
     /// based unit's own name (`INCH`, `FOOT`).
     fn unit_name(&self, u: &Instance) -> Result<String, StepError> {
         if let Some(si) = u.record("SI_UNIT") {
-            let prefix = match self.param(u, si, 0)? {
-                Value::Enum(p) => match p.as_str() {
-                    "MILLI" => "M",
-                    "CENTI" => "C",
-                    "DECI" => "D",
-                    "MICRO" => "U",
-                    "KILO" => "K",
-                    "NANO" => "N",
-                    other => return Ok(format!("{other}METRE")),
+            return Ok(match self.param(u, si, 0)? {
+                Value::Enum(p) => match si_prefix(p) {
+                    Some((Some(letter), _)) => format!("{letter}M"),
+                    _ => format!("{p}METRE"),
                 },
-                _ => "",
-            };
-            return Ok(format!("{prefix}M"));
+                _ => "M".into(),
+            });
         }
         if let Some(cb) = u.record("CONVERSION_BASED_UNIT") {
             if let Value::Str(name) = self.param(u, cb, 0)? {
@@ -297,21 +291,10 @@ impl<'a> Reader<'a> {
             return Err(self.fail(u, "units defined in terms of each other (a reference cycle?)"));
         }
         if let Some(si) = u.record("SI_UNIT") {
-            let prefix = match self.param(u, si, 0)? {
-                Value::Enum(p) => match p.as_str() {
-                    "KILO" => 1e3,
-                    "HECTO" => 1e2,
-                    "DECA" => 1e1,
-                    "DECI" => 1e-1,
-                    "CENTI" => 1e-2,
-                    "MILLI" => 1e-3,
-                    "MICRO" => 1e-6,
-                    "NANO" => 1e-9,
-                    _ => return Ok(None),
-                },
-                _ => 1.0,
-            };
-            return Ok(Some(prefix));
+            return Ok(match self.param(u, si, 0)? {
+                Value::Enum(p) => si_prefix(p).map(|(_, factor)| factor),
+                _ => Some(1.0),
+            });
         }
         let Some(cb) = u.record("CONVERSION_BASED_UNIT") else { return Ok(None) };
         let m = self.get(self.reference(u, self.param(u, cb, 1)?, "conversion_factor")?)?;
@@ -340,6 +323,22 @@ impl<'a> Reader<'a> {
         }
         Ok(1.0)
     }
+}
+
+/// An SI prefix's letter in a unit's name (`MM`, `CM`, …; none for those written out) and its
+/// factor.
+fn si_prefix(prefix: &str) -> Option<(Option<&'static str>, f64)> {
+    Some(match prefix {
+        "KILO" => (Some("K"), 1e3),
+        "HECTO" => (None, 1e2),
+        "DECA" => (None, 1e1),
+        "DECI" => (Some("D"), 1e-1),
+        "CENTI" => (Some("C"), 1e-2),
+        "MILLI" => (Some("M"), 1e-3),
+        "MICRO" => (Some("U"), 1e-6),
+        "NANO" => (Some("N"), 1e-9),
+        _ => return None,
+    })
 }
 
 /// A value's kind, for messages.
