@@ -25,9 +25,11 @@
 
 use sizing::SizingField;
 
+use crate::cavity::Cavity;
 use crate::boundary::Boundary;
 use crate::metric::Tensor;
 use crate::predicates::{positive, positive_volume6, EDGES, P};
+use crate::tetmesh::{Tet, TetMesh};
 use crate::vector::{cross, dot, sub};
 
 /// Tetrahedra with a least dihedral sine below this are worked on (sin 35°).
@@ -168,17 +170,14 @@ pub fn quality_in(a: &P, b: &P, c: &P, d: &P, m: &Tensor) -> f64 {
 }
 
 struct Grid<'a> {
-    points: &'a mut Vec<P>,
-    tets: &'a mut Vec<[u32; 4]>,
-    ball: Vec<Vec<u32>>,
+    mesh: TetMesh,
     fixed: Vec<bool>,
-    free: Vec<u32>,
     stats: ImproveStats,
     /// The metric at each node on a stretched field (empty when isotropic: shape is then
     /// measured in model space, where it is the same up to scale).
     metric: Vec<Tensor>,
     field: &'a SizingField,
-    /// Each tetrahedron's quality as last computed, NaN where a change may have altered it
+    /// Each slot's quality as last computed, NaN where a change may have altered it
     /// (a new tetrahedron, a moved node's): the passes' scans over the whole grid read these
     /// ([`Grid::refresh`]) instead of computing every tetrahedron again.
     qual: Vec<f64>,
@@ -206,18 +205,10 @@ struct Grid<'a> {
     boundary: Option<Boundary>,
 }
 
-const DEAD: u32 = u32::MAX;
-
 impl<'a> Grid<'a> {
     /// The grid of `tets` on `points`, the first `fixed` of them on the boundary.
-    fn new(points: &'a mut Vec<P>, tets: &'a mut Vec<[u32; 4]>, fixed: usize, field: &'a SizingField) -> Grid<'a> {
+    fn new(points: Vec<P>, tets: &[[u32; 4]], fixed: usize, field: &'a SizingField) -> Grid<'a> {
         let n = points.len();
-        let mut ball = vec![Vec::new(); n];
-        for (t, x) in tets.iter().enumerate() {
-            for v in x {
-                ball[*v as usize].push(t as u32);
-            }
-        }
         let fixed = (0..n).map(|v| v < fixed).collect();
         let metric = if field.is_anisotropic() {
             use rayon::prelude::*;
@@ -228,11 +219,8 @@ impl<'a> Grid<'a> {
         let qual = vec![f64::NAN; tets.len()];
         let tets_len = tets.len();
         Grid {
-            points,
-            tets,
-            ball,
+            mesh: TetMesh::new(points, tets),
             fixed,
-            free: Vec::new(),
             stats: ImproveStats::default(),
             metric,
             field,
@@ -257,9 +245,8 @@ impl<'a> Grid<'a> {
     /// Every node of v's ball is touched (v moved, or its metric changed).
     fn touch_ball(&mut self, v: u32) {
         self.clock += 1;
-        for i in 0..self.ball[v as usize].len() {
-            let t = self.ball[v as usize][i];
-            let x = self.tets[t as usize];
+        for i in 0..self.mesh.ball(v).len() {
+            let x = self.mesh.nodes(self.mesh.ball(v)[i]);
             self.touch(&x);
         }
     }
@@ -273,34 +260,30 @@ impl<'a> Grid<'a> {
     /// alone, so the values do not depend on the threads).
     fn refresh(&mut self) {
         use rayon::prelude::*;
-        let stale: Vec<u32> = (0..self.tets.len() as u32)
-            .filter(|&t| self.qual[t as usize].is_nan() && self.tets[t as usize][0] != DEAD)
-            .collect();
+        let stale: Vec<Tet> = self.mesh.live().filter(|&t| self.qual[t.index()].is_nan()).collect();
         let values: Vec<f64> = stale.par_iter().map(|&t| self.q_of(t)).collect();
         for (t, q) in stale.into_iter().zip(values) {
-            self.qual[t as usize] = q;
+            self.qual[t.index()] = q;
         }
     }
 
     /// The tetrahedra of v's ball have changed (v moved, or its metric did): their qualities are
     /// stale and their nodes touched.
     fn stale(&mut self, v: u32) {
-        for &t in &self.ball[v as usize] {
-            self.qual[t as usize] = f64::NAN;
+        for &t in self.mesh.ball(v) {
+            self.qual[t.index()] = f64::NAN;
         }
         self.touch_ball(v);
     }
 
     /// The live tetrahedra whose quality is below `bound`, by the stored qualities.
-    fn below(&mut self, bound: f64) -> Vec<u32> {
+    fn below(&mut self, bound: f64) -> Vec<Tet> {
         self.refresh();
-        (0..self.tets.len() as u32)
-            .filter(|&t| self.tets[t as usize][0] != DEAD && self.qual[t as usize] < bound)
-            .collect()
+        self.mesh.live().filter(|&t| self.qual[t.index()] < bound).collect()
     }
 
     fn q(&self, t: [u32; 4]) -> f64 {
-        let p = t.map(|v| &self.points[v as usize]);
+        let p = t.map(|v| &self.mesh.points[v as usize]);
         if self.metric.is_empty() {
             quality(p[0], p[1], p[2], p[3])
         } else {
@@ -311,21 +294,19 @@ impl<'a> Grid<'a> {
 
     /// A new node at x (free).
     fn push_node(&mut self, x: P) -> u32 {
-        self.points.push(x);
-        self.ball.push(Vec::new());
+        self.mesh.add_node(x);
         self.fixed.push(false);
         self.touched.push(self.clock);
         self.smooth_failed.push(0);
         if !self.metric.is_empty() {
             self.metric.push(tensor_at(self.field, &x));
         }
-        self.points.len() as u32 - 1
+        self.mesh.node_count() as u32 - 1
     }
 
     /// Undo the last [`Grid::push_node`].
     fn pop_node(&mut self) {
-        self.points.pop();
-        self.ball.pop();
+        self.mesh.pop_node();
         self.fixed.pop();
         self.touched.pop();
         self.smooth_failed.pop();
@@ -337,17 +318,13 @@ impl<'a> Grid<'a> {
     /// The metric length of edge ab by the trapezoidal rule on its ends' metrics (as
     /// `sourcegrid check` measures it).
     fn metric_length(&self, a: u32, b: u32) -> f64 {
-        let e = sub(&self.points[b as usize], &self.points[a as usize]);
+        let e = sub(&self.mesh.points[b as usize], &self.mesh.points[a as usize]);
         0.5 * (self.metric[a as usize].quad(&e).sqrt() + self.metric[b as usize].quad(&e).sqrt())
     }
 
     /// The nodes joined to v by an edge, sorted.
     fn neighbours(&self, v: u32) -> Vec<u32> {
-        let mut n: Vec<u32> =
-            self.ball[v as usize].iter().flat_map(|&t| self.tets[t as usize]).filter(|&u| u != v).collect();
-        n.sort_unstable();
-        n.dedup();
-        n
+        self.mesh.node_neighbours(v)
     }
 
     /// The faces opposite v in its tetrahedra, and their edges, as sorted node sets: the link
@@ -355,8 +332,8 @@ impl<'a> Grid<'a> {
     fn link(&self, v: u32) -> (Vec<[u32; 3]>, Vec<[u32; 2]>) {
         let mut faces = Vec::new();
         let mut edges = Vec::new();
-        for &t in &self.ball[v as usize] {
-            let x = self.tets[t as usize];
+        for &t in self.mesh.ball(v) {
+            let x = self.mesh.nodes(t);
             let mut f = [0u32; 3];
             let mut k = 0;
             for u in x {
@@ -389,7 +366,7 @@ impl<'a> Grid<'a> {
         let on_boundary = self.fixed[gone as usize];
         let changed = match (&self.boundary, on_boundary) {
             (_, false) => Vec::new(),
-            (Some(b), true) => match b.merge_test(self.points, keep, gone) {
+            (Some(b), true) => match b.merge_test(&self.mesh.points, keep, gone) {
                 Some(c) => c,
                 None => return false,
             },
@@ -403,7 +380,7 @@ impl<'a> Grid<'a> {
         }
         // The link condition, on vertices, edges and faces.
         let mut ring: Vec<u32> =
-            around.iter().flat_map(|&t| self.tets[t as usize]).filter(|&u| u != keep && u != gone).collect();
+            around.iter().flat_map(|&t| self.mesh.nodes(t)).filter(|&u| u != keep && u != gone).collect();
         ring.sort_unstable();
         ring.dedup();
         let (nk, ng) = (self.neighbours(keep), self.neighbours(gone));
@@ -419,7 +396,7 @@ impl<'a> Grid<'a> {
         let mut ring_edges: Vec<[u32; 2]> = around
             .iter()
             .map(|&t| {
-                let x = self.tets[t as usize];
+                let x = self.mesh.nodes(t);
                 let mut e = [0u32; 2];
                 let mut k = 0;
                 for u in x {
@@ -440,21 +417,21 @@ impl<'a> Grid<'a> {
         if ng.iter().any(|&u| u != keep && nk.binary_search(&u).is_err() && self.metric_length(keep, u) > long(u)) {
             return false;
         }
-        let old: Vec<u32> = self.ball[gone as usize].clone();
+        let old: Vec<Tet> = self.mesh.ball(gone).to_vec();
         let new: Vec<[u32; 4]> = old
             .iter()
             .filter(|t| !around.contains(t))
-            .map(|&t| self.tets[t as usize].map(|u| if u == gone { keep } else { u }))
+            .map(|&t| self.mesh.nodes(t).map(|u| if u == gone { keep } else { u }))
             .collect();
         // A free `keep` may move to the edge's middle: both balls change then.
-        let home = self.points[keep as usize];
-        let mid = [0, 1, 2].map(|k| 0.5 * (home[k] + self.points[gone as usize][k]));
-        let kept: Vec<u32> = self.ball[keep as usize].iter().copied().filter(|t| !around.contains(t)).collect();
+        let home = self.mesh.points[keep as usize];
+        let mid = [0, 1, 2].map(|k| 0.5 * (home[k] + self.mesh.points[gone as usize][k]));
+        let kept: Vec<Tet> = self.mesh.ball(keep).iter().copied().filter(|t| !around.contains(t)).collect();
         let old_q = old.iter().chain(&kept).map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
         let mut best: Option<(f64, P)> = None;
         let places: &[P] = if self.fixed[keep as usize] { &[home] } else { &[mid, home] };
         for &x in places {
-            self.points[keep as usize] = x;
+            self.mesh.points[keep as usize] = x;
             let q =
                 new.iter().map(|&t| self.q(t)).chain(kept.iter().map(|&t| self.q_of(t))).fold(f64::INFINITY, f64::min);
             if q > 0.0 && q >= old_q.min(COLLAPSE_FLOOR) && best.is_none_or(|b| q > b.0) {
@@ -462,14 +439,19 @@ impl<'a> Grid<'a> {
             }
         }
         let Some((_, x)) = best else {
-            self.points[keep as usize] = home;
+            self.mesh.points[keep as usize] = home;
             return false;
         };
-        self.points[keep as usize] = x;
+        self.mesh.points[keep as usize] = x;
+        // A boundary node merged away moves the region's boundary: an open cavity.
+        let cavity = if on_boundary { Cavity::open(old, new) } else { Cavity::closed(old, new) };
+        if !self.apply(cavity) {
+            self.mesh.points[keep as usize] = home;
+            return false;
+        }
         if !self.metric.is_empty() {
             self.metric[keep as usize] = tensor_at(self.field, &x);
         }
-        self.replace(&old, &new);
         self.stale(keep);
         self.stats.edge_collapses += 1;
         if on_boundary {
@@ -497,8 +479,8 @@ impl<'a> Grid<'a> {
             edges.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
             let before = self.stats.edge_collapses;
             for &(_, a, b) in &edges {
-                if self.ball[a as usize].is_empty()
-                    || self.ball[b as usize].is_empty()
+                if self.mesh.ball(a).is_empty()
+                    || self.mesh.ball(b).is_empty()
                     || self.metric_length(a, b) >= SHORT
                 {
                     continue;
@@ -518,7 +500,7 @@ impl<'a> Grid<'a> {
     /// (length, a, b) with a < b, in node order.
     fn metric_edges(&self, keep: impl Fn(f64) -> bool) -> Vec<(f64, u32, u32)> {
         let mut edges: Vec<(u32, u32)> = Vec::new();
-        for x in self.tets.iter().filter(|x| x[0] != DEAD) {
+        for x in self.mesh.live().map(|t| self.mesh.nodes(t)) {
             for (i, j) in EDGES {
                 edges.push((x[i].min(x[j]), x[i].max(x[j])));
             }
@@ -548,74 +530,61 @@ impl<'a> Grid<'a> {
         n
     }
 
-    fn q_of(&self, t: u32) -> f64 {
-        self.q(self.tets[t as usize])
+    fn q_of(&self, t: Tet) -> f64 {
+        self.q(self.mesh.nodes(t))
     }
 
-    /// Replace tetrahedra `old` by `new`.
-    fn replace(&mut self, old: &[u32], new: &[[u32; 4]]) {
+    /// Replace tetrahedra `old` by `new` in the same region, through the mesh's one edit
+    /// ([`Cavity`]): false, nothing changed, when the cavity is refused.
+    fn replace(&mut self, old: &[Tet], new: &[[u32; 4]]) -> bool {
+        self.apply(Cavity::closed(old.to_vec(), new.to_vec()))
+    }
+
+    /// Commit `cavity` (false, nothing changed, when it is refused): the nodes of its old and
+    /// new tetrahedra touched, the new slots' qualities stale.
+    fn apply(&mut self, cavity: Cavity) -> bool {
+        let gone: Vec<[u32; 4]> = cavity.old.iter().map(|&t| self.mesh.nodes(t)).collect();
+        let Ok(made) = self.mesh.commit(&cavity) else { return false };
         self.clock += 1;
-        for &t in old {
-            let x = self.tets[t as usize];
-            self.touch(&x);
-            for v in x {
-                self.ball[v as usize].retain(|&x| x != t);
-            }
-            self.tets[t as usize] = [DEAD; 4];
-            self.free.push(t);
+        for x in gone.iter().chain(&cavity.new) {
+            self.touch(x);
         }
-        for n in new {
-            let t = match self.free.pop() {
-                Some(t) => {
-                    self.tets[t as usize] = *n;
-                    self.qual[t as usize] = f64::NAN;
-                    self.reconnect_failed[t as usize] = 0;
-                    t
-                }
-                None => {
-                    self.tets.push(*n);
-                    self.qual.push(f64::NAN);
-                    self.reconnect_failed.push(0);
-                    self.tets.len() as u32 - 1
-                }
-            };
-            self.touch(n);
-            for v in n {
-                self.ball[*v as usize].push(t);
-            }
+        self.qual.resize(self.mesh.slots(), f64::NAN);
+        self.reconnect_failed.resize(self.mesh.slots(), 0);
+        for t in made {
+            self.qual[t.index()] = f64::NAN;
+            self.reconnect_failed[t.index()] = 0;
         }
+        true
     }
 
     /// The tetrahedra around edge ab.
-    fn around(&self, a: u32, b: u32) -> Vec<u32> {
-        self.ball[a as usize].iter().copied().filter(|&t| self.tets[t as usize].contains(&b)).collect()
+    fn around(&self, a: u32, b: u32) -> Vec<Tet> {
+        self.mesh.around(a, b)
     }
 
-    /// The other tetrahedron on face f of tetrahedron t (none on the boundary).
-    fn across(&self, t: u32, f: [u32; 3]) -> Option<u32> {
-        self.ball[f[0] as usize].iter().copied().find(|&u| {
-            u != t && {
-                let x = self.tets[u as usize];
-                x.contains(&f[1]) && x.contains(&f[2])
-            }
-        })
+    /// The other tetrahedron on face f (any turn) of tetrahedron t (none on the boundary).
+    fn across(&self, t: Tet, f: [u32; 3]) -> Option<Tet> {
+        let x = self.mesh.nodes(t);
+        let i = (0..4).find(|&i| !f.contains(&x[i]))?;
+        self.mesh.neighbours(t)[i]
     }
 
     /// 2-3 swap of face f of t: the two tetrahedra on it become three around the segment
     /// joining their apices.
-    fn swap_face(&mut self, t: u32, f: [u32; 3]) -> bool {
+    fn swap_face(&mut self, t: Tet, f: [u32; 3]) -> bool {
         let Some(u) = self.across(t, f) else { return false };
-        let tt = self.tets[t as usize];
-        let tu = self.tets[u as usize];
+        let tt = self.mesh.nodes(t);
+        let tu = self.mesh.nodes(u);
         let d = *tt.iter().find(|v| !f.contains(v)).unwrap();
         let e = *tu.iter().find(|v| !f.contains(v)).unwrap();
         // Orient the face so that d is on its positive side.
         let [a, b, c] = f;
         let (a, b, c) = if positive(
-            &self.points[a as usize],
-            &self.points[b as usize],
-            &self.points[c as usize],
-            &self.points[d as usize],
+            &self.mesh.points[a as usize],
+            &self.mesh.points[b as usize],
+            &self.mesh.points[c as usize],
+            &self.mesh.points[d as usize],
         ) {
             (a, b, c)
         } else {
@@ -624,8 +593,7 @@ impl<'a> Grid<'a> {
         let new = [[a, b, e, d], [b, c, e, d], [c, a, e, d]];
         let old_q = self.q_of(t).min(self.q_of(u));
         let new_q = new.iter().map(|&n| self.q(n)).fold(f64::INFINITY, f64::min);
-        if new_q > old_q + GAIN {
-            self.replace(&[t, u], &new);
+        if new_q > old_q + GAIN && self.replace(&[t, u], &new) {
             self.stats.face_swaps += 1;
             return true;
         }
@@ -643,10 +611,10 @@ impl<'a> Grid<'a> {
         // The ring, in the turn where [a, b, r_i, r_{i+1}] is positive.
         let mut next = Vec::with_capacity(m);
         for &t in &around {
-            let x = self.tets[t as usize];
+            let x = self.mesh.nodes(t);
             let o: Vec<u32> = x.iter().copied().filter(|&v| v != a && v != b).collect();
             let (u, v) = (o[0], o[1]);
-            let p = |k: u32| &self.points[k as usize];
+            let p = |k: u32| &self.mesh.points[k as usize];
             if positive(p(a), p(b), p(u), p(v)) {
                 next.push((u, v));
             } else {
@@ -722,18 +690,17 @@ impl<'a> Grid<'a> {
             stack.push((i, k));
             stack.push((k, j));
         }
-        self.replace(&around, &new);
+        if !self.replace(&around, &new) {
+            return false;
+        }
         self.stats.edge_removals += 1;
         true
     }
 
     /// Reconnect around tetrahedron t: remove one of its edges or swap one of its faces when
     /// that raises the local worst quality.
-    fn reconnect(&mut self, t: u32) -> bool {
-        let x = self.tets[t as usize];
-        if x[0] == DEAD {
-            return false;
-        }
+    fn reconnect(&mut self, t: Tet) -> bool {
+        let Some(x) = self.mesh.get(t) else { return false };
         for (i, j) in EDGES {
             if self.remove_edge(x[i], x[j]) {
                 return true;
@@ -749,9 +716,9 @@ impl<'a> Grid<'a> {
 
     /// True when the tetrahedra `around` edge ab close a ring about it (every face through ab
     /// shared by two of them): the edge is interior, not on the boundary.
-    fn ring_closed(&self, a: u32, b: u32, around: &[u32]) -> bool {
+    fn ring_closed(&self, a: u32, b: u32, around: &[Tet]) -> bool {
         let mut others: Vec<u32> =
-            around.iter().flat_map(|&t| self.tets[t as usize].into_iter().filter(move |&v| v != a && v != b)).collect();
+            around.iter().flat_map(|&t| self.mesh.nodes(t).into_iter().filter(move |&v| v != a && v != b)).collect();
         others.sort_unstable();
         others.chunks(2).all(|c| c.len() == 2 && c[0] == c[1]) && others.windows(3).all(|w| w[0] != w[2])
     }
@@ -766,19 +733,22 @@ impl<'a> Grid<'a> {
         if around.len() < 3 || !self.ring_closed(a, b, &around) {
             return false;
         }
-        let old: Vec<[u32; 4]> = around.iter().map(|&t| self.tets[t as usize]).collect();
+        let old: Vec<[u32; 4]> = around.iter().map(|&t| self.mesh.nodes(t)).collect();
         let old_q = around.iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
-        let (pa, pb) = (self.points[a as usize], self.points[b as usize]);
+        let (pa, pb) = (self.mesh.points[a as usize], self.mesh.points[b as usize]);
         let q = self.push_node([0, 1, 2].map(|k| 0.5 * (pa[k] + pb[k])));
         let halves: Vec<[u32; 4]> = old
             .iter()
             .flat_map(|x| [x.map(|v| if v == b { q } else { v }), x.map(|v| if v == a { q } else { v })])
             .collect();
-        self.replace(&around, &halves);
+        if !self.replace(&around, &halves) {
+            self.pop_node();
+            return false;
+        }
         if floor.is_none() {
             self.smooth(q);
         }
-        let new_q = self.ball[q as usize].iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
+        let new_q = self.mesh.ball(q).iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
         let good = match floor {
             None => new_q > old_q + GAIN,
             Some(f) => new_q >= old_q.min(f),
@@ -787,8 +757,13 @@ impl<'a> Grid<'a> {
             self.stats.edge_splits += 1;
             return true;
         }
-        let made = self.ball[q as usize].clone();
-        self.replace(&made, &old);
+        let made = self.mesh.ball(q).to_vec();
+        if !self.replace(&made, &old) {
+            // The old tetrahedra cannot come back (never seen: they were positive and their
+            // nodes have not moved): the split stays, valid if not better.
+            self.stats.edge_splits += 1;
+            return true;
+        }
         self.pop_node();
         false
     }
@@ -803,7 +778,7 @@ impl<'a> Grid<'a> {
         // `along`: its boundary neighbours.
         let (plane, along) = match (self.fixed[v as usize], &self.boundary) {
             (false, _) => (None, Vec::new()),
-            (true, Some(b)) if (v as usize) < b.nodes() => match b.slide_plane(self.points, v) {
+            (true, Some(b)) if (v as usize) < b.nodes() => match b.slide_plane(&self.mesh.points, v) {
                 Some((n, around)) => (Some(n), around),
                 None => return false,
             },
@@ -811,10 +786,10 @@ impl<'a> Grid<'a> {
         };
         // The ball, worst tetrahedron first: a trial that fails most often fails there, so
         // `beats` stops after one or two qualities.
-        let mut ball: Vec<(f64, u32)> = self.ball[v as usize].iter().map(|&t| (self.q_of(t), t)).collect();
+        let mut ball: Vec<(f64, Tet)> = self.mesh.ball(v).iter().map(|&t| (self.q_of(t), t)).collect();
         ball.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let now = ball.first().map_or(f64::INFINITY, |x| x.0);
-        let worst_first: Vec<u32> = ball.into_iter().map(|x| x.1).collect();
+        let worst_first: Vec<Tet> = ball.into_iter().map(|x| x.1).collect();
         // A boundary node's boundary edges must stay in the unit range, or no farther out than
         // they were (the tetrahedra's shape does not see size; the boundary's spacing is what
         // merges made).
@@ -836,18 +811,18 @@ impl<'a> Grid<'a> {
             }
             Some(w)
         };
-        let home = self.points[v as usize];
+        let home = self.mesh.points[v as usize];
         let mut mean = [0.0; 3];
         let mut apex = [0.0; 3];
         let mut n = 0.0;
         let mut scale = 0.0;
         // The targets' sums in the ball's own order.
-        for &t in &self.ball[v as usize] {
-            let x = self.tets[t as usize];
+        for &t in self.mesh.ball(v) {
+            let x = self.mesh.nodes(t);
             // The face opposite v, turned so that v is on its positive side.
             let k = x.iter().position(|&u| u == v).unwrap();
             let f = crate::predicates::inward_faces(x)[3 - k];
-            let [a, b, c] = f.map(|u| self.points[u as usize]);
+            let [a, b, c] = f.map(|u| self.mesh.points[u as usize]);
             let g = [0, 1, 2].map(|i| (a[i] + b[i] + c[i]) / 3.0);
             let nrm = cross(&sub(&b, &a), &sub(&c, &a));
             let nn = dot(&nrm, &nrm).sqrt();
@@ -877,7 +852,7 @@ impl<'a> Grid<'a> {
         for target in [apex, mean] {
             for w in [1.0, 0.5, 0.25] {
                 let x = onto([0, 1, 2].map(|i| home[i] + w * (target[i] - home[i])));
-                self.points[v as usize] = x;
+                self.mesh.points[v as usize] = x;
                 if let Some(q) = beats(self, best.0 + GAIN) {
                     best = (q, x);
                 }
@@ -892,7 +867,7 @@ impl<'a> Grid<'a> {
                     let mut x = best.1;
                     x[axis] += sign * step;
                     let x = onto(x);
-                    self.points[v as usize] = x;
+                    self.mesh.points[v as usize] = x;
                     if let Some(q) = beats(self, best.0 + GAIN) {
                         best = (q, x);
                         moved = true;
@@ -903,7 +878,7 @@ impl<'a> Grid<'a> {
                 step *= 0.5;
             }
         }
-        self.points[v as usize] = best.1;
+        self.mesh.points[v as usize] = best.1;
         if best.1 != home {
             self.stale(v);
             self.stats.moves += 1;
@@ -920,22 +895,22 @@ impl Grid<'_> {
     fn passes(&mut self) {
         for _ in 0..PASSES {
             let mut changed = 0;
-            let poor: Vec<u32> = self.below(POOR);
+            let poor: Vec<Tet> = self.below(POOR);
             for &t in &poor {
-                let x = self.tets[t as usize];
-                if x[0] == DEAD || x.iter().all(|&v| self.touched[v as usize] <= self.reconnect_failed[t as usize]) {
+                let Some(x) = self.mesh.get(t) else { continue };
+                if x.iter().all(|&v| self.touched[v as usize] <= self.reconnect_failed[t.index()]) {
                     continue;
                 }
                 if self.q_of(t) < POOR {
                     if self.reconnect(t) {
                         changed += 1;
                     } else {
-                        self.reconnect_failed[t as usize] = self.clock;
+                        self.reconnect_failed[t.index()] = self.clock;
                     }
                 }
             }
-            let poor: Vec<u32> = self.below(POOR);
-            let mut nodes: Vec<u32> = poor.iter().flat_map(|&t| self.tets[t as usize]).collect();
+            let poor: Vec<Tet> = self.below(POOR);
+            let mut nodes: Vec<u32> = poor.iter().flat_map(|&t| self.mesh.nodes(t)).collect();
             nodes.sort_unstable();
             nodes.dedup();
             for v in nodes {
@@ -949,12 +924,12 @@ impl Grid<'_> {
                 }
             }
             // Flat tetrahedra with no free node: split one of their interior edges.
-            let flat: Vec<u32> = if self.split_stuck { self.below(BAD) } else { Vec::new() };
-            let stuck: Vec<u32> =
-                flat.into_iter().filter(|&t| self.tets[t as usize].iter().all(|&v| self.fixed[v as usize])).collect();
+            let flat: Vec<Tet> = if self.split_stuck { self.below(BAD) } else { Vec::new() };
+            let stuck: Vec<Tet> =
+                flat.into_iter().filter(|&t| self.mesh.nodes(t).iter().all(|&v| self.fixed[v as usize])).collect();
             for t in stuck {
-                let x = self.tets[t as usize];
-                if x[0] == DEAD || self.q_of(t) >= BAD {
+                let Some(x) = self.mesh.get(t) else { continue };
+                if self.q_of(t) >= BAD {
                     continue;
                 }
                 for (i, j) in EDGES {
@@ -994,7 +969,7 @@ fn improve_with(
     split_stuck: bool,
     zone: Option<Vec<bool>>,
 ) -> ImproveStats {
-    let mut g = Grid::new(points, tets, fixed, field);
+    let mut g = Grid::new(std::mem::take(points), tets, fixed, field);
     g.split_stuck = split_stuck;
     g.zone = zone;
     if g.metric.is_empty() {
@@ -1013,23 +988,11 @@ fn improve_with(
         }
     }
     let stats = g.stats.clone();
-    g.tets.retain(|x| x[0] != DEAD);
     if stats.edge_collapses > 0 {
         // Number the nodes that are left in order; those below `fixed` are all left.
-        let mut new_id = vec![u32::MAX; g.points.len()];
-        let mut kept = 0u32;
-        for (v, id) in new_id.iter_mut().enumerate() {
-            if v < fixed || !g.ball[v].is_empty() {
-                *id = kept;
-                g.points[kept as usize] = g.points[v];
-                kept += 1;
-            }
-        }
-        g.points.truncate(kept as usize);
-        for x in g.tets.iter_mut() {
-            *x = x.map(|v| new_id[v as usize]);
-        }
+        g.mesh.compact_nodes(fixed);
     }
+    (*points, *tets) = g.mesh.into_parts();
     stats
 }
 
@@ -1062,7 +1025,7 @@ pub fn raise_to(
     field: &SizingField,
     bound: f64,
 ) -> RaiseStats {
-    let mut g = Grid::new(points, tets, fixed, field);
+    let mut g = Grid::new(std::mem::take(points), tets, fixed, field);
     let below_before = g.below(bound).len();
     for _ in 0..RAISE_ROUNDS {
         let bad = g.below(bound);
@@ -1071,8 +1034,8 @@ pub fn raise_to(
         }
         let mut changed = 0;
         for t in bad {
-            let x = g.tets[t as usize];
-            if x[0] == DEAD || g.q_of(t) >= bound {
+            let Some(x) = g.mesh.get(t) else { continue };
+            if g.q_of(t) >= bound {
                 continue;
             }
             if g.reconnect(t) {
@@ -1103,7 +1066,7 @@ pub fn raise_to(
     }
     let below_after = g.below(bound).len();
     let stats = g.stats.clone();
-    g.tets.retain(|x| x[0] != DEAD);
+    (*points, *tets) = g.mesh.into_parts();
     RaiseStats { stats, below_before, below_after }
 }
 
@@ -1150,9 +1113,9 @@ pub fn adapt_boundary(
     if !field.is_anisotropic() {
         return (ImproveStats::default(), unchanged);
     }
-    let mut g = Grid::new(points, tets, nodes, field);
-    g.boundary = Some(Boundary::new(g.points, nodes, triangles, faces));
-    let mut zone = vec![false; g.points.len()];
+    let mut g = Grid::new(std::mem::take(points), tets, nodes, field);
+    g.boundary = Some(Boundary::new(&g.mesh.points, nodes, triangles, faces));
+    let mut zone = vec![false; g.mesh.node_count()];
     for v in 0..nodes as u32 {
         zone[v as usize] = true;
         for u in g.neighbours(v) {
@@ -1171,25 +1134,10 @@ pub fn adapt_boundary(
     }
     let stats = g.stats.clone();
     let boundary = g.boundary.take().expect("set above");
-    g.tets.retain(|x| x[0] != DEAD);
     // Drop the nodes no tetrahedron holds, in order.
-    let mut new_id = vec![u32::MAX; g.points.len()];
-    let mut kept = 0u32;
-    let mut kept_boundary = 0;
-    for (v, id) in new_id.iter_mut().enumerate() {
-        if !g.ball[v].is_empty() {
-            *id = kept;
-            g.points[kept as usize] = g.points[v];
-            kept += 1;
-            if v < nodes {
-                kept_boundary += 1;
-            }
-        }
-    }
-    g.points.truncate(kept as usize);
-    for x in g.tets.iter_mut() {
-        *x = x.map(|v| new_id[v as usize]);
-    }
+    let new_id = g.mesh.compact_nodes(0);
+    let kept_boundary = new_id[..nodes].iter().filter(|v| v.is_some()).count();
+    (*points, *tets) = g.mesh.into_parts();
     let mut adapted = AdaptedBoundary {
         nodes: kept_boundary,
         merged: boundary.merged.clone(),
@@ -1198,7 +1146,7 @@ pub fn adapt_boundary(
     };
     for (t, x) in boundary.tris.iter().enumerate() {
         if boundary.alive[t] {
-            adapted.triangles.push(x.map(|v| new_id[v as usize]));
+            adapted.triangles.push(x.map(|v| new_id[v as usize].expect("a live boundary triangle's nodes are kept")));
             adapted.origin.push(t as u32);
         }
     }
@@ -1354,7 +1302,7 @@ mod tests {
     /// node inside mends it.
     #[test]
     fn a_flat_tetrahedron_on_boundary_nodes_is_split_away() {
-        let mut points: Vec<P> =
+        let points: Vec<P> =
             vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, -1e-3], [0.5, 0.5, 1.0]];
         let positive = |t: [u32; 4], p: &[P]| {
             let [a, b, c, d] = t.map(|v| p[v as usize]);
@@ -1364,7 +1312,7 @@ mod tests {
                 [t[1], t[0], t[2], t[3]]
             }
         };
-        let mut tets: Vec<[u32; 4]> = [[0, 1, 2, 3], [0, 1, 2, 4], [1, 2, 3, 4]].map(|t| positive(t, &points)).to_vec();
+        let tets: Vec<[u32; 4]> = [[0, 1, 2, 3], [0, 1, 2, 4], [1, 2, 3, 4]].map(|t| positive(t, &points)).to_vec();
         let volume = |p: &[P], t: &[[u32; 4]]| -> f64 {
             t.iter()
                 .map(|x| {
@@ -1397,18 +1345,191 @@ mod tests {
         };
         assert!(worst(&points, &tets) < 0.01);
         // (Edge removal would mend this one too — 3-2 on p1–p2 — so the split is called alone.)
-        {
-            let field = sizing::SizingField::new(sizing::SizingParams::new(1.0, 1.0), Vec::new()).unwrap();
-            let mut g = Grid::new(&mut points, &mut tets, 5, &field);
-            assert!(!g.split_edge(0, 1, None), "p0–p1 is on the boundary");
-            assert!(g.split_edge(1, 2, None));
-            assert_eq!(g.stats.edge_splits, 1);
-        }
+        let field = uniform();
+        let mut g = Grid::new(points, &tets, 5, &field);
+        assert!(!g.split_edge(0, 1, None), "p0–p1 is on the boundary");
+        assert!(g.split_edge(1, 2, None));
+        assert_eq!(g.stats.edge_splits, 1);
+        g.mesh.validate().unwrap();
+        let (points, tets) = g.mesh.into_parts();
         assert_eq!((points.len(), tets.len()), (6, 6));
         // The same region: its volume and its boundary faces; every tetrahedron positive and
         // far from flat (the pyramid's own corners bound what is possible).
         assert!((volume(&points, &tets) - v0).abs() < 1e-12, "{} vs {v0}", volume(&points, &tets));
         assert_eq!(boundary(&tets), b0);
         assert!(worst(&points, &tets) > 0.2, "{}", worst(&points, &tets));
+    }
+
+    fn uniform() -> SizingField {
+        SizingField::new(sizing::SizingParams::new(1.0, 1.0), Vec::new()).unwrap()
+    }
+
+    /// The tetrahedron on nodes t, turned positive.
+    fn turned(p: &[P], t: [u32; 4]) -> [u32; 4] {
+        let [a, b, c, d] = t.map(|v| p[v as usize]);
+        if orient(&a, &b, &c, &d) > 0.0 {
+            t
+        } else {
+            [t[1], t[0], t[2], t[3]]
+        }
+    }
+
+    fn volume_of(m: &TetMesh) -> f64 {
+        m.live()
+            .map(|t| {
+                let [a, b, c, d] = m.nodes(t).map(|v| m.points[v as usize]);
+                orient(&a, &b, &c, &d) / 6.0
+            })
+            .sum()
+    }
+
+    /// The faces without a neighbour, rotated and sorted.
+    fn boundary_of(m: &TetMesh) -> Vec<[u32; 3]> {
+        use crate::tetmesh::{face, rotated};
+        let mut out: Vec<[u32; 3]> = m
+            .live()
+            .flat_map(|t| (0..4).filter(move |&i| m.neighbours(t)[i].is_none()).map(move |i| rotated(face(m.nodes(t), i))))
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    fn worst_of(g: &Grid) -> f64 {
+        g.mesh.live().map(|t| g.q_of(t)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Triangle a b c on the unit circle in z = 0 (nodes 0–2), d = (0, 0, h) (3) and e below (4),
+    /// as the two tetrahedra on abc.
+    fn bipyramid(h: f64) -> (Vec<P>, Vec<[u32; 4]>) {
+        let s = 3f64.sqrt() / 2.0;
+        let p = vec![[1.0, 0.0, 0.0], [-0.5, s, 0.0], [-0.5, -s, 0.0], [0.0, 0.0, h], [0.0, 0.0, -h]];
+        let t = vec![turned(&p, [0, 1, 2, 3]), turned(&p, [0, 1, 2, 4])];
+        (p, t)
+    }
+
+    /// 2-3: the flat pair on abc becomes three tetrahedra about d–e; the tall pair stays (three
+    /// needles about a long d–e would be worse). Taken exactly when the three's worst beats the
+    /// two's.
+    #[test]
+    fn a_face_swap_is_taken_when_it_raises_the_worst() {
+        let field = uniform();
+        for (h, taken) in [(0.1, true), (1.6, false)] {
+            let (p, t) = bipyramid(h);
+            let three = [[0, 1, 3, 4], [1, 2, 3, 4], [2, 0, 3, 4]].map(|x| turned(&p, x));
+            let q = |x: [u32; 4]| {
+                let [a, b, c, d] = x.map(|v| p[v as usize]);
+                quality(&a, &b, &c, &d)
+            };
+            let rule = three.iter().map(|&x| q(x)).fold(1.0, f64::min) > q(t[0]).min(q(t[1])) + GAIN;
+            assert_eq!(rule, taken, "h = {h}");
+            let mut g = Grid::new(p.clone(), &t, 5, &field);
+            let (v0, b0, w0) = (volume_of(&g.mesh), boundary_of(&g.mesh), worst_of(&g));
+            assert_eq!(g.swap_face(Tet::new(0), [0, 1, 2]), taken, "h = {h}");
+            g.mesh.validate().unwrap();
+            assert_eq!(g.mesh.live_count(), if taken { 3 } else { 2 });
+            assert!((volume_of(&g.mesh) - v0).abs() < 1e-12);
+            assert_eq!(boundary_of(&g.mesh), b0);
+            assert!(worst_of(&g) >= w0);
+        }
+    }
+
+    /// Edge removal on rings of 3 (the 3-2 swap) to 7: needles about a long edge a–b give way
+    /// to the 2(m − 2) tetrahedra of the ring's triangulation, each joined to a and to b.
+    #[test]
+    fn edge_removal_replaces_rings_of_three_to_seven() {
+        let field = uniform();
+        for m in 3..=MAX_RING as u32 {
+            let mut p: Vec<P> = (0..m)
+                .map(|i| {
+                    let t = std::f64::consts::TAU * i as f64 / m as f64;
+                    [t.cos(), t.sin(), 0.0]
+                })
+                .collect();
+            p.extend([[0.0, 0.0, -6.0], [0.0, 0.0, 6.0]]);
+            let (a, b) = (m, m + 1);
+            let t: Vec<[u32; 4]> = (0..m).map(|i| turned(&p, [i, (i + 1) % m, a, b])).collect();
+            let mut g = Grid::new(p, &t, m as usize + 2, &field);
+            let (v0, b0, w0) = (volume_of(&g.mesh), boundary_of(&g.mesh), worst_of(&g));
+            assert!(g.remove_edge(a, b), "ring of {m}");
+            g.mesh.validate().unwrap();
+            assert_eq!(g.mesh.live_count(), 2 * (m as usize - 2), "ring of {m}");
+            assert!(g.mesh.around(a, b).is_empty());
+            assert!((volume_of(&g.mesh) - v0).abs() < 1e-9 * v0, "ring of {m}");
+            assert_eq!(boundary_of(&g.mesh), b0, "ring of {m}");
+            assert!(worst_of(&g) > w0 + GAIN, "ring of {m}: {} against {w0}", worst_of(&g));
+        }
+    }
+
+    /// The three tetrahedra about d–e on the ring a b c: a and b share the neighbour c, but abc is
+    /// no face, so merging b into a would fold two tetrahedra onto one (a c d e twice). The link
+    /// condition refuses it, and the mesh's own edit would too.
+    #[test]
+    fn a_collapse_is_refused_where_the_link_condition_fails() {
+        let field = uniform();
+        let (p, _) = bipyramid(1.0);
+        let t: Vec<[u32; 4]> = [[0, 1, 3, 4], [1, 2, 3, 4], [2, 0, 3, 4]].map(|x| turned(&p, x)).to_vec();
+        let mut g = Grid::new(p, &t, 0, &field);
+        g.metric = vec![Tensor([0.25, 0.25, 0.25, 0.0, 0.0, 0.0]); 5];
+        let before = g.mesh.tets();
+        assert!(!g.collapse(0, 1));
+        assert_eq!(g.mesh.tets(), before);
+        let folded: Vec<[u32; 4]> = g
+            .mesh
+            .ball(1)
+            .iter()
+            .filter(|&&x| !g.mesh.nodes(x).contains(&0))
+            .map(|&x| g.mesh.nodes(x).map(|v| if v == 1 { 0 } else { v }))
+            .collect();
+        let cavity = Cavity::closed(g.mesh.ball(1).to_vec(), folded);
+        assert!(g.mesh.check(&cavity).is_err());
+        g.mesh.validate().unwrap();
+    }
+
+    /// The centre of an octahedron merged into a corner: its eight tetrahedra become the four
+    /// about the axis through that corner — the same region, the centre unused.
+    #[test]
+    fn a_collapse_under_the_link_condition_re_fills_the_ball() {
+        let field = uniform();
+        let mut p: Vec<P> =
+            vec![[1., 0., 0.], [-1., 0., 0.], [0., 1., 0.], [0., -1., 0.], [0., 0., 1.], [0., 0., -1.]];
+        p.push([0.0, 0.0, 0.0]);
+        let ring = [2u32, 4, 3, 5];
+        let t: Vec<[u32; 4]> =
+            (0..4).flat_map(|i| [0, 1].map(|pole| turned(&p, [6, pole, ring[i], ring[(i + 1) % 4]]))).collect();
+        let mut g = Grid::new(p, &t, 6, &field);
+        g.metric = vec![Tensor([0.25, 0.25, 0.25, 0.0, 0.0, 0.0]); 7];
+        let (v0, b0) = (volume_of(&g.mesh), boundary_of(&g.mesh));
+        assert!(g.collapse(0, 6));
+        g.mesh.validate().unwrap();
+        assert_eq!(g.mesh.live_count(), 4);
+        assert!(g.mesh.ball(6).is_empty());
+        assert!((volume_of(&g.mesh) - v0).abs() < 1e-12 && (v0 - 4.0 / 3.0).abs() < 1e-12);
+        assert_eq!(boundary_of(&g.mesh), b0);
+        assert_eq!(g.stats.edge_collapses, 1);
+    }
+
+    /// A free node near a corner of a dented octahedron (the −x corner pushed in to x = 0.3, so
+    /// that the mean of its neighbours, x ≈ 0.22, lies outside the ball's kernel): smoothing moves
+    /// it inside, raises the worst, and never inverts a tetrahedron.
+    #[test]
+    fn smoothing_raises_the_worst_and_never_inverts() {
+        let field = uniform();
+        let mut p: Vec<P> =
+            vec![[1., 0., 0.], [0.3, 0., 0.], [0., 1., 0.], [0., -1., 0.], [0., 0., 1.], [0., 0., -1.]];
+        p.push([0.95, 0.01, 0.02]);
+        let ring = [2u32, 4, 3, 5];
+        let t: Vec<[u32; 4]> =
+            (0..4).flat_map(|i| [0, 1].map(|pole| turned(&p, [6, pole, ring[i], ring[(i + 1) % 4]]))).collect();
+        let mut g = Grid::new(p, &t, 6, &field);
+        g.mesh.validate().unwrap();
+        let w0 = worst_of(&g);
+        assert!(g.smooth(6));
+        g.mesh.validate().unwrap();
+        assert!(worst_of(&g) > w0 + GAIN, "{} against {w0}", worst_of(&g));
+        let x = g.mesh.points[6];
+        assert!(x[0] > 0.3 && x[0] < 1.0, "{x:?}");
+        // Smoothing again from there keeps every tetrahedron positive.
+        g.smooth(6);
+        g.mesh.validate().unwrap();
     }
 }

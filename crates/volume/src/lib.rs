@@ -22,6 +22,7 @@
 
 pub mod boundary;
 pub mod boxtree;
+pub mod cavity;
 pub mod bulk;
 pub mod delaunay;
 pub mod estimate;
@@ -31,6 +32,7 @@ pub mod improve;
 pub mod layers;
 pub mod metric;
 pub mod predicates;
+pub mod tetmesh;
 pub mod vector;
 
 use mesh::{SurfaceMesh, VolumeMesh};

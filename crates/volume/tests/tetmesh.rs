@@ -1,0 +1,168 @@
+//! The mesh floor on hand-built meshes: neighbours and balls as built, the cavity edit's checks
+//! (each refusal leaves the mesh as it was), slots used again, sub-meshes, and the validator
+//! catching what it must.
+
+use volume::cavity::{Cavity, CavityError};
+use volume::predicates::{orient, P};
+use volume::tetmesh::{face, rotated, Tet, TetMesh};
+
+/// Triangle a b c in z = 0 (a, b, c = nodes 0, 1, 2), d above (3) and e below (4), at heights h.
+fn bipyramid(h: f64) -> Vec<P> {
+    let s = 3f64.sqrt() / 2.0;
+    vec![[1.0, 0.0, 0.0], [-0.5, s, 0.0], [-0.5, -s, 0.0], [0.0, 0.0, h], [0.0, 0.0, -h]]
+}
+
+/// The tetrahedron on nodes t, turned positive.
+fn positive(p: &[P], t: [u32; 4]) -> [u32; 4] {
+    let [a, b, c, d] = t.map(|v| p[v as usize]);
+    if orient(&a, &b, &c, &d) > 0.0 {
+        t
+    } else {
+        [t[1], t[0], t[2], t[3]]
+    }
+}
+
+fn volume(m: &TetMesh) -> f64 {
+    m.live()
+        .map(|t| {
+            let [a, b, c, d] = m.nodes(t).map(|v| m.points[v as usize]);
+            orient(&a, &b, &c, &d) / 6.0
+        })
+        .sum()
+}
+
+/// The faces without a neighbour, turned into the mesh, rotated and sorted.
+fn boundary(m: &TetMesh) -> Vec<[u32; 3]> {
+    let mut out: Vec<[u32; 3]> = m
+        .live()
+        .flat_map(|t| (0..4).filter(move |&i| m.neighbours(t)[i].is_none()).map(move |i| rotated(face(m.nodes(t), i))))
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+fn two_tets() -> TetMesh {
+    let p = bipyramid(0.8);
+    let tets = [positive(&p, [0, 1, 2, 3]), positive(&p, [0, 1, 2, 4])];
+    TetMesh::new(p, &tets)
+}
+
+#[test]
+fn a_mesh_knows_its_neighbours_and_balls() {
+    let m = two_tets();
+    m.validate().unwrap();
+    let (t0, t1) = (Tet::new(0), Tet::new(1));
+    // They meet across the face opposite d in one and e in the other.
+    let i0 = m.nodes(t0).iter().position(|&v| v == 3).unwrap();
+    let i1 = m.nodes(t1).iter().position(|&v| v == 4).unwrap();
+    assert_eq!(m.neighbours(t0)[i0], Some(t1));
+    assert_eq!(m.neighbours(t1)[i1], Some(t0));
+    assert_eq!(m.neighbours(t0).iter().flatten().count(), 1);
+    assert_eq!(m.ball(0), &[t0, t1]);
+    assert_eq!(m.ball(3), &[t0]);
+    assert_eq!(m.around(0, 1), vec![t0, t1]);
+    assert_eq!(boundary(&m).len(), 6);
+}
+
+/// The 2-3 swap as a closed cavity: the same region and boundary, three tetrahedra about d–e.
+#[test]
+fn a_closed_cavity_re_triangulates_the_same_region() {
+    let mut m = two_tets();
+    let (v0, b0) = (volume(&m), boundary(&m));
+    let p = m.points.clone();
+    let new = vec![positive(&p, [0, 1, 3, 4]), positive(&p, [1, 2, 3, 4]), positive(&p, [2, 0, 3, 4])];
+    let made = m.commit(&Cavity::closed(vec![Tet::new(0), Tet::new(1)], new)).unwrap();
+    assert_eq!(made.len(), 3);
+    m.validate().unwrap();
+    assert_eq!(m.live_count(), 3);
+    assert!((volume(&m) - v0).abs() < 1e-12);
+    assert_eq!(boundary(&m), b0);
+    // The last slot freed is used first; the third is new.
+    assert_eq!(made, vec![Tet::new(1), Tet::new(0), Tet::new(2)]);
+    assert_eq!((m.generation(Tet::new(0)), m.generation(Tet::new(2))), (1, 1));
+    assert_eq!(m.around(3, 4).len(), 3);
+}
+
+#[test]
+fn a_refused_cavity_changes_nothing() {
+    let mut m = two_tets();
+    let p = m.points.clone();
+    let before = (m.tets(), boundary(&m));
+    let both = vec![Tet::new(0), Tet::new(1)];
+    // Two of the three: a hole in the region.
+    let short = vec![positive(&p, [0, 1, 3, 4]), positive(&p, [1, 2, 3, 4])];
+    assert_eq!(m.commit(&Cavity::closed(both.clone(), short)), Err(CavityError::Unsealed));
+    // An inverted one.
+    let x = positive(&p, [0, 1, 3, 4]);
+    let turned = vec![[x[1], x[0], x[2], x[3]], positive(&p, [1, 2, 3, 4]), positive(&p, [2, 0, 3, 4])];
+    assert!(matches!(m.commit(&Cavity::closed(both.clone(), turned)), Err(CavityError::NotPositive(_))));
+    // A tetrahedron named twice, or one that is not there.
+    let twice = Cavity::closed(vec![Tet::new(0), Tet::new(0)], Vec::new());
+    assert_eq!(m.commit(&twice), Err(CavityError::NotLive(Tet::new(0))));
+    assert!(matches!(m.check(&Cavity::open(vec![Tet::new(7)], Vec::new())), Err(CavityError::NotLive(_))));
+    // An open cavity that would put a second tetrahedron on the same side of a face.
+    let again = Cavity::open(Vec::new(), vec![positive(&p, [0, 1, 2, 3])]);
+    assert!(matches!(m.commit(&again), Err(CavityError::Overlap(_))));
+    assert_eq!((m.tets(), boundary(&m)), before);
+    m.validate().unwrap();
+}
+
+/// The front's edits: a tetrahedron built on a boundary face joins it; taking it out opens the
+/// face again.
+#[test]
+fn an_open_cavity_moves_the_boundary() {
+    let p = bipyramid(0.8);
+    let mut m = TetMesh::new(p.clone(), &[positive(&p, [0, 1, 2, 3])]);
+    let made = m.commit(&Cavity::open(Vec::new(), vec![positive(&p, [0, 1, 2, 4])])).unwrap();
+    m.validate().unwrap();
+    assert_eq!(m.neighbours(made[0]).iter().flatten().collect::<Vec<_>>(), vec![&Tet::new(0)]);
+    m.commit(&Cavity::open(vec![Tet::new(0)], Vec::new())).unwrap();
+    m.validate().unwrap();
+    assert_eq!(m.live_count(), 1);
+    assert!(m.neighbours(made[0]).iter().all(Option::is_none));
+    assert_eq!(m.ball(3), &[] as &[Tet]);
+}
+
+#[test]
+fn the_validator_sees_an_inverted_tetrahedron() {
+    let mut m = two_tets();
+    m.points[3] = [0.0, 0.0, -0.1]; // d through the face it stands on
+    let err = m.validate().unwrap_err();
+    assert!(err.contains("not positive"), "{err}");
+}
+
+/// A sub-mesh holds its tetrahedra's nodes, the chosen ones first, and maps them back.
+#[test]
+fn a_sub_mesh_numbers_its_nodes_on_its_own() {
+    let mut m = two_tets();
+    let p = m.points.clone();
+    m.commit(&Cavity::closed(
+        vec![Tet::new(0), Tet::new(1)],
+        vec![positive(&p, [0, 1, 3, 4]), positive(&p, [1, 2, 3, 4]), positive(&p, [2, 0, 3, 4])],
+    ))
+    .unwrap();
+    let one = m.around(2, 0).into_iter().find(|&t| !m.nodes(t).contains(&1)).unwrap();
+    let sub = m.extract(&[one], |v| v == 4);
+    sub.mesh.validate().unwrap();
+    assert_eq!(sub.held, 1);
+    assert_eq!(sub.global, vec![4, 0, 2, 3]);
+    let back: Vec<u32> = sub.mesh.nodes(Tet::new(0)).map(|l| sub.global[l as usize]).to_vec();
+    let mut want = m.nodes(one).to_vec();
+    let mut got = back.clone();
+    want.sort_unstable();
+    got.sort_unstable();
+    assert_eq!(got, want);
+}
+
+#[test]
+fn unused_nodes_are_dropped_in_order() {
+    let mut m = two_tets();
+    let extra = m.add_node([5.0, 5.0, 5.0]);
+    assert_eq!(extra, 5);
+    m.commit(&Cavity::open(vec![Tet::new(0)], Vec::new())).unwrap();
+    // Node 3 (d) is now unused, as is the extra one; node 1 is kept whatever.
+    let map = m.compact_nodes(2);
+    assert_eq!(map, vec![Some(0), Some(1), Some(2), None, Some(3), None]);
+    m.validate().unwrap();
+    assert_eq!(m.node_count(), 4);
+}
