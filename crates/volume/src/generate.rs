@@ -27,9 +27,11 @@ use sizing::{Size, SizingField};
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use crate::cavity::{Cavity, CavityError};
 use crate::front::{key, Added, Front, Near};
 use crate::metric::Map;
 use crate::predicates::{apart, inward_faces, positive, segment_meets_triangle, tet_holds, P};
+use crate::tetmesh::{Tet, TetMesh};
 use crate::vector::{cross, dist, dot, point_triangle_distance, sub};
 use mesh::quality::mean_ratio;
 
@@ -122,6 +124,10 @@ pub enum FrontError {
         /// Cavities opened on the way.
         cavities: usize,
     },
+    /// The front's mesh refused an edit the front's own tests had passed (a bug, not the
+    /// input's fault).
+    #[error("internal error: the front's mesh refused an edit ({0})")]
+    Inconsistent(String),
     /// The grid would hold more tetrahedra than the limit allows.
     #[error("the sizing field asks for more than {limit} tetrahedra (the limit)")]
     TooLarge {
@@ -132,9 +138,8 @@ pub enum FrontError {
 
 /// The advancing-front state.
 pub struct Generator<'a> {
-    pub(crate) points: Vec<P>,
-    pub(crate) tets: Vec<[u32; 4]>,
-    ball: Vec<Vec<u32>>,
+    /// The tetrahedra made so far, on the boundary's nodes and the new ones.
+    pub(crate) mesh: TetMesh,
     /// The spacing h at each node when the field is isotropic (empty otherwise): one sizing
     /// query per node instead of one per attempt, as VGRID's nodal spacing.
     spacing: Vec<f64>,
@@ -262,7 +267,7 @@ impl<'a> Generator<'a> {
         };
         let mut g = Generator::bare(points, spacing, field, None);
         for f in faces {
-            g.front.add(*f, 0, &g.points);
+            g.front.add(*f, 0, &g.mesh.points);
         }
         g
     }
@@ -282,10 +287,10 @@ impl<'a> Generator<'a> {
         let faces: Vec<([u32; 3], u8)> = self.front.live().map(|f| (f.nodes, f.class)).collect();
         let centres: Vec<P> = faces
             .iter()
-            .map(|(f, _)| [0, 1, 2].map(|k| f.iter().map(|&v| self.points[v as usize][k]).sum::<f64>() / 3.0))
+            .map(|(f, _)| [0, 1, 2].map(|k| f.iter().map(|&v| self.mesh.points[v as usize][k]).sum::<f64>() / 3.0))
             .collect();
         let (axis, plane) = crate::vector::median_plane(&centres);
-        let points = &self.points;
+        let points = &self.mesh.points;
         let reaches = |f: &[u32; 3], below: bool| {
             f.iter().any(|&v| if below { points[v as usize][axis] <= plane } else { points[v as usize][axis] >= plane })
         };
@@ -293,7 +298,7 @@ impl<'a> Generator<'a> {
             let mut g =
                 Generator::bare(points.clone(), self.spacing.clone(), self.field, Some(Side { axis, plane, below }));
             for (f, class) in faces.iter().filter(|(f, _)| reaches(f, below)) {
-                g.front.add(*f, *class, &g.points);
+                g.front.add(*f, *class, &g.mesh.points);
             }
             g
         };
@@ -320,25 +325,22 @@ impl<'a> Generator<'a> {
         if a.stats.made + b.stats.made > limit {
             return Err(FrontError::TooLarge { limit: max_tetrahedra });
         }
-        let n = self.points.len();
-        let offset = (a.points.len() - n) as u32;
-        self.points.extend_from_slice(&a.points[n..]);
-        self.points.extend_from_slice(&b.points[n..]);
+        let n = self.mesh.node_count();
+        let offset = (a.mesh.node_count() - n) as u32;
+        for &x in a.mesh.points[n..].iter().chain(&b.mesh.points[n..]) {
+            self.mesh.add_node(x);
+        }
         if !self.spacing.is_empty() {
             self.spacing.extend_from_slice(&a.spacing[n..]);
             self.spacing.extend_from_slice(&b.spacing[n..]);
         }
-        self.seen.resize(self.points.len(), 0);
-        self.ball.resize(self.points.len(), Vec::new());
-        for (part, shift) in [(&a, 0), (&b, offset)] {
-            for t in &part.tets {
-                let t = t.map(|v| if (v as usize) < n { v } else { v + shift });
-                let id = self.tets.len() as u32;
-                for v in t {
-                    self.ball[v as usize].push(id);
-                }
-                self.tets.push(t);
-            }
+        self.seen.resize(self.mesh.node_count(), 0);
+        // The halves' tetrahedra join this mesh as one open cavity (checked as any edit).
+        let shift = |t: [u32; 4], by: u32| t.map(|v| if (v as usize) < n { v } else { v + by });
+        let both: Vec<[u32; 4]> =
+            a.mesh.live().map(|t| shift(a.mesh.nodes(t), 0)).chain(b.mesh.live().map(|t| shift(b.mesh.nodes(t), offset))).collect();
+        self.mesh.commit(&Cavity::open(Vec::new(), both)).map_err(|e| self.internal(e))?;
+        for part in [&a, &b] {
             let s = &part.stats;
             self.stats.made += s.made;
             self.stats.connected += s.connected;
@@ -350,13 +352,13 @@ impl<'a> Generator<'a> {
             .map(|f| (f.nodes, f.class))
             .chain(b.front.live().map(|f| (f.nodes.map(|v| if (v as usize) < n { v } else { v + offset }), f.class)))
             .collect();
-        self.front = Front::around(&self.points);
+        self.front = Front::around(&self.mesh.points);
         for (nodes, class) in left {
             // A face across the plane was given to both halves and left by both.
             if self.front.find(nodes).is_some_and(|id| same_turn(self.front.face(id).nodes, nodes)) {
                 continue;
             }
-            self.front.add(nodes, class, &self.points);
+            self.front.add(nodes, class, &self.mesh.points);
         }
         Ok(())
     }
@@ -366,9 +368,7 @@ impl<'a> Generator<'a> {
         let n = points.len();
         let front = Front::around(&points);
         Generator {
-            points,
-            tets: Vec::new(),
-            ball: vec![Vec::new(); n],
+            mesh: TetMesh::new(points, &[]),
             spacing,
             front,
             field,
@@ -410,7 +410,7 @@ impl<'a> Generator<'a> {
                 continue;
             }
             if (f.class as usize) + 1 < CLASSES.len() {
-                self.front.demote(id, &self.points);
+                self.front.demote(id, &self.mesh.points);
                 self.stats.demoted += 1;
             } else if self.side.is_some() {
                 // Closure waits for the merged run, which sees both halves.
@@ -427,7 +427,7 @@ impl<'a> Generator<'a> {
     /// Try to build a tetrahedron on front face `id`; true when one was built.
     fn advance(&mut self, id: u32, base: [u32; 3], class: usize) -> bool {
         let (threshold, face_threshold, radius, clearance) = CLASSES[class];
-        let [pa, pb, pc] = base.map(|v| self.points[v as usize]);
+        let [pa, pb, pc] = base.map(|v| self.mesh.points[v as usize]);
         let g = [0, 1, 2].map(|k| (pa[k] + pb[k] + pc[k]) / 3.0);
         let size = if self.spacing.is_empty() {
             self.field.size(&geometry::Point3::new(g[0], g[1], g[2]))
@@ -489,7 +489,7 @@ impl<'a> Generator<'a> {
                     continue;
                 }
                 self.seen[v as usize] = self.stamp;
-                let q = self.points[v as usize];
+                let q = self.mesh.points[v as usize];
                 let d = map.map(&sub(&q, &ideal));
                 // The side of the face by floats: only a filter, `tet_fits` decides exactly.
                 if dot(&d, &d) > (radius * target) * (radius * target) || dot(&normal, &sub(&q, &pa)) <= 0.0 {
@@ -505,7 +505,7 @@ impl<'a> Generator<'a> {
         // Nodes within half an edge of the ideal point first (by shape), then the ideal point,
         // then the rest by shape.
         let close = |v: u32| {
-            let d = map.map(&sub(&self.points[v as usize], &ideal));
+            let d = map.map(&sub(&self.mesh.points[v as usize], &ideal));
             dot(&d, &d) < 0.25 * target * target
         };
         cand.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
@@ -530,9 +530,10 @@ impl<'a> Generator<'a> {
                         && self.tet_fits(&near, id, base, NEW, &x)
                     {
                         let q = self.add_node(x);
-                        self.build(id, base, q);
-                        built = true;
-                        break;
+                        if self.build(id, base, q) {
+                            built = true;
+                            break;
+                        }
                     }
                 }
                 if built {
@@ -540,12 +541,13 @@ impl<'a> Generator<'a> {
                 }
                 continue;
             }
-            let q = self.points[v as usize];
+            let q = self.mesh.points[v as usize];
             if self.opens_good_faces(base, v, &q, &map, face_threshold) && self.tet_fits(&near, id, base, v, &q) {
-                self.build(id, base, v);
-                self.stats.connected += 1;
-                built = true;
-                break;
+                if self.build(id, base, v) {
+                    self.stats.connected += 1;
+                    built = true;
+                    break;
+                }
             }
         }
         self.near = near;
@@ -563,7 +565,7 @@ impl<'a> Generator<'a> {
         };
         // A thin base (a sliver of the surface grid) cannot open good faces: ask at most half
         // its own shape of them.
-        let least = least.min(0.5 * shape(base.map(|v| self.points[v as usize])));
+        let least = least.min(0.5 * shape(base.map(|v| self.mesh.points[v as usize])));
         side_faces(base, q).iter().all(|s| {
             if q != NEW && self.front.find(*s).is_some() {
                 return true;
@@ -580,7 +582,7 @@ impl<'a> Generator<'a> {
             if face.nodes == base || !face.meets(&lo, &hi) {
                 return true;
             }
-            let [a, b, c] = face.nodes.map(|v| &self.points[v as usize]);
+            let [a, b, c] = face.nodes.map(|v| &self.mesh.points[v as usize]);
             point_triangle_distance(x, a, b, c) >= clear
         })
     }
@@ -589,7 +591,7 @@ impl<'a> Generator<'a> {
     /// where it should: along the base and along faces it closes.
     /// `near`: a superset of the front faces whose boxes meet the tetrahedron's.
     fn tet_fits(&self, near: &[Near], base_id: u32, base: [u32; 3], q: u32, x: &P) -> bool {
-        let [pa, pb, pc] = base.map(|v| self.points[v as usize]);
+        let [pa, pb, pc] = base.map(|v| self.mesh.points[v as usize]);
         if !positive(&pa, &pb, &pc, x) {
             return false;
         }
@@ -629,7 +631,7 @@ impl<'a> Generator<'a> {
             if side_keys.contains(&key(fnodes)) {
                 return true;
             }
-            let fp = fnodes.map(|v| &self.points[v as usize]);
+            let fp = fnodes.map(|v| &self.mesh.points[v as usize]);
             if separated(&planes, tet_ids, fp, fnodes) {
                 return true;
             }
@@ -664,13 +666,11 @@ impl<'a> Generator<'a> {
 
     /// A new node at x.
     fn add_node(&mut self, x: P) -> u32 {
-        self.points.push(x);
-        self.ball.push(Vec::new());
         self.seen.push(0);
         if !self.spacing.is_empty() {
             self.spacing.push(self.spacing_at(&x));
         }
-        self.points.len() as u32 - 1
+        self.mesh.add_node(x)
     }
 
     /// The field's primary spacing at x.
@@ -682,7 +682,7 @@ impl<'a> Generator<'a> {
     fn spacing_of(&self, v: u32) -> f64 {
         match self.spacing.get(v as usize) {
             Some(h) => *h,
-            None => self.spacing_at(&self.points[v as usize]),
+            None => self.spacing_at(&self.mesh.points[v as usize]),
         }
     }
 
@@ -691,46 +691,47 @@ impl<'a> Generator<'a> {
         if v == NEW {
             *x
         } else {
-            self.points[v as usize]
+            self.mesh.points[v as usize]
         }
     }
 
-    /// Add tetrahedron (base, q): the base leaves the front, its three side faces join or close.
-    fn build(&mut self, base_id: u32, base: [u32; 3], q: u32) {
-        let t = self.tets.len() as u32;
+    /// Add tetrahedron (base, q) through the mesh's edit: the base leaves the front, its three
+    /// side faces join or close. False, nothing changed, when the edit refuses it (the front's
+    /// own tests passed it, so only an inconsistency would).
+    fn build(&mut self, base_id: u32, base: [u32; 3], q: u32) -> bool {
         let tet = [base[0], base[1], base[2], q];
-        self.tets.push(tet);
-        for v in tet {
-            self.ball[v as usize].push(t);
+        if self.mesh.commit(&Cavity::open(Vec::new(), vec![tet])).is_err() {
+            return false;
         }
         self.front.remove(base_id);
         for s in side_faces(base, q) {
-            self.front.add(s, 0, &self.points);
+            self.front.add(s, 0, &self.mesh.points);
         }
         self.stats.made += 1;
+        true
     }
 
-    /// Remove tetrahedron t: its faces join the front facing into the hole, or close against
-    /// front faces that faced it.
-    fn remove_tet(&mut self, t: u32) {
-        let tet = self.tets[t as usize];
-        if tet[0] == NEW {
-            return;
-        }
-        for v in tet {
-            self.ball[v as usize].retain(|&x| x != t);
-        }
-        for f in inward_faces(tet) {
-            match self.front.find(f) {
-                Some(id) => self.front.remove(id),
-                None => {
-                    let added = self.front.add(f, 0, &self.points);
-                    debug_assert!(matches!(added, Added::Opened(_)));
+    /// Remove tetrahedra `tets` through the mesh's edit: their faces join the front facing
+    /// into the hole, or close against front faces that faced them.
+    fn remove_tets(&mut self, tets: Vec<Tet>) -> Result<(), FrontError> {
+        for &t in &tets {
+            for f in inward_faces(self.mesh.nodes(t)) {
+                match self.front.find(f) {
+                    Some(id) => self.front.remove(id),
+                    None => {
+                        let added = self.front.add(f, 0, &self.mesh.points);
+                        debug_assert!(matches!(added, Added::Opened(_)));
+                    }
                 }
             }
         }
-        self.tets[t as usize] = [NEW; 4];
-        self.stats.removed += 1;
+        self.stats.removed += tets.len();
+        self.mesh.commit(&Cavity::open(tets, Vec::new())).map(|_| ()).map_err(|e| self.internal(e))
+    }
+
+    /// The front's mesh refused an edit that the front's own tests passed.
+    fn internal(&self, e: CavityError) -> FrontError {
+        FrontError::Inconsistent(e.to_string())
     }
 
     /// Closure: remove the tetrahedra around a stuck face — those touching its nodes, and one
@@ -738,7 +739,7 @@ impl<'a> Generator<'a> {
     /// the cavity with room to move. Places are remembered by position (re-meshing makes new
     /// nodes), as a ball of [`PLACE_RADIUS`] local spacings.
     fn open_cavity(&mut self, face: [u32; 3]) -> Result<(), FrontError> {
-        let p = face.map(|v| self.points[v as usize]);
+        let p = face.map(|v| self.mesh.points[v as usize]);
         let c = [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0);
         let h = self.spacing_at(&c);
         let place = self.reopened.iter().position(|(x, r, _)| {
@@ -758,15 +759,15 @@ impl<'a> Generator<'a> {
         // Nodes of the cavity: the face's, widened by `layers` rings through tetrahedra and
         // front faces.
         let mut nodes: Vec<u32> = face.to_vec();
-        let mut tets: Vec<u32> = Vec::new();
+        let mut tets: Vec<Tet> = Vec::new();
         for ring in 0..=layers + 4 {
-            tets = nodes.iter().flat_map(|&v| self.ball[v as usize].iter().copied()).collect();
+            tets = nodes.iter().flat_map(|&v| self.mesh.ball(v).iter().copied()).collect();
             tets.sort_unstable();
             tets.dedup();
             if ring >= layers && !tets.is_empty() {
                 break;
             }
-            let mut more: Vec<u32> = tets.iter().flat_map(|&t| self.tets[t as usize]).collect();
+            let mut more: Vec<u32> = tets.iter().flat_map(|&t| self.mesh.nodes(t)).collect();
             more.extend(self.front_neighbours(&nodes));
             more.sort_unstable();
             more.dedup();
@@ -785,9 +786,7 @@ impl<'a> Generator<'a> {
             Some(i) => self.reopened[i].2 += 1,
             None => self.reopened.push((c, PLACE_RADIUS * h, 1)),
         }
-        for t in tets {
-            self.remove_tet(t);
-        }
+        self.remove_tets(tets)?;
         self.stats.cavities += 1;
         Ok(())
     }
@@ -807,7 +806,7 @@ impl<'a> Generator<'a> {
                 if f.contains(&apex) {
                     continue;
                 }
-                let [a, b, c] = f.map(|v| self.points[v as usize]);
+                let [a, b, c] = f.map(|v| self.mesh.points[v as usize]);
                 if !positive(&a, &b, &c, x) {
                     return -1.0;
                 }
@@ -816,13 +815,13 @@ impl<'a> Generator<'a> {
             worst
         };
         let mean =
-            [0, 1, 2].map(|k| nodes.iter().map(|&v| self.points[v as usize][k]).sum::<f64>() / nodes.len() as f64);
+            [0, 1, 2].map(|k| nodes.iter().map(|&v| self.mesh.points[v as usize][k]).sum::<f64>() / nodes.len() as f64);
         // The mean of the nodes may lie outside the pocket's kernel (a twisted pocket, like
         // Schönhardt's polyhedron): then look for the kernel's deepest point.
         let centre = if shape(&mean, NEW) > 0.0 { mean } else { self.kernel_point(&faces, mean) };
         let mut best = (shape(&centre, NEW), NEW);
         for &v in &nodes {
-            let q = shape(&self.points[v as usize], v);
+            let q = shape(&self.mesh.points[v as usize], v);
             if q > best.0 {
                 best = (q, v);
             }
@@ -830,9 +829,9 @@ impl<'a> Generator<'a> {
         if !(best.0 > POCKET_SHAPE) {
             return self.fill_pocket_greedily(&nodes);
         }
-        let x = if best.1 == NEW { centre } else { self.points[best.1 as usize] };
+        let x = if best.1 == NEW { centre } else { self.mesh.points[best.1 as usize] };
         let (lo, hi) = nodes.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), &v| {
-            let p = self.points[v as usize];
+            let p = self.mesh.points[v as usize];
             ([0, 1, 2].map(|k| lo[k].min(p[k])), [0, 1, 2].map(|k| hi[k].max(p[k])))
         });
         let mut near = std::mem::take(&mut self.near);
@@ -846,7 +845,8 @@ impl<'a> Generator<'a> {
         let apex = if best.1 == NEW { self.add_node(centre) } else { best.1 };
         for (f, nodes) in pocket.iter().zip(&faces) {
             if !nodes.contains(&apex) && self.front.face(*f).alive {
-                self.build(*f, *nodes, apex);
+                // A refusal leaves the face on the front, to be met again.
+                let _ = self.build(*f, *nodes, apex);
             }
         }
         self.stats.pockets += 1;
@@ -861,7 +861,7 @@ impl<'a> Generator<'a> {
         let planes: Vec<(P, P)> = faces
             .iter()
             .map(|f| {
-                let [a, b, c] = f.map(|v| self.points[v as usize]);
+                let [a, b, c] = f.map(|v| self.mesh.points[v as usize]);
                 let n = cross(&sub(&b, &a), &sub(&c, &a));
                 let len = dot(&n, &n).sqrt().max(f64::MIN_POSITIVE);
                 (a, n.map(|x| x / len))
@@ -870,7 +870,7 @@ impl<'a> Generator<'a> {
         let edge = faces
             .iter()
             .map(|f| {
-                let [a, b, c] = f.map(|v| self.points[v as usize]);
+                let [a, b, c] = f.map(|v| self.mesh.points[v as usize]);
                 (dist(&a, &b) + dist(&b, &c) + dist(&c, &a)) / 3.0
             })
             .sum::<f64>()
@@ -903,7 +903,7 @@ impl<'a> Generator<'a> {
     /// rest of the pocket. False (with nothing built) when no first tetrahedron fits.
     fn fill_pocket_greedily(&mut self, nodes: &[u32]) -> bool {
         let (lo, hi) = nodes.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), &v| {
-            let p = self.points[v as usize];
+            let p = self.mesh.points[v as usize];
             ([0, 1, 2].map(|k| lo[k].min(p[k])), [0, 1, 2].map(|k| hi[k].max(p[k])))
         });
         let mut near = std::mem::take(&mut self.near);
@@ -918,12 +918,12 @@ impl<'a> Generator<'a> {
             let mut best: Vec<(f64, u32, u32)> = Vec::new();
             for &f in &faces {
                 let n = self.front.face(f).nodes;
-                let [a, b, c] = n.map(|v| self.points[v as usize]);
+                let [a, b, c] = n.map(|v| self.mesh.points[v as usize]);
                 for &v in nodes {
                     if n.contains(&v) {
                         continue;
                     }
-                    let q = self.points[v as usize];
+                    let q = self.mesh.points[v as usize];
                     let eta = mean_ratio([sub(&b, &a), sub(&c, &a), sub(&q, &a)]);
                     if eta > 0.0 {
                         best.push((eta, f, v));
@@ -933,11 +933,13 @@ impl<'a> Generator<'a> {
             best.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
             let pick = best.iter().find(|&&(_, f, v)| {
                 let n = self.front.face(f).nodes;
-                self.tet_fits(&near, f, n, v, &self.points[v as usize])
+                self.tet_fits(&near, f, n, v, &self.mesh.points[v as usize])
             });
             let Some(&(_, f, v)) = pick else { break };
             let n = self.front.face(f).nodes;
-            self.build(f, n, v);
+            if !self.build(f, n, v) {
+                break;
+            }
             built += 1;
         }
         self.near = near;
@@ -951,7 +953,7 @@ impl<'a> Generator<'a> {
     /// [`POCKET_FACES`] faces: faces joined across edges, every edge used twice.
     fn pocket(&mut self, start: u32) -> Option<Vec<u32>> {
         let nodes = self.front.face(start).nodes;
-        let p = nodes.map(|v| self.points[v as usize]);
+        let p = nodes.map(|v| self.mesh.points[v as usize]);
         let c = [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0);
         let mut reach =
             [0, 1, 2].map(|k| (p[k][0] - c[0]).abs().max((p[k][1] - c[1]).abs()).max((p[k][2] - c[2]).abs()));
@@ -1008,7 +1010,7 @@ impl<'a> Generator<'a> {
         let mut out = nodes.to_vec();
         let mut near = std::mem::take(&mut self.near);
         for &v in nodes {
-            let p = self.points[v as usize];
+            let p = self.mesh.points[v as usize];
             let h = self.spacing_of(v);
             self.front.near_faces(p.map(|c| c - h), p.map(|c| c + h), &mut near);
             for f in &near {
@@ -1023,25 +1025,22 @@ impl<'a> Generator<'a> {
 
     /// The grid made: live tetrahedra, and the points (unused ones dropped; the first
     /// `boundary` keep their numbers).
+    /// The others are numbered in the order the tetrahedra, in slot order, first name them.
     pub fn finish(self, boundary: usize) -> (Vec<P>, Vec<[u32; 4]>, FrontStats) {
-        let mut map = vec![u32::MAX; self.points.len()];
-        let mut points: Vec<P> = self.points[..boundary].to_vec();
-        for (i, m) in map.iter_mut().enumerate().take(boundary) {
-            *m = i as u32;
-        }
-        let mut tets = Vec::with_capacity(self.tets.len());
-        for t in &self.tets {
-            if t[0] == NEW {
-                continue;
-            }
-            tets.push(t.map(|v| {
-                if map[v as usize] == u32::MAX {
-                    map[v as usize] = points.len() as u32;
-                    points.push(self.points[v as usize]);
-                }
-                map[v as usize]
-            }));
-        }
+        let (all, tets) = self.mesh.into_parts();
+        let mut map: Vec<Option<u32>> = (0..all.len()).map(|v| (v < boundary).then_some(v as u32)).collect();
+        let mut points: Vec<P> = all[..boundary].to_vec();
+        let tets = tets
+            .iter()
+            .map(|t| {
+                t.map(|v| {
+                    *map[v as usize].get_or_insert_with(|| {
+                        points.push(all[v as usize]);
+                        points.len() as u32 - 1
+                    })
+                })
+            })
+            .collect();
         (points, tets, self.stats)
     }
 }
