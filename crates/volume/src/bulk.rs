@@ -34,8 +34,9 @@ use std::collections::{HashMap, VecDeque};
 use rstar::{RTree, RTreeObject, AABB};
 use sizing::SizingField;
 
-use crate::delaunay::{circumcentre, Delaunay, FACES, NONE};
+use crate::delaunay::{circumcentre, Delaunay, FACES};
 use crate::predicates::{orient_sign, P};
+use crate::tetmesh::Tet;
 use crate::vector::{dist, point_triangle_distance};
 
 /// A tetrahedron whose circumradius exceeds `ALPHA` times the mean spacing at its nodes is
@@ -68,9 +69,9 @@ pub struct Bulk {
     pub interface: usize,
     /// The tetrahedra, on `points`.
     pub tets: Vec<[u32; 4]>,
-    /// Each tetrahedron's neighbours in `tets` across the faces opposite its nodes ([`NONE`]
+    /// Each tetrahedron's neighbours in `tets` across the faces opposite its nodes (none
     /// outside the bulk).
-    pub neighbours: Vec<[u32; 4]>,
+    pub neighbours: Vec<[Option<u32>; 4]>,
     /// The bulk's boundary faces, on `points`, turned into the bulk.
     pub faces: Vec<[u32; 3]>,
     /// Nodes inserted by the refinement (some end outside the bulk, in the front's gap).
@@ -238,7 +239,7 @@ pub fn build(
         }
     }
     // 2. Refinement by circumcentres, first in, first out.
-    let mut queue: VecDeque<(u32, u32)> = dt.live().map(|t| (t, dt.generation(t))).collect();
+    let mut queue: VecDeque<(Tet, u32)> = dt.live().map(|t| (t, dt.generation(t))).collect();
     let mut inserted = 0usize;
     while let Some((t, gen)) = queue.pop_front() {
         if dt.generation(t) != gen {
@@ -248,7 +249,7 @@ pub fn build(
         if v.iter().any(|&x| kind[x as usize] == SUPER) {
             continue;
         }
-        let q = v.map(|x| dt.points[x as usize]);
+        let q = v.map(|x| dt.points()[x as usize]);
         let Some((c, r)) = circumcentre(&q[0], &q[1], &q[2], &q[3]) else { continue };
         let hbar = v.iter().map(|&x| h[x as usize]).sum::<f64>() / 4.0;
         if r <= ALPHA * hbar {
@@ -285,13 +286,13 @@ pub fn build(
     }
     // 3. The bulk's tetrahedra.
     let mut in_bulk = vec![false; dt.slots()];
-    let mut exact = vec![false; dt.points.len()];
+    let mut exact = vec![false; dt.points().len()];
     for t in dt.live() {
         let v = dt.tet(t).expect("live");
         if v.iter().any(|&x| kind[x as usize] != INTERIOR) {
             continue;
         }
-        let q = v.map(|x| dt.points[x as usize]);
+        let q = v.map(|x| dt.points()[x as usize]);
         let Some((_, r)) = circumcentre(&q[0], &q[1], &q[2], &q[3]) else { continue };
         let hbar = v.iter().map(|&x| h[x as usize]).sum::<f64>() / 4.0;
         let longest =
@@ -302,14 +303,23 @@ pub fn build(
         // The nodes' distances are lower bounds: measured where they do not settle it.
         for &x in &v {
             if d[x as usize] <= longest * MARGIN && !exact[x as usize] {
-                d[x as usize] = boundary.distance_within(&dt.points[x as usize], 2.0 * longest);
+                d[x as usize] = boundary.distance_within(&dt.points()[x as usize], 2.0 * longest);
                 exact[x as usize] = true;
             }
         }
-        in_bulk[t as usize] = v.iter().all(|&x| longest * MARGIN < d[x as usize]);
+        in_bulk[t.index()] = v.iter().all(|&x| longest * MARGIN < d[x as usize]);
     }
-    let (tets, adj) = dt.cells();
-    let cells = Cells { points: &dt.points, tets, adj };
+    // The live tetrahedra in slot order, their neighbours as indices among them.
+    let live: Vec<Tet> = dt.live().collect();
+    let mut index = vec![None; dt.slots()];
+    for (k, t) in live.iter().enumerate() {
+        index[t.index()] = Some(k as u32);
+    }
+    let tets: Vec<[u32; 4]> = live.iter().map(|&t| dt.mesh.nodes(t)).collect();
+    let adj: Vec<[Option<u32>; 4]> =
+        live.iter().map(|&t| dt.neighbours(t).map(|n| n.and_then(|n| index[n.index()]))).collect();
+    let mut in_bulk: Vec<bool> = live.iter().map(|t| in_bulk[t.index()]).collect();
+    let cells = Cells { points: dt.points(), tets: &tets, adj: &adj };
     let peeled = peel(&cells, &mut in_bulk);
     Ok(assemble(&cells, &in_bulk, inserted, peeled))
 }
@@ -330,26 +340,26 @@ fn jittered(x: &P, seed: u64, size: f64) -> P {
     })
 }
 
-/// Tetrahedra with their neighbours (`adj[t][i]` across the face opposite node i, [`NONE`]
+/// Tetrahedra with their neighbours (`adj[t][i]` across the face opposite node i, none
 /// outside): the Delaunay tetrahedralisation's, or a bulk's.
 struct Cells<'a> {
     points: &'a [P],
     tets: &'a [[u32; 4]],
-    adj: &'a [[u32; 4]],
+    adj: &'a [[Option<u32>; 4]],
 }
 
 /// The bulk of the kept tetrahedra: its nodes (those on its boundary first), tetrahedra,
 /// neighbours and boundary faces, numbered on their own.
 fn assemble(cells: &Cells, keep: &[bool], inserted: usize, peeled: usize) -> Bulk {
-    let kept = |t: u32| t != NONE && keep[t as usize];
+    let kept = |t: Option<u32>| t.is_some_and(|t| keep[t as usize]);
     let mut faces_out: Vec<[u32; 3]> = Vec::new();
-    let mut index = vec![NONE; cells.tets.len()];
+    let mut index = vec![None; cells.tets.len()];
     let mut tets_out: Vec<[u32; 4]> = Vec::new();
     for t in 0..cells.tets.len() {
         if !keep[t] {
             continue;
         }
-        index[t] = tets_out.len() as u32;
+        index[t] = Some(tets_out.len() as u32);
         let v = cells.tets[t];
         tets_out.push(v);
         for (i, &n) in cells.adj[t].iter().enumerate() {
@@ -360,7 +370,7 @@ fn assemble(cells: &Cells, keep: &[bool], inserted: usize, peeled: usize) -> Bul
     }
     let neighbours = (0..cells.tets.len())
         .filter(|&t| keep[t])
-        .map(|t| cells.adj[t].map(|n| if kept(n) { index[n as usize] } else { NONE }))
+        .map(|t| cells.adj[t].map(|n| n.filter(|&n| keep[n as usize]).and_then(|n| index[n as usize])))
         .collect();
     let mut local = vec![u32::MAX; cells.points.len()];
     let mut out_points = Vec::new();
@@ -413,7 +423,7 @@ fn peel(cells: &Cells, in_bulk: &mut [bool]) -> usize {
             }
             let v = cells.tets[t];
             for (i, &n) in cells.adj[t].iter().enumerate() {
-                if n == NONE || !in_bulk[n as usize] {
+                if n.is_none_or(|n| !in_bulk[n as usize]) {
                     faces.push((t as u32, FACES[i].map(|j| v[j])));
                 }
             }

@@ -27,6 +27,11 @@ pub enum Seal {
     Closed,
     /// The mesh's boundary may move: tetrahedra added against it or holes opened in it.
     Open,
+    /// A closed cavity whose new tetrahedra are the old region's boundary faces, each joined to
+    /// this node, in the order [`Cavity::star`] lists them (refine's `ref_cavity_replace`): a
+    /// point inserted, a node moved or an edge split. Checked face for face against the
+    /// boundary, without the general matching.
+    Star(u32),
 }
 
 /// A local change of a [`TetMesh`].
@@ -67,102 +72,199 @@ impl Cavity {
     pub fn open(old: Vec<Tet>, new: Vec<[u32; 4]>) -> Cavity {
         Cavity { old, new, seal: Seal::Open }
     }
+
+    /// Replace `old` by the tetrahedra that join `apex` to their region's boundary faces (each
+    /// face turned into the region, so the new tetrahedron is [face, apex]), in the order of
+    /// `old` and of [`crate::tetmesh::FACES`].
+    pub fn star(mesh: &TetMesh, old: Vec<Tet>, apex: u32) -> Cavity {
+        let mut sorted = old.clone();
+        sorted.sort_unstable();
+        let mut new = Vec::new();
+        for &t in &old {
+            let x = mesh.nodes(t);
+            for (i, n) in mesh.neighbours(t).into_iter().enumerate() {
+                if n.is_none_or(|n| sorted.binary_search(&n).is_err()) {
+                    let f = face(x, i);
+                    new.push([f[0], f[1], f[2], apex]);
+                }
+            }
+        }
+        Cavity { old, new, seal: Seal::Star(apex) }
+    }
 }
 
 /// What a new tetrahedron's face is joined to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Partner {
-    /// The k-th new tetrahedron.
-    New(u32),
-    /// A tetrahedron that stays.
-    Kept(Tet),
+pub(crate) enum Partner {
+    /// Face `.1` of the `.0`-th new tetrahedron.
+    New(u32, u8),
+    /// Face `.1` of a tetrahedron that stays.
+    Kept(Tet, u8),
     /// Nothing: the mesh's boundary.
     Nothing,
 }
 
+/// The working lists of a cavity's check, kept between commits (no allocation per edit).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    old: Vec<Tet>,
+    shell: Vec<([u32; 3], Partner)>,
+    faces: Vec<([u32; 3], u32, u8)>,
+    plan: Vec<[Partner; 4]>,
+}
+
 impl TetMesh {
     /// Check `cavity` against the mesh (see the module's list) and work out each new face's
-    /// neighbour, in the order of `cavity.new` and [`crate::tetmesh::FACES`].
-    fn plan(&self, cavity: &Cavity) -> Result<Vec<[Partner; 4]>, CavityError> {
-        let mut old = cavity.old.clone();
-        old.sort_unstable();
+    /// neighbour into `s.plan`, in the order of `cavity.new` and [`crate::tetmesh::FACES`].
+    fn plan(&self, cavity: &Cavity, s: &mut Scratch) -> Result<(), CavityError> {
+        s.old.clear();
+        s.old.extend_from_slice(&cavity.old);
+        s.old.sort_unstable();
         if let Some(&t) = cavity.old.iter().find(|&&t| t.index() >= self.slots() || !self.is_live(t)) {
             return Err(CavityError::NotLive(t));
         }
-        if let Some(w) = old.windows(2).find(|w| w[0] == w[1]) {
+        if let Some(w) = s.old.windows(2).find(|w| w[0] == w[1]) {
             return Err(CavityError::NotLive(w[0]));
         }
-        let is_old = |t: Tet| old.binary_search(&t).is_ok();
         for &x in &cavity.new {
             let p = x.map(|v| &self.points[v as usize]);
             if (0..4).any(|i| x[i + 1..].contains(&x[i])) || orient_sign(p[0], p[1], p[2], p[3]) <= 0 {
                 return Err(CavityError::NotPositive(x));
             }
         }
+        if let Seal::Star(apex) = cavity.seal {
+            return self.plan_star(cavity, apex, s);
+        }
+        let old = &s.old;
+        let is_old = |t: Tet| old.binary_search(&t).is_ok();
         // The old region's boundary: its faces turned into it, with the tetrahedron outside.
-        let mut shell: Vec<([u32; 3], Option<Tet>)> = Vec::new();
+        s.shell.clear();
         for &t in &cavity.old {
             let x = self.nodes(t);
             for (i, n) in self.neighbours(t).into_iter().enumerate() {
-                if n.is_none_or(|n| !is_old(n)) {
-                    shell.push((rotated(face(x, i)), n));
+                match n {
+                    None => s.shell.push((rotated(face(x, i)), Partner::Nothing)),
+                    Some(n) if !is_old(n) => {
+                        let j =
+                            self.neighbours(n).iter().position(|&m| m == Some(t)).expect("neighbours name each other");
+                        s.shell.push((rotated(face(x, i)), Partner::Kept(n, j as u8)));
+                    }
+                    Some(_) => {}
                 }
             }
         }
-        shell.sort_unstable();
+        s.shell.sort_unstable_by_key(|e| e.0);
         // The new faces, turned into their tetrahedra.
-        let mut faces: Vec<([u32; 3], u32, u8)> = Vec::with_capacity(4 * cavity.new.len());
+        s.faces.clear();
         for (k, &x) in cavity.new.iter().enumerate() {
-            faces.extend((0..4).map(|i| (rotated(face(x, i)), k as u32, i as u8)));
+            s.faces.extend((0..4).map(|i| (rotated(face(x, i)), k as u32, i as u8)));
         }
-        faces.sort_unstable();
-        if let Some(w) = faces.windows(2).find(|w| w[0].0 == w[1].0) {
+        s.faces.sort_unstable();
+        if let Some(w) = s.faces.windows(2).find(|w| w[0].0 == w[1].0) {
             return Err(CavityError::Overlap(w[0].0));
         }
-        let mut plan = vec![[Partner::Nothing; 4]; cavity.new.len()];
+        s.plan.clear();
+        s.plan.resize(cavity.new.len(), [Partner::Nothing; 4]);
         let mut on_shell = 0usize;
-        for &(f, k, i) in &faces {
+        for &(f, k, i) in &s.faces {
             let back = rotated(reversed(f));
-            let partner = if let Ok(j) = faces.binary_search_by(|e| e.0.cmp(&back)) {
-                Partner::New(faces[j].1)
-            } else if let Ok(j) = shell.binary_search_by(|e| e.0.cmp(&f)) {
+            let partner = if let Ok(j) = s.faces.binary_search_by(|e| e.0.cmp(&back)) {
+                Partner::New(s.faces[j].1, s.faces[j].2)
+            } else if let Ok(j) = s.shell.binary_search_by(|e| e.0.cmp(&f)) {
                 on_shell += 1;
-                shell[j].1.map_or(Partner::Nothing, Partner::Kept)
-            } else if cavity.seal == Seal::Closed {
+                s.shell[j].1
+            } else if cavity.seal == Seal::Closed || !self.balls {
+                // (An open cavity is checked against the mesh through its balls.)
                 return Err(CavityError::Unsealed);
             } else {
                 self.outside(f, &is_old)?
             };
-            plan[k as usize][i as usize] = partner;
+            s.plan[k as usize][i as usize] = partner;
         }
-        if cavity.seal == Seal::Closed && on_shell != shell.len() {
+        if cavity.seal == Seal::Closed && on_shell != s.shell.len() {
             return Err(CavityError::Unsealed);
         }
-        Ok(plan)
+        Ok(())
+    }
+
+    /// [`TetMesh::plan`] of a [`Seal::Star`] cavity: the k-th new tetrahedron is the k-th
+    /// boundary face of the old region joined to the apex (its face 3 is that face, joined to
+    /// the tetrahedron outside), and its three faces through the apex pair with those of the
+    /// boundary faces across each edge — every edge met twice, turned opposite ways.
+    fn plan_star(&self, cavity: &Cavity, apex: u32, s: &mut Scratch) -> Result<(), CavityError> {
+        let old = &s.old;
+        let is_old = |t: Tet| old.binary_search(&t).is_ok();
+        s.plan.clear();
+        for &t in &cavity.old {
+            let x = self.nodes(t);
+            for (i, n) in self.neighbours(t).into_iter().enumerate() {
+                let outer = match n {
+                    None => Partner::Nothing,
+                    Some(n) if !is_old(n) => {
+                        let j =
+                            self.neighbours(n).iter().position(|&m| m == Some(t)).expect("neighbours name each other");
+                        Partner::Kept(n, j as u8)
+                    }
+                    Some(_) => continue,
+                };
+                let k = s.plan.len();
+                let f = face(x, i);
+                if cavity.new.get(k) != Some(&[f[0], f[1], f[2], apex]) {
+                    return Err(CavityError::Unsealed);
+                }
+                s.plan.push([Partner::Nothing, Partner::Nothing, Partner::Nothing, outer]);
+            }
+        }
+        if s.plan.len() != cavity.new.len() {
+            return Err(CavityError::Unsealed);
+        }
+        // The faces through the apex by their edge on the boundary: face i of [a, b, c, apex]
+        // (i < 3) holds the edge of the other two base nodes.
+        s.faces.clear();
+        for (k, x) in cavity.new.iter().enumerate() {
+            for i in 0..3 {
+                let (a, b) = (x[(i + 1) % 3], x[(i + 2) % 3]);
+                s.faces.push(([a.min(b), a.max(b), u32::from(a > b)], k as u32, i as u8));
+            }
+        }
+        s.faces.sort_unstable();
+        let thrice = s.faces.windows(3).any(|w| w[0].0[..2] == w[2].0[..2]);
+        if !s.faces.len().is_multiple_of(2) || thrice {
+            return Err(CavityError::Unsealed);
+        }
+        for w in s.faces.chunks_exact(2) {
+            let ((e, k, i), (g, l, j)) = (w[0], w[1]);
+            // The same edge, met once each way (a consistently turned, closed boundary).
+            if e[..2] != g[..2] || e[2] == g[2] {
+                return Err(CavityError::Unsealed);
+            }
+            s.plan[k as usize][i as usize] = Partner::New(l, j);
+            s.plan[l as usize][j as usize] = Partner::New(k, i);
+        }
+        Ok(())
     }
 
     /// The tetrahedron that stays and holds face f (turned into a new tetrahedron) from the
     /// other side, if any; an error when one holds it from the same side, or when the other
     /// side's tetrahedron already has a neighbour there.
     fn outside(&self, f: [u32; 3], is_old: &dyn Fn(Tet) -> bool) -> Result<Partner, CavityError> {
-        let back = rotated(reversed(f));
-        for &t in self.ball(f[0]) {
-            if is_old(t) {
+        // The face's tetrahedra are in the ball of each of its nodes: search the smallest (a new
+        // node's, when the face has one).
+        let v = *f.iter().min_by_key(|&&v| self.ball(v).len()).expect("three nodes");
+        for &t in self.ball(v) {
+            let x = self.nodes(t);
+            if !f.iter().all(|u| x.contains(u)) || is_old(t) {
                 continue;
             }
-            let x = self.nodes(t);
-            for i in 0..4 {
-                let g = rotated(face(x, i));
-                if g == f {
-                    return Err(CavityError::Overlap(f));
-                }
-                if g == back {
-                    return match self.neighbours(t)[i] {
-                        Some(n) if !is_old(n) => Err(CavityError::Overlap(f)),
-                        _ => Ok(Partner::Kept(t)),
-                    };
-                }
+            // t holds f's nodes: its face opposite the fourth, turned one way or the other.
+            let i = (0..4).find(|&i| !f.contains(&x[i])).expect("four distinct nodes");
+            if rotated(face(x, i)) == f {
+                return Err(CavityError::Overlap(f));
             }
+            return match self.neighbours(t)[i] {
+                Some(n) if !is_old(n) => Err(CavityError::Overlap(f)),
+                _ => Ok(Partner::Kept(t, i as u8)),
+            };
         }
         Ok(Partner::Nothing)
     }
@@ -170,25 +272,32 @@ impl TetMesh {
     /// Check `cavity` and, when it passes, make the change: returns the new tetrahedra's
     /// handles in the order of `cavity.new`. Refused, the mesh is unchanged.
     pub fn commit(&mut self, cavity: &Cavity) -> Result<Vec<Tet>, CavityError> {
-        let plan = self.plan(cavity)?;
-        for &t in &cavity.old {
-            self.vacate(t);
+        let mut s = std::mem::take(&mut self.scratch);
+        let planned = self.plan(cavity, &mut s);
+        if planned.is_ok() {
+            for &t in &cavity.old {
+                self.vacate(t);
+            }
         }
-        let made: Vec<Tet> = cavity.new.iter().map(|&x| self.place(x)).collect();
-        for (k, partners) in plan.iter().enumerate() {
+        let made: Vec<Tet> = match planned {
+            Ok(()) => cavity.new.iter().map(|&x| self.place(x)).collect(),
+            Err(_) => Vec::new(),
+        };
+        for (k, partners) in s.plan.iter().enumerate().take(made.len()) {
             for (i, p) in partners.iter().enumerate() {
                 match *p {
-                    Partner::New(j) => self.link(made[k], i, Some(made[j as usize])),
-                    Partner::Kept(n) => self.link(made[k], i, Some(n)),
+                    Partner::New(j, f) => self.join(made[k], i, made[j as usize], f as usize),
+                    Partner::Kept(n, f) => self.join(made[k], i, n, f as usize),
                     Partner::Nothing => {}
                 }
             }
         }
-        Ok(made)
+        self.scratch = s;
+        planned.map(|()| made)
     }
 
-    /// [`TetMesh::check`]: would `cavity` be committed?
+    /// [`TetMesh::commit`] without the change: would `cavity` be committed?
     pub fn check(&self, cavity: &Cavity) -> Result<(), CavityError> {
-        self.plan(cavity).map(|_| ())
+        self.plan(cavity, &mut Scratch::default())
     }
 }

@@ -10,42 +10,32 @@
 //! new tetrahedron (a cavity face and the point) is positive, cospherical points included: a
 //! tie (`insphere` = 0) leaves the tetrahedron out of the cavity.
 //!
-//! Tetrahedra are stored as four nodes [v₀, v₁, v₂, v₃] of positive [`orient`] and four
-//! neighbours, `adj[i]` across the face opposite vᵢ ([`FACES`]). Everything starts in one large
-//! tetrahedron round the given box (its nodes are 0–3, [`Delaunay::SUPER`]); slots of removed
-//! tetrahedra are used again, each with a generation count so that a caller's queue can tell a
-//! slot it saw from a new tetrahedron in it.
+//! The tetrahedra live in a [`TetMesh`] (four nodes of positive [`orient`], four neighbours
+//! across the faces of [`FACES`]), and an insertion is one closed [`Cavity`] of it: the
+//! tetrahedra whose spheres hold the point out, the cone from the point over their boundary
+//! in. Everything starts in one large tetrahedron round the given box (its nodes are 0–3,
+//! [`Delaunay::SUPER`]); the mesh's generations let a caller's queue tell a slot it saw from a
+//! new tetrahedron in it.
 
+use crate::cavity::{Cavity, Seal};
 use crate::predicates::{orient_sign, P};
-
-/// The face opposite node i of a positive tetrahedron, turned so that node i lies on its
-/// positive side (into the tetrahedron): `orient(face…, vᵢ) > 0`.
-pub const FACES: [[usize; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]];
-
-/// No neighbour (the outside of the enclosing tetrahedron).
-pub const NONE: u32 = u32::MAX;
-
-/// A removed tetrahedron's slot.
-const DEAD: u32 = u32::MAX;
+pub use crate::tetmesh::FACES;
+use crate::tetmesh::{face, Tet, TetMesh};
 
 /// An incremental Delaunay tetrahedralisation.
 pub struct Delaunay {
-    /// The nodes: the enclosing tetrahedron's four, then the inserted points in order.
-    pub points: Vec<P>,
-    tets: Vec<[u32; 4]>,
-    adj: Vec<[u32; 4]>,
-    generation: Vec<u32>,
-    free: Vec<u32>,
+    /// The tetrahedra; its nodes are the enclosing tetrahedron's four, then the inserted points
+    /// in order.
+    pub mesh: TetMesh,
     /// A live tetrahedron near the last insertion, where the next walk starts.
-    last: u32,
+    last: Tet,
     /// Tetrahedra made by the last insertion.
-    created: Vec<u32>,
-    // Scratch of an insertion: the cavity, its boundary and the stamps that mark both.
+    created: Vec<Tet>,
+    // Scratch of an insertion: the cavity, its boundary and the stamps that mark the cavity.
     stamp: Vec<u32>,
     round: u32,
-    cavity: Vec<u32>,
-    shell: Vec<([u32; 3], u32)>,
-    edges: Vec<(u64, u32, u8)>,
+    cavity: Vec<Tet>,
+    shell: Vec<[u32; 3]>,
 }
 
 #[inline]
@@ -78,12 +68,6 @@ pub fn circumcentre(a: &P, b: &P, c: &P, d: &P) -> Option<(P, f64)> {
     r.is_finite().then(|| ([a[0] + o[0], a[1] + o[1], a[2] + o[2]], r))
 }
 
-#[inline]
-fn edge_key(a: u32, b: u32) -> u64 {
-    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-    ((lo as u64) << 32) | hi as u64
-}
-
 impl Delaunay {
     /// The enclosing tetrahedron's nodes.
     pub const SUPER: std::ops::Range<u32> = 0..4;
@@ -106,82 +90,74 @@ impl Delaunay {
             v.swap(2, 3);
         }
         Delaunay {
-            points: v.to_vec(),
-            tets: vec![[0, 1, 2, 3]],
-            adj: vec![[NONE; 4]],
-            generation: vec![0],
-            free: Vec::new(),
-            last: 0,
-            created: vec![0],
+            mesh: TetMesh::without_balls(v.to_vec(), &[[0, 1, 2, 3]]),
+            last: Tet::new(0),
+            created: vec![Tet::new(0)],
             stamp: vec![0],
             round: 0,
             cavity: Vec::new(),
             shell: Vec::new(),
-            edges: Vec::new(),
         }
+    }
+
+    /// The nodes.
+    #[inline]
+    pub fn points(&self) -> &[P] {
+        &self.mesh.points
     }
 
     /// The nodes of tetrahedron `t`, if it is live.
     #[inline]
-    pub fn tet(&self, t: u32) -> Option<[u32; 4]> {
-        let x = self.tets[t as usize];
-        (x[0] != DEAD).then_some(x)
+    pub fn tet(&self, t: Tet) -> Option<[u32; 4]> {
+        self.mesh.get(t)
     }
 
-    /// The neighbours of tetrahedron `t` ([`NONE`] outside the enclosing one).
+    /// The neighbours of tetrahedron `t` (none outside the enclosing one).
     #[inline]
-    pub fn neighbours(&self, t: u32) -> [u32; 4] {
-        self.adj[t as usize]
+    pub fn neighbours(&self, t: Tet) -> [Option<Tet>; 4] {
+        self.mesh.neighbours(t)
     }
 
     /// The generation of slot `t`: it changes whenever the slot holds a new tetrahedron.
     #[inline]
-    pub fn generation(&self, t: u32) -> u32 {
-        self.generation[t as usize]
+    pub fn generation(&self, t: Tet) -> u32 {
+        self.mesh.generation(t)
     }
 
     /// Number of slots (live and removed tetrahedra).
     pub fn slots(&self) -> usize {
-        self.tets.len()
-    }
-
-    /// Every slot's nodes and neighbours (a removed tetrahedron's nodes are all `u32::MAX`).
-    pub fn cells(&self) -> (&[[u32; 4]], &[[u32; 4]]) {
-        (&self.tets, &self.adj)
+        self.mesh.slots()
     }
 
     /// Number of live tetrahedra.
     pub fn live_count(&self) -> usize {
-        self.tets.len() - self.free.len()
+        self.mesh.live_count()
     }
 
     /// The live tetrahedra's slots.
-    pub fn live(&self) -> impl Iterator<Item = u32> + '_ {
-        (0..self.tets.len() as u32).filter(|&t| self.tets[t as usize][0] != DEAD)
+    pub fn live(&self) -> impl Iterator<Item = Tet> + '_ {
+        self.mesh.live()
     }
 
     /// The tetrahedra the last insertion made.
-    pub fn created(&self) -> &[u32] {
+    pub fn created(&self) -> &[Tet] {
         &self.created
     }
 
     /// The live tetrahedron that holds x (closed), by a visibility walk from the last
     /// insertion's place. The face to leave by is tried from a rotating start, which keeps the
     /// walk from cycling on a Delaunay tetrahedralisation.
-    pub fn locate(&self, x: &P) -> u32 {
+    pub fn locate(&self, x: &P) -> Tet {
         let mut t = self.last;
         let mut turn = 0usize;
         'walk: loop {
-            let v = self.tets[t as usize];
+            let v = self.mesh.nodes(t);
             turn = turn.wrapping_add(1);
             for k in 0..4 {
                 let i = (k + turn) % 4;
-                let f = FACES[i].map(|j| &self.points[v[j] as usize]);
+                let f = face(v, i).map(|j| &self.mesh.points[j as usize]);
                 if orient_sign(f[0], f[1], f[2], x) < 0 {
-                    let n = self.adj[t as usize][i];
-                    if n == NONE {
-                        return t;
-                    }
+                    let Some(n) = self.mesh.neighbours(t)[i] else { return t };
                     t = n;
                     continue 'walk;
                 }
@@ -199,10 +175,10 @@ impl Delaunay {
 
     /// Insert x, which lies strictly inside the circumsphere of live tetrahedron `t` (else
     /// `None`, nothing changed): the tetrahedra whose circumspheres hold x are replaced by those
-    /// joining x to their union's faces. Returns x's node.
-    pub fn insert_in(&mut self, x: P, t: u32) -> Option<u32> {
-        let v = self.tets[t as usize];
-        if v[0] == DEAD || !self.holds(v, &x) {
+    /// joining x to their union's faces, as one closed cavity. Returns x's node.
+    pub fn insert_in(&mut self, x: P, t: Tet) -> Option<u32> {
+        let v = self.mesh.get(t)?;
+        if !self.holds(v, &x) {
             return None;
         }
         self.round = self.round.wrapping_add(1);
@@ -211,78 +187,48 @@ impl Delaunay {
             self.round = 1;
         }
         let round = self.round;
+        self.stamp.resize(self.mesh.slots(), 0);
         // The cavity: a walk over the tetrahedra whose spheres hold x, from t.
         self.cavity.clear();
         self.shell.clear();
         self.cavity.push(t);
-        self.stamp[t as usize] = round;
+        self.stamp[t.index()] = round;
         let mut k = 0;
         while k < self.cavity.len() {
             let c = self.cavity[k];
             k += 1;
-            let cv = self.tets[c as usize];
-            for (face, n) in FACES.iter().zip(self.adj[c as usize]) {
-                let inside = n != NONE
-                    && (self.stamp[n as usize] == round || {
-                        let nv = self.tets[n as usize];
-                        let joins = self.holds(nv, &x);
+            let cv = self.mesh.nodes(c);
+            for (i, n) in self.mesh.neighbours(c).into_iter().enumerate() {
+                let inside = n.is_some_and(|n| {
+                    self.stamp[n.index()] == round || {
+                        let joins = self.holds(self.mesh.nodes(n), &x);
                         if joins {
-                            self.stamp[n as usize] = round;
+                            self.stamp[n.index()] = round;
                             self.cavity.push(n);
                         }
                         joins
-                    });
+                    }
+                });
                 if !inside {
-                    self.shell.push((face.map(|j| cv[j]), n));
+                    self.shell.push(face(cv, i));
                 }
             }
         }
-        // The new node and the tetrahedra joining it to the cavity's faces.
-        let p = self.points.len() as u32;
-        self.points.push(x);
-        for &c in &self.cavity {
-            self.tets[c as usize] = [DEAD; 4];
-            self.free.push(c);
-        }
-        self.created.clear();
-        self.edges.clear();
-        let shell = std::mem::take(&mut self.shell);
-        for &(f, outer) in &shell {
-            let slot = match self.free.pop() {
-                Some(s) => s,
-                None => {
-                    self.tets.push([DEAD; 4]);
-                    self.adj.push([NONE; 4]);
-                    self.generation.push(0);
-                    self.stamp.push(0);
-                    (self.tets.len() - 1) as u32
-                }
-            };
-            self.generation[slot as usize] = self.generation[slot as usize].wrapping_add(1);
-            // f is turned into the cavity, where x lies: [f, x] is positive.
-            self.tets[slot as usize] = [f[0], f[1], f[2], p];
-            self.adj[slot as usize] = [NONE, NONE, NONE, outer];
-            if outer != NONE {
-                // The outer tetrahedron's slot across this face: opposite its node off the face.
-                let ov = self.tets[outer as usize];
-                let opposite = (0..4).find(|&j| !f.contains(&ov[j])).expect("the outer tetrahedron holds the face");
-                self.adj[outer as usize][opposite] = slot;
-            }
-            // Across the three faces through x: the new tetrahedron on the same base edge.
-            for (i, (a, b)) in [(0, (f[1], f[2])), (1, (f[2], f[0])), (2, (f[0], f[1]))] {
-                let key = edge_key(a, b);
-                if let Some(pos) = self.edges.iter().position(|e| e.0 == key) {
-                    let (_, other, j) = self.edges.swap_remove(pos);
-                    self.adj[slot as usize][i] = other;
-                    self.adj[other as usize][j as usize] = slot;
-                } else {
-                    self.edges.push((key, slot, i as u8));
-                }
-            }
-            self.created.push(slot);
-        }
-        self.shell = shell;
-        debug_assert!(self.edges.is_empty(), "the cavity's boundary is closed");
+        // The new node and the tetrahedra joining it to the cavity's faces (each turned into
+        // the cavity, where x lies: [f, x] is positive).
+        let p = self.mesh.add_node(x);
+        let cone: Vec<[u32; 4]> = self.shell.iter().map(|f| [f[0], f[1], f[2], p]).collect();
+        let cavity = Cavity { old: std::mem::take(&mut self.cavity), new: cone, seal: Seal::Star(p) };
+        // With exact signs the cavity is star-shaped from x and the commit passes; were it
+        // refused, x is left out.
+        let made = self.mesh.commit(&cavity);
+        self.cavity = cavity.old;
+        let Ok(made) = made else {
+            debug_assert!(false, "a Delaunay cavity is star-shaped from its point");
+            self.mesh.pop_node();
+            return None;
+        };
+        self.created = made;
         self.last = self.created[0];
         Some(p)
     }
@@ -290,7 +236,7 @@ impl Delaunay {
     /// x lies strictly inside the circumsphere of the tetrahedron on nodes v.
     #[inline]
     fn holds(&self, v: [u32; 4], x: &P) -> bool {
-        let q = v.map(|i| &self.points[i as usize]);
+        let q = v.map(|i| &self.mesh.points[i as usize]);
         in_sphere(q[0], q[1], q[2], q[3], x)
     }
 }
@@ -330,26 +276,27 @@ mod tests {
         let mut volume = 0.0;
         for t in d.live().collect::<Vec<_>>() {
             let v = d.tet(t).unwrap();
-            let q = v.map(|i| d.points[i as usize]);
+            let q = v.map(|i| d.points()[i as usize]);
             assert!(orient(&q[0], &q[1], &q[2], &q[3]) > 0.0);
             for (i, &n) in d.neighbours(t).iter().enumerate() {
-                if n == NONE {
+                let Some(n) = n else {
                     assert!(FACES[i].iter().all(|&j| v[j] < 4));
                     continue;
-                }
-                assert!(d.neighbours(n).contains(&t));
+                };
+                assert!(d.neighbours(n).contains(&Some(t)));
                 let nv = d.tet(n).unwrap();
                 assert!(FACES[i].iter().all(|&j| nv.contains(&v[j])));
             }
             if v.iter().all(|&x| x >= 4) {
                 volume += orient(&q[0], &q[1], &q[2], &q[3]) / 6.0;
             }
-            for (k, p) in d.points.iter().enumerate() {
+            for (k, p) in d.points().iter().enumerate() {
                 if !v.contains(&(k as u32)) {
                     assert!(!in_sphere(&q[0], &q[1], &q[2], &q[3], p), "node {k} in the sphere of {v:?}");
                 }
             }
         }
+        d.mesh.validate().unwrap();
         if let Some(h) = hull_volume {
             assert!((volume - h).abs() < 1e-12, "volume {volume} against {h}");
         }

@@ -337,8 +337,12 @@ impl<'a> Generator<'a> {
         self.seen.resize(self.mesh.node_count(), 0);
         // The halves' tetrahedra join this mesh as one open cavity (checked as any edit).
         let shift = |t: [u32; 4], by: u32| t.map(|v| if (v as usize) < n { v } else { v + by });
-        let both: Vec<[u32; 4]> =
-            a.mesh.live().map(|t| shift(a.mesh.nodes(t), 0)).chain(b.mesh.live().map(|t| shift(b.mesh.nodes(t), offset))).collect();
+        let both: Vec<[u32; 4]> = a
+            .mesh
+            .live()
+            .map(|t| shift(a.mesh.nodes(t), 0))
+            .chain(b.mesh.live().map(|t| shift(b.mesh.nodes(t), offset)))
+            .collect();
         self.mesh.commit(&Cavity::open(Vec::new(), both)).map_err(|e| self.internal(e))?;
         for part in [&a, &b] {
             let s = &part.stats;
@@ -542,12 +546,13 @@ impl<'a> Generator<'a> {
                 continue;
             }
             let q = self.mesh.points[v as usize];
-            if self.opens_good_faces(base, v, &q, &map, face_threshold) && self.tet_fits(&near, id, base, v, &q) {
-                if self.build(id, base, v) {
-                    self.stats.connected += 1;
-                    built = true;
-                    break;
-                }
+            if self.opens_good_faces(base, v, &q, &map, face_threshold)
+                && self.tet_fits(&near, id, base, v, &q)
+                && self.build(id, base, v)
+            {
+                self.stats.connected += 1;
+                built = true;
+                break;
             }
         }
         self.near = near;

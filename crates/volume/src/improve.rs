@@ -25,8 +25,8 @@
 
 use sizing::SizingField;
 
-use crate::cavity::Cavity;
 use crate::boundary::Boundary;
+use crate::cavity::Cavity;
 use crate::metric::Tensor;
 use crate::predicates::{positive, positive_volume6, EDGES, P};
 use crate::tetmesh::{Tet, TetMesh};
@@ -479,10 +479,7 @@ impl<'a> Grid<'a> {
             edges.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
             let before = self.stats.edge_collapses;
             for &(_, a, b) in &edges {
-                if self.mesh.ball(a).is_empty()
-                    || self.mesh.ball(b).is_empty()
-                    || self.metric_length(a, b) >= SHORT
-                {
+                if self.mesh.ball(a).is_empty() || self.mesh.ball(b).is_empty() || self.metric_length(a, b) >= SHORT {
                     continue;
                 }
                 if !self.collapse(a, b) {
@@ -1388,7 +1385,9 @@ mod tests {
         use crate::tetmesh::{face, rotated};
         let mut out: Vec<[u32; 3]> = m
             .live()
-            .flat_map(|t| (0..4).filter(move |&i| m.neighbours(t)[i].is_none()).map(move |i| rotated(face(m.nodes(t), i))))
+            .flat_map(|t| {
+                (0..4).filter(move |&i| m.neighbours(t)[i].is_none()).map(move |i| rotated(face(m.nodes(t), i)))
+            })
             .collect();
         out.sort_unstable();
         out
@@ -1490,8 +1489,7 @@ mod tests {
     #[test]
     fn a_collapse_under_the_link_condition_re_fills_the_ball() {
         let field = uniform();
-        let mut p: Vec<P> =
-            vec![[1., 0., 0.], [-1., 0., 0.], [0., 1., 0.], [0., -1., 0.], [0., 0., 1.], [0., 0., -1.]];
+        let mut p: Vec<P> = vec![[1., 0., 0.], [-1., 0., 0.], [0., 1., 0.], [0., -1., 0.], [0., 0., 1.], [0., 0., -1.]];
         p.push([0.0, 0.0, 0.0]);
         let ring = [2u32, 4, 3, 5];
         let t: Vec<[u32; 4]> =
@@ -1514,8 +1512,7 @@ mod tests {
     #[test]
     fn smoothing_raises_the_worst_and_never_inverts() {
         let field = uniform();
-        let mut p: Vec<P> =
-            vec![[1., 0., 0.], [0.3, 0., 0.], [0., 1., 0.], [0., -1., 0.], [0., 0., 1.], [0., 0., -1.]];
+        let mut p: Vec<P> = vec![[1., 0., 0.], [0.3, 0., 0.], [0., 1., 0.], [0., -1., 0.], [0., 0., 1.], [0., 0., -1.]];
         p.push([0.95, 0.01, 0.02]);
         let ring = [2u32, 4, 3, 5];
         let t: Vec<[u32; 4]> =

@@ -22,8 +22,8 @@
 
 pub mod boundary;
 pub mod boxtree;
-pub mod cavity;
 pub mod bulk;
+pub mod cavity;
 pub mod delaunay;
 pub mod estimate;
 pub mod front;

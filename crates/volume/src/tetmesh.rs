@@ -66,6 +66,37 @@ pub fn rotated([a, b, c]: [u32; 3]) -> [u32; 3] {
     }
 }
 
+/// Every tetrahedron's face neighbours: each face is matched at its least node, among the faces
+/// of that node's ball whose least node it is (a short sort per node, in parallel over the
+/// nodes; the pairs are written in node order, so the result does not depend on the threads).
+fn neighbours_of(tets: &[[u32; 4]], ball: &[Vec<Tet>]) -> Vec<[Option<Tet>; 4]> {
+    use rayon::prelude::*;
+    let pairs: Vec<Vec<(Tet, u8, Tet, u8)>> = (0..ball.len())
+        .into_par_iter()
+        .map(|v| {
+            let mut faces: Vec<([u32; 3], Tet, u8)> = Vec::new();
+            for &t in &ball[v] {
+                let x = tets[t.index()];
+                for i in 0..4 {
+                    let mut k = face(x, i);
+                    k.sort_unstable();
+                    if k[0] == v as u32 {
+                        faces.push((k, t, i as u8));
+                    }
+                }
+            }
+            faces.sort_unstable();
+            faces.windows(2).filter(|w| w[0].0 == w[1].0).map(|w| (w[0].1, w[0].2, w[1].1, w[1].2)).collect()
+        })
+        .collect();
+    let mut adj = vec![[None; 4]; tets.len()];
+    for (t, i, u, j) in pairs.into_iter().flatten() {
+        adj[t.index()][i as usize] = Some(u);
+        adj[u.index()][j as usize] = Some(t);
+    }
+    adj
+}
+
 /// The nodes, tetrahedra, balls and face neighbours of a tetrahedral mesh.
 #[derive(Clone, Debug, Default)]
 pub struct TetMesh {
@@ -77,11 +108,15 @@ pub struct TetMesh {
     generation: Vec<u32>,
     free: Vec<Tet>,
     ball: Vec<Vec<Tet>>,
+    /// Whether the balls are kept ([`TetMesh::without_balls`]: not, for a Delaunay
+    /// tetrahedralisation, which walks the neighbours alone).
+    pub(crate) balls: bool,
+    pub(crate) scratch: crate::cavity::Scratch,
 }
 
 impl TetMesh {
     /// The mesh of `tets` on `points`: tetrahedron k in slot k, each ball in slot order, the
-    /// neighbours found by matching faces.
+    /// neighbours found through the balls.
     pub fn new(points: Vec<P>, tets: &[[u32; 4]]) -> TetMesh {
         let mut ball = vec![Vec::new(); points.len()];
         for (t, x) in tets.iter().enumerate() {
@@ -89,23 +124,19 @@ impl TetMesh {
                 ball[v as usize].push(Tet::new(t));
             }
         }
-        let mut faces: Vec<([u32; 3], u32, u8)> = Vec::with_capacity(4 * tets.len());
-        for (t, &x) in tets.iter().enumerate() {
-            for i in 0..4 {
-                let mut k = face(x, i);
-                k.sort_unstable();
-                faces.push((k, t as u32, i as u8));
-            }
-        }
-        faces.sort_unstable();
-        let mut adj = vec![[None; 4]; tets.len()];
-        for w in faces.windows(2) {
-            if w[0].0 == w[1].0 {
-                adj[w[0].1 as usize][w[0].2 as usize] = Some(Tet::new(w[1].1 as usize));
-                adj[w[1].1 as usize][w[1].2 as usize] = Some(Tet::new(w[0].1 as usize));
-            }
-        }
-        TetMesh { points, cells: tets.to_vec(), adj, generation: vec![0; tets.len()], free: Vec::new(), ball }
+        let adj = neighbours_of(tets, &ball);
+        let generation = vec![0; tets.len()];
+        let free = Vec::new();
+        TetMesh { points, cells: tets.to_vec(), adj, generation, free, ball, balls: true, scratch: Default::default() }
+    }
+
+    /// [`TetMesh::new`] that keeps no balls: only closed cavities may then be committed, and
+    /// [`TetMesh::ball`] and what uses it (edges, node neighbours) are not to be asked.
+    pub fn without_balls(points: Vec<P>, tets: &[[u32; 4]]) -> TetMesh {
+        let mut m = TetMesh::new(points, tets);
+        m.ball = Vec::new();
+        m.balls = false;
+        m
     }
 
     /// Number of nodes.
@@ -161,6 +192,7 @@ impl TetMesh {
     /// The tetrahedra that hold node v, in the order they were made.
     #[inline]
     pub fn ball(&self, v: u32) -> &[Tet] {
+        debug_assert!(self.balls, "the mesh keeps its balls");
         &self.ball[v as usize]
     }
 
@@ -185,8 +217,7 @@ impl TetMesh {
 
     /// The nodes joined to v by an edge, sorted.
     pub fn node_neighbours(&self, v: u32) -> Vec<u32> {
-        let mut n: Vec<u32> =
-            self.ball(v).iter().flat_map(|&t| self.cells[t.index()]).filter(|&u| u != v).collect();
+        let mut n: Vec<u32> = self.ball(v).iter().flat_map(|&t| self.cells[t.index()]).filter(|&u| u != v).collect();
         n.sort_unstable();
         n.dedup();
         n
@@ -195,13 +226,15 @@ impl TetMesh {
     /// A new node at x, in no tetrahedron yet.
     pub fn add_node(&mut self, x: P) -> u32 {
         self.points.push(x);
-        self.ball.push(Vec::new());
+        if self.balls {
+            self.ball.push(Vec::new());
+        }
         self.points.len() as u32 - 1
     }
 
     /// Drop the last node, which no tetrahedron holds.
     pub fn pop_node(&mut self) {
-        debug_assert!(self.ball.last().is_some_and(Vec::is_empty), "the last node is unused");
+        debug_assert!(!self.balls || self.ball.last().is_some_and(Vec::is_empty), "the last node is unused");
         self.points.pop();
         self.ball.pop();
     }
@@ -221,8 +254,10 @@ impl TetMesh {
         self.cells[i] = x;
         self.adj[i] = [None; 4];
         self.generation[i] = self.generation[i].wrapping_add(1);
-        for v in x {
-            self.ball[v as usize].push(t);
+        if self.balls {
+            for v in x {
+                self.ball[v as usize].push(t);
+            }
         }
         t
     }
@@ -231,8 +266,10 @@ impl TetMesh {
     pub(crate) fn vacate(&mut self, t: Tet) {
         let i = t.index();
         let x = self.cells[i];
-        for v in x {
-            self.ball[v as usize].retain(|&u| u != t);
+        if self.balls {
+            for v in x {
+                self.ball[v as usize].retain(|&u| u != t);
+            }
         }
         for n in self.adj[i].into_iter().flatten() {
             for s in self.adj[n.index()].iter_mut() {
@@ -246,14 +283,11 @@ impl TetMesh {
         self.free.push(t);
     }
 
-    /// Join t's face i to the tetrahedron across it (both ways).
-    pub(crate) fn link(&mut self, t: Tet, i: usize, n: Option<Tet>) {
-        self.adj[t.index()][i] = n;
-        if let Some(n) = n {
-            let f = face(self.cells[t.index()], i);
-            let j = (0..4).find(|&j| !f.contains(&self.cells[n.index()][j])).expect("the neighbour holds the face");
-            self.adj[n.index()][j] = Some(t);
-        }
+    /// Join face i of t and face j of n (both ways).
+    #[inline]
+    pub(crate) fn join(&mut self, t: Tet, i: usize, n: Tet, j: usize) {
+        self.adj[t.index()][i] = Some(n);
+        self.adj[n.index()][j] = Some(t);
     }
 
     /// The live tetrahedra in slot order and the nodes, for the files.
@@ -270,11 +304,12 @@ impl TetMesh {
     /// The mesh less the nodes no tetrahedron holds (the first `keep` are kept whatever), the
     /// others numbered again in order; returns each old node's new number (`None`: dropped).
     pub fn compact_nodes(&mut self, keep: usize) -> Vec<Option<u32>> {
+        assert!(self.balls, "a node's use is read from its ball");
         let mut new_id = vec![None; self.points.len()];
         let mut kept = 0usize;
-        for v in 0..self.points.len() {
+        for (v, id) in new_id.iter_mut().enumerate() {
             if v < keep || !self.ball[v].is_empty() {
-                new_id[v] = Some(kept as u32);
+                *id = Some(kept as u32);
                 self.points[kept] = self.points[v];
                 self.ball.swap(kept, v);
                 kept += 1;
@@ -322,7 +357,7 @@ impl TetMesh {
             if orient_sign(p[0], p[1], p[2], p[3]) <= 0 {
                 return Err(format!("{t:?} {x:?} is not positive"));
             }
-            for v in x {
+            for v in x.into_iter().filter(|_| self.balls) {
                 if !self.ball[v as usize].contains(&t) {
                     return Err(format!("the ball of node {v} misses {t:?}"));
                 }
@@ -352,6 +387,7 @@ impl TetMesh {
                     None => Err(format!("{t:?} face {f:?}: the neighbour {n:?} {y:?} does not hold it turned back")),
                 }
             }
+            None if !self.balls => Ok(()),
             None => {
                 let other = self.ball(f[0]).iter().find(|&&u| {
                     u != t && {

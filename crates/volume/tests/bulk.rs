@@ -153,7 +153,7 @@ fn assert_closed_and_turned_in(b: &bulk::Bulk) {
     }
     for (t, n) in b.tets.iter().zip(&b.neighbours) {
         for (i, &m) in n.iter().enumerate() {
-            if m != volume::delaunay::NONE {
+            if let Some(m) = m {
                 let face: Vec<u32> = (0..4).filter(|&j| j != i).map(|j| t[j]).collect();
                 assert!(face.iter().all(|v| b.tets[m as usize].contains(v)), "neighbour {m} of {t:?}");
             }

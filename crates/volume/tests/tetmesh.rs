@@ -166,3 +166,28 @@ fn unused_nodes_are_dropped_in_order() {
     m.validate().unwrap();
     assert_eq!(m.node_count(), 4);
 }
+
+/// A point inside the region coned to its boundary (the Delaunay insertion's and the split's
+/// form); from outside the region's kernel the cone has inverted tetrahedra and is refused.
+#[test]
+fn a_star_cavity_cones_the_boundary_from_a_node() {
+    let mut m = two_tets();
+    let (v0, b0) = (volume(&m), boundary(&m));
+    let inside = m.add_node([0.1, 0.05, 0.2]);
+    let star = Cavity::star(&m, vec![Tet::new(0), Tet::new(1)], inside);
+    assert_eq!(star.new.len(), 6);
+    m.commit(&star).unwrap();
+    m.validate().unwrap();
+    assert!((volume(&m) - v0).abs() < 1e-12);
+    assert_eq!(boundary(&m), b0);
+    assert_eq!(m.ball(inside).len(), 6);
+    let outside = m.add_node([0.0, 0.0, 2.0]);
+    let all: Vec<Tet> = m.live().collect();
+    let star = Cavity::star(&m, all, outside);
+    assert!(matches!(m.commit(&star), Err(CavityError::NotPositive(_))));
+    // A star whose tetrahedra are not its region's boundary coned is refused as unsealed.
+    let mut wrong = Cavity::star(&m, m.ball(inside).to_vec(), inside);
+    wrong.new.swap(0, 1);
+    assert!(m.check(&wrong).is_err());
+    m.validate().unwrap();
+}
