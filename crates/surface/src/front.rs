@@ -225,6 +225,31 @@ impl<'a> Front<'a> {
         }
     }
 
+    /// The front edges within `reach` of m (other than a–b, and facing the chart's normal n
+    /// within a right angle), sorted, and their nodes other than a and b.
+    fn near_front(&self, a: u32, b: u32, m: &Point3, n: &Vector3, reach: f64) -> (Vec<(u32, u32)>, Vec<u32>) {
+        let env = AABB::from_corners([m.x - reach, m.y - reach, m.z - reach], [m.x + reach, m.y + reach, m.z + reach]);
+        let mut near: Vec<(u32, u32)> = Vec::new();
+        for bx in self.tree.locate_in_envelope_intersecting(&env) {
+            let e = &self.edges[bx.data as usize];
+            if (e.a, e.b) == (a, b) {
+                continue;
+            }
+            // The other side of a thin or closed surface is not in this chart; edges turned by
+            // less than a right angle stay in it (as obstacles, even if distorted: blocking a
+            // candidate is safe, overlooking an edge is not).
+            if self.nodes[e.a as usize].n.dot(n) < NORMAL_FILTER || self.nodes[e.b as usize].n.dot(n) < NORMAL_FILTER {
+                continue;
+            }
+            near.push((e.a, e.b));
+        }
+        near.sort_unstable();
+        let mut verts: Vec<u32> = near.iter().flat_map(|&(p, q)| [p, q]).filter(|&v| v != a && v != b).collect();
+        verts.sort_unstable();
+        verts.dedup();
+        (near, verts)
+    }
+
     /// The apex of a triangle on front edge a→b: an existing node or a new one.
     fn advance(&mut self, a: u32, b: u32, fails: u8) -> Option<u32> {
         let (pa, pb) = (self.nodes[a as usize].p, self.nodes[b as usize].p);
@@ -267,26 +292,7 @@ impl<'a> Front<'a> {
         // metric's longest spacing.
         let longest = size.spacing.max(size.secondary);
         let reach = (2.0 + fails as f64) * delta * longest + len;
-        let env = AABB::from_corners([m.x - reach, m.y - reach, m.z - reach], [m.x + reach, m.y + reach, m.z + reach]);
-        let mut near: Vec<(u32, u32)> = Vec::new();
-        for bx in self.tree.locate_in_envelope_intersecting(&env) {
-            let e = &self.edges[bx.data as usize];
-            if (e.a, e.b) == (a, b) {
-                continue;
-            }
-            // The other side of a thin or closed surface is not in this chart; edges turned by
-            // less than a right angle stay in it (as obstacles, even if distorted: blocking a
-            // candidate is safe, overlooking an edge is not).
-            if self.nodes[e.a as usize].n.dot(&n) < NORMAL_FILTER || self.nodes[e.b as usize].n.dot(&n) < NORMAL_FILTER
-            {
-                continue;
-            }
-            near.push((e.a, e.b));
-        }
-        near.sort_unstable();
-        let mut verts: Vec<u32> = near.iter().flat_map(|&(p, q)| [p, q]).filter(|&v| v != a && v != b).collect();
-        verts.sort_unstable();
-        verts.dedup();
+        let (near, verts) = self.near_front(a, b, &m, &n, reach);
         let valid = |c: Coord<f64>, pc: &Point3, cid: Option<u32>, nodes: &[Node]| -> bool {
             if orient2d(ca, cb, c) <= 0.0 {
                 return false;

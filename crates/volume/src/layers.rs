@@ -252,54 +252,140 @@ fn incidence(n: usize, tris: &[[u32; 3]]) -> (Vec<usize>, Vec<u32>) {
 /// Grow layers on the wall triangles of `surface` (oriented as the domain's boundary, normals
 /// out of the domain: [`SurfaceMesh::orient_as_domain`]).
 pub fn grow(surface: &SurfaceMesh, field: &SizingField, spec: &LayerSpec) -> Result<Layers, LayerError> {
-    let n = surface.points.len();
-    let tris = &surface.triangles;
-    let is_wall = |t: usize| spec.walls.get(surface.faces[t] as usize).copied().unwrap_or(false);
-    if !(0..tris.len()).any(is_wall) {
-        return Err(LayerError::NoWall);
+    let walls = Walls::new(surface, spec)?;
+    let direction = walls.directions();
+    let mut stats = LayerStats { wall_nodes: walls.wall_node.iter().filter(|&&w| w).count(), ..LayerStats::default() };
+    let own = walls.own_stops(field, &direction);
+    let mut thickness = walls.proximity(&direction, &own);
+    for (i, stop) in own.iter().enumerate() {
+        let Some((t_own, why)) = *stop else { continue };
+        match why {
+            Stop::Invisible => stats.invisible += 1,
+            _ if thickness[i] < t_own => stats.by_proximity += 1,
+            Stop::Spacing => stats.by_spacing += 1,
+            Stop::Stretching => stats.by_stretching += 1,
+            Stop::Full => stats.full += 1,
+        }
     }
-    let (start, list) = incidence(n, tris);
-    let around = |i: usize| list[start[i]..start[i + 1]].iter().map(|&t| t as usize);
-    // Inward unit normals (into the domain).
-    let inward: Vec<Vector3> = (0..tris.len()).map(|t| -surface.normal(t).normalize()).collect();
-    let wall_node: Vec<bool> = (0..n).map(|i| around(i).any(is_wall)).collect();
+    let own_thickness = thickness.clone();
+    grade(surface, &walls.neighbours, &mut thickness);
+    stats.by_grading =
+        (0..surface.points.len()).filter(|&i| walls.wall_node[i] && thickness[i] < own_thickness[i]).count();
+    let count = walls.settle(&direction, thickness, &mut stats)?;
+    Ok(walls.assemble(direction, count, stats))
+}
 
-    // Planes of the faces the layers slide along.
-    let mut slide_faces: BTreeSet<u32> = BTreeSet::new();
-    for i in (0..n).filter(|&i| wall_node[i]) {
-        for t in around(i).filter(|&t| !is_wall(t)) {
-            slide_faces.insert(surface.faces[t]);
+/// Why a wall node's own layers stop (before proximity and grading).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stop {
+    /// At the layer count limit.
+    Full,
+    /// The next layer would be taller than the local spacing or the top edges.
+    Spacing,
+    /// Its direction cannot see all its wall triangles ([`MIN_VISIBILITY`]): no layers.
+    Invisible,
+    /// The next layer's top edges would grow or shrink past [`LATERAL`].
+    Stretching,
+}
+
+/// The surface grid as the layers see it: each node's triangles, the inward normals, the wall
+/// nodes, the planes of the faces the layers slide along and each wall node's wall neighbours.
+struct Walls<'a> {
+    surface: &'a SurfaceMesh,
+    spec: &'a LayerSpec,
+    start: Vec<usize>,
+    list: Vec<u32>,
+    inward: Vec<Vector3>,
+    wall_node: Vec<bool>,
+    slide_faces: BTreeSet<u32>,
+    plane: BTreeMap<u32, Vector3>,
+    neighbours: Vec<Vec<u32>>,
+}
+
+impl<'a> Walls<'a> {
+    /// The walls of `spec` on `surface`; refused when there is none, or when a face the layers
+    /// would slide along is not planar.
+    fn new(surface: &'a SurfaceMesh, spec: &'a LayerSpec) -> Result<Walls<'a>, LayerError> {
+        let n = surface.points.len();
+        let tris = &surface.triangles;
+        let is_wall = |t: usize| spec.walls.get(surface.faces[t] as usize).copied().unwrap_or(false);
+        if !(0..tris.len()).any(is_wall) {
+            return Err(LayerError::NoWall);
         }
-    }
-    let mut plane: BTreeMap<u32, Vector3> = BTreeMap::new();
-    for &f in &slide_faces {
-        let mut sum = Vector3::zeros();
-        let of_face: Vec<usize> = (0..tris.len()).filter(|&t| surface.faces[t] == f).collect();
-        for &t in &of_face {
-            sum += surface.normal(t);
+        let (start, list) = incidence(n, tris);
+        // Inward unit normals (into the domain).
+        let inward: Vec<Vector3> = (0..tris.len()).map(|t| -surface.normal(t).normalize()).collect();
+        let mut w = Walls {
+            surface,
+            spec,
+            start,
+            list,
+            inward,
+            wall_node: Vec::new(),
+            slide_faces: BTreeSet::new(),
+            plane: BTreeMap::new(),
+            neighbours: vec![Vec::new(); n],
+        };
+        w.wall_node = (0..n).map(|i| w.around(i).any(|t| w.is_wall(t))).collect();
+        // Planes of the faces the layers slide along.
+        let slides: Vec<u32> = (0..n)
+            .filter(|&i| w.wall_node[i])
+            .flat_map(|i| w.around(i).filter(|&t| !w.is_wall(t)).map(|t| surface.faces[t]))
+            .collect();
+        w.slide_faces.extend(slides);
+        for &f in &w.slide_faces {
+            let of_face: Vec<usize> = (0..tris.len()).filter(|&t| surface.faces[t] == f).collect();
+            let c = of_face.iter().map(|&t| surface.normal(t)).sum::<Vector3>().normalize();
+            let worst = of_face.iter().map(|&t| w.inward[t].dot(&-c).clamp(-1.0, 1.0).acos()).fold(0.0, f64::max);
+            if !(worst <= PLANAR_ANGLE) {
+                return Err(LayerError::NotPlanar { face: f as usize + 1, angle_deg: worst.to_degrees() });
+            }
+            w.plane.insert(f, c);
         }
-        let c = sum.normalize();
-        let worst = of_face.iter().map(|&t| inward[t].dot(&-c).clamp(-1.0, 1.0).acos()).fold(0.0, f64::max);
-        if !(worst <= PLANAR_ANGLE) {
-            return Err(LayerError::NotPlanar { face: f as usize + 1, angle_deg: worst.to_degrees() });
+        // Wall neighbours.
+        for t in (0..tris.len()).filter(|&t| is_wall(t)) {
+            let tri = tris[t];
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                w.neighbours[a as usize].push(b);
+                w.neighbours[b as usize].push(a);
+            }
         }
-        plane.insert(f, c);
+        for nb in &mut w.neighbours {
+            nb.sort_unstable();
+            nb.dedup();
+        }
+        Ok(w)
     }
 
-    // Directions: angle-weighted mean, then towards the most normal one.
-    let angle_at = |t: usize, i: usize| {
-        let tri = tris[t];
+    fn is_wall(&self, t: usize) -> bool {
+        self.spec.walls.get(self.surface.faces[t] as usize).copied().unwrap_or(false)
+    }
+
+    /// The triangles at node i.
+    fn around(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        self.list[self.start[i]..self.start[i + 1]].iter().map(|&t| t as usize)
+    }
+
+    /// The angle of triangle t at node i.
+    fn angle_at(&self, t: usize, i: usize) -> f64 {
+        let (pts, tri) = (&self.surface.points, self.surface.triangles[t]);
         let k = tri.iter().position(|&v| v as usize == i).unwrap_or(0);
-        let a = surface.points[tri[k] as usize];
-        let (b, c) = (surface.points[tri[(k + 1) % 3] as usize], surface.points[tri[(k + 2) % 3] as usize]);
+        let a = pts[tri[k] as usize];
+        let (b, c) = (pts[tri[(k + 1) % 3] as usize], pts[tri[(k + 2) % 3] as usize]);
         (b - a).angle(&(c - a))
-    };
-    let visibility =
-        |i: usize, d: &Vector3| around(i).filter(|&t| is_wall(t)).map(|t| inward[t].dot(d)).fold(1.0, f64::min);
-    let constrain = |i: usize, d: Vector3| -> Vector3 {
+    }
+
+    /// The least dot product of d with node i's wall normals.
+    fn visibility(&self, i: usize, d: &Vector3) -> f64 {
+        self.around(i).filter(|&t| self.is_wall(t)).map(|t| self.inward[t].dot(d)).fold(1.0, f64::min)
+    }
+
+    /// d held to node i's slide planes (projected on one, along the line of two), unit.
+    fn constrain(&self, i: usize, d: Vector3) -> Vector3 {
         let mut planes: Vec<Vector3> = Vec::new();
-        for t in around(i).filter(|&t| !is_wall(t)) {
-            let c = plane[&surface.faces[t]];
+        for t in self.around(i).filter(|&t| !self.is_wall(t)) {
+            let c = self.plane[&self.surface.faces[t]];
             if !planes.iter().any(|q| q.cross(&c).norm() < 1e-9) {
                 planes.push(c);
             }
@@ -314,201 +400,223 @@ pub fn grow(surface: &SurfaceMesh, field: &SizingField, spec: &LayerSpec) -> Res
             }
         }
         d.try_normalize(1e-300).unwrap_or_else(Vector3::zeros)
-    };
-    let mut direction: Vec<Vector3> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            if !wall_node[i] {
-                return Vector3::zeros();
-            }
-            let mut d = Vector3::zeros();
-            for t in around(i).filter(|&t| is_wall(t)) {
-                d += inward[t] * angle_at(t, i);
-            }
-            let mut d = d.try_normalize(1e-300).unwrap_or(inward[around(i).find(|&t| is_wall(t)).unwrap_or(0)]);
-            // Most normal: weight each normal by how badly the current direction sees it.
-            for _ in 0..20 {
-                let mut e = Vector3::zeros();
-                for t in around(i).filter(|&t| is_wall(t)) {
-                    let c = inward[t].dot(&d).max(0.05);
-                    e += inward[t] * (angle_at(t, i) / (c * c));
-                }
-                match e.try_normalize(1e-300) {
-                    Some(e) if visibility(i, &e) >= visibility(i, &d) => d = e,
-                    _ => break,
-                }
-            }
-            constrain(i, d)
-        })
-        .collect();
-    // Smoothing over wall neighbours, kept where it does not cost visibility.
-    let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for (t, tri) in tris.iter().enumerate() {
-        if !is_wall(t) {
-            continue;
-        }
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            neighbours[a as usize].push(b);
-            neighbours[b as usize].push(a);
-        }
     }
-    for nb in &mut neighbours {
-        nb.sort_unstable();
-        nb.dedup();
+
+    /// Marching directions: the angle-weighted mean of the wall normals, pulled towards the most
+    /// normal direction, then smoothed over the wall neighbours where that costs no visibility.
+    fn directions(&self) -> Vec<Vector3> {
+        let n = self.surface.points.len();
+        let mut direction: Vec<Vector3> = (0..n).into_par_iter().map(|i| self.most_normal(i)).collect();
+        for _ in 0..5 {
+            let next: Vec<Vector3> = (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let d = direction[i];
+                    if !self.wall_node[i] || self.neighbours[i].is_empty() {
+                        return d;
+                    }
+                    let mean: Vector3 = self.neighbours[i].iter().map(|&j| direction[j as usize]).sum();
+                    let e = self.constrain(i, d + mean / self.neighbours[i].len() as f64);
+                    if self.visibility(i, &e) >= self.visibility(i, &d).min(0.5) {
+                        e
+                    } else {
+                        d
+                    }
+                })
+                .collect();
+            direction = next;
+        }
+        direction
     }
-    for _ in 0..5 {
-        let next: Vec<Vector3> = (0..n)
+
+    /// Node i's direction before smoothing (zero off the walls).
+    fn most_normal(&self, i: usize) -> Vector3 {
+        if !self.wall_node[i] {
+            return Vector3::zeros();
+        }
+        let walls = || self.around(i).filter(|&t| self.is_wall(t));
+        let mut d = Vector3::zeros();
+        for t in walls() {
+            d += self.inward[t] * self.angle_at(t, i);
+        }
+        let mut d = d.try_normalize(1e-300).unwrap_or(self.inward[walls().next().unwrap_or(0)]);
+        // Most normal: weight each normal by how badly the current direction sees it.
+        for _ in 0..20 {
+            let mut e = Vector3::zeros();
+            for t in walls() {
+                let c = self.inward[t].dot(&d).max(0.05);
+                e += self.inward[t] * (self.angle_at(t, i) / (c * c));
+            }
+            match e.try_normalize(1e-300) {
+                Some(e) if self.visibility(i, &e) >= self.visibility(i, &d) => d = e,
+                _ => break,
+            }
+        }
+        self.constrain(i, d)
+    }
+
+    /// Each wall node's own thickness and why it stops there (none off the walls).
+    fn own_stops(&self, field: &SizingField, direction: &[Vector3]) -> Vec<Option<(f64, Stop)>> {
+        (0..self.surface.points.len())
+            .into_par_iter()
+            .map(|i| self.wall_node[i].then(|| self.own_stop(i, field, direction)))
+            .collect()
+    }
+
+    /// Wall node i's own stop: the layer count limit, the spacing or the top edges' growth.
+    fn own_stop(&self, i: usize, field: &SizingField, direction: &[Vector3]) -> (f64, Stop) {
+        let (spec, pts) = (self.spec, &self.surface.points);
+        let d = direction[i];
+        if d == Vector3::zeros() || self.visibility(i, &d) < MIN_VISIBILITY {
+            return (0.0, Stop::Invisible);
+        }
+        let x = pts[i];
+        // Lateral: the top edges at level k, against the same edges on the wall (ratio in
+        // [1/LATERAL, LATERAL]); the shortest bounds the next layer's height (aspect ≈ 1).
+        let lateral = |k: usize| -> Option<f64> {
+            let z = spec.level(k);
+            let mut shortest = f64::INFINITY;
+            for &j in &self.neighbours[i] {
+                let j = j as usize;
+                let wall = (x - pts[j]).norm();
+                let top = (x + d * z - pts[j] - direction[j] * z).norm();
+                if !(top <= LATERAL * wall && top * LATERAL >= wall) {
+                    return None;
+                }
+                shortest = shortest.min(top);
+            }
+            Some(shortest)
+        };
+        // Spacing: layer k + 1 fits while δₖ₊₁ ≤ s(base of layer k + 1) and δₖ₊₁ ≤ the shortest
+        // top edge of layer k; the top may not stretch beyond LATERAL. The spacing grows away
+        // from the wall, so a spacing queried lower down is a lower bound: the field is queried
+        // again only when δₖ₊₁ passes it.
+        let spacing = |k: usize| 1.0 / field.size(&(x + d * spec.level(k))).length(&d);
+        let mut s = spacing(0);
+        for k in 0..spec.max_layers {
+            let Some(edge) = lateral(k + 1) else { return (spec.level(k), Stop::Stretching) };
+            let h = spec.height(k + 1);
+            if h > s {
+                s = spacing(k);
+            }
+            if h > s.min(edge) {
+                return (spec.level(k), Stop::Spacing);
+            }
+        }
+        (spec.level(spec.max_layers), Stop::Full)
+    }
+
+    /// The thicknesses held to [`PROXIMITY`] × the distance along n to the nearest other surface
+    /// triangle (0 off the walls and where the node has no layers).
+    fn proximity(&self, direction: &[Vector3], own: &[Option<(f64, Stop)>]) -> Vec<f64> {
+        let (surface, tris) = (self.surface, &self.surface.triangles);
+        let tree = RTree::bulk_load(
+            (0..tris.len())
+                .map(|t| {
+                    let q = tris[t].map(|v| p(&surface.points[v as usize]));
+                    let lo = [0, 1, 2].map(|k| q[0][k].min(q[1][k]).min(q[2][k]));
+                    let hi = [0, 1, 2].map(|k| q[0][k].max(q[1][k]).max(q[2][k]));
+                    GeomWithData::new(Rectangle::from_corners(lo, hi), t as u32)
+                })
+                .collect::<Vec<_>>(),
+        );
+        (0..surface.points.len())
             .into_par_iter()
             .map(|i| {
-                let d = direction[i];
-                if !wall_node[i] || neighbours[i].is_empty() {
-                    return d;
+                let Some((t_own, why)) = own[i] else { return 0.0 };
+                if t_own <= 0.0 || why == Stop::Invisible {
+                    return t_own;
                 }
-                let mut mean = Vector3::zeros();
-                for &j in &neighbours[i] {
-                    mean += direction[j as usize];
-                }
-                let e = constrain(i, d + mean / neighbours[i].len() as f64);
-                if visibility(i, &e) >= visibility(i, &d).min(0.5) {
-                    e
-                } else {
-                    d
-                }
-            })
-            .collect();
-        direction = next;
-    }
-
-    // Each node's own stop.
-    let mut stats = LayerStats { wall_nodes: wall_node.iter().filter(|&&w| w).count(), ..LayerStats::default() };
-    let full = spec.level(spec.max_layers);
-    let own: Vec<(f64, u8)> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            if !wall_node[i] {
-                return (0.0, 0);
-            }
-            let d = direction[i];
-            if d == Vector3::zeros() || visibility(i, &d) < MIN_VISIBILITY {
-                return (0.0, 3);
-            }
-            let x = surface.points[i];
-            // Lateral: the top edges at level k, against the same edges on the wall (ratio in
-            // [1/LATERAL, LATERAL]); the shortest bounds the next layer's height (aspect ≈ 1).
-            let lateral = |k: usize| -> (bool, f64) {
-                let z = spec.level(k);
-                let mut shortest = f64::INFINITY;
-                for &j in &neighbours[i] {
-                    let j = j as usize;
-                    let wall = (x - surface.points[j]).norm();
-                    let top = (x + d * z - surface.points[j] - direction[j] * z).norm();
-                    if !(top <= LATERAL * wall && top * LATERAL >= wall) {
-                        return (false, 0.0);
+                let (x, d) = (surface.points[i], direction[i]);
+                let y = x + d * (t_own / PROXIMITY);
+                let env = AABB::from_corners(p(&x.inf(&y)), p(&x.sup(&y)));
+                let mut nearest = f64::INFINITY;
+                for g in tree.locate_in_envelope_intersecting(&env) {
+                    let t = g.data as usize;
+                    let tri = tris[t];
+                    let own_slide = !self.is_wall(t)
+                        && self.plane.contains_key(&surface.faces[t])
+                        && self.around(i).any(|s| surface.faces[s] == surface.faces[t]);
+                    if tri.contains(&(i as u32)) || own_slide {
+                        continue;
                     }
-                    shortest = shortest.min(top);
+                    if let Some(s) = ray_triangle(&x, &d, &tri.map(|v| surface.points[v as usize])) {
+                        nearest = nearest.min(s);
+                    }
                 }
-                (true, shortest)
-            };
-            // Spacing: layer k + 1 fits while δₖ₊₁ ≤ s(base of layer k + 1) and δₖ₊₁ ≤ the
-            // shortest top edge of layer k; the top may not stretch beyond LATERAL. The spacing
-            // grows away from the wall, so a spacing queried lower down is a lower bound: the
-            // field is queried again only when δₖ₊₁ passes it.
-            let spacing = |k: usize| 1.0 / field.size(&(x + d * spec.level(k))).length(&d);
-            let mut s = spacing(0);
-            let mut k = 0;
-            let mut why = 0;
-            while k < spec.max_layers {
-                let (fits, edge) = lateral(k + 1);
-                if !fits {
-                    why = 4;
-                    break;
-                }
-                let h = spec.height(k + 1);
-                if h > s {
-                    s = spacing(k);
-                }
-                if h > s.min(edge) {
-                    why = 1;
-                    break;
-                }
-                k += 1;
-            }
-            if k < spec.max_layers {
-                (spec.level(k), why)
-            } else {
-                (full, 0)
-            }
-        })
-        .collect();
-    // Proximity: the nearest other surface triangle along n.
-    let tree = RTree::bulk_load(
-        (0..tris.len())
-            .map(|t| {
-                let q = tris[t].map(|v| p(&surface.points[v as usize]));
-                let lo = [0, 1, 2].map(|k| q[0][k].min(q[1][k]).min(q[2][k]));
-                let hi = [0, 1, 2].map(|k| q[0][k].max(q[1][k]).max(q[2][k]));
-                GeomWithData::new(Rectangle::from_corners(lo, hi), t as u32)
+                t_own.min(PROXIMITY * nearest)
             })
-            .collect::<Vec<_>>(),
-    );
-    let mut thickness: Vec<f64> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let (t_own, why) = own[i];
-            if t_own <= 0.0 || why == 3 {
-                return t_own;
-            }
-            let (x, d) = (surface.points[i], direction[i]);
-            let reach = t_own / PROXIMITY;
-            let y = x + d * reach;
-            let env = AABB::from_corners(p(&x.inf(&y)), p(&x.sup(&y)));
-            let mut nearest = f64::INFINITY;
-            for g in tree.locate_in_envelope_intersecting(&env) {
-                let t = g.data as usize;
-                let tri = tris[t];
-                if tri.contains(&(i as u32))
-                    || (!is_wall(t)
-                        && plane.contains_key(&surface.faces[t])
-                        && around(i).any(|s| surface.faces[s] == surface.faces[t]))
-                {
-                    continue;
-                }
-                let q = tri.map(|v| surface.points[v as usize]);
-                if let Some(s) = ray_triangle(&x, &d, &q) {
-                    nearest = nearest.min(s);
-                }
-            }
-            t_own.min(PROXIMITY * nearest)
-        })
-        .collect();
-    for i in (0..n).filter(|&i| wall_node[i]) {
-        let (t_own, why) = own[i];
-        match why {
-            3 => stats.invisible += 1,
-            _ if thickness[i] < t_own => stats.by_proximity += 1,
-            1 => stats.by_spacing += 1,
-            4 => stats.by_stretching += 1,
-            _ => stats.full += 1,
-        }
+            .collect()
     }
-    let own_thickness = thickness.clone();
-    grade(surface, &neighbours, &mut thickness);
-    let mut count: Vec<usize> =
-        (0..n).map(|i| if wall_node[i] { spec.count_within(thickness[i]) } else { 0 }).collect();
-    stats.by_grading = (0..n).filter(|&i| wall_node[i] && thickness[i] < own_thickness[i]).count();
 
-    // Cells, checked; stop and re-grade until all are valid.
-    let wall_tris: Vec<usize> = (0..tris.len()).filter(|&t| is_wall(t)).collect();
-    let mut lowered: BTreeSet<usize> = BTreeSet::new();
-    let mut rounds = 0;
-    loop {
+    /// The layer counts: from the graded thicknesses, a node of an invalid cell (or of a top
+    /// that crosses the surface or another top) stopped lower and the stops graded again, until
+    /// every cell is valid ([`MAX_ROUNDS`] at most).
+    fn settle(
+        &self,
+        direction: &[Vector3],
+        mut thickness: Vec<f64>,
+        stats: &mut LayerStats,
+    ) -> Result<Vec<usize>, LayerError> {
+        let (surface, spec) = (self.surface, self.spec);
+        let n = surface.points.len();
+        let counts = |thickness: &[f64]| -> Vec<usize> {
+            (0..n).map(|i| if self.wall_node[i] { spec.count_within(thickness[i]) } else { 0 }).collect()
+        };
+        let mut count = counts(&thickness);
+        let mut lowered: BTreeSet<usize> = BTreeSet::new();
+        let mut rounds = 0;
+        loop {
+            let bad = self.invalid_cells(direction, &count);
+            let is_wall = |t: usize| self.is_wall(t);
+            let crossing = if bad.is_empty() {
+                top_crossings(surface, &count, direction, spec, &self.plane, &is_wall)
+            } else {
+                Vec::new()
+            };
+            if bad.is_empty() && crossing.is_empty() {
+                break;
+            }
+            rounds += 1;
+            if rounds > MAX_ROUNDS {
+                let i = bad.first().map(|b| b.0).or(crossing.first().copied()).unwrap_or(0);
+                let x = surface.points[i];
+                return Err(LayerError::Unsettled {
+                    rounds,
+                    cells: bad.len() + crossing.len(),
+                    x: x.x,
+                    y: x.y,
+                    z: x.z,
+                });
+            }
+            for &(i, k) in &bad {
+                thickness[i] = thickness[i].min(spec.level(k - 1));
+                lowered.insert(i);
+            }
+            for &i in &crossing {
+                thickness[i] = thickness[i].min(spec.level(count[i] / 2));
+                lowered.insert(i);
+            }
+            grade(surface, &self.neighbours, &mut thickness);
+            count = counts(&thickness);
+        }
+        stats.by_validity = lowered.len();
+        stats.rounds = rounds;
+        let walls: Vec<usize> = (0..n).filter(|&i| self.wall_node[i]).map(|i| count[i]).collect();
+        stats.counts = (walls.iter().copied().min().unwrap_or(0), walls.iter().copied().max().unwrap_or(0));
+        Ok(count)
+    }
+
+    /// The cells that are not valid at these counts, as (node, level it must stay below) for
+    /// each moving node of the lowest invalid cell over each wall triangle.
+    fn invalid_cells(&self, direction: &[Vector3], count: &[usize]) -> Vec<(usize, usize)> {
+        let (surface, spec) = (self.surface, self.spec);
         let at = |i: usize, k: usize| surface.points[i] + direction[i] * spec.level(k.min(count[i]));
-        // (node, level it must stay below)
-        let bad: Vec<(usize, usize)> = wall_tris
+        let wall_tris: Vec<usize> = (0..surface.triangles.len()).filter(|&t| self.is_wall(t)).collect();
+        wall_tris
             .par_iter()
             .flat_map_iter(|&t| {
-                let [a, b, c] = tris[t];
+                let [a, b, c] = surface.triangles[t];
                 let base = [a as usize, c as usize, b as usize];
                 let top = base.iter().map(|&i| count[i]).max().unwrap_or(0);
                 let mut bad = Vec::new();
@@ -517,138 +625,110 @@ pub fn grow(surface: &SurfaceMesh, field: &SizingField, spec: &LayerSpec) -> Res
                     let hi = base.map(|i| p(&at(i, k)));
                     let moving = base.map(|i| count[i] >= k);
                     if !cell_valid(&lo, &hi, moving) {
-                        for (m, &i) in base.iter().enumerate() {
-                            if moving[m] {
-                                bad.push((i, k));
-                            }
-                        }
+                        bad.extend(base.iter().zip(moving).filter(|m| m.1).map(|(&i, _)| (i, k)));
                         break;
                     }
                 }
                 bad
             })
-            .collect();
-        let crossing = if bad.is_empty() {
-            top_crossings(surface, &count, &direction, spec, &plane, &is_wall)
-        } else {
-            Vec::new()
-        };
-        if bad.is_empty() && crossing.is_empty() {
-            break;
-        }
-        rounds += 1;
-        if rounds > MAX_ROUNDS {
-            let i = bad.first().map(|b| b.0).or(crossing.first().copied()).unwrap_or(0);
-            let x = surface.points[i];
-            return Err(LayerError::Unsettled { rounds, cells: bad.len() + crossing.len(), x: x.x, y: x.y, z: x.z });
-        }
-        for &(i, k) in &bad {
-            thickness[i] = thickness[i].min(spec.level(k - 1));
-            lowered.insert(i);
-        }
-        for &i in &crossing {
-            thickness[i] = thickness[i].min(spec.level(count[i] / 2));
-            lowered.insert(i);
-        }
-        grade(surface, &neighbours, &mut thickness);
-        count = (0..n).map(|i| if wall_node[i] { spec.count_within(thickness[i]) } else { 0 }).collect();
+            .collect()
     }
-    stats.by_validity = lowered.len();
-    stats.rounds = rounds;
-    let walls: Vec<usize> = (0..n).filter(|&i| wall_node[i]).map(|i| count[i]).collect();
-    stats.counts = (walls.iter().copied().min().unwrap_or(0), walls.iter().copied().max().unwrap_or(0));
 
-    // Nodes, column by column.
-    let mut points = surface.points.clone();
-    let mut column: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for i in 0..n {
-        for k in 1..=count[i] {
-            column[i].push(points.len() as u32);
-            points.push(surface.points[i] + direction[i] * spec.level(k));
-        }
-    }
-    let id = |i: usize, k: usize| if k.min(count[i]) == 0 { i as u32 } else { column[i][k.min(count[i]) - 1] };
-    let mut layers = Layers { count: count.clone(), direction, stats, ..Layers::default() };
-    for &t in &wall_tris {
-        let [a, b, c] = tris[t];
-        let base = [a as usize, c as usize, b as usize];
-        let top = base.iter().map(|&i| count[i]).max().unwrap_or(0);
-        for k in 1..=top {
-            let lo = base.map(|i| id(i, k - 1));
-            let hi = base.map(|i| id(i, k));
-            let moving = base.map(|i| count[i] >= k);
-            match cell(lo, hi, moving) {
-                Cell::Prism(c) => layers.prisms.push(c),
-                Cell::Pyramid(c) => layers.pyramids.push(c),
-                Cell::Tet(c) => layers.tets.push(c),
+    /// The layers at these counts: the nodes column by column, the cells, the inviscid front's
+    /// faces, the sides on slide faces and the moved nodes of each slide face.
+    fn assemble(&self, direction: Vec<Vector3>, count: Vec<usize>, stats: LayerStats) -> Layers {
+        let (surface, spec, tris) = (self.surface, self.spec, &self.surface.triangles);
+        let n = surface.points.len();
+        let mut points = surface.points.clone();
+        let mut column: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for i in 0..n {
+            for k in 1..=count[i] {
+                column[i].push(points.len() as u32);
+                points.push(surface.points[i] + direction[i] * spec.level(k));
             }
         }
-    }
-    // The inviscid front's faces and the sides on slide faces.
-    layers.top = tris
-        .iter()
-        .enumerate()
-        .map(|(t, &tri)| if is_wall(t) { tri.map(|v| id(v as usize, usize::MAX)) } else { tri })
-        .collect();
-    let mut edge_owner: BTreeMap<(u32, u32), usize> = BTreeMap::new();
-    for (t, tri) in tris.iter().enumerate() {
-        for k in 0..3 {
-            edge_owner.insert((tri[k], tri[(k + 1) % 3]), t);
-        }
-    }
-    for &t in &wall_tris {
-        let tri = tris[t];
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            let Some(&s) = edge_owner.get(&(b, a)) else { continue };
-            if is_wall(s) {
-                continue;
-            }
-            // The wall triangle turns a→b out of the domain; its layer column's side over ab
-            // lies in the slide face: turned out of the domain it runs a, b, b′, a′ reversed.
-            let (ia, ib) = (a as usize, b as usize);
-            for lv in 1..=count[ia].max(count[ib]) {
-                let (a0, b0, a1, b1) = (id(ia, lv - 1), id(ib, lv - 1), id(ia, lv), id(ib, lv));
-                let nodes = if a1 == a0 {
-                    [a0, b1, b0, u32::MAX]
-                } else if b1 == b0 {
-                    [a0, a1, b0, u32::MAX]
-                } else {
-                    [a0, a1, b1, b0]
-                };
-                layers.sides.push(Side { nodes, face: surface.faces[s], tag: surface.tag_of[s] });
-            }
-        }
-    }
-    for &f in &slide_faces {
-        let mut moved: BTreeSet<(u32, u32)> = BTreeSet::new();
-        for (t, tri) in tris.iter().enumerate() {
-            if surface.faces[t] != f {
-                continue;
-            }
-            for &v in tri {
-                if count[v as usize] > 0 {
-                    moved.insert((v, id(v as usize, usize::MAX)));
+        let id = |i: usize, k: usize| if k.min(count[i]) == 0 { i as u32 } else { column[i][k.min(count[i]) - 1] };
+        let mut layers = Layers { count: count.clone(), direction, stats, ..Layers::default() };
+        let wall_tris: Vec<usize> = (0..tris.len()).filter(|&t| self.is_wall(t)).collect();
+        for &t in &wall_tris {
+            let [a, b, c] = tris[t];
+            let base = [a as usize, c as usize, b as usize];
+            let top = base.iter().map(|&i| count[i]).max().unwrap_or(0);
+            for k in 1..=top {
+                let moving = base.map(|i| count[i] >= k);
+                match cell(base.map(|i| id(i, k - 1)), base.map(|i| id(i, k)), moving) {
+                    Cell::Prism(c) => layers.prisms.push(c),
+                    Cell::Pyramid(c) => layers.pyramids.push(c),
+                    Cell::Tet(c) => layers.tets.push(c),
                 }
             }
         }
-        if !moved.is_empty() {
-            layers.slides.push((f, moved.into_iter().collect()));
+        // The inviscid front's faces.
+        layers.top = tris
+            .iter()
+            .enumerate()
+            .map(|(t, &tri)| if self.is_wall(t) { tri.map(|v| id(v as usize, usize::MAX)) } else { tri })
+            .collect();
+        layers.sides = self.sides(&wall_tris, &count, &id);
+        for &f in &self.slide_faces {
+            let mut moved: BTreeSet<(u32, u32)> = BTreeSet::new();
+            for t in (0..tris.len()).filter(|&t| surface.faces[t] == f) {
+                for &v in tris[t].iter().filter(|&&v| count[v as usize] > 0) {
+                    moved.insert((v, id(v as usize, usize::MAX)));
+                }
+            }
+            if !moved.is_empty() {
+                layers.slides.push((f, moved.into_iter().collect()));
+            }
         }
+        layers.column = column;
+        layers.points = points;
+        if spec.elements == Elements::Tet {
+            let mut tets = std::mem::take(&mut layers.tets);
+            tets.extend(std::mem::take(&mut layers.prisms).into_iter().flat_map(split_prism));
+            tets.extend(std::mem::take(&mut layers.pyramids).into_iter().flat_map(split_pyramid));
+            layers.tets = tets;
+        }
+        layers
     }
-    layers.column = column;
-    layers.points = points;
-    if spec.elements == Elements::Tet {
-        let mut tets = std::mem::take(&mut layers.tets);
-        for c in std::mem::take(&mut layers.prisms) {
-            tets.extend(split_prism(c));
+
+    /// The sides of the layer columns that lie in slide faces (over each wall edge shared with a
+    /// non-wall triangle), turned out of the domain; `id(i, k)` is node i's level-k node.
+    fn sides(&self, wall_tris: &[usize], count: &[usize], id: &dyn Fn(usize, usize) -> u32) -> Vec<Side> {
+        let (surface, tris) = (self.surface, &self.surface.triangles);
+        let mut edge_owner: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+        for (t, tri) in tris.iter().enumerate() {
+            for k in 0..3 {
+                edge_owner.insert((tri[k], tri[(k + 1) % 3]), t);
+            }
         }
-        for c in std::mem::take(&mut layers.pyramids) {
-            tets.extend(split_pyramid(c));
+        let mut sides = Vec::new();
+        for &t in wall_tris {
+            let tri = tris[t];
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                let Some(&s) = edge_owner.get(&(b, a)) else { continue };
+                if self.is_wall(s) {
+                    continue;
+                }
+                // The wall triangle turns a→b out of the domain; its layer column's side over ab
+                // lies in the slide face: turned out of the domain it runs a, b, b′, a′ reversed.
+                let (ia, ib) = (a as usize, b as usize);
+                for lv in 1..=count[ia].max(count[ib]) {
+                    let (a0, b0, a1, b1) = (id(ia, lv - 1), id(ib, lv - 1), id(ia, lv), id(ib, lv));
+                    let nodes = if a1 == a0 {
+                        [a0, b1, b0, u32::MAX]
+                    } else if b1 == b0 {
+                        [a0, a1, b0, u32::MAX]
+                    } else {
+                        [a0, a1, b1, b0]
+                    };
+                    sides.push(Side { nodes, face: surface.faces[s], tag: surface.tag_of[s] });
+                }
+            }
         }
-        layers.tets = tets;
+        sides
     }
-    Ok(layers)
 }
 
 /// Thickness grading: Tᵢ ≤ Tⱼ + SLOPE·|xᵢ − xⱼ| over wall neighbours (a shortest-path sweep from

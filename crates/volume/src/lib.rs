@@ -6,6 +6,8 @@
 //! * [`predicates`] — exact orientation and segment/triangle/tetrahedron tests.
 //! * [`vector`] — point arithmetic on `[f64; 3]`.
 //! * [`metric`] — the local map T of the sizing metric (M = TᵀT).
+//! * [`tetmesh`] — the mesh every operator edits: slots, balls, face neighbours, validation.
+//! * [`cavity`] — the one edit of the mesh: a cavity collected, checked, then committed.
 //! * [`boundary`] — the boundary's triangles while the adaptation merges boundary nodes.
 //! * [`boxtree`] — an octree of boxes changed one at a time: the front's index by place.
 //! * [`delaunay`] — the incremental Delaunay tetrahedralisation (Bowyer–Watson, exact).
@@ -15,7 +17,7 @@
 //! * [`improve`] — face swaps, edge removal and smoothing of the poor tetrahedra.
 //! * [`estimate`] — predicted tetrahedron and node counts from the field alone.
 //!
-//! [`mesh_volume`] is the whole stage for tetrahedra: surface grid + sizing field →
+//! [`mesh()`] is the whole stage for tetrahedra: surface grid + sizing field →
 //! [`mesh::VolumeMesh`]; [`mesh_layered`] grows the layers first and fills the rest with
 //! [`fill`] (the faces the layers slide along triangulated again by the caller's [`Remesh`]).
 #![warn(missing_docs)]
@@ -94,7 +96,7 @@ pub struct BulkReport {
     /// Seconds.
     pub seconds: f64,
     /// Times the front was run again with the bulk's tetrahedra round a place it could not
-    /// close dropped ([`BULK_RETRIES`] at most).
+    /// close dropped ([`VolumeOptions::bulk_retries`] at most).
     pub retries: usize,
     /// Why the front could not close the gap between the region's boundary and the bulk's, when
     /// it could not: the region was then filled by the front alone (the bulk's tetrahedra
@@ -102,98 +104,66 @@ pub struct BulkReport {
     pub abandoned: Option<String>,
 }
 
-/// Fill the domain the surface grid bounds with tetrahedra sized by the field.
+/// How the volume stage works: its limits, how it is decomposed, when it makes the Delaunay
+/// bulk — every threshold of the stage with its default in one place ([`Default`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeOptions {
+    /// The stage stops with [`FrontError::TooLarge`] once the grid would hold more tetrahedra
+    /// (memory stays bounded whatever the field asks). Default: no limit.
+    pub max_tetrahedra: usize,
+    /// The front is advanced in halves while it has at least this many faces
+    /// ([`generate::decomposed`]). Default [`generate::DECOMPOSE_FACES`].
+    pub decompose_faces: usize,
+    /// The improvement works in halves from this many tetrahedra
+    /// ([`improve::improve_decomposed`]). Default [`improve::DECOMPOSE_TETS`].
+    pub decompose_tets: usize,
+    /// The Delaunay bulk ([`bulk`]) is made for regions bounded by at least this many faces, on
+    /// an isotropic field (`usize::MAX`: never). Default 2048: smaller regions' bulk would be
+    /// thin.
+    pub bulk_faces: usize,
+    /// Where the front cannot close the gap to the bulk, the bulk's tetrahedra within this many
+    /// spacings of the place are dropped and the front run again, the ball doubling each time.
+    /// Default 10.
+    pub bulk_retry_radius: f64,
+    /// At most this many such retries; then the region is filled by the front alone. Default 3.
+    pub bulk_retries: usize,
+}
+
+impl Default for VolumeOptions {
+    fn default() -> VolumeOptions {
+        VolumeOptions {
+            max_tetrahedra: usize::MAX,
+            decompose_faces: generate::DECOMPOSE_FACES,
+            decompose_tets: improve::DECOMPOSE_TETS,
+            bulk_faces: 2048,
+            bulk_retry_radius: 10.0,
+            bulk_retries: 3,
+        }
+    }
+}
+
+/// Fill the domain the surface grid bounds with tetrahedra sized by the field: the volume
+/// stage for inviscid grids.
 ///
 /// The domain is what the outer shell encloses minus what the other shells enclose; the grid's
 /// boundary triangles are the surface grid's, turned to face out of the domain
 /// ([`SurfaceMesh::orient_as_domain`]); its nodes are the surface nodes (same numbers) followed
-/// by the interior ones. `progress(tetrahedra, open
-/// faces)` is called now and then.
+/// by the interior ones. `progress(tetrahedra, open faces)` is called now and then.
 ///
 /// On a field stretched past [`sizing::FRONT_RATIO`] the surface grid was made at that ratio
 /// (`surface::mesh_model`), and the boundary is adapted with the tetrahedra
 /// ([`improve::adapt_boundary`]): nodes inside model faces may be merged along them. The
 /// boundary's nodes are then the surface nodes that are left, first and in their order, and
 /// [`VolumeReport::merged`] counts the others by face.
-pub fn mesh_volume(
+pub fn mesh(
     surface: &SurfaceMesh,
     field: &SizingField,
+    options: &VolumeOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    mesh_volume_limited(surface, field, progress, usize::MAX)
-}
-
-/// [`mesh_volume`] that stops with [`FrontError::TooLarge`] once the grid holds more than
-/// `max_tetrahedra` (memory stays bounded whatever the field asks).
-pub fn mesh_volume_limited(
-    surface: &SurfaceMesh,
-    field: &SizingField,
-    progress: &(dyn Fn(usize, usize) + Sync),
-    max_tetrahedra: usize,
-) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    mesh_volume_planned(surface, field, progress, max_tetrahedra, Plan::default())
-}
-
-/// How the stage works: the front in halves from `decompose_faces` faces, the improvement in
-/// halves from `decompose_tets` tetrahedra, and the Delaunay bulk ([`bulk`]) for regions of at
-/// least `bulk_faces` boundary faces on an isotropic field.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Plan {
-    /// The front is decomposed while it has at least this many faces.
-    pub decompose_faces: usize,
-    /// The improvement works in halves from this many tetrahedra.
-    pub decompose_tets: usize,
-    /// The bulk is made for regions bounded by at least this many faces (`usize::MAX`: never).
-    pub bulk_faces: usize,
-}
-
-/// Regions bounded by fewer faces are filled by the front alone: their bulk would be thin.
-pub const BULK_FACES: usize = 2048;
-
-/// Where the front cannot close the gap to the bulk, the bulk's tetrahedra within this many
-/// spacings of the place are dropped and the front run again (the ball doubling each time) ...
-pub const BULK_RETRY_RADIUS: f64 = 10.0;
-
-/// ... at most this many times; then the region is filled by the front alone.
-pub const BULK_RETRIES: usize = 3;
-
-impl Default for Plan {
-    /// The front from [`generate::DECOMPOSE_FACES`] faces, the improvement from
-    /// [`improve::DECOMPOSE_TETS`] tetrahedra, the bulk from [`BULK_FACES`] faces.
-    fn default() -> Plan {
-        Plan {
-            decompose_faces: generate::DECOMPOSE_FACES,
-            decompose_tets: improve::DECOMPOSE_TETS,
-            bulk_faces: BULK_FACES,
-        }
-    }
-}
-
-/// [`mesh_volume`] with the front decomposed while it has at least `decompose_faces` faces
-/// ([`generate::decomposed`]) and the improvement in halves from `decompose_tets` tetrahedra
-/// ([`improve::improve_decomposed`]); [`mesh_volume`] uses [`generate::DECOMPOSE_FACES`] and
-/// [`improve::DECOMPOSE_TETS`]. For tests of the decomposition on small grids, and for tuning.
-pub fn mesh_volume_decomposed(
-    surface: &SurfaceMesh,
-    field: &SizingField,
-    decompose_faces: usize,
-    decompose_tets: usize,
-) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
-    let plan = Plan { decompose_faces, decompose_tets, ..Plan::default() };
-    mesh_volume_planned(surface, field, &|_, _| {}, usize::MAX, plan)
-}
-
-/// [`mesh_volume_limited`] under a [`Plan`]: for tests and comparisons (the bulk on or off).
-pub fn mesh_volume_planned(
-    surface: &SurfaceMesh,
-    field: &SizingField,
-    progress: &(dyn Fn(usize, usize) + Sync),
-    max_tetrahedra: usize,
-    plan: Plan,
 ) -> Result<(VolumeMesh, VolumeReport), VolumeError> {
     let boundary = oriented(surface)?;
     let Filled { interior, tetrahedra: tets, mut report } =
-        fill_with(&boundary.points, &boundary.triangles, field, progress, max_tetrahedra, plan)?;
+        fill(&boundary.points, &boundary.triangles, field, options, progress)?;
     let mut grid = VolumeMesh::tetrahedral(boundary, tets);
     let nodes = grid.surface.points.len();
     grid.surface.points.extend(interior);
@@ -237,20 +207,10 @@ pub fn fill(
     points: &[mesh::Point3],
     faces: &[[u32; 3]],
     field: &SizingField,
+    options: &VolumeOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
-    max_tetrahedra: usize,
 ) -> Result<Filled, VolumeError> {
-    fill_with(points, faces, field, progress, max_tetrahedra, Plan::default())
-}
-
-fn fill_with(
-    points: &[mesh::Point3],
-    faces: &[[u32; 3]],
-    field: &SizingField,
-    progress: &(dyn Fn(usize, usize) + Sync),
-    max_tetrahedra: usize,
-    plan: Plan,
-) -> Result<Filled, VolumeError> {
+    let max_tetrahedra = options.max_tetrahedra;
     // The region's boundary nodes, in their order: numbered first, and fixed.
     let mut ids: Vec<u32> = faces.iter().flatten().copied().collect();
     ids.sort_unstable();
@@ -270,7 +230,7 @@ fn fill_with(
     let t0 = std::time::Instant::now();
     // The Delaunay bulk away from the boundary; the front then fills the gap between the
     // region's boundary and the bulk's (its nodes numbered after the boundary's).
-    let bulk = if faces.len() >= plan.bulk_faces && !field.is_anisotropic() {
+    let bulk = if faces.len() >= options.bulk_faces && !field.is_anisotropic() {
         let b = bulk::build(&front_points, &outward, field, max_tetrahedra, &|made| progress(made, 0))
             .map_err(|limit| FrontError::TooLarge { limit })?;
         Some(b)
@@ -293,7 +253,8 @@ fn fill_with(
         let made_before = bulk.map_or(0, |b| b.tets.len());
         let progress_on = |made: usize, open: usize| progress(made_before + made, open);
         let budget = max_tetrahedra.saturating_sub(made_before);
-        let g = generate::decomposed(front_points, &inward, front_field, &progress_on, budget, plan.decompose_faces)?;
+        let g =
+            generate::decomposed(front_points, &inward, front_field, &progress_on, budget, options.decompose_faces)?;
         Ok::<_, FrontError>(g.finish(on_front))
     };
     let t1 = std::time::Instant::now();
@@ -303,8 +264,9 @@ fn fill_with(
     let (mut pts, mut tets, stats) = loop {
         match run_front(bulk.as_ref()) {
             Ok(grid) => break grid,
-            Err(FrontError::Stuck { x, y, z, .. }) if bulk.is_some() && retries < BULK_RETRIES => {
-                let radius = BULK_RETRY_RADIUS * (1 << retries) as f64 * field.spacing(&mesh::Point3::new(x, y, z));
+            Err(FrontError::Stuck { x, y, z, .. }) if bulk.is_some() && retries < options.bulk_retries => {
+                let h = field.spacing(&mesh::Point3::new(x, y, z));
+                let radius = options.bulk_retry_radius * (1u64 << retries.min(60)) as f64 * h;
                 bulk = bulk.map(|b| b.without_near(&[x, y, z], radius));
                 retries += 1;
             }
@@ -334,7 +296,7 @@ fn fill_with(
         }
     });
     let t2 = std::time::Instant::now();
-    let improved = improve::improve_decomposed(&mut pts, &mut tets, nb, field, plan.decompose_tets);
+    let improved = improve::improve_decomposed(&mut pts, &mut tets, nb, field, options.decompose_tets);
     let seconds = (t2.duration_since(t1).as_secs_f64(), t2.elapsed().as_secs_f64());
     let base = points.len() as u32;
     let tets = tets
@@ -463,9 +425,10 @@ pub fn mesh_layered(
     field: &SizingField,
     spec: &layers::LayerSpec,
     remesh: &Remesh,
+    options: &VolumeOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
-    max_tetrahedra: usize,
 ) -> Result<(VolumeMesh, LayeredReport), VolumeError> {
+    let max_tetrahedra = options.max_tetrahedra;
     let t0 = std::time::Instant::now();
     let boundary = oriented(surface)?;
     let grown = layers::grow(&boundary, field, spec)?;
@@ -522,7 +485,8 @@ pub fn mesh_layered(
     let layer_seconds = t0.elapsed().as_secs_f64();
     let viscous = (grown.prisms.len(), grown.pyramids.len(), grown.tets.len());
     let budget = max_tetrahedra.saturating_sub(grown.tets.len() + 3 * grown.prisms.len());
-    let Filled { interior, tetrahedra: tets, report: inviscid } = fill(&points, &front, field, progress, budget)?;
+    let Filled { interior, tetrahedra: tets, report: inviscid } =
+        fill(&points, &front, field, &VolumeOptions { max_tetrahedra: budget, ..*options }, progress)?;
     points.extend(interior);
     let inviscid_tetrahedra = tets.len();
     grid.tets = grown.tets;

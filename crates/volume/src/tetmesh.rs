@@ -111,6 +111,7 @@ pub struct TetMesh {
     /// Whether the balls are kept ([`TetMesh::without_balls`]: not, for a Delaunay
     /// tetrahedralisation, which walks the neighbours alone).
     pub(crate) balls: bool,
+
     pub(crate) scratch: crate::cavity::Scratch,
 }
 
@@ -127,7 +128,8 @@ impl TetMesh {
         let adj = neighbours_of(tets, &ball);
         let generation = vec![0; tets.len()];
         let free = Vec::new();
-        TetMesh { points, cells: tets.to_vec(), adj, generation, free, ball, balls: true, scratch: Default::default() }
+        let cells = tets.to_vec();
+        TetMesh { points, cells, adj, generation, free, ball, balls: true, scratch: Default::default() }
     }
 
     /// [`TetMesh::new`] that keeps no balls: only closed cavities may then be committed, and

@@ -92,9 +92,9 @@ fn the_grid_with_the_bulk_is_valid_and_like_the_fronts() {
     let (m, f) = sphere_in_box();
     let (surface, _) = surface::mesh_model(&m, &f).unwrap();
     let mut counts = Vec::new();
-    for bulk_faces in [volume::BULK_FACES, usize::MAX] {
-        let plan = volume::Plan { bulk_faces, ..volume::Plan::default() };
-        let (grid, report) = volume::mesh_volume_planned(&surface, &f, &|_, _| {}, usize::MAX, plan).unwrap();
+    for bulk_faces in [volume::VolumeOptions::default().bulk_faces, usize::MAX] {
+        let options = volume::VolumeOptions { bulk_faces, ..volume::VolumeOptions::default() };
+        let (grid, report) = volume::mesh(&surface, &f, &options, &|_, _| {}).unwrap();
         assert_eq!(report.bulk.is_some(), bulk_faces != usize::MAX);
         assert!(report.bulk.as_ref().is_none_or(|b| b.abandoned.is_none()), "{:?}", report.bulk);
         let defects = mesh::check::tetrahedra(&grid, 10);

@@ -78,7 +78,7 @@ fn the_predicted_count_is_within_15_percent_of_a_real_grid() {
     let mut oriented = surface.clone();
     oriented.orient_as_domain();
     let e = volume::estimate::estimate(&oriented, &field);
-    let (grid, _) = volume::mesh_volume(&surface, &field, &|_, _| {}).unwrap();
+    let (grid, _) = volume::mesh(&surface, &field, &volume::VolumeOptions::default(), &|_, _| {}).unwrap();
     let (got, want) = (e.tetrahedra as f64, grid.tets.len() as f64);
     eprintln!(
         "estimate {got} tetrahedra, {} nodes, I = {}, {} triangles; grid {want}, {} nodes",

@@ -49,6 +49,12 @@ struct Measures {
     volume: f64,
 }
 
+/// The stage's options with the front decomposed from `faces` faces and the improvement from
+/// `tets` tetrahedra.
+fn options(faces: usize, tets: usize) -> volume::VolumeOptions {
+    volume::VolumeOptions { decompose_faces: faces, decompose_tets: tets, ..volume::VolumeOptions::default() }
+}
+
 /// Mesh surface and volume and check everything that must always hold.
 fn check(m: &Model, f: &SizingField, name: &str) -> (VolumeMesh, Measures) {
     check_with(m, f, name, volume::generate::DECOMPOSE_FACES, volume::improve::DECOMPOSE_TETS)
@@ -59,7 +65,7 @@ fn check(m: &Model, f: &SizingField, name: &str) -> (VolumeMesh, Measures) {
 fn check_with(m: &Model, f: &SizingField, name: &str, faces: usize, tets: usize) -> (VolumeMesh, Measures) {
     let (surface, _) = surface::mesh_model(m, f).unwrap_or_else(|e| panic!("{name}: {e}"));
     let (grid, report) =
-        volume::mesh_volume_decomposed(&surface, f, faces, tets).unwrap_or_else(|e| panic!("{name}: {e}"));
+        volume::mesh(&surface, f, &options(faces, tets), &|_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
     let defects = mesh::check::tetrahedra(&grid, 10);
     assert!(defects.is_empty(), "{name}: {defects:?}");
     // The boundary is the surface grid: same nodes (numbers and places), same triangles.
@@ -220,7 +226,7 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     p.growth = 0.3;
     let f = SizingField::new(p, vec![Source::Cone(c)]).unwrap();
     let (surface, _) = surface::mesh_model(&m, &f).unwrap();
-    let (grid, report) = volume::mesh_volume(&surface, &f, &|_, _| {}).unwrap();
+    let (grid, report) = volume::mesh(&surface, &f, &volume::VolumeOptions::default(), &|_, _| {}).unwrap();
     let defects = mesh::check::tetrahedra(&grid, 10);
     assert!(defects.is_empty(), "{defects:?}");
     let (v, enclosed) = (grid.volume(), grid.enclosed_volume());

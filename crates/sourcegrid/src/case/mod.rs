@@ -535,17 +535,29 @@ impl Case {
     }
 
     fn check(&self) -> Result<(), InputError> {
+        self.check_geometry()?;
+        self.check_sizing()?;
+        for (i, src) in self.file.sources.iter().enumerate() {
+            self.check_source(i, src)?;
+        }
+        self.check_volume()?;
+        self.check_output()
+    }
+
+    /// `key` (`what` in the message) holds a positive finite number.
+    fn positive(&self, key: &[Seg], what: &str, v: f64) -> Result<(), InputError> {
+        if v > 0.0 && v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.error_at(key, format!("{what} must be a positive number (got {v})")))
+        }
+    }
+
+    /// [geometry]: the files, the symmetry plane, the primitives, the far field and the tags.
+    fn check_geometry(&self) -> Result<(), InputError> {
         use Seg::{Index as I, Key as K};
-        let f = &self.file;
-        let positive = |key: &[Seg], what: &str, v: f64| -> Result<(), InputError> {
-            if v > 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(self.error_at(key, format!("{what} must be a positive number (got {v})")))
-            }
-        };
-        // [geometry]
-        let g = &f.geometry;
+        let positive = |key: &[Seg], what: &str, v: f64| self.positive(key, what, v);
+        let g = &self.file.geometry;
         if g.file.is_none() && g.primitive.is_empty() && g.farfield.is_none() {
             return Err(self.error_at(
                 &[K("geometry")],
@@ -627,6 +639,25 @@ impl Case {
                 ));
             }
         }
+        self.check_farfield()?;
+        for (i, t) in g.tag.iter().enumerate() {
+            if t.name.trim().is_empty() {
+                return Err(self.error_at(&[K("geometry"), K("tag"), I(i), K("name")], "a tag needs a non-empty name"));
+            }
+            if let Some(k) = t.faces.iter().position(|&id| id < 1) {
+                return Err(self.error_at(
+                    &[K("geometry"), K("tag"), I(i), K("faces"), I(k)],
+                    "face ids start at 1 (as `sourcegrid inspect` lists them)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// [geometry] farfield: its tags and dimensions.
+    fn check_farfield(&self) -> Result<(), InputError> {
+        use Seg::Key as K;
+        let g = &self.file.geometry;
         if let Some(p) = &g.farfield {
             let at = [K("geometry"), K("farfield")];
             if let Some(tags) = &p.tags {
@@ -654,19 +685,14 @@ impl Case {
                 None => self.check_primitive(&at, p)?,
             }
         }
-        for (i, t) in g.tag.iter().enumerate() {
-            if t.name.trim().is_empty() {
-                return Err(self.error_at(&[K("geometry"), K("tag"), I(i), K("name")], "a tag needs a non-empty name"));
-            }
-            if let Some(k) = t.faces.iter().position(|&id| id < 1) {
-                return Err(self.error_at(
-                    &[K("geometry"), K("tag"), I(i), K("faces"), I(k)],
-                    "face ids start at 1 (as `sourcegrid inspect` lists them)",
-                ));
-            }
-        }
-        // [sizing]
-        let s = &f.sizing;
+        Ok(())
+    }
+
+    /// [sizing]: the growth, the spacings and the bounding boxes.
+    fn check_sizing(&self) -> Result<(), InputError> {
+        use Seg::Key as K;
+        let positive = |key: &[Seg], what: &str, v: f64| self.positive(key, what, v);
+        let s = &self.file.sizing;
         positive(&[K("sizing"), K("growth")], "the growth rate Γ", s.growth)?;
         if !(0.0..=0.2).contains(&s.exp_growth) {
             return Err(self.error_at(
@@ -710,10 +736,14 @@ impl Case {
                 );
             }
         }
-        // [[source]]
-        for (i, src) in f.sources.iter().enumerate() {
-            self.check_source(i, src)?;
-        }
+        Ok(())
+    }
+
+    /// [volume] and [layers].
+    fn check_volume(&self) -> Result<(), InputError> {
+        use Seg::{Index as I, Key as K};
+        let f = &self.file;
+        let positive = |key: &[Seg], what: &str, v: f64| self.positive(key, what, v);
         // [volume]
         if let Some(b) = f.volume.min_dihedral {
             if !(b > 0.0 && b <= MAX_DIHEDRAL_BOUND) {
@@ -755,6 +785,13 @@ impl Case {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// [output]: the formats, and that they hold the layers' prisms.
+    fn check_output(&self) -> Result<(), InputError> {
+        use Seg::{Index as I, Key as K};
+        let f = &self.file;
         // [output]
         for (i, fmt) in f.output.formats.iter().enumerate() {
             if !FORMATS.contains(&fmt.as_str()) {
@@ -986,6 +1023,16 @@ impl Case {
         if s.kind != "surface" && s.spacing.is_none() {
             return Err(self.error_at(&[K("source"), I(i)], format!("a {} source needs `spacing` (Δs₀)", s.kind)));
         }
+        self.check_source_values(i, s)?;
+        self.check_stretch(i, s)?;
+        self.check_surface_options(i, s)
+    }
+
+    /// A source's values: one per end only where it has two ends, spacings and strengths
+    /// positive, ends apart, radii in order.
+    fn check_source_values(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
+        use Seg::{Index as I, Key as K};
+        let key = |k: &'static str| vec![K("source"), I(i), K(k)];
         let two_ended = matches!(s.kind.as_str(), "line" | "cylinder" | "cone");
         let values = |k: &'static str, v: &Option<OneOrTwo>| -> Result<(), InputError> {
             if let Some(OneOrTwo::Two(_)) = v {
@@ -1056,58 +1103,66 @@ impl Case {
                 }
             }
         }
-        if let Some(st) = &s.stretch {
-            let sk = |k: &'static str| vec![K("source"), I(i), K("stretch"), K(k)];
-            if !(st.ratio > 0.0 && st.ratio.is_finite()) {
-                return Err(self
-                    .error_at(&sk("ratio"), format!("the stretch ratio ΔS₀/Δs₀ must be positive (got {})", st.ratio)));
-            }
-            let n = [st.direction.is_some(), st.mode.is_some(), st.along.is_some()].iter().filter(|x| **x).count();
-            if n > 1 {
+        Ok(())
+    }
+
+    /// A source's stretching: a positive ratio and one direction (a vector, a mode of the
+    /// source's kind, or a surface's parameter).
+    fn check_stretch(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
+        use Seg::{Index as I, Key as K};
+        let Some(st) = &s.stretch else { return Ok(()) };
+        let sk = |k: &'static str| vec![K("source"), I(i), K("stretch"), K(k)];
+        if !(st.ratio > 0.0 && st.ratio.is_finite()) {
+            return Err(
+                self.error_at(&sk("ratio"), format!("the stretch ratio ΔS₀/Δs₀ must be positive (got {})", st.ratio))
+            );
+        }
+        let n = [st.direction.is_some(), st.mode.is_some(), st.along.is_some()].iter().filter(|x| **x).count();
+        if n > 1 {
+            return Err(self.error_at(&[K("source"), I(i), K("stretch")], "give one of `direction`, `mode` or `along`"));
+        }
+        if let Some(d) = st.direction {
+            if !(d.iter().map(|x| x * x).sum::<f64>() > 0.0) || !d.iter().all(|c| c.is_finite()) {
                 return Err(
-                    self.error_at(&[K("source"), I(i), K("stretch")], "give one of `direction`, `mode` or `along`")
+                    self.error_at(&sk("direction"), "the stretching direction must be a finite, non-zero vector")
                 );
             }
-            if let Some(d) = st.direction {
-                if !(d.iter().map(|x| x * x).sum::<f64>() > 0.0) || !d.iter().all(|c| c.is_finite()) {
-                    return Err(
-                        self.error_at(&sk("direction"), "the stretching direction must be a finite, non-zero vector")
-                    );
-                }
-            }
-            if let Some(m) = &st.mode {
-                let ok: &[&str] = match s.kind.as_str() {
-                    "cylinder" | "cone" => &["axial", "tangential", "circumferential"],
-                    "line" => &["axial"],
-                    _ => &[],
-                };
-                if !ok.contains(&m.as_str()) {
-                    return Err(self.error_at(
-                        &sk("mode"),
-                        if ok.is_empty() {
-                            format!("a {} source takes no stretching mode; give `direction`", s.kind)
-                        } else {
-                            format!(
-                                "`{m}` is not a stretching mode of a {} source; accepted: {}",
-                                s.kind,
-                                ok.join(", ")
-                            )
-                        },
-                    ));
-                }
-            }
-            if let Some(a) = &st.along {
-                if s.kind != "surface" || !["u", "v"].contains(&a.as_str()) {
-                    return Err(self.error_at(&sk("along"), "`along` (\"u\" or \"v\") applies to surface sources"));
-                }
-            }
-            if n == 0 && s.kind != "line" {
+        }
+        if let Some(m) = &st.mode {
+            let ok: &[&str] = match s.kind.as_str() {
+                "cylinder" | "cone" => &["axial", "tangential", "circumferential"],
+                "line" => &["axial"],
+                _ => &[],
+            };
+            if !ok.contains(&m.as_str()) {
                 return Err(self.error_at(
-                    &[K("source"), I(i), K("stretch")],
-                    "stretching needs a direction: `direction = [x, y, z]`, `mode = …` or `along = \"u\"|\"v\"`",
+                    &sk("mode"),
+                    if ok.is_empty() {
+                        format!("a {} source takes no stretching mode; give `direction`", s.kind)
+                    } else {
+                        format!("`{m}` is not a stretching mode of a {} source; accepted: {}", s.kind, ok.join(", "))
+                    },
                 ));
             }
         }
+        if let Some(a) = &st.along {
+            if s.kind != "surface" || !["u", "v"].contains(&a.as_str()) {
+                return Err(self.error_at(&sk("along"), "`along` (\"u\" or \"v\") applies to surface sources"));
+            }
+        }
+        if n == 0 && s.kind != "line" {
+            return Err(self.error_at(
+                &[K("source"), I(i), K("stretch")],
+                "stretching needs a direction: `direction = [x, y, z]`, `mode = …` or `along = \"u\"|\"v\"`",
+            ));
+        }
+        Ok(())
+    }
+
+    /// A surface source's options: curvature angle, corner spacings, cells across, growth, face ids.
+    fn check_surface_options(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
+        use Seg::{Index as I, Key as K};
+        let key = |k: &'static str| vec![K("source"), I(i), K(k)];
         if let Some(a) = s.curvature_angle {
             if !(a > 0.0 && a < 180.0) {
                 return Err(self.error_at(

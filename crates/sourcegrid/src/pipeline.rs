@@ -1,0 +1,482 @@
+//! The `mesh` command's pipeline: case → model → field → surface grid → layers and tetrahedra →
+//! checks → files, one function per stage. Each stage reports on standard error as it ends; a
+//! stage that cannot go on writes what it has (the surface grid and `report.json`) for diagnosis
+//! and says whether the input is to blame (exit 2) or sourcegrid (exit 1).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::case::{self, Case};
+use crate::error::{Failure, InputError};
+use crate::{field, model, report};
+
+/// Default limit of `mesh --max-triangles`.
+pub(crate) const DEFAULT_MAX_TRIANGLES: usize = 20_000_000;
+/// Default limit of `mesh --max-tetrahedra` (about 26 GB).
+pub(crate) const DEFAULT_MAX_TETRAHEDRA: usize = 100_000_000;
+
+/// Grid sizes `mesh` refuses to exceed.
+pub(crate) struct Limits {
+    pub(crate) triangles: usize,
+    pub(crate) tetrahedra: usize,
+}
+
+/// Progress on a terminal only (quiet when stderr is a file or a pipe).
+fn terminal() -> bool {
+    std::io::IsTerminal::is_terminal(&std::io::stderr())
+}
+
+/// `mesh`: every stage of the case's grid, then its files and report in `output` (default `out/`
+/// beside the case).
+pub(crate) fn mesh(
+    case_path: &Path,
+    output: Option<PathBuf>,
+    surface_only: bool,
+    limits: Limits,
+) -> Result<(), Failure> {
+    let t0 = Instant::now();
+    let case = Case::load(case_path)?;
+    let model = geometry_stage(&case, t0, surface_only)?;
+    let t1 = Instant::now();
+    let field = sizing_stage(&case, &model, t1)?;
+    let out = output.unwrap_or_else(|| case.folder().join("out"));
+    let t2 = Instant::now();
+    let (grid, faces) = surface_stage(&case, &model, &field, &limits)?;
+    let seconds = report::Seconds {
+        geometry: t1.duration_since(t0).as_secs_f64(),
+        sizing: t2.duration_since(t1).as_secs_f64(),
+        surface: t2.elapsed().as_secs_f64(),
+    };
+    eprintln!(
+        "surface grid: {} nodes, {} triangles, {:.2} s",
+        grid.points.len(),
+        grid.triangles.len(),
+        seconds.surface
+    );
+    let mut rep = report::surface(&model, &field, &grid, &faces, seconds);
+    let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
+    if !surface_only {
+        let run = Run { case: &case, model: &model, field: &field, out: &out, limits: &limits };
+        grid = run.volume_stage(grid, &faces, seconds, &mut rep)?;
+    }
+    report::write_all(&case, &out, &grid, &rep)?;
+    print_summary(&rep, &out);
+    Ok(())
+}
+
+/// The model of the case, summarised; refused when a volume grid is asked and its shells are not
+/// closed.
+fn geometry_stage(case: &Case, t0: Instant, surface_only: bool) -> Result<geometry::Model, Failure> {
+    let model = model::build(case)?;
+    let closed = model.shells.iter().filter(|s| s.closed).count();
+    eprintln!(
+        "geometry: {} faces, {} edges, {} shells ({} closed), area {:.6e}, {:.2} s",
+        model.faces.len(),
+        model.edges.iter().filter(|e| !e.degenerate).count(),
+        model.shells.len(),
+        closed,
+        model.area(),
+        t0.elapsed().as_secs_f64()
+    );
+    for o in model.open_edges() {
+        eprintln!(
+            "  open edge {} between faces {:?}, length {:.3e}",
+            o.edge.0 + 1,
+            o.faces.iter().map(|f| f.0 + 1).collect::<Vec<_>>(),
+            o.length
+        );
+    }
+    for n in &model.notes {
+        eprintln!("  note: {n}");
+    }
+    if !surface_only {
+        model::require_closed(case, &model)?;
+    }
+    Ok(model)
+}
+
+/// The sizing field of the case, summarised with its warnings.
+fn sizing_stage(case: &Case, model: &geometry::Model, t1: Instant) -> Result<sizing::SizingField, Failure> {
+    let field = field::build(case, model, None)?;
+    for w in field.warnings() {
+        eprintln!("warning: {w}");
+    }
+    eprintln!(
+        "sizing: {} sources ({} tables), spacing in [{:.3e}, {:.3e}], bounding boxes `{}`, {:.2} s",
+        field.sources().len(),
+        case.file.sources.len(),
+        field.bounds().min,
+        field.bounds().max,
+        field.mode(),
+        t1.elapsed().as_secs_f64()
+    );
+    Ok(field)
+}
+
+/// The surface grid, with the limit on its triangles; a model that cannot be meshed is bad input.
+fn surface_stage(
+    case: &Case,
+    model: &geometry::Model,
+    field: &sizing::SizingField,
+    limits: &Limits,
+) -> Result<(mesh::SurfaceMesh, Vec<surface::FaceReport>), Failure> {
+    let terminal = terminal();
+    // Progress on a terminal only (quiet when stderr is a file or a pipe).
+    let progress = |done: usize, all: usize| {
+        if terminal {
+            eprint!("\rsurface grid: {done}/{all} faces");
+        }
+    };
+    let result = surface::mesh_model_limited(model, field, &progress, limits.triangles);
+    if terminal {
+        eprintln!();
+    }
+    result.map_err(|e| match e {
+        // The model cannot be meshed (an open loop, a zero-area face): bad input, exit 2.
+        surface::SurfaceError::Geometry { .. } => Failure::Input(InputError::file(
+            &case.path,
+            format!("the geometry cannot be meshed: {e} (face numbers as `sourcegrid inspect` lists them)"),
+        )),
+        surface::SurfaceError::TooLarge { .. } => Failure::Input(InputError::file(
+            &case.path,
+            format!(
+                "{e} ({} triangles, `--max-triangles`): check the sources' spacings and the sizing bounds",
+                limits.triangles
+            ),
+        )),
+        _ => Failure::Internal { stage: "surface grid", message: e.to_string() },
+    })
+}
+
+/// One line on the grid written: validity, unit edges, angles (in the metric too), dihedral
+/// angles.
+fn print_summary(rep: &serde_json::Value, out: &Path) {
+    let q = &rep["quality"];
+    let in_metric = match (q["metric_angles"]["min_deg"].as_f64(), q["metric_angles"]["max_deg"].as_f64()) {
+        (Some(lo), Some(hi)) => format!(" ({lo:.1}°–{hi:.1}° in the metric)"),
+        _ => String::new(),
+    };
+    // Volume grids: the tetrahedra's dihedral angles too (in the metric on stretched fields).
+    let dihedral = match (q["min_dihedral_deg"].as_f64(), q["max_dihedral_deg"].as_f64()) {
+        (Some(lo), Some(hi)) => {
+            let m = match (q["metric_dihedral"]["min_deg"].as_f64(), q["metric_dihedral"]["max_deg"].as_f64()) {
+                (Some(a), Some(b)) => format!(" ({a:.1}°–{b:.1}° in the metric)"),
+                _ => String::new(),
+            };
+            format!("; dihedral angles {lo:.1}°–{hi:.1}°{m}")
+        }
+        _ => String::new(),
+    };
+    eprintln!(
+        "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°{in_metric}{dihedral}; written to {}",
+        rep["valid"],
+        100.0 * q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap_or(0.0),
+        q["min_angle_deg"].as_f64().unwrap_or(0.0),
+        q["max_angle_deg"].as_f64().unwrap_or(0.0),
+        out.display()
+    );
+}
+
+/// What every volume step reads: the case, its model and field, the output folder and limits.
+struct Run<'a> {
+    case: &'a Case,
+    model: &'a geometry::Model,
+    field: &'a sizing::SizingField,
+    out: &'a Path,
+    limits: &'a Limits,
+}
+
+/// The volume stage's grid and reports.
+type Volume = (mesh::VolumeMesh, volume::VolumeReport, Option<volume::LayeredReport>);
+
+impl Run<'_> {
+    /// Layers and tetrahedra on the surface grid `grid`, the user's dihedral bound, and their
+    /// measures in `rep`.
+    fn volume_stage(
+        &self,
+        grid: mesh::VolumeMesh,
+        faces: &[surface::FaceReport],
+        seconds: report::Seconds,
+        rep: &mut serde_json::Value,
+    ) -> Result<mesh::VolumeMesh, Failure> {
+        self.refuse_broken_surface(&grid, rep)?;
+        self.refuse_too_large(&grid, rep)?;
+        let t3 = Instant::now();
+        let (mut vgrid, vrep, layered) = self.tetrahedra(&grid, rep)?;
+        let volume_seconds = t3.elapsed().as_secs_f64();
+        print_volume(&vgrid, &vrep, layered.as_ref(), volume_seconds);
+        let inviscid_from = vgrid.tets.len() - layered.as_ref().map_or(vgrid.tets.len(), |l| l.inviscid_tetrahedra);
+        let bound = self.raise_to_bound(&mut vgrid, inviscid_from);
+        let volume_seconds = volume_seconds + bound.as_ref().map_or(0.0, |b| b.seconds);
+        if !vrep.merged.is_empty() || vrep.merged_on_edges > 0 || vrep.improve.boundary_moves > 0 {
+            *rep = self.measure_boundary_again(&vgrid, &vrep, faces, seconds, rep);
+        }
+        report::volume(rep, self.field, &vgrid, &vrep, volume_seconds, inviscid_from);
+        if let Some(b) = &bound {
+            rep["improve"]["dihedral_bound"] = serde_json::json!({
+                "bound_deg": b.bound_deg,
+                "below_before": b.below_before,
+                "below_after": b.below_after,
+                "edge_removals": b.stats.edge_removals,
+                "face_swaps": b.stats.face_swaps,
+                "moves": b.stats.moves,
+                "edge_splits": b.stats.edge_splits,
+                "seconds": b.seconds,
+            });
+        }
+        if let Some(l) = &layered {
+            report::layers(rep, &vgrid, l, volume_seconds);
+        }
+        Ok(vgrid)
+    }
+
+    /// The surface grid and `rep` with `message` as the volume's error, written for diagnosis;
+    /// the failure to return, naming where they are.
+    fn stop(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value, message: &str) -> Result<String, Failure> {
+        rep["volume_error"] = serde_json::json!(message);
+        report::write_all(self.case, self.out, grid, rep)?;
+        Ok(format!("(the surface grid and report.json are in {})", self.out.display()))
+    }
+
+    /// No volume grid can have a surface grid that failed its checks: stop before the volume.
+    fn refuse_broken_surface(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value) -> Result<(), Failure> {
+        let Some((message, input)) = surface_failure(self.model, &grid.surface, rep) else { return Ok(()) };
+        let message = format!("{message} {}", self.stop(grid, rep, &message)?);
+        Err(if input {
+            Failure::Input(InputError::file(&self.case.path, message))
+        } else {
+            Failure::Internal { stage: "surface grid", message }
+        })
+    }
+
+    /// Refuse at once a field that asks for far more tetrahedra than the limit: the metric
+    /// volume bounds it (docs/estimate.md); integrated only when a crude bound is over.
+    fn refuse_too_large(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value) -> Result<(), Failure> {
+        let limit = self.limits.tetrahedra;
+        let domain = geometry::Aabb::from_points(&grid.surface.points);
+        let e = domain.max - domain.min;
+        let crude = volume::estimate::TETS_PER_METRIC_VOLUME * e.x * e.y * e.z / self.field.bounds().min.powi(3);
+        if crude <= limit as f64 {
+            return Ok(());
+        }
+        let mut oriented = grid.surface.clone();
+        oriented.orient_as_domain();
+        // The coarse quadrature: a bound, not a count (within tens of percent).
+        let e = volume::estimate::estimate_with(&oriented, self.field, 16.0);
+        if e.tetrahedra as f64 <= 2.0 * limit as f64 {
+            return Ok(());
+        }
+        rep["valid"] = serde_json::json!(false);
+        let message = format!(
+            "the sizing field asks for about {:.3e} tetrahedra, more than the limit of {limit} (`--max-tetrahedra`): check the sources' spacings and the sizing bounds",
+            e.tetrahedra as f64
+        );
+        let message = format!("{message} {}", self.stop(grid, rep, &message)?);
+        Err(Failure::Input(InputError::file(&self.case.path, message)))
+    }
+
+    /// The layers (when the case asks for them) and the tetrahedra. A domain that encloses no
+    /// volume, or layers on no wall or sliding on a curved face, is bad input; a grid past the
+    /// limit too; any other failure is sourcegrid's, with the surface grid written.
+    fn tetrahedra(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value) -> Result<Volume, Failure> {
+        let (case, field) = (self.case, self.field);
+        let terminal = terminal();
+        let progress = |made: usize, open: usize| {
+            if terminal {
+                eprint!("\rvolume grid: {made} tetrahedra, {open} front faces   ");
+            }
+        };
+        let options =
+            volume::VolumeOptions { max_tetrahedra: self.limits.tetrahedra, ..volume::VolumeOptions::default() };
+        let result = match &case.file.layers {
+            None => volume::mesh(&grid.surface, field, &options, &progress).map(|(g, r)| (g, r, None)),
+            Some(section) => {
+                let spec = layer_spec(case, self.model, section)?;
+                let remesh = |f: u32, points: &[mesh::Point3], moved: &[(u32, u32)]| {
+                    surface::remesh_face(self.model, f as usize, field, points, moved).map_err(|e| e.to_string())
+                };
+                eprintln!(
+                    "layers: first height {:e}, growth {}, at most {} layers of {}s on {} faces",
+                    spec.first_height,
+                    spec.growth,
+                    spec.max_layers,
+                    section.elements,
+                    spec.walls.iter().filter(|&&w| w).count()
+                );
+                volume::mesh_layered(&grid.surface, field, &spec, &remesh, &options, &progress)
+                    .map(|(g, r)| (g, r.inviscid.clone(), Some(r)))
+            }
+        };
+        if terminal {
+            eprintln!();
+        }
+        match result {
+            Ok(v) => Ok(v),
+            Err(
+                e @ (volume::VolumeError::NoVolume(_)
+                | volume::VolumeError::Layers(volume::layers::LayerError::NoWall)
+                | volume::VolumeError::Layers(volume::layers::LayerError::NotPlanar { .. })),
+            ) => Err(Failure::Input(InputError::file(&case.path, e.to_string()))),
+            Err(e) => {
+                // For diagnosis: the surface grid and a report that says what failed.
+                rep["valid"] = serde_json::json!(false);
+                let where_ = self.stop(grid, rep, &e.to_string())?;
+                if let volume::VolumeError::Front(volume::FrontError::TooLarge { .. }) = e {
+                    let message = format!("{e} (`--max-tetrahedra`; {}", where_.trim_start_matches('('));
+                    return Err(Failure::Input(InputError::file(&case.path, message)));
+                }
+                Err(Failure::Internal { stage: "volume grid", message: format!("{e} {where_}") })
+            }
+        }
+    }
+
+    /// The case's bound on the least dihedral angle, when it has one, on the inviscid
+    /// tetrahedra (from `inviscid_from`).
+    fn raise_to_bound(&self, vgrid: &mut mesh::VolumeMesh, inviscid_from: usize) -> Option<volume::BoundReport> {
+        let b = volume::raise_to_bound(vgrid, inviscid_from, self.field, self.case.file.volume.min_dihedral?);
+        eprintln!(
+            "dihedral bound {}°: {} tetrahedra below it after the improvement, {} left, {:.2} s",
+            b.bound_deg, b.below_before, b.below_after, b.seconds
+        );
+        if b.below_after > 0 {
+            eprintln!(
+                "warning: {} tetrahedra stay below the dihedral bound of {}° ([volume] min_dihedral; report.json → improve.dihedral_bound): no reconnection, move or split raised them",
+                b.below_after, b.bound_deg
+            );
+        }
+        Some(b)
+    }
+
+    /// The surface report again, on the boundary the adaptation left (boundary nodes merged along
+    /// their faces or slid in their planes), the first measures' seconds added.
+    fn measure_boundary_again(
+        &self,
+        vgrid: &mesh::VolumeMesh,
+        vrep: &volume::VolumeReport,
+        faces: &[surface::FaceReport],
+        seconds: report::Seconds,
+        before: &serde_json::Value,
+    ) -> serde_json::Value {
+        let mut faces = faces.to_vec();
+        for f in faces.iter_mut() {
+            f.triangles = 0;
+        }
+        for &f in &vgrid.surface.faces {
+            faces[f as usize].triangles += 1;
+        }
+        for &f in &vrep.merged {
+            let r = &mut faces[f as usize];
+            r.interior_nodes = r.interior_nodes.saturating_sub(1);
+        }
+        let mut boundary = vgrid.surface.clone();
+        boundary.compact();
+        let before = before["seconds"].clone();
+        let mut rep = report::surface(self.model, self.field, &boundary, &faces, seconds);
+        let spent = |k: &str| before[k].as_f64().unwrap_or(0.0);
+        let s = &mut rep["seconds"];
+        for k in ["checks", "measures"] {
+            s[k] = serde_json::json!(spent(k) + s[k].as_f64().unwrap_or(0.0));
+        }
+        s["total"] = serde_json::json!(s["total"].as_f64().unwrap_or(0.0) + spent("checks") + spent("measures"));
+        rep
+    }
+}
+
+/// The volume stage's lines: the layers' counts and stops, the grid's size, merged boundary
+/// nodes, a dropped bulk.
+fn print_volume(
+    vgrid: &mesh::VolumeMesh,
+    vrep: &volume::VolumeReport,
+    layered: Option<&volume::LayeredReport>,
+    seconds: f64,
+) {
+    if let Some(l) = layered {
+        let s = &l.layers;
+        eprintln!(
+            "layers: {} prisms, {} pyramids, {} tetrahedra in {:.2} s; {}–{} layers per wall node ({} of {} full, {} stopped by the spacing, {} by stretched tops, {} by proximity, {} with no direction, {} lowered for validity); {} faces triangulated again",
+            l.viscous.0, l.viscous.1, l.viscous.2, l.layer_seconds, s.counts.0, s.counts.1, s.full, s.wall_nodes,
+            s.by_spacing, s.by_stretching, s.by_proximity, s.invisible, s.by_validity, l.remeshed_faces
+        );
+    }
+    let merged = if vrep.merged.is_empty() && vrep.merged_on_edges == 0 {
+        String::new()
+    } else {
+        format!(
+            "; {} boundary nodes merged inside faces and {} along model edges, {} boundary triangles left",
+            vrep.merged.len(),
+            vrep.merged_on_edges,
+            vgrid.surface.triangles.len()
+        )
+    };
+    eprintln!(
+        "volume grid: {} nodes, {} cells, {:.2} s ({} cavities re-meshed{merged})",
+        vgrid.surface.points.len(),
+        vgrid.cells(),
+        seconds,
+        vrep.front.cavities,
+    );
+    if let Some(why) = vrep.bulk.as_ref().and_then(|b| b.abandoned.as_ref()) {
+        eprintln!("warning: the Delaunay bulk was dropped and the region filled by the front alone: {why}");
+    }
+}
+
+/// The layer request of a case: walls by model face, heights, kind of cells.
+fn layer_spec(
+    case: &Case,
+    model: &geometry::Model,
+    l: &case::LayersSection,
+) -> Result<volume::layers::LayerSpec, Failure> {
+    let mut walls = vec![false; model.faces.len()];
+    let faces = field::faces(Some(&l.faces), model)
+        .map_err(|(_, m)| case.error_at(&[case::Seg::Key("layers"), case::Seg::Key("faces")], m))?;
+    for f in faces {
+        walls[f.0 as usize] = true;
+    }
+    Ok(volume::layers::LayerSpec {
+        walls,
+        first_height: l.first_height,
+        growth: l.growth_rate,
+        max_layers: l.max_layers as usize,
+        elements: if l.elements == "tet" { volume::layers::Elements::Tet } else { volume::layers::Elements::Prism },
+    })
+}
+
+/// Why a surface grid that failed its checks (SPEC §6) cannot bound a volume grid, and whether
+/// the input is to blame: triangles of two different shells that cross mean that the bodies
+/// overlap (or one crosses the far field), or come closer than the surface spacing resolves —
+/// the user's to mend (exit 2); a shell that crosses itself or is left open is the surface
+/// mesher's failure (exit 1). None when the surface grid passed.
+fn surface_failure(
+    model: &geometry::Model,
+    grid: &mesh::SurfaceMesh,
+    rep: &serde_json::Value,
+) -> Option<(String, bool)> {
+    if rep["valid"] == true {
+        return None;
+    }
+    let shell_of = |face: u64| model.shells.iter().position(|sh| sh.faces.iter().any(|f| f.0 as u64 + 1 == face));
+    if let Some(c) = rep["self_intersections"].as_array().and_then(|c| c.first()) {
+        let face = |k: usize| c["faces"][k].as_u64().unwrap_or(0);
+        let at = c["triangles"][0].as_u64().map_or([f64::NAN; 3], |t| {
+            let tri = grid.triangles[t as usize - 1].map(|v| grid.points[v as usize]);
+            [0, 1, 2].map(|k| (tri[0][k] + tri[1][k] + tri[2][k]) / 3.0)
+        });
+        let (a, b) = (face(0), face(1));
+        let shells = (shell_of(a), shell_of(b));
+        let near = format!("near ({:.6e}, {:.6e}, {:.6e})", at[0], at[1], at[2]);
+        if shells.0 != shells.1 {
+            return Some((
+                format!(
+                    "the surface grid of face {a} crosses that of face {b} {near} (report.json lists the crossing pairs): \
+                     they bound different bodies (or a body and the far field), so the bodies overlap, or come closer there than \
+                     the surface spacing resolves — move them apart, or refine the gap with a source (face numbers as \
+                     `sourcegrid inspect` lists them)"
+                ),
+                true,
+            ));
+        }
+        return Some((format!("the surface grid crosses itself between faces {a} and {b} {near} (report.json lists the crossing pairs)"), false));
+    }
+    let defect = rep["defects"].as_array().and_then(|d| d.first()).and_then(|d| d.as_str()).unwrap_or("a defect");
+    Some((format!("the surface grid is not closed: {defect}"), false))
+}
