@@ -372,7 +372,7 @@ impl<'a> Generator<'a> {
         let n = points.len();
         let front = Front::around(&points);
         Generator {
-            mesh: TetMesh::new(points, &[]),
+            mesh: TetMesh::new(points, &[]).in_order(),
             spacing,
             front,
             field,

@@ -111,7 +111,8 @@ pub struct TetMesh {
     /// Whether the balls are kept ([`TetMesh::without_balls`]: not, for a Delaunay
     /// tetrahedralisation, which walks the neighbours alone).
     pub(crate) balls: bool,
-
+    /// Whether freed slots are used again ([`TetMesh::in_order`]: not, for the front).
+    reuse: bool,
     pub(crate) scratch: crate::cavity::Scratch,
 }
 
@@ -129,7 +130,15 @@ impl TetMesh {
         let generation = vec![0; tets.len()];
         let free = Vec::new();
         let cells = tets.to_vec();
-        TetMesh { points, cells, adj, generation, free, ball, balls: true, scratch: Default::default() }
+        TetMesh { points, cells, adj, generation, free, ball, balls: true, reuse: true, scratch: Default::default() }
+    }
+
+    /// The mesh with every new tetrahedron in a new slot: the slots are then in the order the
+    /// tetrahedra were made (the front's, so that the grid's numbering follows its advance and
+    /// the improvement meets neighbours together), freed slots staying empty.
+    pub fn in_order(mut self) -> TetMesh {
+        self.reuse = false;
+        self
     }
 
     /// [`TetMesh::new`] that keeps no balls: only closed cavities may then be committed, and
@@ -241,9 +250,11 @@ impl TetMesh {
         self.ball.pop();
     }
 
-    /// A slot for tetrahedron x: the last freed one, else a new one.
+    /// A slot for tetrahedron x: the last freed one (unless [`TetMesh::in_order`]), else a new
+    /// one.
     pub(crate) fn place(&mut self, x: [u32; 4]) -> Tet {
-        let t = match self.free.pop() {
+        let reused = if self.reuse { self.free.pop() } else { None };
+        let t = match reused {
             Some(t) => t,
             None => {
                 self.cells.push(DEAD);

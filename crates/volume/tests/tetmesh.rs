@@ -191,3 +191,16 @@ fn a_star_cavity_cones_the_boundary_from_a_node() {
     assert!(m.check(&wrong).is_err());
     m.validate().unwrap();
 }
+
+/// A mesh in order (the front's) puts every new tetrahedron in a new slot: the slots keep the
+/// order the tetrahedra were made, the freed ones stay empty.
+#[test]
+fn a_mesh_in_order_does_not_reuse_slots() {
+    let p = bipyramid(0.8);
+    let mut m = TetMesh::new(p.clone(), &[positive(&p, [0, 1, 2, 3])]).in_order();
+    m.commit(&Cavity::open(vec![Tet::new(0)], Vec::new())).unwrap();
+    let made = m.commit(&Cavity::open(Vec::new(), vec![positive(&p, [0, 1, 2, 4])])).unwrap();
+    assert_eq!(made, vec![Tet::new(1)]);
+    assert_eq!((m.slots(), m.live_count()), (2, 1));
+    m.validate().unwrap();
+}
