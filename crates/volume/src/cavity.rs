@@ -107,9 +107,14 @@ pub(crate) enum Partner {
 /// The working lists of a cavity's check, kept between commits (no allocation per edit).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
-    old: Vec<Tet>,
+    /// `mark[t] == round`: slot t is in the cavity being checked.
+    mark: Vec<u32>,
+    round: u32,
     shell: Vec<([u32; 3], Partner)>,
     faces: Vec<([u32; 3], u32, u8)>,
+    /// A star's faces through its apex by boundary edge: (edge key, turned from the higher
+    /// node, new tetrahedron, face).
+    edges: Vec<(u64, bool, u32, u8)>,
     plan: Vec<[Partner; 4]>,
 }
 
@@ -117,14 +122,18 @@ impl TetMesh {
     /// Check `cavity` against the mesh (see the module's list) and work out each new face's
     /// neighbour into `s.plan`, in the order of `cavity.new` and [`crate::tetmesh::FACES`].
     fn plan(&self, cavity: &Cavity, s: &mut Scratch) -> Result<(), CavityError> {
-        s.old.clear();
-        s.old.extend_from_slice(&cavity.old);
-        s.old.sort_unstable();
-        if let Some(&t) = cavity.old.iter().find(|&&t| t.index() >= self.slots() || !self.is_live(t)) {
-            return Err(CavityError::NotLive(t));
+        // Mark the old tetrahedra (a new round each time: no clearing).
+        s.round = s.round.wrapping_add(1);
+        if s.round == 0 {
+            s.mark.iter_mut().for_each(|m| *m = 0);
+            s.round = 1;
         }
-        if let Some(w) = s.old.windows(2).find(|w| w[0] == w[1]) {
-            return Err(CavityError::NotLive(w[0]));
+        s.mark.resize(self.slots(), 0);
+        for &t in &cavity.old {
+            if t.index() >= self.slots() || !self.is_live(t) || s.mark[t.index()] == s.round {
+                return Err(CavityError::NotLive(t));
+            }
+            s.mark[t.index()] = s.round;
         }
         for &x in &cavity.new {
             let p = x.map(|v| &self.points[v as usize]);
@@ -135,8 +144,8 @@ impl TetMesh {
         if let Seal::Star(apex) = cavity.seal {
             return self.plan_star(cavity, apex, s);
         }
-        let old = &s.old;
-        let is_old = |t: Tet| old.binary_search(&t).is_ok();
+        let (mark, round) = (&s.mark, s.round);
+        let is_old = |t: Tet| mark[t.index()] == round;
         // The old region's boundary: its faces turned into it, with the tetrahedron outside.
         s.shell.clear();
         for &t in &cavity.old {
@@ -192,8 +201,8 @@ impl TetMesh {
     /// the tetrahedron outside), and its three faces through the apex pair with those of the
     /// boundary faces across each edge — every edge met twice, turned opposite ways.
     fn plan_star(&self, cavity: &Cavity, apex: u32, s: &mut Scratch) -> Result<(), CavityError> {
-        let old = &s.old;
-        let is_old = |t: Tet| old.binary_search(&t).is_ok();
+        let (mark, round) = (&s.mark, s.round);
+        let is_old = |t: Tet| mark[t.index()] == round;
         s.plan.clear();
         for &t in &cavity.old {
             let x = self.nodes(t);
@@ -220,22 +229,23 @@ impl TetMesh {
         }
         // The faces through the apex by their edge on the boundary: face i of [a, b, c, apex]
         // (i < 3) holds the edge of the other two base nodes.
-        s.faces.clear();
+        s.edges.clear();
         for (k, x) in cavity.new.iter().enumerate() {
             for i in 0..3 {
                 let (a, b) = (x[(i + 1) % 3], x[(i + 2) % 3]);
-                s.faces.push(([a.min(b), a.max(b), u32::from(a > b)], k as u32, i as u8));
+                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+                s.edges.push((key, a > b, k as u32, i as u8));
             }
         }
-        s.faces.sort_unstable();
-        let thrice = s.faces.windows(3).any(|w| w[0].0[..2] == w[2].0[..2]);
-        if !s.faces.len().is_multiple_of(2) || thrice {
+        s.edges.sort_unstable();
+        let thrice = s.edges.windows(3).any(|w| w[0].0 == w[2].0);
+        if !s.edges.len().is_multiple_of(2) || thrice {
             return Err(CavityError::Unsealed);
         }
-        for w in s.faces.chunks_exact(2) {
-            let ((e, k, i), (g, l, j)) = (w[0], w[1]);
+        for w in s.edges.chunks_exact(2) {
+            let ((e, de, k, i), (g, dg, l, j)) = (w[0], w[1]);
             // The same edge, met once each way (a consistently turned, closed boundary).
-            if e[..2] != g[..2] || e[2] == g[2] {
+            if e != g || de == dg {
                 return Err(CavityError::Unsealed);
             }
             s.plan[k as usize][i as usize] = Partner::New(l, j);
