@@ -148,20 +148,7 @@ impl TetMesh {
         let is_old = |t: Tet| mark[t.index()] == round;
         // The old region's boundary: its faces turned into it, with the tetrahedron outside.
         s.shell.clear();
-        for &t in &cavity.old {
-            let x = self.nodes(t);
-            for (i, n) in self.neighbours(t).into_iter().enumerate() {
-                match n {
-                    None => s.shell.push((rotated(face(x, i)), Partner::Nothing)),
-                    Some(n) if !is_old(n) => {
-                        let j =
-                            self.neighbours(n).iter().position(|&m| m == Some(t)).expect("neighbours name each other");
-                        s.shell.push((rotated(face(x, i)), Partner::Kept(n, j as u8)));
-                    }
-                    Some(_) => {}
-                }
-            }
-        }
+        s.shell.extend(self.shell(&cavity.old, mark, round).map(|(f, outer)| (rotated(f), outer)));
         s.shell.sort_unstable_by_key(|e| e.0);
         // The new faces, turned into their tetrahedra.
         s.faces.clear();
@@ -201,28 +188,12 @@ impl TetMesh {
     /// the tetrahedron outside), and its three faces through the apex pair with those of the
     /// boundary faces across each edge — every edge met twice, turned opposite ways.
     fn plan_star(&self, cavity: &Cavity, apex: u32, s: &mut Scratch) -> Result<(), CavityError> {
-        let (mark, round) = (&s.mark, s.round);
-        let is_old = |t: Tet| mark[t.index()] == round;
         s.plan.clear();
-        for &t in &cavity.old {
-            let x = self.nodes(t);
-            for (i, n) in self.neighbours(t).into_iter().enumerate() {
-                let outer = match n {
-                    None => Partner::Nothing,
-                    Some(n) if !is_old(n) => {
-                        let j =
-                            self.neighbours(n).iter().position(|&m| m == Some(t)).expect("neighbours name each other");
-                        Partner::Kept(n, j as u8)
-                    }
-                    Some(_) => continue,
-                };
-                let k = s.plan.len();
-                let f = face(x, i);
-                if cavity.new.get(k) != Some(&[f[0], f[1], f[2], apex]) {
-                    return Err(CavityError::Unsealed);
-                }
-                s.plan.push([Partner::Nothing, Partner::Nothing, Partner::Nothing, outer]);
+        for (f, outer) in self.shell(&cavity.old, &s.mark, s.round) {
+            if cavity.new.get(s.plan.len()) != Some(&[f[0], f[1], f[2], apex]) {
+                return Err(CavityError::Unsealed);
             }
+            s.plan.push([Partner::Nothing, Partner::Nothing, Partner::Nothing, outer]);
         }
         if s.plan.len() != cavity.new.len() {
             return Err(CavityError::Unsealed);
@@ -252,6 +223,32 @@ impl TetMesh {
             s.plan[l as usize][j as usize] = Partner::New(k, i);
         }
         Ok(())
+    }
+
+    /// The boundary of the region of `old` (marked `round` in `mark`): each face turned into it,
+    /// with what lies outside — the mesh's boundary or a face of a tetrahedron that stays — in
+    /// the order of `old` and of [`crate::tetmesh::FACES`].
+    fn shell<'m>(
+        &'m self,
+        old: &'m [Tet],
+        mark: &'m [u32],
+        round: u32,
+    ) -> impl Iterator<Item = ([u32; 3], Partner)> + 'm {
+        old.iter().flat_map(move |&t| {
+            let x = self.nodes(t);
+            self.neighbours(t).into_iter().enumerate().filter_map(move |(i, n)| {
+                let outer = match n {
+                    None => Partner::Nothing,
+                    Some(n) if mark[n.index()] == round => return None,
+                    Some(n) => {
+                        let j =
+                            self.neighbours(n).iter().position(|&m| m == Some(t)).expect("neighbours name each other");
+                        Partner::Kept(n, j as u8)
+                    }
+                };
+                Some((face(x, i), outer))
+            })
+        })
     }
 
     /// The tetrahedron that stays and holds face f (turned into a new tetrahedron) from the

@@ -1361,36 +1361,16 @@ mod tests {
         SizingField::new(sizing::SizingParams::new(1.0, 1.0), Vec::new()).unwrap()
     }
 
-    /// The tetrahedron on nodes t, turned positive.
     fn turned(p: &[P], t: [u32; 4]) -> [u32; 4] {
-        let [a, b, c, d] = t.map(|v| p[v as usize]);
-        if orient(&a, &b, &c, &d) > 0.0 {
-            t
-        } else {
-            [t[1], t[0], t[2], t[3]]
-        }
+        crate::tetmesh::turned_positive(p, t)
     }
 
     fn volume_of(m: &TetMesh) -> f64 {
-        m.live()
-            .map(|t| {
-                let [a, b, c, d] = m.nodes(t).map(|v| m.points[v as usize]);
-                orient(&a, &b, &c, &d) / 6.0
-            })
-            .sum()
+        m.volume()
     }
 
-    /// The faces without a neighbour, rotated and sorted.
     fn boundary_of(m: &TetMesh) -> Vec<[u32; 3]> {
-        use crate::tetmesh::{face, rotated};
-        let mut out: Vec<[u32; 3]> = m
-            .live()
-            .flat_map(|t| {
-                (0..4).filter(move |&i| m.neighbours(t)[i].is_none()).map(move |i| rotated(face(m.nodes(t), i)))
-            })
-            .collect();
-        out.sort_unstable();
-        out
+        m.boundary()
     }
 
     fn worst_of(g: &Grid) -> f64 {

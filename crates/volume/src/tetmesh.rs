@@ -47,6 +47,16 @@ pub fn face(v: [u32; 4], i: usize) -> [u32; 3] {
     FACES[i].map(|j| v[j])
 }
 
+/// The tetrahedron on nodes t turned positive (its first two nodes swapped when it is not).
+pub fn turned_positive(points: &[P], t: [u32; 4]) -> [u32; 4] {
+    let [a, b, c, d] = t.map(|v| &points[v as usize]);
+    if orient_sign(a, b, c, d) > 0 {
+        t
+    } else {
+        [t[1], t[0], t[2], t[3]]
+    }
+}
+
 /// The face turned the other way.
 #[inline]
 pub fn reversed([a, b, c]: [u32; 3]) -> [u32; 3] {
@@ -301,6 +311,29 @@ impl TetMesh {
     pub(crate) fn join(&mut self, t: Tet, i: usize, n: Tet, j: usize) {
         self.adj[t.index()][i] = Some(n);
         self.adj[n.index()][j] = Some(t);
+    }
+
+    /// The sum of the live tetrahedra's volumes (exact signs, float magnitudes).
+    pub fn volume(&self) -> f64 {
+        self.live()
+            .map(|t| {
+                let [a, b, c, d] = self.nodes(t).map(|v| &self.points[v as usize]);
+                crate::predicates::orient(a, b, c, d) / 6.0
+            })
+            .sum()
+    }
+
+    /// The faces without a neighbour (the mesh's boundary), turned into the mesh, [`rotated`]
+    /// and sorted.
+    pub fn boundary(&self) -> Vec<[u32; 3]> {
+        let mut out: Vec<[u32; 3]> = self
+            .live()
+            .flat_map(|t| {
+                (0..4).filter(move |&i| self.adj[t.index()][i].is_none()).map(move |i| rotated(face(self.nodes(t), i)))
+            })
+            .collect();
+        out.sort_unstable();
+        out
     }
 
     /// The live tetrahedra in slot order and the nodes, for the files.

@@ -3,8 +3,8 @@
 //! catching what it must.
 
 use volume::cavity::{Cavity, CavityError};
-use volume::predicates::{orient, P};
-use volume::tetmesh::{face, rotated, Tet, TetMesh};
+use volume::predicates::P;
+use volume::tetmesh::{turned_positive, Tet, TetMesh};
 
 /// Triangle a b c in z = 0 (a, b, c = nodes 0, 1, 2), d above (3) and e below (4), at heights h.
 fn bipyramid(h: f64) -> Vec<P> {
@@ -12,33 +12,16 @@ fn bipyramid(h: f64) -> Vec<P> {
     vec![[1.0, 0.0, 0.0], [-0.5, s, 0.0], [-0.5, -s, 0.0], [0.0, 0.0, h], [0.0, 0.0, -h]]
 }
 
-/// The tetrahedron on nodes t, turned positive.
 fn positive(p: &[P], t: [u32; 4]) -> [u32; 4] {
-    let [a, b, c, d] = t.map(|v| p[v as usize]);
-    if orient(&a, &b, &c, &d) > 0.0 {
-        t
-    } else {
-        [t[1], t[0], t[2], t[3]]
-    }
+    turned_positive(p, t)
 }
 
 fn volume(m: &TetMesh) -> f64 {
-    m.live()
-        .map(|t| {
-            let [a, b, c, d] = m.nodes(t).map(|v| m.points[v as usize]);
-            orient(&a, &b, &c, &d) / 6.0
-        })
-        .sum()
+    m.volume()
 }
 
-/// The faces without a neighbour, turned into the mesh, rotated and sorted.
 fn boundary(m: &TetMesh) -> Vec<[u32; 3]> {
-    let mut out: Vec<[u32; 3]> = m
-        .live()
-        .flat_map(|t| (0..4).filter(move |&i| m.neighbours(t)[i].is_none()).map(move |i| rotated(face(m.nodes(t), i))))
-        .collect();
-    out.sort_unstable();
-    out
+    m.boundary()
 }
 
 fn two_tets() -> TetMesh {
