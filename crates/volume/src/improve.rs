@@ -1191,24 +1191,9 @@ pub fn improve_decomposed(
     }
     let held = |v: usize| v < fixed || used[v] == 3;
     // A half as a grid of its own: its held nodes first (in order), then its free ones.
-    struct Half {
-        points: Vec<P>,
-        tets: Vec<[u32; 4]>,
-        held: usize,
-        global: Vec<u32>,
-    }
-    let half = |bit: u8| -> Half {
-        let mut global: Vec<u32> =
-            (0..points.len()).filter(|&v| used[v] & bit != 0 && held(v)).map(|v| v as u32).collect();
-        let held_count = global.len();
-        global.extend((0..points.len()).filter(|&v| used[v] == bit && !held(v)).map(|v| v as u32));
-        let mut local = vec![u32::MAX; points.len()];
-        for (l, &g) in global.iter().enumerate() {
-            local[g as usize] = l as u32;
-        }
-        let tets =
-            tets.iter().zip(&side).filter(|(_, &s)| s == bit).map(|(t, _)| t.map(|v| local[v as usize])).collect();
-        Half { points: global.iter().map(|&g| points[g as usize]).collect(), tets, held: held_count, global }
+    let half = |bit: u8| {
+        let of: Vec<[u32; 4]> = tets.iter().zip(&side).filter(|(_, &s)| s == bit).map(|(t, _)| *t).collect();
+        crate::tetmesh::part_of(points, &of, |v| held(v as usize))
     };
     let (mut lower, mut upper) = (half(1), half(2));
     let (a, b) = rayon::join(

@@ -369,21 +369,11 @@ impl TetMesh {
         new_id
     }
 
-    /// The sub-mesh of the tetrahedra `tets` (in that order): its nodes are those the tetrahedra
-    /// hold, the ones `first` says first and then the others, each group in node order.
+    /// The sub-mesh of the tetrahedra `tets` (in that order), numbered as [`part_of`] does.
     pub fn extract(&self, tets: &[Tet], first: impl Fn(u32) -> bool) -> SubMesh {
-        let mut used = vec![false; self.points.len()];
-        tets.iter().flat_map(|&t| self.nodes(t)).for_each(|v| used[v as usize] = true);
-        let mut global: Vec<u32> = (0..self.points.len() as u32).filter(|&v| used[v as usize] && first(v)).collect();
-        let held = global.len();
-        global.extend((0..self.points.len() as u32).filter(|&v| used[v as usize] && !first(v)));
-        let mut local = vec![u32::MAX; self.points.len()];
-        for (l, &g) in global.iter().enumerate() {
-            local[g as usize] = l as u32;
-        }
-        let cells: Vec<[u32; 4]> = tets.iter().map(|&t| self.nodes(t).map(|v| local[v as usize])).collect();
-        let points = global.iter().map(|&g| self.points[g as usize]).collect();
-        SubMesh { mesh: TetMesh::new(points, &cells), global, held }
+        let cells: Vec<[u32; 4]> = tets.iter().map(|&t| self.nodes(t)).collect();
+        let part = part_of(&self.points, &cells, first);
+        SubMesh { mesh: TetMesh::new(part.points, &part.tets), global: part.global, held: part.held }
     }
 
     /// Check the combinatorics and the geometry: every ball lists exactly the live tetrahedra
@@ -447,6 +437,39 @@ impl TetMesh {
                 }
             }
         }
+    }
+}
+
+/// Tetrahedra `tets` (on `points`) as a grid of their own: [`part_of`].
+#[derive(Clone, Debug, Default)]
+pub struct Part {
+    /// Its nodes' positions.
+    pub points: Vec<P>,
+    /// Its tetrahedra, on its own nodes.
+    pub tets: Vec<[u32; 4]>,
+    /// Each of its nodes' number in the whole.
+    pub global: Vec<u32>,
+    /// How many of its nodes came first.
+    pub held: usize,
+}
+
+/// The tetrahedra `tets` on `points` numbered on their own: their nodes, those `first` says
+/// first and then the others, each group in node order (the decomposed passes' halves).
+pub fn part_of(points: &[P], tets: &[[u32; 4]], first: impl Fn(u32) -> bool) -> Part {
+    let mut used = vec![false; points.len()];
+    tets.iter().flatten().for_each(|&v| used[v as usize] = true);
+    let mut global: Vec<u32> = (0..points.len() as u32).filter(|&v| used[v as usize] && first(v)).collect();
+    let held = global.len();
+    global.extend((0..points.len() as u32).filter(|&v| used[v as usize] && !first(v)));
+    let mut local = vec![u32::MAX; points.len()];
+    for (l, &g) in global.iter().enumerate() {
+        local[g as usize] = l as u32;
+    }
+    Part {
+        points: global.iter().map(|&g| points[g as usize]).collect(),
+        tets: tets.iter().map(|t| t.map(|v| local[v as usize])).collect(),
+        global,
+        held,
     }
 }
 
