@@ -110,12 +110,81 @@ pub(crate) struct Scratch {
     /// `mark[t] == round`: slot t is in the cavity being checked.
     mark: Vec<u32>,
     round: u32,
-    shell: Vec<([u32; 3], Partner)>,
-    faces: Vec<([u32; 3], u32, u8)>,
-    /// A star's faces through its apex by boundary edge: (edge key, turned from the higher
-    /// node, new tetrahedron, face).
-    edges: Vec<(u64, bool, u32, u8)>,
+    /// The cavity's faces by key: the shell's, the new tetrahedra's, a star's apex faces.
+    table: Table,
     plan: Vec<[Partner; 4]>,
+}
+
+/// A scratch hash table of the cavity's faces and edges: open addressing with linear probing,
+/// at most half full, its entries of an older round empty — so a new round clears it.
+#[derive(Clone, Debug, Default)]
+struct Table {
+    slots: Vec<Entry>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    key: u128,
+    round: u32,
+    value: Partner,
+    /// Paired already (a star's edge met both ways).
+    taken: bool,
+}
+
+/// A turned face's key: its nodes from the least (so one key for each turn).
+#[inline]
+fn face_key(f: [u32; 3]) -> u128 {
+    let [a, b, c] = rotated(f).map(u128::from);
+    a << 64 | b << 32 | c
+}
+
+/// The key of a face of the old region's boundary (apart from the new tetrahedra's keys).
+const SHELL: u128 = 1 << 127;
+
+impl Table {
+    /// Room for `n` entries, the round being `round`.
+    fn reserve(&mut self, n: usize) {
+        let size = (2 * n).next_power_of_two().max(64);
+        if self.slots.len() < size {
+            let empty = Entry { key: 0, round: 0, value: Partner::Nothing, taken: false };
+            self.slots = vec![empty; size];
+        }
+    }
+
+    /// The entries of every round before `round` empty again (the rounds have wrapped).
+    fn clear(&mut self) {
+        self.slots.iter_mut().for_each(|e| e.round = 0);
+    }
+
+    /// The slot of `key` in this round, or the empty one where it would go.
+    #[inline]
+    fn find(&self, key: u128, round: u32) -> usize {
+        let mask = self.slots.len() - 1;
+        let h = (key as u64) ^ ((key >> 64) as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+        let mut i = (h.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+        while self.slots[i].round == round && self.slots[i].key != key {
+            i = (i + 1) & mask;
+        }
+        i
+    }
+
+    /// The entry of `key` in this round.
+    #[inline]
+    fn get(&self, key: u128, round: u32) -> Option<Entry> {
+        let e = self.slots[self.find(key, round)];
+        (e.round == round).then_some(e)
+    }
+
+    /// Enter `key` with `value`: false, nothing changed, when it is there already.
+    #[inline]
+    fn insert(&mut self, key: u128, round: u32, value: Partner) -> bool {
+        let i = self.find(key, round);
+        if self.slots[i].round == round {
+            return false;
+        }
+        self.slots[i] = Entry { key, round, value, taken: false };
+        true
+    }
 }
 
 impl TetMesh {
@@ -126,6 +195,7 @@ impl TetMesh {
         s.round = s.round.wrapping_add(1);
         if s.round == 0 {
             s.mark.iter_mut().for_each(|m| *m = 0);
+            s.table.clear();
             s.round = 1;
         }
         s.mark.resize(self.slots(), 0);
@@ -146,38 +216,43 @@ impl TetMesh {
         }
         let (mark, round) = (&s.mark, s.round);
         let is_old = |t: Tet| mark[t.index()] == round;
-        // The old region's boundary: its faces turned into it, with the tetrahedron outside.
-        s.shell.clear();
-        s.shell.extend(self.shell(&cavity.old, mark, round).map(|(f, outer)| (rotated(f), outer)));
-        s.shell.sort_unstable_by_key(|e| e.0);
-        // The new faces, turned into their tetrahedra.
-        s.faces.clear();
-        for (k, &x) in cavity.new.iter().enumerate() {
-            s.faces.extend((0..4).map(|i| (rotated(face(x, i)), k as u32, i as u8)));
+        // The old region's boundary: its faces turned into it, with the tetrahedron outside;
+        // then the new faces, turned into their tetrahedra, none twice.
+        s.table.reserve(4 * (cavity.old.len() + cavity.new.len()));
+        let mut shell = 0usize;
+        for (f, outer) in self.shell(&cavity.old, mark, round) {
+            s.table.insert(SHELL | face_key(f), round, outer);
+            shell += 1;
         }
-        s.faces.sort_unstable();
-        if let Some(w) = s.faces.windows(2).find(|w| w[0].0 == w[1].0) {
-            return Err(CavityError::Overlap(w[0].0));
+        for (k, &x) in cavity.new.iter().enumerate() {
+            for i in 0..4 {
+                let f = face(x, i);
+                if !s.table.insert(face_key(f), round, Partner::New(k as u32, i as u8)) {
+                    return Err(CavityError::Overlap(rotated(f)));
+                }
+            }
         }
         s.plan.clear();
         s.plan.resize(cavity.new.len(), [Partner::Nothing; 4]);
         let mut on_shell = 0usize;
-        for &(f, k, i) in &s.faces {
-            let back = rotated(reversed(f));
-            let partner = if let Ok(j) = s.faces.binary_search_by(|e| e.0.cmp(&back)) {
-                Partner::New(s.faces[j].1, s.faces[j].2)
-            } else if let Ok(j) = s.shell.binary_search_by(|e| e.0.cmp(&f)) {
-                on_shell += 1;
-                s.shell[j].1
-            } else if cavity.seal == Seal::Closed || !self.balls {
-                // (An open cavity is checked against the mesh through its balls.)
-                return Err(CavityError::Unsealed);
-            } else {
-                self.outside(f, &is_old)?
-            };
-            s.plan[k as usize][i as usize] = partner;
+        for (k, &x) in cavity.new.iter().enumerate() {
+            for i in 0..4 {
+                let f = face(x, i);
+                let partner = if let Some(e) = s.table.get(face_key(reversed(f)), round) {
+                    e.value
+                } else if let Some(e) = s.table.get(SHELL | face_key(f), round) {
+                    on_shell += 1;
+                    e.value
+                } else if cavity.seal == Seal::Closed || !self.balls {
+                    // (An open cavity is checked against the mesh through its balls.)
+                    return Err(CavityError::Unsealed);
+                } else {
+                    self.outside(rotated(f), &is_old)?
+                };
+                s.plan[k][i] = partner;
+            }
         }
-        if cavity.seal == Seal::Closed && on_shell != s.shell.len() {
+        if cavity.seal == Seal::Closed && on_shell != shell {
             return Err(CavityError::Unsealed);
         }
         Ok(())
@@ -199,28 +274,32 @@ impl TetMesh {
             return Err(CavityError::Unsealed);
         }
         // The faces through the apex by their edge on the boundary: face i of [a, b, c, apex]
-        // (i < 3) holds the edge of the other two base nodes.
-        s.edges.clear();
+        // (i < 3) holds the edge of the other two base nodes, turned b → c; its partner holds
+        // the same edge turned c → b. Every edge is met once each way on a closed, consistently
+        // turned boundary: an edge met twice the same way, or left unmatched, is not.
+        let round = s.round;
+        s.table.reserve(3 * cavity.new.len());
+        let mut open = 0usize;
         for (k, x) in cavity.new.iter().enumerate() {
             for i in 0..3 {
-                let (a, b) = (x[(i + 1) % 3], x[(i + 2) % 3]);
-                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-                s.edges.push((key, a > b, k as u32, i as u8));
+                let (a, b) = (u128::from(x[(i + 1) % 3]), u128::from(x[(i + 2) % 3]));
+                let back = s.table.find(b << 32 | a, round);
+                let e = s.table.slots[back];
+                if e.round == round && !e.taken {
+                    s.table.slots[back].taken = true;
+                    let Partner::New(l, j) = e.value else { unreachable!("apex faces only") };
+                    s.plan[k][i] = e.value;
+                    s.plan[l as usize][j as usize] = Partner::New(k as u32, i as u8);
+                    open -= 1;
+                } else if s.table.insert(a << 32 | b, round, Partner::New(k as u32, i as u8)) {
+                    open += 1;
+                } else {
+                    return Err(CavityError::Unsealed);
+                }
             }
         }
-        s.edges.sort_unstable();
-        let thrice = s.edges.windows(3).any(|w| w[0].0 == w[2].0);
-        if !s.edges.len().is_multiple_of(2) || thrice {
+        if open != 0 {
             return Err(CavityError::Unsealed);
-        }
-        for w in s.edges.chunks_exact(2) {
-            let ((e, de, k, i), (g, dg, l, j)) = (w[0], w[1]);
-            // The same edge, met once each way (a consistently turned, closed boundary).
-            if e != g || de == dg {
-                return Err(CavityError::Unsealed);
-            }
-            s.plan[k as usize][i as usize] = Partner::New(l, j);
-            s.plan[l as usize][j as usize] = Partner::New(k, i);
         }
         Ok(())
     }
@@ -283,7 +362,7 @@ impl TetMesh {
         let planned = self.plan(cavity, &mut s);
         if planned.is_ok() {
             for &t in &cavity.old {
-                self.vacate(t);
+                self.vacate(t, cavity.seal == Seal::Open);
             }
         }
         let made: Vec<Tet> = match planned {

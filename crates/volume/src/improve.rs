@@ -208,18 +208,23 @@ struct Grid<'a> {
 impl<'a> Grid<'a> {
     /// The grid of `tets` on `points`, the first `fixed` of them on the boundary.
     fn new(points: Vec<P>, tets: &[[u32; 4]], fixed: usize, field: &'a SizingField) -> Grid<'a> {
-        let n = points.len();
+        Grid::of(TetMesh::new(points, tets), fixed, field)
+    }
+
+    /// The grid of `mesh`, its first `fixed` nodes on the boundary.
+    fn of(mesh: TetMesh, fixed: usize, field: &'a SizingField) -> Grid<'a> {
+        let n = mesh.node_count();
         let fixed = (0..n).map(|v| v < fixed).collect();
         let metric = if field.is_anisotropic() {
             use rayon::prelude::*;
-            points.par_iter().map(|p| tensor_at(field, p)).collect()
+            mesh.points.par_iter().map(|p| tensor_at(field, p)).collect()
         } else {
             Vec::new()
         };
-        let qual = vec![f64::NAN; tets.len()];
-        let tets_len = tets.len();
+        let qual = vec![f64::NAN; mesh.slots()];
+        let tets_len = mesh.slots();
         Grid {
-            mesh: TetMesh::new(points, tets),
+            mesh,
             fixed,
             stats: ImproveStats::default(),
             metric,
@@ -953,20 +958,21 @@ fn tensor_at(field: &SizingField, x: &P) -> Tensor {
 /// append nodes to `points`, collapses remove some: the result has no dead entries (nodes
 /// below `fixed` keep their numbers).
 pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, field: &SizingField) -> ImproveStats {
-    improve_with(points, tets, fixed, field, true, None)
+    let (mesh, stats) = improve_mesh(TetMesh::new(std::mem::take(points), tets), fixed, field, true, None);
+    (*points, *tets) = mesh.into_parts();
+    stats
 }
 
-/// [`improve`], the splits under flat tetrahedra of fixed nodes on or off, the adaptation
-/// everywhere or in a zone of nodes.
-fn improve_with(
-    points: &mut Vec<P>,
-    tets: &mut Vec<[u32; 4]>,
+/// [`improve`] of a mesh, the splits under flat tetrahedra of fixed nodes on or off, the
+/// adaptation everywhere or in a zone of nodes.
+fn improve_mesh(
+    mesh: TetMesh,
     fixed: usize,
     field: &SizingField,
     split_stuck: bool,
     zone: Option<Vec<bool>>,
-) -> ImproveStats {
-    let mut g = Grid::new(std::mem::take(points), tets, fixed, field);
+) -> (TetMesh, ImproveStats) {
+    let mut g = Grid::of(mesh, fixed, field);
     g.split_stuck = split_stuck;
     g.zone = zone;
     if g.metric.is_empty() {
@@ -989,8 +995,7 @@ fn improve_with(
         // Number the nodes that are left in order; those below `fixed` are all left.
         g.mesh.compact_nodes(fixed);
     }
-    (*points, *tets) = g.mesh.into_parts();
-    stats
+    (g.mesh, stats)
 }
 
 /// Rounds of [`raise_to`] over the tetrahedra still below the bound.
@@ -1195,10 +1200,11 @@ pub fn improve_decomposed(
         let of: Vec<[u32; 4]> = tets.iter().zip(&side).filter(|(_, &s)| s == bit).map(|(t, _)| *t).collect();
         crate::tetmesh::part_of(points, &of, |v| held(v as usize))
     };
-    let (mut lower, mut upper) = (half(1), half(2));
-    let (a, b) = rayon::join(
-        || improve_with(&mut lower.points, &mut lower.tets, lower.held, field, false, None),
-        || improve_with(&mut upper.points, &mut upper.tets, upper.held, field, false, None),
+    let (lower, upper) = (half(1), half(2));
+    let (held_of, global_of) = ([lower.held, upper.held], [lower.global, upper.global]);
+    let ((lower, a), (upper, b)) = rayon::join(
+        || improve_mesh(TetMesh::new(lower.points, &lower.tets), held_of[0], field, false, None),
+        || improve_mesh(TetMesh::new(upper.points, &upper.tets), held_of[1], field, false, None),
     );
     // Number the nodes again: the boundary's, the shared ones, the lower half's free nodes, the
     // upper half's.
@@ -1213,24 +1219,25 @@ pub fn improve_decomposed(
         }
     }
     let shared = fixed..merged.len();
-    let mut all: Vec<[u32; 4]> = Vec::with_capacity(lower.tets.len() + upper.tets.len());
-    for h in [&lower, &upper] {
-        let base = merged.len() as u32;
-        merged.extend_from_slice(&h.points[h.held..]);
-        all.extend(h.tets.iter().map(|t| {
-            t.map(|l| {
-                if (l as usize) < h.held {
-                    renumber[h.global[l as usize] as usize]
-                } else {
-                    base + l - h.held as u32
-                }
-            })
-        }));
+    let mut number: [Vec<u32>; 2] = Default::default();
+    for (k, h) in [&lower, &upper].into_iter().enumerate() {
+        let (held, base) = (held_of[k], merged.len() as u32);
+        merged.extend_from_slice(&h.points[held..]);
+        number[k] =
+            (0..h.node_count() as u32)
+                .map(|l| {
+                    if (l as usize) < held {
+                        renumber[global_of[k][l as usize] as usize]
+                    } else {
+                        base + l - held as u32
+                    }
+                })
+                .collect();
     }
-    *points = merged;
-    *tets = all;
-    let zone: Vec<bool> = (0..points.len()).map(|v| shared.contains(&v)).collect();
-    let c = improve_with(points, tets, fixed, field, true, Some(zone));
+    let zone: Vec<bool> = (0..merged.len()).map(|v| shared.contains(&v)).collect();
+    let whole = TetMesh::merge(merged, &[(&lower, &number[0]), (&upper, &number[1])]);
+    let (whole, c) = improve_mesh(whole, fixed, field, true, Some(zone));
+    (*points, *tets) = whole.into_parts();
     let mut all = a;
     all += b;
     all += c;

@@ -76,35 +76,59 @@ pub fn rotated([a, b, c]: [u32; 3]) -> [u32; 3] {
     }
 }
 
-/// Every tetrahedron's face neighbours: each face is matched at its least node, among the faces
-/// of that node's ball whose least node it is (a short sort per node, in parallel over the
-/// nodes; the pairs are written in node order, so the result does not depend on the threads).
-fn neighbours_of(tets: &[[u32; 4]], ball: &[Vec<Tet>]) -> Vec<[Option<Tet>; 4]> {
-    use rayon::prelude::*;
-    let pairs: Vec<Vec<(Tet, u8, Tet, u8)>> = (0..ball.len())
-        .into_par_iter()
-        .map(|v| {
-            let mut faces: Vec<([u32; 3], Tet, u8)> = Vec::new();
-            for &t in &ball[v] {
-                let x = tets[t.index()];
-                for i in 0..4 {
-                    let mut k = face(x, i);
-                    k.sort_unstable();
-                    if k[0] == v as u32 {
-                        faces.push((k, t, i as u8));
-                    }
-                }
-            }
-            faces.sort_unstable();
-            faces.windows(2).filter(|w| w[0].0 == w[1].0).map(|w| (w[0].1, w[0].2, w[1].1, w[1].2)).collect()
-        })
-        .collect();
+/// Every tetrahedron's face neighbours: the faces bucketed by their least node (a counting
+/// sort), each bucket sorted by the other two, and equal faces paired. Sequential and in slot
+/// order, so the result is the mesh's alone.
+fn neighbours_of(node_count: usize, tets: &[[u32; 4]]) -> Vec<[Option<Tet>; 4]> {
+    let sorted = |x: [u32; 4], i: usize| {
+        let mut f = face(x, i);
+        f.sort_unstable();
+        f
+    };
+    let mut start = vec![0usize; node_count + 1];
+    for &x in tets {
+        for i in 0..4 {
+            start[sorted(x, i)[0] as usize + 1] += 1;
+        }
+    }
+    for v in 0..node_count {
+        start[v + 1] += start[v];
+    }
+    // (the other two nodes, the tetrahedron, the face), by least node.
+    let mut entries = vec![(0u64, Tet::new(0), 0u8); start[node_count]];
+    let mut next = start.clone();
+    for (t, &x) in tets.iter().enumerate() {
+        for i in 0..4 {
+            let f = sorted(x, i);
+            entries[next[f[0] as usize]] = ((u64::from(f[1]) << 32) | u64::from(f[2]), Tet::new(t), i as u8);
+            next[f[0] as usize] += 1;
+        }
+    }
     let mut adj = vec![[None; 4]; tets.len()];
-    for (t, i, u, j) in pairs.into_iter().flatten() {
-        adj[t.index()][i as usize] = Some(u);
-        adj[u.index()][j as usize] = Some(t);
+    for v in 0..node_count {
+        let bucket = &mut entries[start[v]..start[v + 1]];
+        bucket.sort_unstable();
+        for w in bucket.windows(2).filter(|w| w[0].0 == w[1].0) {
+            let ((_, t, i), (_, u, j)) = (w[0], w[1]);
+            adj[t.index()][i as usize] = Some(u);
+            adj[u.index()][j as usize] = Some(t);
+        }
     }
     adj
+}
+
+/// Each node's ball: the tetrahedra that hold it, in slot order (counted first, so that each
+/// list is allocated once at its size).
+fn balls_of(node_count: usize, tets: &[[u32; 4]]) -> Vec<Vec<Tet>> {
+    let mut count = vec![0u32; node_count];
+    tets.iter().flatten().for_each(|&v| count[v as usize] += 1);
+    let mut ball: Vec<Vec<Tet>> = count.iter().map(|&c| Vec::with_capacity(c as usize)).collect();
+    for (t, x) in tets.iter().enumerate() {
+        for &v in x {
+            ball[v as usize].push(Tet::new(t));
+        }
+    }
+    ball
 }
 
 /// The nodes, tetrahedra, balls and face neighbours of a tetrahedral mesh.
@@ -130,13 +154,8 @@ impl TetMesh {
     /// The mesh of `tets` on `points`: tetrahedron k in slot k, each ball in slot order, the
     /// neighbours found through the balls.
     pub fn new(points: Vec<P>, tets: &[[u32; 4]]) -> TetMesh {
-        let mut ball = vec![Vec::new(); points.len()];
-        for (t, x) in tets.iter().enumerate() {
-            for &v in x {
-                ball[v as usize].push(Tet::new(t));
-            }
-        }
-        let adj = neighbours_of(tets, &ball);
+        let ball = balls_of(points.len(), tets);
+        let adj = neighbours_of(points.len(), tets);
         let generation = vec![0; tets.len()];
         let free = Vec::new();
         let cells = tets.to_vec();
@@ -285,8 +304,9 @@ impl TetMesh {
         t
     }
 
-    /// Empty slot t: out of its nodes' balls and its neighbours' lists.
-    pub(crate) fn vacate(&mut self, t: Tet) {
+    /// Empty slot t: out of its nodes' balls, and with `unlink` out of its neighbours' lists
+    /// (a sealed cavity's commit joins every one of those faces again, so it need not).
+    pub(crate) fn vacate(&mut self, t: Tet, unlink: bool) {
         let i = t.index();
         let x = self.cells[i];
         if self.balls {
@@ -294,7 +314,7 @@ impl TetMesh {
                 self.ball[v as usize].retain(|&u| u != t);
             }
         }
-        for n in self.adj[i].into_iter().flatten() {
+        for n in self.adj[i].into_iter().flatten().filter(|_| unlink) {
             for s in self.adj[n.index()].iter_mut() {
                 if *s == Some(t) {
                     *s = None;
@@ -374,6 +394,55 @@ impl TetMesh {
         let cells: Vec<[u32; 4]> = tets.iter().map(|&t| self.nodes(t)).collect();
         let part = part_of(&self.points, &cells, first);
         SubMesh { mesh: TetMesh::new(part.points, &part.tets), global: part.global, held: part.held }
+    }
+
+    /// The mesh of the parts' live tetrahedra (part after part, each in slot order) on `points`,
+    /// part k's node l being node `number[k][l]`: the parts' own neighbours kept, and their faces
+    /// without one matched across the parts — the decomposed passes' halves joined again
+    /// without matching every face.
+    pub fn merge(points: Vec<P>, parts: &[(&TetMesh, &[u32])]) -> TetMesh {
+        let mut cells = Vec::new();
+        let mut adj = Vec::new();
+        // (the face's sorted nodes, the new tetrahedron, the face) of the faces without a
+        // neighbour in their part.
+        let mut open: Vec<([u32; 3], Tet, u8)> = Vec::new();
+        for &(part, number) in parts {
+            let base = cells.len();
+            let mut slot = vec![None; part.slots()];
+            for (k, t) in part.live().enumerate() {
+                slot[t.index()] = Some(Tet::new(base + k));
+            }
+            for t in part.live() {
+                let x = part.nodes(t).map(|v| number[v as usize]);
+                let n = part.neighbours(t).map(|n| n.and_then(|n| slot[n.index()]));
+                for i in (0..4).filter(|&i| n[i].is_none()) {
+                    let mut f = face(x, i);
+                    f.sort_unstable();
+                    open.push((f, Tet::new(cells.len()), i as u8));
+                }
+                cells.push(x);
+                adj.push(n);
+            }
+        }
+        open.sort_unstable();
+        for w in open.windows(2).filter(|w| w[0].0 == w[1].0) {
+            let ((_, t, i), (_, u, j)) = (w[0], w[1]);
+            adj[t.index()][i as usize] = Some(u);
+            adj[u.index()][j as usize] = Some(t);
+        }
+        let ball = balls_of(points.len(), &cells);
+        let generation = vec![0; cells.len()];
+        TetMesh {
+            points,
+            cells,
+            adj,
+            generation,
+            free: Vec::new(),
+            ball,
+            balls: true,
+            reuse: true,
+            scratch: Default::default(),
+        }
     }
 
     /// Check the combinatorics and the geometry: every ball lists exactly the live tetrahedra

@@ -187,3 +187,57 @@ fn a_mesh_in_order_does_not_reuse_slots() {
     assert_eq!((m.slots(), m.live_count()), (2, 1));
     m.validate().unwrap();
 }
+
+/// Two unit cubes side by side, each cut into the six tetrahedra about its main diagonal
+/// (Kuhn's): 12 nodes, 12 tetrahedra, the cubes meeting in two triangles.
+fn two_cubes() -> (Vec<P>, Vec<[u32; 4]>) {
+    let node = |x: u32, y: u32, z: u32| x + 3 * (y + 2 * z);
+    let p: Vec<P> = (0..12).map(|v| [(v % 3) as f64, ((v / 3) % 2) as f64, (v / 6) as f64]).collect();
+    let mut tets = Vec::new();
+    for cx in 0..2 {
+        // The paths from corner 000 to 111 by unit steps, one tetrahedron each.
+        for order in [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]] {
+            let mut c = [cx, 0, 0];
+            let mut t = vec![node(c[0], c[1], c[2])];
+            for axis in order {
+                c[axis] += 1;
+                t.push(node(c[0], c[1], c[2]));
+            }
+            tets.push(positive(&p, [t[0], t[1], t[2], t[3]]));
+        }
+    }
+    (p, tets)
+}
+
+/// The halves of a mesh, each numbered on its own, merged again are the mesh built whole: the
+/// same tetrahedra in the same slots, the same neighbours (across the cubes' common face too)
+/// and balls.
+#[test]
+fn merged_parts_are_the_mesh_built_whole() {
+    let (p, tets) = two_cubes();
+    let whole = TetMesh::new(p.clone(), &tets);
+    whole.validate().unwrap();
+    assert!((volume(&whole) - 2.0).abs() < 1e-12);
+    assert_eq!(boundary(&whole).len(), 20);
+    let halves: Vec<_> = [0..6, 6..12]
+        .map(|r| whole.extract(&r.map(Tet::new).collect::<Vec<_>>(), |v| v % 3 == 1))
+        .into_iter()
+        .collect();
+    // Each half is a cube alone: 12 boundary triangles, its common face among them.
+    for h in &halves {
+        h.mesh.validate().unwrap();
+        assert_eq!(boundary(&h.mesh).len(), 12);
+    }
+    let parts: Vec<(&TetMesh, &[u32])> = halves.iter().map(|h| (&h.mesh, h.global.as_slice())).collect();
+    let merged = TetMesh::merge(p, &parts);
+    merged.validate().unwrap();
+    assert_eq!(merged.live_count(), 12);
+    for t in (0..12).map(Tet::new) {
+        assert_eq!(merged.nodes(t), whole.nodes(t));
+        assert_eq!(merged.neighbours(t), whole.neighbours(t));
+    }
+    for v in 0..12 {
+        assert_eq!(merged.ball(v), whole.ball(v));
+    }
+    assert_eq!(boundary(&merged), boundary(&whole));
+}
