@@ -110,12 +110,19 @@ pub(crate) struct Scratch {
     /// `mark[t] == round`: slot t is in the cavity being checked.
     mark: Vec<u32>,
     round: u32,
+    /// The old region's boundary faces, with what lies outside each.
+    shell: Vec<([u32; 3], Partner)>,
+    /// A star's new tetrahedra.
+    star: Vec<[u32; 4]>,
+    /// A star's apex faces whose partner is still to come: (edge a → b as a << 32 | b, new
+    /// tetrahedron, face).
+    open: Vec<(u64, u32, u8)>,
     /// The cavity's faces by key: the shell's, the new tetrahedra's, a star's apex faces.
     table: Table,
     plan: Vec<[Partner; 4]>,
 }
 
-/// A scratch hash table of the cavity's faces and edges: open addressing with linear probing,
+/// A scratch hash table of the cavity's faces: open addressing with linear probing,
 /// at most half full, its entries of an older round empty — so a new round clears it.
 #[derive(Clone, Debug, Default)]
 struct Table {
@@ -127,8 +134,6 @@ struct Entry {
     key: u128,
     round: u32,
     value: Partner,
-    /// Paired already (a star's edge met both ways).
-    taken: bool,
 }
 
 /// A turned face's key: its nodes from the least (so one key for each turn).
@@ -146,7 +151,7 @@ impl Table {
     fn reserve(&mut self, n: usize) {
         let size = (2 * n).next_power_of_two().max(64);
         if self.slots.len() < size {
-            let empty = Entry { key: 0, round: 0, value: Partner::Nothing, taken: false };
+            let empty = Entry { key: 0, round: 0, value: Partner::Nothing };
             self.slots = vec![empty; size];
         }
     }
@@ -182,15 +187,17 @@ impl Table {
         if self.slots[i].round == round {
             return false;
         }
-        self.slots[i] = Entry { key, round, value, taken: false };
+        self.slots[i] = Entry { key, round, value };
         true
     }
 }
 
 impl TetMesh {
-    /// Check `cavity` against the mesh (see the module's list) and work out each new face's
-    /// neighbour into `s.plan`, in the order of `cavity.new` and [`crate::tetmesh::FACES`].
-    fn plan(&self, cavity: &Cavity, s: &mut Scratch) -> Result<(), CavityError> {
+    /// Check a cavity against the mesh (see the module's list) and work out each new face's
+    /// neighbour into `s.plan`, in the order of the new tetrahedra and of
+    /// [`crate::tetmesh::FACES`]. A star's new tetrahedra are its boundary's faces joined to the
+    /// apex, worked out into `s.star` (and compared with `new` when it is given).
+    fn plan(&self, old: &[Tet], new: Option<&[[u32; 4]]>, seal: Seal, s: &mut Scratch) -> Result<(), CavityError> {
         // Mark the old tetrahedra (a new round each time: no clearing).
         s.round = s.round.wrapping_add(1);
         if s.round == 0 {
@@ -199,32 +206,33 @@ impl TetMesh {
             s.round = 1;
         }
         s.mark.resize(self.slots(), 0);
-        for &t in &cavity.old {
+        for &t in old {
             if t.index() >= self.slots() || !self.is_live(t) || s.mark[t.index()] == s.round {
                 return Err(CavityError::NotLive(t));
             }
             s.mark[t.index()] = s.round;
         }
-        for &x in &cavity.new {
-            let p = x.map(|v| &self.points[v as usize]);
-            if (0..4).any(|i| x[i + 1..].contains(&x[i])) || orient_sign(p[0], p[1], p[2], p[3]) <= 0 {
+        if let Seal::Star(apex) = seal {
+            return self.plan_star(old, new, apex, s);
+        }
+        let new = new.unwrap_or_default();
+        for &x in new {
+            if !self.positive(x) {
                 return Err(CavityError::NotPositive(x));
             }
-        }
-        if let Seal::Star(apex) = cavity.seal {
-            return self.plan_star(cavity, apex, s);
         }
         let (mark, round) = (&s.mark, s.round);
         let is_old = |t: Tet| mark[t.index()] == round;
         // The old region's boundary: its faces turned into it, with the tetrahedron outside;
         // then the new faces, turned into their tetrahedra, none twice.
-        s.table.reserve(4 * (cavity.old.len() + cavity.new.len()));
+        s.table.reserve(4 * (old.len() + new.len()));
         let mut shell = 0usize;
-        for (f, outer) in self.shell(&cavity.old, mark, round) {
+        self.shell(old, mark, round, &mut s.shell);
+        for &(f, outer) in &s.shell {
             s.table.insert(SHELL | face_key(f), round, outer);
             shell += 1;
         }
-        for (k, &x) in cavity.new.iter().enumerate() {
+        for (k, &x) in new.iter().enumerate() {
             for i in 0..4 {
                 let f = face(x, i);
                 if !s.table.insert(face_key(f), round, Partner::New(k as u32, i as u8)) {
@@ -233,9 +241,9 @@ impl TetMesh {
             }
         }
         s.plan.clear();
-        s.plan.resize(cavity.new.len(), [Partner::Nothing; 4]);
+        s.plan.resize(new.len(), [Partner::Nothing; 4]);
         let mut on_shell = 0usize;
-        for (k, &x) in cavity.new.iter().enumerate() {
+        for (k, &x) in new.iter().enumerate() {
             for i in 0..4 {
                 let f = face(x, i);
                 let partner = if let Some(e) = s.table.get(face_key(reversed(f)), round) {
@@ -243,7 +251,7 @@ impl TetMesh {
                 } else if let Some(e) = s.table.get(SHELL | face_key(f), round) {
                     on_shell += 1;
                     e.value
-                } else if cavity.seal == Seal::Closed || !self.balls {
+                } else if seal == Seal::Closed || !self.balls {
                     // (An open cavity is checked against the mesh through its balls.)
                     return Err(CavityError::Unsealed);
                 } else {
@@ -252,7 +260,7 @@ impl TetMesh {
                 s.plan[k][i] = partner;
             }
         }
-        if cavity.seal == Seal::Closed && on_shell != shell {
+        if seal == Seal::Closed && on_shell != shell {
             return Err(CavityError::Unsealed);
         }
         Ok(())
@@ -262,72 +270,77 @@ impl TetMesh {
     /// boundary face of the old region joined to the apex (its face 3 is that face, joined to
     /// the tetrahedron outside), and its three faces through the apex pair with those of the
     /// boundary faces across each edge — every edge met twice, turned opposite ways.
-    fn plan_star(&self, cavity: &Cavity, apex: u32, s: &mut Scratch) -> Result<(), CavityError> {
+    fn plan_star(&self, old: &[Tet], new: Option<&[[u32; 4]]>, apex: u32, s: &mut Scratch) -> Result<(), CavityError> {
+        self.shell(old, &s.mark, s.round, &mut s.shell);
         s.plan.clear();
-        for (f, outer) in self.shell(&cavity.old, &s.mark, s.round) {
-            if cavity.new.get(s.plan.len()) != Some(&[f[0], f[1], f[2], apex]) {
+        s.star.clear();
+        for (k, &(f, outer)) in s.shell.iter().enumerate() {
+            let x = [f[0], f[1], f[2], apex];
+            if new.is_some_and(|n| n.get(k) != Some(&x)) {
                 return Err(CavityError::Unsealed);
             }
+            if !self.positive(x) {
+                return Err(CavityError::NotPositive(x));
+            }
+            s.star.push(x);
             s.plan.push([Partner::Nothing, Partner::Nothing, Partner::Nothing, outer]);
         }
-        if s.plan.len() != cavity.new.len() {
+        if new.is_some_and(|n| n.len() != s.star.len()) {
             return Err(CavityError::Unsealed);
         }
         // The faces through the apex by their edge on the boundary: face i of [a, b, c, apex]
         // (i < 3) holds the edge of the other two base nodes, turned b → c; its partner holds
-        // the same edge turned c → b. Every edge is met once each way on a closed, consistently
-        // turned boundary: an edge met twice the same way, or left unmatched, is not.
-        let round = s.round;
-        s.table.reserve(3 * cavity.new.len());
-        let mut open = 0usize;
-        for (k, x) in cavity.new.iter().enumerate() {
+        // the same edge turned c → b. On a closed, consistently turned boundary every edge is
+        // met once each way: an edge met twice the same way, or left open, is refused. (An edge
+        // met four times — the region pinched there — is not left to this pairing: no apex lies
+        // inside all four faces, so a cone over them was refused as not positive.) The open
+        // edges are few at a time, as the boundary comes in the walk's order: a short list.
+        s.open.clear();
+        for (k, x) in s.star.iter().enumerate() {
             for i in 0..3 {
-                let (a, b) = (u128::from(x[(i + 1) % 3]), u128::from(x[(i + 2) % 3]));
-                let back = s.table.find(b << 32 | a, round);
-                let e = s.table.slots[back];
-                if e.round == round && !e.taken {
-                    s.table.slots[back].taken = true;
-                    let Partner::New(l, j) = e.value else { unreachable!("apex faces only") };
-                    s.plan[k][i] = e.value;
-                    s.plan[l as usize][j as usize] = Partner::New(k as u32, i as u8);
-                    open -= 1;
-                } else if s.table.insert(a << 32 | b, round, Partner::New(k as u32, i as u8)) {
-                    open += 1;
-                } else {
-                    return Err(CavityError::Unsealed);
+                let (a, b) = (u64::from(x[(i + 1) % 3]), u64::from(x[(i + 2) % 3]));
+                let (ab, ba) = (a << 32 | b, b << 32 | a);
+                match s.open.iter().position(|e| e.0 == ba || e.0 == ab) {
+                    Some(at) if s.open[at].0 == ba => {
+                        let (_, l, j) = s.open.swap_remove(at);
+                        s.plan[k][i] = Partner::New(l, j);
+                        s.plan[l as usize][j as usize] = Partner::New(k as u32, i as u8);
+                    }
+                    Some(_) => return Err(CavityError::Unsealed),
+                    None => s.open.push((ab, k as u32, i as u8)),
                 }
             }
         }
-        if open != 0 {
+        if !s.open.is_empty() {
             return Err(CavityError::Unsealed);
         }
         Ok(())
     }
 
-    /// The boundary of the region of `old` (marked `round` in `mark`): each face turned into it,
-    /// with what lies outside — the mesh's boundary or a face of a tetrahedron that stays — in
-    /// the order of `old` and of [`crate::tetmesh::FACES`].
-    fn shell<'m>(
-        &'m self,
-        old: &'m [Tet],
-        mark: &'m [u32],
-        round: u32,
-    ) -> impl Iterator<Item = ([u32; 3], Partner)> + 'm {
-        old.iter().flat_map(move |&t| {
+    /// The boundary of the region of `old` (marked `round` in `mark`) into `out`: each face
+    /// turned into it, with what lies outside — the mesh's boundary or a face of a tetrahedron
+    /// that stays — in the order of `old` and of [`crate::tetmesh::FACES`].
+    fn shell(&self, old: &[Tet], mark: &[u32], round: u32, out: &mut Vec<([u32; 3], Partner)>) {
+        out.clear();
+        for &t in old {
             let x = self.nodes(t);
-            self.neighbours(t).into_iter().enumerate().filter_map(move |(i, n)| {
+            let across = self.neighbours(t);
+            for (i, n) in across.into_iter().enumerate() {
                 let outer = match n {
                     None => Partner::Nothing,
-                    Some(n) if mark[n.index()] == round => return None,
+                    Some(n) if mark[n.index()] == round => continue,
                     Some(n) => {
-                        let j =
-                            self.neighbours(n).iter().position(|&m| m == Some(t)).expect("neighbours name each other");
+                        // n's face on t is the one opposite its node off the face (read from
+                        // its nodes, which a cavity's search has just looked at).
+                        let f = face(x, i);
+                        let y = self.nodes(n);
+                        let j = (0..4).find(|&j| !f.contains(&y[j])).expect("neighbours share a face");
                         Partner::Kept(n, j as u8)
                     }
                 };
-                Some((face(x, i), outer))
-            })
-        })
+                out.push((face(x, i), outer));
+            }
+        }
     }
 
     /// The tetrahedron that stays and holds face f (turned into a new tetrahedron) from the
@@ -358,32 +371,57 @@ impl TetMesh {
     /// Check `cavity` and, when it passes, make the change: returns the new tetrahedra's
     /// handles in the order of `cavity.new`. Refused, the mesh is unchanged.
     pub fn commit(&mut self, cavity: &Cavity) -> Result<Vec<Tet>, CavityError> {
+        let mut made = Vec::new();
+        self.edit(&cavity.old, Some(&cavity.new), cavity.seal, &mut made).map(|()| made)
+    }
+
+    /// Commit the star cavity of `old` and `apex` ([`Cavity::star`]) without listing its new
+    /// tetrahedra first: they are worked out from the boundary as it is checked (an insertion's
+    /// one pass over the cavity's faces). Their handles go into `made`, in the boundary's order.
+    pub fn commit_star(&mut self, old: &[Tet], apex: u32, made: &mut Vec<Tet>) -> Result<(), CavityError> {
+        self.edit(old, None, Seal::Star(apex), made)
+    }
+
+    /// Plan, then change: the old slots freed, the new tetrahedra placed and joined.
+    fn edit(
+        &mut self,
+        old: &[Tet],
+        new: Option<&[[u32; 4]]>,
+        seal: Seal,
+        made: &mut Vec<Tet>,
+    ) -> Result<(), CavityError> {
+        made.clear();
         let mut s = std::mem::take(&mut self.scratch);
-        let planned = self.plan(cavity, &mut s);
+        let planned = self.plan(old, new, seal, &mut s);
         if planned.is_ok() {
-            for &t in &cavity.old {
-                self.vacate(t, cavity.seal == Seal::Open);
+            for &t in old {
+                self.vacate(t, seal == Seal::Open);
             }
-        }
-        let made: Vec<Tet> = match planned {
-            Ok(()) => cavity.new.iter().map(|&x| self.place(x)).collect(),
-            Err(_) => Vec::new(),
-        };
-        for (k, partners) in s.plan.iter().enumerate().take(made.len()) {
-            for (i, p) in partners.iter().enumerate() {
-                match *p {
-                    Partner::New(j, f) => self.join(made[k], i, made[j as usize], f as usize),
-                    Partner::Kept(n, f) => self.join(made[k], i, n, f as usize),
-                    Partner::Nothing => {}
+            let new = if matches!(seal, Seal::Star(_)) { &s.star } else { new.unwrap_or_default() };
+            made.extend(new.iter().map(|&x| self.place(x)));
+            for (k, partners) in s.plan.iter().enumerate() {
+                for (i, p) in partners.iter().enumerate() {
+                    match *p {
+                        Partner::New(j, f) => self.join(made[k], i, made[j as usize], f as usize),
+                        Partner::Kept(n, f) => self.join(made[k], i, n, f as usize),
+                        Partner::Nothing => {}
+                    }
                 }
             }
         }
         self.scratch = s;
-        planned.map(|()| made)
+        planned
+    }
+
+    /// Four distinct nodes of positive orientation (exact).
+    #[inline]
+    fn positive(&self, x: [u32; 4]) -> bool {
+        let p = x.map(|v| &self.points[v as usize]);
+        !(0..4).any(|i| x[i + 1..].contains(&x[i])) && orient_sign(p[0], p[1], p[2], p[3]) > 0
     }
 
     /// [`TetMesh::commit`] without the change: would `cavity` be committed?
     pub fn check(&self, cavity: &Cavity) -> Result<(), CavityError> {
-        self.plan(cavity, &mut Scratch::default())
+        self.plan(&cavity.old, Some(&cavity.new), cavity.seal, &mut Scratch::default())
     }
 }

@@ -17,7 +17,6 @@
 //! [`Delaunay::SUPER`]); the mesh's generations let a caller's queue tell a slot it saw from a
 //! new tetrahedron in it.
 
-use crate::cavity::{Cavity, Seal};
 use crate::predicates::{orient_sign, P};
 pub use crate::tetmesh::FACES;
 use crate::tetmesh::{face, Tet, TetMesh};
@@ -31,11 +30,10 @@ pub struct Delaunay {
     last: Tet,
     /// Tetrahedra made by the last insertion.
     created: Vec<Tet>,
-    // Scratch of an insertion: the cavity, its boundary and the stamps that mark the cavity.
+    // Scratch of an insertion: the cavity and the stamps that mark it.
     stamp: Vec<u32>,
     round: u32,
     cavity: Vec<Tet>,
-    shell: Vec<[u32; 3]>,
 }
 
 #[inline]
@@ -96,7 +94,6 @@ impl Delaunay {
             stamp: vec![0],
             round: 0,
             cavity: Vec::new(),
-            shell: Vec::new(),
         }
     }
 
@@ -190,45 +187,28 @@ impl Delaunay {
         self.stamp.resize(self.mesh.slots(), 0);
         // The cavity: a walk over the tetrahedra whose spheres hold x, from t.
         self.cavity.clear();
-        self.shell.clear();
         self.cavity.push(t);
         self.stamp[t.index()] = round;
         let mut k = 0;
         while k < self.cavity.len() {
             let c = self.cavity[k];
             k += 1;
-            let cv = self.mesh.nodes(c);
-            for (i, n) in self.mesh.neighbours(c).into_iter().enumerate() {
-                let inside = n.is_some_and(|n| {
-                    self.stamp[n.index()] == round || {
-                        let joins = self.holds(self.mesh.nodes(n), &x);
-                        if joins {
-                            self.stamp[n.index()] = round;
-                            self.cavity.push(n);
-                        }
-                        joins
-                    }
-                });
-                if !inside {
-                    self.shell.push(face(cv, i));
+            for n in self.mesh.neighbours(c).into_iter().flatten() {
+                if self.stamp[n.index()] != round && self.holds(self.mesh.nodes(n), &x) {
+                    self.stamp[n.index()] = round;
+                    self.cavity.push(n);
                 }
             }
         }
         // The new node and the tetrahedra joining it to the cavity's faces (each turned into
-        // the cavity, where x lies: [f, x] is positive).
+        // the cavity, where x lies: [f, x] is positive). With exact signs the cavity is
+        // star-shaped from x and the commit passes; were it refused, x is left out.
         let p = self.mesh.add_node(x);
-        let cone: Vec<[u32; 4]> = self.shell.iter().map(|f| [f[0], f[1], f[2], p]).collect();
-        let cavity = Cavity { old: std::mem::take(&mut self.cavity), new: cone, seal: Seal::Star(p) };
-        // With exact signs the cavity is star-shaped from x and the commit passes; were it
-        // refused, x is left out.
-        let made = self.mesh.commit(&cavity);
-        self.cavity = cavity.old;
-        let Ok(made) = made else {
+        if self.mesh.commit_star(&self.cavity, p, &mut self.created).is_err() {
             debug_assert!(false, "a Delaunay cavity is star-shaped from its point");
             self.mesh.pop_node();
             return None;
-        };
-        self.created = made;
+        }
         self.last = self.created[0];
         Some(p)
     }

@@ -241,3 +241,34 @@ fn merged_parts_are_the_mesh_built_whole() {
     }
     assert_eq!(boundary(&merged), boundary(&whole));
 }
+
+/// A star committed from its region and apex alone is the star listed first: the same
+/// tetrahedra in the same slots, the same neighbours; from outside its region it is refused
+/// and the mesh is left as it was.
+#[test]
+fn a_star_committed_from_its_boundary_is_the_listed_star() {
+    let (p, tets) = two_cubes();
+    let mut listed = TetMesh::new(p.clone(), &tets);
+    let mut derived = TetMesh::new(p, &tets);
+    let centre = [0.55, 0.45, 0.5];
+    let (a, b) = (listed.add_node(centre), derived.add_node(centre));
+    let old: Vec<Tet> = (0..6).map(Tet::new).collect();
+    let star = Cavity::star(&listed, old.clone(), a);
+    let made_listed = listed.commit(&star).unwrap();
+    let mut made = Vec::new();
+    derived.commit_star(&old, b, &mut made).unwrap();
+    assert_eq!(made, made_listed);
+    derived.validate().unwrap();
+    assert_eq!(derived.live_count(), 6 + 12);
+    for t in derived.live() {
+        assert_eq!(derived.nodes(t), listed.nodes(t));
+        assert_eq!(derived.neighbours(t), listed.neighbours(t));
+    }
+    assert!((volume(&derived) - 2.0).abs() < 1e-12);
+    // The second cube's tetrahedra do not see a node in the first cube from inside.
+    let before = (derived.tets(), derived.boundary());
+    let second: Vec<Tet> = derived.live().filter(|&t| !derived.nodes(t).contains(&b)).collect();
+    assert!(matches!(derived.commit_star(&second, b, &mut made), Err(CavityError::NotPositive(_))));
+    assert_eq!((derived.tets(), derived.boundary()), before);
+    derived.validate().unwrap();
+}
