@@ -44,10 +44,7 @@ pub fn run(grid_path: &Path, case: Option<&Path>) -> Result<(), Failure> {
         let (tet_defects, vq, check_seconds, measure_seconds) = report::volume_measures(&grid, field.as_ref(), 0);
         valid &= tet_defects.is_empty();
         defects.extend(tet_defects.iter().map(|d| d.to_string()));
-        quality["surface_metric_edge_length"] = quality["metric_edge_length"].take();
-        if let (Some(q), Value::Object(add)) = (quality.as_object_mut(), vq) {
-            q.extend(add);
-        }
+        quality = quality.with_volume(vq);
         seconds["checks"] = json!(s.check_seconds + check_seconds);
         seconds["measures"] = json!(s.measure_seconds + measure_seconds);
     }

@@ -1,30 +1,18 @@
 //! `sourcegrid`: source-controlled unstructured grids for aerodynamic CFD (Pirzadeh 2010).
 //!
-//! The binary owns the case file, the command line, progress and reports; the stages live in
-//! the library crates (geometry → sizing → surface → volume → mesh files), and `mesh` runs them
-//! in [`pipeline`].
-
-mod case;
-mod check;
-mod error;
-mod field;
-#[cfg(test)]
-mod fuzz;
-mod inspect;
-mod model;
-mod pipeline;
-mod points;
-mod render;
-mod report;
+//! The binary parses the command line, calls the library (`mesh` is
+//! [`sourcegrid::pipeline::mesh`]) and maps a failure to its exit status: 2 for bad input, 1
+//! for sourcegrid's own.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use case::Case;
-use error::{Failure, InputError};
-use pipeline::{Limits, DEFAULT_MAX_TETRAHEDRA, DEFAULT_MAX_TRIANGLES};
+use sourcegrid::case::Case;
+use sourcegrid::error::{Failure, InputError};
+use sourcegrid::pipeline::{self, Limits, MeshOptions, DEFAULT_MAX_TETRAHEDRA, DEFAULT_MAX_TRIANGLES};
+use sourcegrid::{check, field, inspect, model, points, print_out, render};
 
 #[derive(Parser)]
 #[command(
@@ -134,13 +122,6 @@ fn inspect(input: &Path) -> Result<(), Failure> {
             .map_err(|e| Failure::Internal { stage: "inspect", message: e.to_string() })?,
     );
     Ok(())
-}
-
-/// A report on standard output. A reader that closes early (`| head`) has what it asked for:
-/// the rest is dropped without a panic.
-pub(crate) fn print_out(text: &str) {
-    use std::io::Write;
-    let _ = writeln!(std::io::stdout().lock(), "{text}");
 }
 
 /// `estimate`: the surface grid (made, since the domain is what it bounds), then the metric
@@ -354,7 +335,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     .build_global()
                     .map_err(|e| Failure::Internal { stage: "threads", message: e.to_string() })?;
             }
-            pipeline::mesh(&case, output, surface_only, Limits { triangles: max_triangles, tetrahedra: max_tetrahedra })
+            let limits = Limits { triangles: max_triangles, tetrahedra: max_tetrahedra };
+            pipeline::mesh(&case, &MeshOptions { output, surface_only, limits }).map(|_| ())
         }
         Command::Size { case, points, bbox } => {
             let case = Case::load(&case)?;

@@ -1,5 +1,5 @@
-//! The `mesh` command's pipeline: case → model → field → surface grid → layers and tetrahedra →
-//! checks → files, one function per stage. Each stage reports on standard error as it ends; a
+//! The `mesh` pipeline: case → model → field → surface grid → layers and tetrahedra → checks →
+//! files, one function per stage, returning the grid and its typed report. Each stage reports on standard error as it ends; a
 //! stage that cannot go on writes what it has (the surface grid and `report.json`) for diagnosis
 //! and says whether the input is to blame (exit 2) or sourcegrid (exit 1).
 
@@ -11,14 +11,41 @@ use crate::error::{Failure, InputError};
 use crate::{field, model, report};
 
 /// Default limit of `mesh --max-triangles`.
-pub(crate) const DEFAULT_MAX_TRIANGLES: usize = 20_000_000;
+pub const DEFAULT_MAX_TRIANGLES: usize = 20_000_000;
 /// Default limit of `mesh --max-tetrahedra` (about 26 GB).
-pub(crate) const DEFAULT_MAX_TETRAHEDRA: usize = 100_000_000;
+pub const DEFAULT_MAX_TETRAHEDRA: usize = 100_000_000;
 
 /// Grid sizes `mesh` refuses to exceed.
-pub(crate) struct Limits {
-    pub(crate) triangles: usize,
-    pub(crate) tetrahedra: usize,
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// Surface triangles.
+    pub triangles: usize,
+    /// Tetrahedra.
+    pub tetrahedra: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits { triangles: DEFAULT_MAX_TRIANGLES, tetrahedra: DEFAULT_MAX_TETRAHEDRA }
+    }
+}
+
+/// What a `mesh` run takes beside its case file.
+#[derive(Clone, Debug, Default)]
+pub struct MeshOptions {
+    /// Where the files go (default `out/` beside the case).
+    pub output: Option<PathBuf>,
+    /// Stop after the surface grid.
+    pub surface_only: bool,
+    /// Grid sizes refused.
+    pub limits: Limits,
+}
+
+/// A finished run: its grid, its report, and the folder its files and `report.json` are in.
+pub struct Meshed {
+    pub grid: mesh::VolumeMesh,
+    pub report: report::Report,
+    pub out: PathBuf,
 }
 
 /// Progress on a terminal only (quiet when stderr is a file or a pipe).
@@ -26,23 +53,19 @@ fn terminal() -> bool {
     std::io::IsTerminal::is_terminal(&std::io::stderr())
 }
 
-/// `mesh`: every stage of the case's grid, then its files and report in `output` (default `out/`
-/// beside the case).
-pub(crate) fn mesh(
-    case_path: &Path,
-    output: Option<PathBuf>,
-    surface_only: bool,
-    limits: Limits,
-) -> Result<(), Failure> {
+/// `mesh`: every stage of the case's grid, then its files and report in the output folder.
+/// Each stage's line goes to standard error as it ends.
+pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> {
     let t0 = Instant::now();
     let case = Case::load(case_path)?;
-    let model = geometry_stage(&case, t0, surface_only)?;
+    let model = geometry_stage(&case, t0, options.surface_only)?;
     let t1 = Instant::now();
     let field = sizing_stage(&case, &model, t1)?;
-    let out = output.unwrap_or_else(|| case.folder().join("out"));
+    let out = options.output.clone().unwrap_or_else(|| case.folder().join("out"));
     let t2 = Instant::now();
-    let (grid, faces) = surface_stage(&case, &model, &field, &limits)?;
-    let seconds = report::Seconds {
+    let limits = &options.limits;
+    let (grid, faces) = surface_stage(&case, &model, &field, limits)?;
+    let seconds = report::Spent {
         geometry: t1.duration_since(t0).as_secs_f64(),
         sizing: t2.duration_since(t1).as_secs_f64(),
         surface: t2.elapsed().as_secs_f64(),
@@ -55,13 +78,13 @@ pub(crate) fn mesh(
     );
     let mut rep = report::surface(&model, &field, &grid, &faces, seconds);
     let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
-    if !surface_only {
-        let run = Run { case: &case, model: &model, field: &field, out: &out, limits: &limits };
+    if !options.surface_only {
+        let run = Run { case: &case, model: &model, field: &field, out: &out, limits };
         grid = run.volume_stage(grid, &faces, seconds, &mut rep)?;
     }
     report::write_all(&case, &out, &grid, &rep)?;
     print_summary(&rep, &out);
-    Ok(())
+    Ok(Meshed { grid, report: rep, out })
 }
 
 /// The model of the case, summarised; refused when a volume grid is asked and its shells are not
@@ -150,18 +173,18 @@ fn surface_stage(
 
 /// One line on the grid written: validity, unit edges, angles (in the metric too), dihedral
 /// angles.
-fn print_summary(rep: &serde_json::Value, out: &Path) {
-    let q = &rep["quality"];
-    let in_metric = match (q["metric_angles"]["min_deg"].as_f64(), q["metric_angles"]["max_deg"].as_f64()) {
-        (Some(lo), Some(hi)) => format!(" ({lo:.1}°–{hi:.1}° in the metric)"),
-        _ => String::new(),
+fn print_summary(rep: &report::Report, out: &Path) {
+    let q = &rep.quality;
+    let in_metric = match q.metric_angles {
+        Some(m) => format!(" ({:.1}°–{:.1}° in the metric)", m.min_deg, m.max_deg),
+        None => String::new(),
     };
     // Volume grids: the tetrahedra's dihedral angles too (in the metric on stretched fields).
-    let dihedral = match (q["min_dihedral_deg"].as_f64(), q["max_dihedral_deg"].as_f64()) {
+    let dihedral = match (q.min_dihedral_deg, q.max_dihedral_deg) {
         (Some(lo), Some(hi)) => {
-            let m = match (q["metric_dihedral"]["min_deg"].as_f64(), q["metric_dihedral"]["max_deg"].as_f64()) {
-                (Some(a), Some(b)) => format!(" ({a:.1}°–{b:.1}° in the metric)"),
-                _ => String::new(),
+            let m = match q.metric_dihedral {
+                Some(m) => format!(" ({:.1}°–{:.1}° in the metric)", m.min_deg, m.max_deg),
+                None => String::new(),
             };
             format!("; dihedral angles {lo:.1}°–{hi:.1}°{m}")
         }
@@ -169,10 +192,10 @@ fn print_summary(rep: &serde_json::Value, out: &Path) {
     };
     eprintln!(
         "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°{in_metric}{dihedral}; written to {}",
-        rep["valid"],
-        100.0 * q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap_or(0.0),
-        q["min_angle_deg"].as_f64().unwrap_or(0.0),
-        q["max_angle_deg"].as_f64().unwrap_or(0.0),
+        rep.valid,
+        100.0 * q.metric_edge_length.map_or(0.0, |l| l.fraction_in_unit_range),
+        q.min_angle_deg,
+        q.max_angle_deg,
         out.display()
     );
 }
@@ -196,8 +219,8 @@ impl Run<'_> {
         &self,
         grid: mesh::VolumeMesh,
         faces: &[surface::FaceReport],
-        seconds: report::Seconds,
-        rep: &mut serde_json::Value,
+        seconds: report::Spent,
+        rep: &mut report::Report,
     ) -> Result<mesh::VolumeMesh, Failure> {
         self.refuse_broken_surface(&grid, rep)?;
         self.refuse_too_large(&grid, rep)?;
@@ -212,17 +235,8 @@ impl Run<'_> {
             *rep = self.measure_boundary_again(&vgrid, &vrep, faces, seconds, rep);
         }
         report::volume(rep, self.field, &vgrid, &vrep, volume_seconds, inviscid_from);
-        if let Some(b) = &bound {
-            rep["improve"]["dihedral_bound"] = serde_json::json!({
-                "bound_deg": b.bound_deg,
-                "below_before": b.below_before,
-                "below_after": b.below_after,
-                "edge_removals": b.stats.edge_removals,
-                "face_swaps": b.stats.face_swaps,
-                "moves": b.stats.moves,
-                "edge_splits": b.stats.edge_splits,
-                "seconds": b.seconds,
-            });
+        if let (Some(b), Some(i)) = (&bound, rep.improve.as_mut()) {
+            i.dihedral_bound = Some(report::DihedralBound::of(b));
         }
         if let Some(l) = &layered {
             report::layers(rep, &vgrid, l, volume_seconds);
@@ -232,14 +246,14 @@ impl Run<'_> {
 
     /// The surface grid and `rep` with `message` as the volume's error, written for diagnosis;
     /// the failure to return, naming where they are.
-    fn stop(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value, message: &str) -> Result<String, Failure> {
-        rep["volume_error"] = serde_json::json!(message);
+    fn stop(&self, grid: &mesh::VolumeMesh, rep: &mut report::Report, message: &str) -> Result<String, Failure> {
+        rep.volume_error = Some(message.to_string());
         report::write_all(self.case, self.out, grid, rep)?;
         Ok(format!("(the surface grid and report.json are in {})", self.out.display()))
     }
 
     /// No volume grid can have a surface grid that failed its checks: stop before the volume.
-    fn refuse_broken_surface(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value) -> Result<(), Failure> {
+    fn refuse_broken_surface(&self, grid: &mesh::VolumeMesh, rep: &mut report::Report) -> Result<(), Failure> {
         let Some((message, input)) = surface_failure(self.model, &grid.surface, rep) else { return Ok(()) };
         let message = format!("{message} {}", self.stop(grid, rep, &message)?);
         Err(if input {
@@ -251,7 +265,7 @@ impl Run<'_> {
 
     /// Refuse at once a field that asks for far more tetrahedra than the limit: the metric
     /// volume bounds it (docs/estimate.md); integrated only when a crude bound is over.
-    fn refuse_too_large(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value) -> Result<(), Failure> {
+    fn refuse_too_large(&self, grid: &mesh::VolumeMesh, rep: &mut report::Report) -> Result<(), Failure> {
         let limit = self.limits.tetrahedra;
         let domain = geometry::Aabb::from_points(&grid.surface.points);
         let e = domain.max - domain.min;
@@ -266,7 +280,7 @@ impl Run<'_> {
         if e.tetrahedra as f64 <= 2.0 * limit as f64 {
             return Ok(());
         }
-        rep["valid"] = serde_json::json!(false);
+        rep.valid = false;
         let message = format!(
             "the sizing field asks for about {:.3e} tetrahedra, more than the limit of {limit} (`--max-tetrahedra`): check the sources' spacings and the sizing bounds",
             e.tetrahedra as f64
@@ -278,7 +292,7 @@ impl Run<'_> {
     /// The layers (when the case asks for them) and the tetrahedra. A domain that encloses no
     /// volume, or layers on no wall or sliding on a curved face, is bad input; a grid past the
     /// limit too; any other failure is sourcegrid's, with the surface grid written.
-    fn tetrahedra(&self, grid: &mesh::VolumeMesh, rep: &mut serde_json::Value) -> Result<Volume, Failure> {
+    fn tetrahedra(&self, grid: &mesh::VolumeMesh, rep: &mut report::Report) -> Result<Volume, Failure> {
         let (case, field) = (self.case, self.field);
         let terminal = terminal();
         let progress = |made: usize, open: usize| {
@@ -319,7 +333,7 @@ impl Run<'_> {
             ) => Err(Failure::Input(InputError::file(&case.path, e.to_string()))),
             Err(e) => {
                 // For diagnosis: the surface grid and a report that says what failed.
-                rep["valid"] = serde_json::json!(false);
+                rep.valid = false;
                 let where_ = self.stop(grid, rep, &e.to_string())?;
                 if let volume::VolumeError::Front(volume::FrontError::TooLarge { .. }) = e {
                     let message = format!("{e} (`--max-tetrahedra`; {}", where_.trim_start_matches('('));
@@ -354,9 +368,9 @@ impl Run<'_> {
         vgrid: &mesh::VolumeMesh,
         vrep: &volume::VolumeReport,
         faces: &[surface::FaceReport],
-        seconds: report::Seconds,
-        before: &serde_json::Value,
-    ) -> serde_json::Value {
+        seconds: report::Spent,
+        before: &report::Report,
+    ) -> report::Report {
         let mut faces = faces.to_vec();
         for f in faces.iter_mut() {
             f.triangles = 0;
@@ -370,14 +384,11 @@ impl Run<'_> {
         }
         let mut boundary = vgrid.surface.clone();
         boundary.compact();
-        let before = before["seconds"].clone();
         let mut rep = report::surface(self.model, self.field, &boundary, &faces, seconds);
-        let spent = |k: &str| before[k].as_f64().unwrap_or(0.0);
-        let s = &mut rep["seconds"];
-        for k in ["checks", "measures"] {
-            s[k] = serde_json::json!(spent(k) + s[k].as_f64().unwrap_or(0.0));
-        }
-        s["total"] = serde_json::json!(s["total"].as_f64().unwrap_or(0.0) + spent("checks") + spent("measures"));
+        let (first, s) = (&before.seconds, &mut rep.seconds);
+        s.checks += first.checks;
+        s.measures += first.measures;
+        s.total += first.checks + first.measures;
         rep
     }
 }
@@ -446,21 +457,17 @@ fn layer_spec(
 /// overlap (or one crosses the far field), or come closer than the surface spacing resolves —
 /// the user's to mend (exit 2); a shell that crosses itself or is left open is the surface
 /// mesher's failure (exit 1). None when the surface grid passed.
-fn surface_failure(
-    model: &geometry::Model,
-    grid: &mesh::SurfaceMesh,
-    rep: &serde_json::Value,
-) -> Option<(String, bool)> {
-    if rep["valid"] == true {
+fn surface_failure(model: &geometry::Model, grid: &mesh::SurfaceMesh, rep: &report::Report) -> Option<(String, bool)> {
+    if rep.valid {
         return None;
     }
-    let shell_of = |face: u64| model.shells.iter().position(|sh| sh.faces.iter().any(|f| f.0 as u64 + 1 == face));
-    if let Some(c) = rep["self_intersections"].as_array().and_then(|c| c.first()) {
-        let face = |k: usize| c["faces"][k].as_u64().unwrap_or(0);
-        let at = c["triangles"][0].as_u64().map_or([f64::NAN; 3], |t| {
-            let tri = grid.triangles[t as usize - 1].map(|v| grid.points[v as usize]);
+    let shell_of = |face: u32| model.shells.iter().position(|sh| sh.faces.iter().any(|f| f.0 + 1 == face));
+    if let Some(c) = rep.self_intersections.first() {
+        let face = |k: usize| c.faces[k];
+        let at = {
+            let tri = grid.triangles[c.triangles[0] - 1].map(|v| grid.points[v as usize]);
             [0, 1, 2].map(|k| (tri[0][k] + tri[1][k] + tri[2][k]) / 3.0)
-        });
+        };
         let (a, b) = (face(0), face(1));
         let shells = (shell_of(a), shell_of(b));
         let near = format!("near ({:.6e}, {:.6e}, {:.6e})", at[0], at[1], at[2]);
@@ -477,6 +484,6 @@ fn surface_failure(
         }
         return Some((format!("the surface grid crosses itself between faces {a} and {b} {near} (report.json lists the crossing pairs)"), false));
     }
-    let defect = rep["defects"].as_array().and_then(|d| d.first()).and_then(|d| d.as_str()).unwrap_or("a defect");
+    let defect = rep.defects.first().map_or("a defect", String::as_str);
     Some((format!("the surface grid is not closed: {defect}"), false))
 }

@@ -1,0 +1,83 @@
+//! The pipeline called as a library, as the Python module calls it: a case file in; the grid,
+//! its typed report and the same report in `report.json` out.
+
+use sourcegrid::pipeline::{mesh, MeshOptions};
+
+const CASE: &str = r#"
+[geometry]
+farfield = { kind = "box", min = [-2, -2, -2], max = [2, 2, 2], tag = "farfield" }
+
+[[geometry.primitive]]
+kind = "sphere"
+center = [0, 0, 0]
+radius = 1.0
+tag = "sphere"
+
+[sizing]
+growth = 0.3
+max_spacing = 0.6
+
+[[source]]
+kind = "surface"
+faces = "sphere"
+spacing = 0.2
+
+[output]
+formats = ["ugrid"]
+"#;
+
+#[test]
+fn the_pipeline_returns_the_grid_and_the_report_it_writes() {
+    let dir = testdata::Scratch::new("pipeline");
+    let case = dir.join("ball.toml");
+    std::fs::write(&case, CASE).unwrap();
+    let options = MeshOptions { output: Some(dir.join("out")), ..MeshOptions::default() };
+    let run = mesh(&case, &options).unwrap();
+    let r = &run.report;
+    assert!(r.valid, "{:?}", r.defects);
+    assert_eq!(r.tetrahedra, run.grid.tets.len());
+    assert_eq!(r.nodes, run.grid.surface.points.len());
+    assert_eq!(r.triangles, run.grid.surface.triangles.len());
+    assert!(r.front.is_some() && r.improve.is_some() && r.layers.is_none());
+    // The nodes lie on the sphere and its triangles inside it: the grid holds the box less a
+    // polyhedron inscribed in the ball, a little more than 64 − 4π/3, by less than the ball's
+    // shortfall at this chord (1 − cos of the half-angle an edge subtends: about 0.5 %).
+    let exact = 64.0 - 4.0 * std::f64::consts::PI / 3.0;
+    let v = run.grid.volume();
+    assert!(v > exact && v - exact < 0.02 * (4.0 * std::f64::consts::PI / 3.0), "volume {v} against {exact}");
+    // report.json is this report.
+    let text = std::fs::read_to_string(run.out.join("report.json")).unwrap();
+    let disk: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(disk["tetrahedra"].as_u64(), Some(run.grid.tets.len() as u64));
+    assert_eq!(disk, serde_json::from_str::<serde_json::Value>(&r.to_json()).unwrap());
+    for key in ["front", "improve", "quadrilaterals", "pyramids"] {
+        assert!(disk.get(key).is_some(), "{key} in a volume grid's report");
+    }
+    assert!(disk["quality"]["surface_metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() > 0.5);
+    assert!(disk["quality"]["min_dihedral_deg"].as_f64().unwrap() > 5.0);
+    // A surface grid's report has no volume keys.
+    let surface = MeshOptions { output: Some(dir.join("surface")), surface_only: true, ..MeshOptions::default() };
+    let run = mesh(&case, &surface).unwrap();
+    assert_eq!(run.report.tetrahedra, 0);
+    let disk: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.out.join("report.json")).unwrap()).unwrap();
+    for key in ["front", "improve", "quadrilaterals", "pyramids", "layers", "volume_error"] {
+        assert!(disk.get(key).is_none(), "{key} in a surface grid's report");
+    }
+    assert!(disk["quality"]["min_dihedral_deg"].is_null());
+}
+
+/// A bad case is refused by the library as by the command: an input failure naming the key.
+#[test]
+fn the_pipeline_refuses_a_bad_case_as_input() {
+    let dir = testdata::Scratch::new("pipeline-bad");
+    let case = dir.join("bad.toml");
+    std::fs::write(&case, CASE.replace("spacing = 0.2", "spacing = -0.2")).unwrap();
+    let Err(failure) = mesh(&case, &MeshOptions { output: Some(dir.join("out")), ..MeshOptions::default() }) else {
+        panic!("a negative spacing was taken");
+    };
+    assert_eq!(failure.exit_code(), 2);
+    let message = failure.to_string();
+    assert!(message.contains("bad.toml") && message.contains("spacing"), "{message}");
+    assert!(!dir.join("out").exists(), "files written for a refused case");
+}
