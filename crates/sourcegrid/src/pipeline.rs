@@ -79,7 +79,8 @@ pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> 
     let mut rep = report::surface(&model, &field, &grid, &faces, seconds);
     let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
     if !options.surface_only {
-        let run = Run { case: &case, model: &model, field: &field, out: &out, limits };
+        let options = volume::VolumeOptions { max_tetrahedra: limits.tetrahedra, ..volume::VolumeOptions::default() };
+        let run = Run { case: &case, model: &model, field: &field, out: &out, limits, options };
         grid = run.volume_stage(grid, &faces, seconds, &mut rep)?;
     }
     report::write_all(&case, &out, &grid, &rep)?;
@@ -200,13 +201,15 @@ fn print_summary(rep: &report::Report, out: &Path) {
     );
 }
 
-/// What every volume step reads: the case, its model and field, the output folder and limits.
+/// What every volume step reads: the case, its model and field, the output folder, limits and
+/// the volume stage's options.
 struct Run<'a> {
     case: &'a Case,
     model: &'a geometry::Model,
     field: &'a sizing::SizingField,
     out: &'a Path,
     limits: &'a Limits,
+    options: volume::VolumeOptions,
 }
 
 /// The volume stage's grid and reports.
@@ -300,10 +303,9 @@ impl Run<'_> {
                 eprint!("\rvolume grid: {made} tetrahedra, {open} front faces   ");
             }
         };
-        let options =
-            volume::VolumeOptions { max_tetrahedra: self.limits.tetrahedra, ..volume::VolumeOptions::default() };
+        let options = &self.options;
         let result = match &case.file.layers {
-            None => volume::mesh(&grid.surface, field, &options, &progress).map(|(g, r)| (g, r, None)),
+            None => volume::mesh(&grid.surface, field, options, &progress).map(|(g, r)| (g, r, None)),
             Some(section) => {
                 let spec = layer_spec(case, self.model, section)?;
                 let remesh = |f: u32, points: &[mesh::Point3], moved: &[(u32, u32)]| {
@@ -317,7 +319,7 @@ impl Run<'_> {
                     section.elements,
                     spec.walls.iter().filter(|&&w| w).count()
                 );
-                volume::mesh_layered(&grid.surface, field, &spec, &remesh, &options, &progress)
+                volume::mesh_layered(&grid.surface, field, &spec, &remesh, options, &progress)
                     .map(|(g, r)| (g, r.inviscid.clone(), Some(r)))
             }
         };
@@ -347,7 +349,8 @@ impl Run<'_> {
     /// The case's bound on the least dihedral angle, when it has one, on the inviscid
     /// tetrahedra (from `inviscid_from`).
     fn raise_to_bound(&self, vgrid: &mut mesh::VolumeMesh, inviscid_from: usize) -> Option<volume::BoundReport> {
-        let b = volume::raise_to_bound(vgrid, inviscid_from, self.field, self.case.file.volume.min_dihedral?);
+        let bound = self.case.file.volume.min_dihedral?;
+        let b = volume::raise_to_bound(vgrid, inviscid_from, self.field, bound, &self.options.improve);
         eprintln!(
             "dihedral bound {}°: {} tetrahedra below it after the improvement, {} left, {:.2} s",
             b.bound_deg, b.below_before, b.below_after, b.seconds

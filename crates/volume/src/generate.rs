@@ -35,57 +35,87 @@ use crate::tetmesh::{Tet, TetMesh};
 use crate::vector::{cross, dist, dot, point_triangle_distance, sub};
 use mesh::quality::mean_ratio;
 
-/// The failure classes: least shape of the tetrahedron (mean ratio after the metric map) and of
-/// each face it opens (4√3A/Σl² after the map), search radius (in target edges) and clearance
-/// of a new point from the front (in target edges). Past the last class, closure. The last
-/// classes take poor tetrahedra rather than none (the front's end game); quality improvement
-/// repairs them afterwards.
-const CLASSES: [(f64, f64, f64, f64); 5] = [
-    (0.30, 0.30, 1.2, 0.45),
-    (0.15, 0.20, 1.6, 0.35),
-    (0.05, 0.12, 2.2, 0.25),
-    (5e-3, 0.06, 3.0, 0.15),
-    (1e-6, 0.02, 3.0, 0.10),
-];
+/// One failure class of the front.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Class {
+    /// The least shape of a tetrahedron taken (mean ratio after the metric map).
+    pub shape: f64,
+    /// The least shape of each face it opens (4√3A/Σl² after the map).
+    pub face_shape: f64,
+    /// The search radius for existing nodes, in target edges.
+    pub radius: f64,
+    /// The least clearance of a new point from the front, in target edges.
+    pub clearance: f64,
+}
 
-/// Heights of the new point tried, as fractions of the ideal one (more in higher classes).
-const HEIGHTS: [f64; 5] = [1.0, 0.75, 0.55, 0.4, 0.3];
+/// The front's thresholds (one tuning struct): the defaults are the values every test,
+/// example and benchmark of this repository runs with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontOptions {
+    /// The failure classes, tried in turn; past the last, closure. The last classes take poor
+    /// tetrahedra rather than none (the front's end game); the improvement repairs them.
+    pub classes: [Class; 5],
+    /// Heights of the new point tried, as fractions of the ideal one (more in higher classes:
+    /// class k tries the first 2k + 1).
+    pub heights: [f64; 5],
+    /// A pocket (closed part of the front) is filled from one point when it has at most this
+    /// many faces. Default 96.
+    pub pocket_faces: usize,
+    /// The least mean ratio of a tetrahedron that fills a pocket: any positive one (a pocket
+    /// that is itself a flat tetrahedron has only a sliver to give; the improvement removes
+    /// it). Default 0.
+    pub pocket_shape: f64,
+    /// Target edge (metric units) kept within these factors of the face's mean edge: the front
+    /// grades at most by this much per layer. Default (0.6, 1.6).
+    pub grading: (f64, f64),
+    /// How many times one place may be re-opened, each time one layer wider, before the front
+    /// gives up there. Default 24.
+    pub max_reopen: u8,
+    /// A re-opened place is the ball of this many local spacings h about the stuck face that
+    /// first opened it; a later stuck face in the ball re-opens the same place, one layer
+    /// wider. The ball does not grow with the cavities: when it took their reach, the ring of a
+    /// wide cavity (a few h per layer) swallowed the distinct failures of its own re-meshing,
+    /// each then opened wider still — a cone in a torus (issue #5's unseen-geometry check) went
+    /// to cavities of 190 000 tetrahedra and stopped; with the fixed ball it closes, at most 3
+    /// layers wide. Default 2.
+    pub place_radius: f64,
+    /// At most this many candidate nodes beyond half an edge of the ideal point are tried, the
+    /// best shaped first. A long metric ball that reaches a dense part of the front holds tens
+    /// of thousands (the wing–body at ratio 20: 35 715 against 50 374 front faces), each
+    /// costing a full contact test; the documented grids checked (Fig. 10, ripple, cone,
+    /// wing–body, sphere-in-box) are the same with and without the bound. Default 1024.
+    pub far_candidates: usize,
+    /// Past this many faces in a step's query, each candidate tetrahedron queries the index
+    /// for its own box. Default 256.
+    pub own_query: usize,
+    /// Fronts of at least this many faces are advanced in halves ([`decomposed`]); smaller ones
+    /// run as one. Default 4096.
+    pub decompose_faces: usize,
+}
 
-/// A pocket (closed part of the front) is filled from one point when it has at most this many
-/// faces.
-const POCKET_FACES: usize = 96;
-
-/// The least mean ratio of a tetrahedron that fills a pocket: any positive one (a pocket that
-/// is itself a flat tetrahedron has only a sliver to give; improvement removes it afterwards).
-const POCKET_SHAPE: f64 = 0.0;
-
-/// Target edge (metric units) kept within these factors of the face's mean edge: the front
-/// grades at most by this much per layer.
-const GRADING: (f64, f64) = (0.6, 1.6);
-
-/// How many times one place may be re-opened, each time one layer wider, before the front
-/// gives up there.
-const MAX_REOPEN: u8 = 24;
-
-/// A re-opened place is the ball of this many local spacings h about the stuck face that
-/// first opened it; a later stuck face in the ball re-opens the same place, one layer wider.
-/// The ball does not grow with the cavities: when it took their reach, the ring of a wide
-/// cavity (a few h per layer) swallowed the distinct failures of its own re-meshing, each
-/// then opened wider still — a cone in a torus (issue #5's unseen-geometry check) went to
-/// cavities of 190 000 tetrahedra and stopped; with the fixed ball it closes, at most 3
-/// layers wide.
-const PLACE_RADIUS: f64 = 2.0;
-
-/// At most this many candidate nodes beyond half an edge of the ideal point are tried, the
-/// best shaped first. A long metric ball that reaches a dense part of the front holds tens of
-/// thousands (the wing–body at ratio 20: 35 715 against 50 374 front faces), each costing a
-/// full contact test; the documented grids checked (Fig. 10, ripple, cone, wing–body,
-/// sphere-in-box) are the same with and without the bound.
-const FAR_CANDIDATES: usize = 1024;
-
-/// Past this many faces in a step's query, each candidate tetrahedron queries the index for
-/// its own box.
-const OWN_QUERY: usize = 256;
+impl Default for FrontOptions {
+    fn default() -> FrontOptions {
+        let class = |shape, face_shape, radius, clearance| Class { shape, face_shape, radius, clearance };
+        FrontOptions {
+            classes: [
+                class(0.30, 0.30, 1.2, 0.45),
+                class(0.15, 0.20, 1.6, 0.35),
+                class(0.05, 0.12, 2.2, 0.25),
+                class(5e-3, 0.06, 3.0, 0.15),
+                class(1e-6, 0.02, 3.0, 0.10),
+            ],
+            heights: [1.0, 0.75, 0.55, 0.4, 0.3],
+            pocket_faces: 96,
+            pocket_shape: 0.0,
+            grading: (0.6, 1.6),
+            max_reopen: 24,
+            place_radius: 2.0,
+            far_candidates: 1024,
+            own_query: 256,
+            decompose_faces: 4096,
+        }
+    }
+}
 
 /// A node id that is not yet a node: the ideal point under test.
 const NEW: u32 = u32::MAX;
@@ -145,7 +175,7 @@ pub struct Generator<'a> {
     spacing: Vec<f64>,
     front: Front,
     field: &'a SizingField,
-    /// Places re-opened by closure: (centre, radius [`PLACE_RADIUS`]·h, times).
+    /// Places re-opened by closure: (centre, radius [`FrontOptions::place_radius`]·h, times).
     reopened: Vec<(P, f64, u8)>,
     pub(crate) stats: FrontStats,
     near: Vec<Near>,
@@ -157,6 +187,8 @@ pub struct Generator<'a> {
     /// `seen[v] == stamp`: node v is already a candidate of the current attempt.
     seen: Vec<u32>,
     stamp: u32,
+    /// The thresholds.
+    opts: FrontOptions,
 }
 
 /// The planes of a positive tetrahedron's faces as (a point, the outward normal).
@@ -215,11 +247,9 @@ impl Side {
     }
 }
 
-/// Fronts of at least this many faces are decomposed ([`decomposed`]); smaller ones run as one.
-pub const DECOMPOSE_FACES: usize = 4096;
-
 /// The advancing front from boundary triangles `faces` (unmeshed side positive) on `points`,
-/// decomposed while the front has at least `min_faces` faces ([`Generator::split_run`]: two
+/// decomposed while the front has at least [`FrontOptions::decompose_faces`] faces
+/// ([`Generator::split_run`]: two
 /// halves advanced apart, in parallel, up to the slab between them), then finished as one
 /// (with closure). Each half's run depends only on its faces, so the grid is the same whatever
 /// the number of threads. `progress(tetrahedra, open faces)` is called now and then.
@@ -229,10 +259,10 @@ pub fn decomposed<'a>(
     field: &'a SizingField,
     progress: &(dyn Fn(usize, usize) + Sync),
     max_tetrahedra: usize,
-    min_faces: usize,
+    opts: &FrontOptions,
 ) -> Result<Generator<'a>, FrontError> {
-    let mut g = Generator::new(points, faces, field);
-    while g.front.len() >= min_faces.max(2) {
+    let mut g = Generator::new(points, faces, field, opts);
+    while g.front.len() >= opts.decompose_faces.max(2) {
         let (made, open) = (g.stats.made, g.front.len());
         g.split_run(progress, max_tetrahedra)?;
         // A slab thinner than the steps' reach: the halves could take little of it.
@@ -258,14 +288,14 @@ fn same_turn(f: [u32; 3], g: [u32; 3]) -> bool {
 
 impl<'a> Generator<'a> {
     /// A front from boundary triangles `faces` (unmeshed side positive) on `points`.
-    pub fn new(points: Vec<P>, faces: &[[u32; 3]], field: &'a SizingField) -> Generator<'a> {
+    pub fn new(points: Vec<P>, faces: &[[u32; 3]], field: &'a SizingField, opts: &FrontOptions) -> Generator<'a> {
         let spacing = if field.is_anisotropic() {
             Vec::new()
         } else {
             use rayon::prelude::*;
             points.par_iter().map(|p| field.spacing(&geometry::Point3::new(p[0], p[1], p[2]))).collect()
         };
-        let mut g = Generator::bare(points, spacing, field, None);
+        let mut g = Generator::bare(points, spacing, field, None, *opts);
         for f in faces {
             g.front.add(*f, 0, &g.mesh.points);
         }
@@ -295,8 +325,13 @@ impl<'a> Generator<'a> {
             f.iter().any(|&v| if below { points[v as usize][axis] <= plane } else { points[v as usize][axis] >= plane })
         };
         let part = |below: bool| -> Generator<'a> {
-            let mut g =
-                Generator::bare(points.clone(), self.spacing.clone(), self.field, Some(Side { axis, plane, below }));
+            let mut g = Generator::bare(
+                points.clone(),
+                self.spacing.clone(),
+                self.field,
+                Some(Side { axis, plane, below }),
+                self.opts,
+            );
             for (f, class) in faces.iter().filter(|(f, _)| reaches(f, below)) {
                 g.front.add(*f, *class, &g.mesh.points);
             }
@@ -368,7 +403,13 @@ impl<'a> Generator<'a> {
     }
 
     /// No tetrahedron and an empty front on `points` (with their spacings, when isotropic).
-    fn bare(points: Vec<P>, spacing: Vec<f64>, field: &'a SizingField, side: Option<Side>) -> Generator<'a> {
+    fn bare(
+        points: Vec<P>,
+        spacing: Vec<f64>,
+        field: &'a SizingField,
+        side: Option<Side>,
+        opts: FrontOptions,
+    ) -> Generator<'a> {
         let n = points.len();
         let front = Front::around(&points);
         Generator {
@@ -384,6 +425,7 @@ impl<'a> Generator<'a> {
             stamp: 0,
             side,
             deferred: false,
+            opts,
         }
     }
 
@@ -413,7 +455,7 @@ impl<'a> Generator<'a> {
                 // It stays on the front, out of the queue: the merged run takes it.
                 continue;
             }
-            if (f.class as usize) + 1 < CLASSES.len() {
+            if (f.class as usize) + 1 < self.opts.classes.len() {
                 self.front.demote(id, &self.mesh.points);
                 self.stats.demoted += 1;
             } else if self.side.is_some() {
@@ -430,7 +472,7 @@ impl<'a> Generator<'a> {
 
     /// Try to build a tetrahedron on front face `id`; true when one was built.
     fn advance(&mut self, id: u32, base: [u32; 3], class: usize) -> bool {
-        let (threshold, face_threshold, radius, clearance) = CLASSES[class];
+        let Class { shape: threshold, face_shape: face_threshold, radius, clearance } = self.opts.classes[class];
         let [pa, pb, pc] = base.map(|v| self.mesh.points[v as usize]);
         let g = [0, 1, 2].map(|k| (pa[k] + pb[k] + pc[k]) / 3.0);
         let size = if self.spacing.is_empty() {
@@ -438,12 +480,12 @@ impl<'a> Generator<'a> {
         } else {
             Size::isotropic(base.iter().map(|&v| self.spacing[v as usize]).sum::<f64>() / 3.0)
         };
-        // Grade the metric from the face: each principal spacing within GRADING of the face's
+        // Grade the metric from the face: each principal spacing within `grading` of the face's
         // mean edge, so that a stretching the surface grid does not follow yet (a stretched
         // source at an isotropic surface) is reached over a few layers, not in one.
         let mean_phys = (dist(&pa, &pb) + dist(&pb, &pc) + dist(&pc, &pa)) / 3.0;
-        let grade = |x: f64| x.clamp(GRADING.0 * mean_phys, GRADING.1 * mean_phys);
-        let size = if class + 2 < CLASSES.len() {
+        let grade = |x: f64| x.clamp(self.opts.grading.0 * mean_phys, self.opts.grading.1 * mean_phys);
+        let size = if class + 2 < self.opts.classes.len() {
             Size { spacing: grade(size.spacing), secondary: grade(size.secondary), direction: size.direction }
         } else {
             // The last classes are the end game: without stretching, where closing is easiest.
@@ -460,7 +502,7 @@ impl<'a> Generator<'a> {
         let n = n.map(|x| x / nn);
         let edges = [sub(&e[1], &e[0]), sub(&e[2], &e[1]), sub(&e[0], &e[2])];
         let mean_edge = edges.iter().map(|x| dot(x, x).sqrt()).sum::<f64>() / 3.0;
-        let target = 1.0f64.clamp(GRADING.0 * mean_edge, GRADING.1 * mean_edge);
+        let target = 1.0f64.clamp(self.opts.grading.0 * mean_edge, self.opts.grading.1 * mean_edge);
         let r2 = e.iter().map(|x| dot(x, x)).sum::<f64>() / 3.0;
         let height = (target * target - r2).max(0.25 * mean_edge * mean_edge).sqrt();
         let ideal = {
@@ -516,7 +558,7 @@ impl<'a> Generator<'a> {
         let mut order: Vec<u32> = cand.iter().filter(|c| close(c.1)).map(|c| c.1).collect();
         let n_close = order.len();
         order.push(NEW);
-        order.extend(cand.iter().filter(|c| !close(c.1)).map(|c| c.1).take(FAR_CANDIDATES));
+        order.extend(cand.iter().filter(|c| !close(c.1)).map(|c| c.1).take(self.opts.far_candidates));
         self.cand = cand;
         let mut built = false;
         for &v in &order {
@@ -527,7 +569,8 @@ impl<'a> Generator<'a> {
                 }
                 // Lower points after the ideal one from the second class on: a flat pocket
                 // takes a lower tetrahedron.
-                for &f in &HEIGHTS[..(1 + 2 * class).min(HEIGHTS.len())] {
+                let heights = self.opts.heights;
+                for &f in &heights[..(1 + 2 * class).min(heights.len())] {
                     let x = [0, 1, 2].map(|k| g[k] + f * (ideal[k] - g[k]));
                     if self.opens_good_faces(base, NEW, &x, &map, face_threshold)
                         && self.new_point_fits(&near, base, &x, clear)
@@ -622,7 +665,7 @@ impl<'a> Generator<'a> {
         // index for the tetrahedron's own box instead of scanning them all: the same faces pass
         // the box test either way, so the answer is the same.
         let mut own = Vec::new();
-        let near = if near.len() > OWN_QUERY {
+        let near = if near.len() > self.opts.own_query {
             self.front.near_faces(lo, hi, &mut own);
             &own
         } else {
@@ -742,7 +785,7 @@ impl<'a> Generator<'a> {
     /// Closure: remove the tetrahedra around a stuck face — those touching its nodes, and one
     /// layer more for each earlier re-opening of the same place — so that the front re-meshes
     /// the cavity with room to move. Places are remembered by position (re-meshing makes new
-    /// nodes), as a ball of [`PLACE_RADIUS`] local spacings.
+    /// nodes), as a ball of [`FrontOptions::place_radius`] local spacings.
     fn open_cavity(&mut self, face: [u32; 3]) -> Result<(), FrontError> {
         let p = face.map(|v| self.mesh.points[v as usize]);
         let c = [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0);
@@ -752,7 +795,7 @@ impl<'a> Generator<'a> {
             dot(&d, &d) <= r * r
         });
         let layers = place.map_or(0, |i| self.reopened[i].2);
-        if layers >= MAX_REOPEN {
+        if layers >= self.opts.max_reopen {
             return Err(FrontError::Stuck {
                 x: c[0],
                 y: c[1],
@@ -789,7 +832,7 @@ impl<'a> Generator<'a> {
         }
         match place {
             Some(i) => self.reopened[i].2 += 1,
-            None => self.reopened.push((c, PLACE_RADIUS * h, 1)),
+            None => self.reopened.push((c, self.opts.place_radius * h, 1)),
         }
         self.remove_tets(tets)?;
         self.stats.cavities += 1;
@@ -831,7 +874,7 @@ impl<'a> Generator<'a> {
                 best = (q, v);
             }
         }
-        if !(best.0 > POCKET_SHAPE) {
+        if !(best.0 > self.opts.pocket_shape) {
             return self.fill_pocket_greedily(&nodes);
         }
         let x = if best.1 == NEW { centre } else { self.mesh.points[best.1 as usize] };
@@ -913,7 +956,7 @@ impl<'a> Generator<'a> {
         });
         let mut near = std::mem::take(&mut self.near);
         let mut built = 0;
-        for _ in 0..4 * POCKET_FACES {
+        for _ in 0..4 * self.opts.pocket_faces {
             self.front.near_faces(lo, hi, &mut near);
             let faces: Vec<u32> =
                 near.iter().filter(|f| f.nodes.iter().all(|v| nodes.contains(v))).map(|f| f.id).collect();
@@ -955,7 +998,7 @@ impl<'a> Generator<'a> {
     }
 
     /// The closed part of the front through face `start` when it has at most
-    /// [`POCKET_FACES`] faces: faces joined across edges, every edge used twice.
+    /// [`FrontOptions::pocket_faces`] faces: faces joined across edges, every edge used twice.
     fn pocket(&mut self, start: u32) -> Option<Vec<u32>> {
         let nodes = self.front.face(start).nodes;
         let p = nodes.map(|v| self.mesh.points[v as usize]);
@@ -978,7 +1021,7 @@ impl<'a> Generator<'a> {
             let mut seen = vec![start];
             let mut open = false;
             let mut i = 0;
-            while i < seen.len() && seen.len() <= POCKET_FACES {
+            while i < seen.len() && seen.len() <= self.opts.pocket_faces {
                 let n = self.front.face(seen[i]).nodes;
                 for k in 0..3 {
                     let (a, b) = (n[k], n[(k + 1) % 3]);
@@ -998,7 +1041,7 @@ impl<'a> Generator<'a> {
                 }
                 i += 1;
             }
-            if seen.len() > POCKET_FACES {
+            if seen.len() > self.opts.pocket_faces {
                 return None;
             }
             if !open {

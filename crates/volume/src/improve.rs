@@ -32,52 +32,81 @@ use crate::predicates::{positive, positive_volume6, EDGES, P};
 use crate::tetmesh::{Tet, TetMesh};
 use crate::vector::{cross, dot, sub};
 
-/// Tetrahedra with a least dihedral sine below this are worked on (sin 35°).
-const POOR: f64 = 0.5736;
-
-/// Passes of reconnection + smoothing.
-const PASSES: usize = 6;
-
-/// Largest ring of an edge that edge removal handles.
+/// Largest ring of an edge that edge removal handles (the size of its tables; a larger
+/// [`ImproveOptions::max_ring`] is held to it).
 const MAX_RING: usize = 7;
 
-/// Nodes whose worst tetrahedron stays below this (sin 20°) after the tries get the compass
-/// search too (it moves nodes for shape alone, so it is kept to the few that need it).
-const BAD: f64 = 0.342;
+/// The improvement's thresholds (one tuning struct, after nasa/refine's): the defaults are the
+/// values every test, example and benchmark of this repository runs with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImproveOptions {
+    /// Tetrahedra with a least dihedral sine below this are worked on. Default sin 35°.
+    pub poor: f64,
+    /// Passes of reconnection + smoothing. Default 6.
+    pub passes: usize,
+    /// Largest ring of an edge that edge removal handles (at most 7). Default 7.
+    pub max_ring: usize,
+    /// Nodes whose worst tetrahedron stays below this after the tries get the compass search
+    /// too (it moves nodes for shape alone, so it is kept to the few that need it); tetrahedra
+    /// of fixed nodes below it get an interior edge split. Default sin 20°.
+    pub bad: f64,
+    /// The compass search's first step, × the mean edge around the node. Default 0.1.
+    pub compass_step: f64,
+    /// The compass search's rounds (the step halves each). Default 10.
+    pub compass_rounds: usize,
+    /// A change must raise the worst quality by at least this. Default 1e-6.
+    pub gain: f64,
+    /// Stretched fields: edges shorter than this in the metric are collapsed (the unit range's
+    /// lower end). Default 1/√2.
+    pub short: f64,
+    /// ... unless a new edge would be longer than this in the metric (past the unit range's
+    /// upper end, √2: held to √2 it refused 301 819 collapses on Fig. 10 against 41 213 at 2;
+    /// the splits at `split` mend the overshoot). Default 2.
+    pub long: f64,
+    /// ... or a new tetrahedron's metric quality would fall below both the old worst and this.
+    /// Default sin 20°.
+    pub collapse_floor: f64,
+    /// Edges longer than this in the metric are split. Default 1.5.
+    pub split: f64,
+    /// A merge along the boundary may not make an edge longer than this in the metric (the unit
+    /// range's upper end: boundary edges are not split). Default √2.
+    pub boundary_long: f64,
+    /// Rounds of adaptation and shape improvement on stretched fields (each round's smoothing
+    /// makes room for more collapses: the short edges fall from 30 % to 8 % over three on
+    /// Fig. 10). Default 3.
+    pub adapt_rounds: usize,
+    /// Passes of collapses over the short edges (with splits of the long ones) in one round.
+    /// Default 6.
+    pub collapse_passes: usize,
+    /// Rounds of [`raise_to`] over the tetrahedra still below the user's bound. Default 4.
+    pub raise_rounds: usize,
+    /// Grids of at least this many tetrahedra are improved in halves
+    /// ([`improve_decomposed`]). Default 65 536.
+    pub decompose_tets: usize,
+}
 
-/// The compass search of the smoothing: first step (× the mean edge around the node) and rounds.
-const COMPASS_STEP: f64 = 0.1;
-const COMPASS_ROUNDS: usize = 10;
-
-/// A change must raise the worst quality by at least this.
-const GAIN: f64 = 1e-6;
-
-/// Stretched fields: edges shorter than this in the metric (1/√2, the lower end of the unit
-/// range) are collapsed, ...
-const SHORT: f64 = std::f64::consts::FRAC_1_SQRT_2;
-
-/// ... unless a new edge would be longer than this in the metric (past the unit range's upper
-/// end, √2: held to √2 it refused 301 819 collapses on Fig. 10 against 41 213 at 2; the splits
-/// at [`SPLIT`] mend the overshoot), ...
-const LONG: f64 = 2.0;
-
-/// ... or a new tetrahedron's metric quality would fall below both the old worst and this
-/// (sin 20°).
-const COLLAPSE_FLOOR: f64 = 0.342;
-
-/// Edges longer than this in the metric are split.
-const SPLIT: f64 = 1.5;
-
-/// A merge along the boundary may not make an edge longer than this in the metric (the unit
-/// range's upper end: boundary edges are not split).
-const BOUNDARY_LONG: f64 = std::f64::consts::SQRT_2;
-
-/// Rounds of adaptation and shape improvement on stretched fields (each round's smoothing
-/// makes room for more collapses: the short edges fall from 30 % to 8 % over three on Fig. 10).
-const ADAPT_ROUNDS: usize = 3;
-
-/// Passes of collapses over the short edges (with splits of the long ones) in one round.
-const COLLAPSE_PASSES: usize = 6;
+impl Default for ImproveOptions {
+    fn default() -> ImproveOptions {
+        ImproveOptions {
+            poor: 0.5736,
+            passes: 6,
+            max_ring: MAX_RING,
+            bad: 0.342,
+            compass_step: 0.1,
+            compass_rounds: 10,
+            gain: 1e-6,
+            short: std::f64::consts::FRAC_1_SQRT_2,
+            long: 2.0,
+            collapse_floor: 0.342,
+            split: 1.5,
+            boundary_long: std::f64::consts::SQRT_2,
+            adapt_rounds: 3,
+            collapse_passes: 6,
+            raise_rounds: 4,
+            decompose_tets: 65_536,
+        }
+    }
+}
 
 /// What the improvement did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -203,6 +232,8 @@ struct Grid<'a> {
     /// The boundary's triangles, when the adaptation may merge boundary nodes
     /// ([`adapt_boundary`]; none: boundary nodes are fixed).
     boundary: Option<Boundary>,
+    /// The thresholds.
+    opts: ImproveOptions,
 }
 
 impl<'a> Grid<'a> {
@@ -237,6 +268,7 @@ impl<'a> Grid<'a> {
             reconnect_failed: vec![0; tets_len],
             smooth_failed: vec![0; n],
             boundary: None,
+            opts: ImproveOptions::default(),
         }
     }
 
@@ -361,12 +393,12 @@ impl<'a> Grid<'a> {
     /// around the edge vanish and the others of `gone` take `keep` in its place. Taken only when
     /// the link condition holds (Lk(keep) ∩ Lk(gone) = Lk(edge): the grid stays a manifold,
     /// Dey et al. 1999), every new tetrahedron is positive (exact `orient3d`), no new edge is
-    /// longer than [`LONG`] in the metric, and the new worst quality is at least the lower of
-    /// the old worst and [`COLLAPSE_FLOOR`].
+    /// longer than [`ImproveOptions::long`] in the metric, and the new worst quality is at least the lower of
+    /// the old worst and [`ImproveOptions::collapse_floor`].
     ///
     /// A boundary `gone` may merge into `keep` when the grid has its [`Boundary`] and the
     /// boundary's own tests pass ([`Boundary::merge_test`]); its new edges to boundary nodes
-    /// are then held to [`BOUNDARY_LONG`] (no split mends an overshoot on the boundary).
+    /// are then held to [`ImproveOptions::boundary_long`] (no split mends an overshoot on the boundary).
     fn collapse(&mut self, keep: u32, gone: u32) -> bool {
         let on_boundary = self.fixed[gone as usize];
         let changed = match (&self.boundary, on_boundary) {
@@ -378,7 +410,8 @@ impl<'a> Grid<'a> {
             (None, true) => return false,
         };
         // New boundary edges are held to the unit range (no split mends them).
-        let long = |u: u32| if on_boundary && self.fixed[u as usize] { BOUNDARY_LONG } else { LONG };
+        let long =
+            |u: u32| if on_boundary && self.fixed[u as usize] { self.opts.boundary_long } else { self.opts.long };
         let around = self.around(keep, gone);
         if around.is_empty() {
             return false;
@@ -439,7 +472,7 @@ impl<'a> Grid<'a> {
             self.mesh.points[keep as usize] = x;
             let q =
                 new.iter().map(|&t| self.q(t)).chain(kept.iter().map(|&t| self.q_of(t))).fold(f64::INFINITY, f64::min);
-            if q > 0.0 && q >= old_q.min(COLLAPSE_FLOOR) && best.is_none_or(|b| q > b.0) {
+            if q > 0.0 && q >= old_q.min(self.opts.collapse_floor) && best.is_none_or(|b| q > b.0) {
                 best = Some((q, x));
             }
         }
@@ -468,15 +501,15 @@ impl<'a> Grid<'a> {
         true
     }
 
-    /// Adapt to the metric: collapse the edges shorter than [`SHORT`], shortest first, then split
-    /// those longer than [`SPLIT`], in passes until a pass does neither. A stretched field asks
+    /// Adapt to the metric: collapse the edges shorter than [`ImproveOptions::short`], shortest first, then split
+    /// those longer than [`ImproveOptions::split`], in passes until a pass does neither. A stretched field asks
     /// for far fewer nodes than a front grading from an isotropic surface makes (docs/volume.md);
     /// this takes the surplus away (after Dobrzynski & Frey 2008, MMG3D's local operators).
     fn adapt(&mut self) {
-        for _ in 0..COLLAPSE_PASSES {
+        for _ in 0..self.opts.collapse_passes {
             // Shortest first; an edge between two boundary nodes cannot go, unless one of them
             // may merge along the boundary.
-            let mut edges = self.metric_edges(|l| l < SHORT);
+            let mut edges = self.metric_edges(|l| l < self.opts.short);
             edges.retain(|&(_, a, b)| {
                 !(self.fixed[a as usize] && self.fixed[b as usize])
                     || self.boundary.as_ref().is_some_and(|x| x.movable(a) || x.movable(b))
@@ -484,7 +517,10 @@ impl<'a> Grid<'a> {
             edges.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
             let before = self.stats.edge_collapses;
             for &(_, a, b) in &edges {
-                if self.mesh.ball(a).is_empty() || self.mesh.ball(b).is_empty() || self.metric_length(a, b) >= SHORT {
+                if self.mesh.ball(a).is_empty()
+                    || self.mesh.ball(b).is_empty()
+                    || self.metric_length(a, b) >= self.opts.short
+                {
                     continue;
                 }
                 if !self.collapse(a, b) {
@@ -517,15 +553,15 @@ impl<'a> Grid<'a> {
             .collect()
     }
 
-    /// Split the edges longer than [`SPLIT`] in the metric at their middles, longest first;
+    /// Split the edges longer than [`ImproveOptions::split`] in the metric at their middles, longest first;
     /// only interior edges (their ring closed), each kept when its new worst quality is at
-    /// least the lower of the old worst and [`COLLAPSE_FLOOR`]. Returns how many.
+    /// least the lower of the old worst and [`ImproveOptions::collapse_floor`]. Returns how many.
     fn split_long(&mut self) -> usize {
-        let mut edges = self.metric_edges(|l| l > SPLIT);
+        let mut edges = self.metric_edges(|l| l > self.opts.split);
         edges.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
         let mut n = 0;
         for &(_, a, b) in &edges {
-            if self.split_edge(a, b, Some(COLLAPSE_FLOOR)) {
+            if self.split_edge(a, b, Some(self.opts.collapse_floor)) {
                 n += 1;
             }
         }
@@ -595,7 +631,7 @@ impl<'a> Grid<'a> {
         let new = [[a, b, e, d], [b, c, e, d], [c, a, e, d]];
         let old_q = self.q_of(t).min(self.q_of(u));
         let new_q = new.iter().map(|&n| self.q(n)).fold(f64::INFINITY, f64::min);
-        if new_q > old_q + GAIN && self.replace(&[t, u], &new) {
+        if new_q > old_q + self.opts.gain && self.replace(&[t, u], &new) {
             self.stats.face_swaps += 1;
             return true;
         }
@@ -607,7 +643,7 @@ impl<'a> Grid<'a> {
     fn remove_edge(&mut self, a: u32, b: u32) -> bool {
         let around = self.around(a, b);
         let m = around.len();
-        if !(3..=MAX_RING).contains(&m) {
+        if !(3..=self.opts.max_ring.min(MAX_RING)).contains(&m) {
             return false;
         }
         // The ring, in the turn where [a, b, r_i, r_{i+1}] is positive.
@@ -651,9 +687,9 @@ impl<'a> Grid<'a> {
         };
         // best[i][j]: the best worst quality of the polygon r_i..r_j; split[i][j] its apex. A
         // split whose two sub-polygons already cannot beat the best so far, or the change's
-        // bar (old_q + GAIN, which the whole ring must pass), is not evaluated: its value could
+        // bar (old_q + gain, which the whole ring must pass), is not evaluated: its value could
         // be neither the best nor above the bar, so the outcome is the same.
-        let bar = old_q + GAIN;
+        let bar = old_q + self.opts.gain;
         let mut best = [[f64::INFINITY; MAX_RING]; MAX_RING];
         let mut split = [[0usize; MAX_RING]; MAX_RING];
         #[allow(clippy::needless_range_loop)] // best[i][k] and best[k][j]: the split index
@@ -752,7 +788,7 @@ impl<'a> Grid<'a> {
         }
         let new_q = self.mesh.ball(q).iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
         let good = match floor {
-            None => new_q > old_q + GAIN,
+            None => new_q > old_q + self.opts.gain,
             Some(f) => new_q >= old_q.min(f),
         };
         if good && new_q > 0.0 {
@@ -772,7 +808,7 @@ impl<'a> Grid<'a> {
 
     /// Move interior node v to where its worst tetrahedron is best: first among a few tries —
     /// the mean of its neighbours, the mean of the regular apices over its opposite faces, and
-    /// steps towards them — then, if its worst is still below [`BAD`], by a compass search from
+    /// steps towards them — then, if its worst is still below [`ImproveOptions::bad`], by a compass search from
     /// there (steps along ±x, ±y, ±z, halved when none helps: the worst quality is not smooth,
     /// so no gradient).
     fn smooth(&mut self, v: u32) -> bool {
@@ -855,13 +891,13 @@ impl<'a> Grid<'a> {
             for w in [1.0, 0.5, 0.25] {
                 let x = onto([0, 1, 2].map(|i| home[i] + w * (target[i] - home[i])));
                 self.mesh.points[v as usize] = x;
-                if let Some(q) = beats(self, best.0 + GAIN) {
+                if let Some(q) = beats(self, best.0 + self.opts.gain) {
                     best = (q, x);
                 }
             }
         }
-        let mut step = COMPASS_STEP * scale / n;
-        let rounds = if best.0 < BAD { COMPASS_ROUNDS } else { 0 };
+        let mut step = self.opts.compass_step * scale / n;
+        let rounds = if best.0 < self.opts.bad { self.opts.compass_rounds } else { 0 };
         for _ in 0..rounds {
             let mut moved = false;
             for axis in 0..3 {
@@ -870,7 +906,7 @@ impl<'a> Grid<'a> {
                     x[axis] += sign * step;
                     let x = onto(x);
                     self.mesh.points[v as usize] = x;
-                    if let Some(q) = beats(self, best.0 + GAIN) {
+                    if let Some(q) = beats(self, best.0 + self.opts.gain) {
                         best = (q, x);
                         moved = true;
                     }
@@ -895,15 +931,15 @@ impl Grid<'_> {
     /// Passes of reconnection and smoothing over the poor tetrahedra, and splits under flat
     /// ones on boundary nodes alone, until a pass changes nothing.
     fn passes(&mut self) {
-        for _ in 0..PASSES {
+        for _ in 0..self.opts.passes {
             let mut changed = 0;
-            let poor: Vec<Tet> = self.below(POOR);
+            let poor: Vec<Tet> = self.below(self.opts.poor);
             for &t in &poor {
                 let Some(x) = self.mesh.get(t) else { continue };
                 if x.iter().all(|&v| self.touched[v as usize] <= self.reconnect_failed[t.index()]) {
                     continue;
                 }
-                if self.q_of(t) < POOR {
+                if self.q_of(t) < self.opts.poor {
                     if self.reconnect(t) {
                         changed += 1;
                     } else {
@@ -911,7 +947,7 @@ impl Grid<'_> {
                     }
                 }
             }
-            let poor: Vec<Tet> = self.below(POOR);
+            let poor: Vec<Tet> = self.below(self.opts.poor);
             let mut nodes: Vec<u32> = poor.iter().flat_map(|&t| self.mesh.nodes(t)).collect();
             nodes.sort_unstable();
             nodes.dedup();
@@ -926,12 +962,12 @@ impl Grid<'_> {
                 }
             }
             // Flat tetrahedra with no free node: split one of their interior edges.
-            let flat: Vec<Tet> = if self.split_stuck { self.below(BAD) } else { Vec::new() };
+            let flat: Vec<Tet> = if self.split_stuck { self.below(self.opts.bad) } else { Vec::new() };
             let stuck: Vec<Tet> =
                 flat.into_iter().filter(|&t| self.mesh.nodes(t).iter().all(|&v| self.fixed[v as usize])).collect();
             for t in stuck {
                 let Some(x) = self.mesh.get(t) else { continue };
-                if self.q_of(t) >= BAD {
+                if self.q_of(t) >= self.opts.bad {
                     continue;
                 }
                 for (i, j) in EDGES {
@@ -957,8 +993,14 @@ fn tensor_at(field: &SizingField, x: &P) -> Tensor {
 /// field, shape is measured in the metric and short edges are collapsed first. Edge splits
 /// append nodes to `points`, collapses remove some: the result has no dead entries (nodes
 /// below `fixed` keep their numbers).
-pub fn improve(points: &mut Vec<P>, tets: &mut Vec<[u32; 4]>, fixed: usize, field: &SizingField) -> ImproveStats {
-    let (mesh, stats) = improve_mesh(TetMesh::new(std::mem::take(points), tets), fixed, field, true, None);
+pub fn improve(
+    points: &mut Vec<P>,
+    tets: &mut Vec<[u32; 4]>,
+    fixed: usize,
+    field: &SizingField,
+    opts: &ImproveOptions,
+) -> ImproveStats {
+    let (mesh, stats) = improve_mesh(TetMesh::new(std::mem::take(points), tets), fixed, field, opts, true, None);
     (*points, *tets) = mesh.into_parts();
     stats
 }
@@ -969,10 +1011,12 @@ fn improve_mesh(
     mesh: TetMesh,
     fixed: usize,
     field: &SizingField,
+    opts: &ImproveOptions,
     split_stuck: bool,
     zone: Option<Vec<bool>>,
 ) -> (TetMesh, ImproveStats) {
     let mut g = Grid::of(mesh, fixed, field);
+    g.opts = *opts;
     g.split_stuck = split_stuck;
     g.zone = zone;
     if g.metric.is_empty() {
@@ -980,7 +1024,7 @@ fn improve_mesh(
     } else {
         // Stretched: adapt to the metric (collapses and splits), improve shape in it, and again
         // while the adaptation still finds work.
-        for _ in 0..ADAPT_ROUNDS {
+        for _ in 0..g.opts.adapt_rounds {
             let before = (g.stats.edge_collapses, g.stats.edge_splits);
             g.adapt();
             let changed = (g.stats.edge_collapses, g.stats.edge_splits) != before;
@@ -997,9 +1041,6 @@ fn improve_mesh(
     }
     (g.mesh, stats)
 }
-
-/// Rounds of [`raise_to`] over the tetrahedra still below the bound.
-const RAISE_ROUNDS: usize = 4;
 
 /// What [`raise_to`] did: the improvement's counters, and the tetrahedra below the bound
 /// before and after.
@@ -1019,17 +1060,19 @@ pub struct RaiseStats {
 /// each one in turn gets a reconnection (edge removal, face swap), else its free nodes
 /// smoothed, else one of its interior edges split at a new smoothed node, every change taken
 /// only when it raises the local worst; then the shape passes round what changed; up to
-/// [`RAISE_ROUNDS`] rounds. Nodes below `fixed` do not move; split nodes are appended.
+/// [`ImproveOptions::raise_rounds`] rounds. Nodes below `fixed` do not move; split nodes are appended.
 pub fn raise_to(
     points: &mut Vec<P>,
     tets: &mut Vec<[u32; 4]>,
     fixed: usize,
     field: &SizingField,
     bound: f64,
+    opts: &ImproveOptions,
 ) -> RaiseStats {
     let mut g = Grid::new(std::mem::take(points), tets, fixed, field);
+    g.opts = *opts;
     let below_before = g.below(bound).len();
-    for _ in 0..RAISE_ROUNDS {
+    for _ in 0..g.opts.raise_rounds {
         let bad = g.below(bound);
         if bad.is_empty() {
             break;
@@ -1104,6 +1147,7 @@ pub fn adapt_boundary(
     triangles: &[[u32; 3]],
     faces: &[u32],
     field: &SizingField,
+    opts: &ImproveOptions,
 ) -> (ImproveStats, AdaptedBoundary) {
     let unchanged = AdaptedBoundary {
         triangles: triangles.to_vec(),
@@ -1116,6 +1160,7 @@ pub fn adapt_boundary(
         return (ImproveStats::default(), unchanged);
     }
     let mut g = Grid::new(std::mem::take(points), tets, nodes, field);
+    g.opts = *opts;
     g.boundary = Some(Boundary::new(&g.mesh.points, nodes, triangles, faces));
     let mut zone = vec![false; g.mesh.node_count()];
     for v in 0..nodes as u32 {
@@ -1125,7 +1170,7 @@ pub fn adapt_boundary(
         }
     }
     g.zone = Some(zone);
-    for _ in 0..ADAPT_ROUNDS {
+    for _ in 0..g.opts.adapt_rounds {
         let before = (g.stats.edge_collapses, g.stats.edge_splits);
         g.adapt();
         let changed = (g.stats.edge_collapses, g.stats.edge_splits) != before;
@@ -1155,10 +1200,6 @@ pub fn adapt_boundary(
     (stats, adapted)
 }
 
-/// Grids of at least this many tetrahedra are improved in two halves at once first
-/// ([`improve_decomposed`]).
-pub const DECOMPOSE_TETS: usize = 65_536;
-
 /// [`improve`] in two halves at once, then where they meet. The plane through the median of
 /// the tetrahedra's centroids, across the axis along which they spread most, splits the grid;
 /// each half (the tetrahedra whose centroid lies on its side) is improved as a grid of its own,
@@ -1178,10 +1219,10 @@ pub fn improve_decomposed(
     tets: &mut Vec<[u32; 4]>,
     fixed: usize,
     field: &SizingField,
-    min_tets: usize,
+    opts: &ImproveOptions,
 ) -> ImproveStats {
-    if tets.len() < min_tets.max(2) {
-        return improve(points, tets, fixed, field);
+    if tets.len() < opts.decompose_tets.max(2) {
+        return improve(points, tets, fixed, field, opts);
     }
     let centres: Vec<P> =
         tets.iter().map(|t| [0, 1, 2].map(|k| t.iter().map(|&v| points[v as usize][k]).sum::<f64>() / 4.0)).collect();
@@ -1203,8 +1244,8 @@ pub fn improve_decomposed(
     let (lower, upper) = (half(1), half(2));
     let (held_of, global_of) = ([lower.held, upper.held], [lower.global, upper.global]);
     let ((lower, a), (upper, b)) = rayon::join(
-        || improve_mesh(TetMesh::new(lower.points, &lower.tets), held_of[0], field, false, None),
-        || improve_mesh(TetMesh::new(upper.points, &upper.tets), held_of[1], field, false, None),
+        || improve_mesh(TetMesh::new(lower.points, &lower.tets), held_of[0], field, opts, false, None),
+        || improve_mesh(TetMesh::new(upper.points, &upper.tets), held_of[1], field, opts, false, None),
     );
     // Number the nodes again: the boundary's, the shared ones, the lower half's free nodes, the
     // upper half's.
@@ -1236,7 +1277,7 @@ pub fn improve_decomposed(
     }
     let zone: Vec<bool> = (0..merged.len()).map(|v| shared.contains(&v)).collect();
     let whole = TetMesh::merge(merged, &[(&lower, &number[0]), (&upper, &number[1])]);
-    let (whole, c) = improve_mesh(whole, fixed, field, true, Some(zone));
+    let (whole, c) = improve_mesh(whole, fixed, field, opts, true, Some(zone));
     (*points, *tets) = whole.into_parts();
     let mut all = a;
     all += b;
@@ -1391,7 +1432,8 @@ mod tests {
                 let [a, b, c, d] = x.map(|v| p[v as usize]);
                 quality(&a, &b, &c, &d)
             };
-            let rule = three.iter().map(|&x| q(x)).fold(1.0, f64::min) > q(t[0]).min(q(t[1])) + GAIN;
+            let rule =
+                three.iter().map(|&x| q(x)).fold(1.0, f64::min) > q(t[0]).min(q(t[1])) + ImproveOptions::default().gain;
             assert_eq!(rule, taken, "h = {h}");
             let mut g = Grid::new(p.clone(), &t, 5, &field);
             let (v0, b0, w0) = (volume_of(&g.mesh), boundary_of(&g.mesh), worst_of(&g));
@@ -1427,7 +1469,7 @@ mod tests {
             assert!(g.mesh.around(a, b).is_empty());
             assert!((volume_of(&g.mesh) - v0).abs() < 1e-9 * v0, "ring of {m}");
             assert_eq!(boundary_of(&g.mesh), b0, "ring of {m}");
-            assert!(worst_of(&g) > w0 + GAIN, "ring of {m}: {} against {w0}", worst_of(&g));
+            assert!(worst_of(&g) > w0 + ImproveOptions::default().gain, "ring of {m}: {} against {w0}", worst_of(&g));
         }
     }
 
@@ -1494,7 +1536,7 @@ mod tests {
         let w0 = worst_of(&g);
         assert!(g.smooth(6));
         g.mesh.validate().unwrap();
-        assert!(worst_of(&g) > w0 + GAIN, "{} against {w0}", worst_of(&g));
+        assert!(worst_of(&g) > w0 + ImproveOptions::default().gain, "{} against {w0}", worst_of(&g));
         let x = g.mesh.points[6];
         assert!(x[0] > 0.3 && x[0] < 1.0, "{x:?}");
         // Smoothing again from there keeps every tetrahedron positive.

@@ -111,12 +111,10 @@ pub struct VolumeOptions {
     /// The stage stops with [`FrontError::TooLarge`] once the grid would hold more tetrahedra
     /// (memory stays bounded whatever the field asks). Default: no limit.
     pub max_tetrahedra: usize,
-    /// The front is advanced in halves while it has at least this many faces
-    /// ([`generate::decomposed`]). Default [`generate::DECOMPOSE_FACES`].
-    pub decompose_faces: usize,
-    /// The improvement works in halves from this many tetrahedra
-    /// ([`improve::improve_decomposed`]). Default [`improve::DECOMPOSE_TETS`].
-    pub decompose_tets: usize,
+    /// The front's thresholds, and from how many faces it is advanced in halves.
+    pub front: generate::FrontOptions,
+    /// The improvement's thresholds, and from how many tetrahedra it works in halves.
+    pub improve: improve::ImproveOptions,
     /// The Delaunay bulk ([`bulk`]) is made for regions bounded by at least this many faces, on
     /// an isotropic field (`usize::MAX`: never). Default 2048: smaller regions' bulk would be
     /// thin.
@@ -133,8 +131,8 @@ impl Default for VolumeOptions {
     fn default() -> VolumeOptions {
         VolumeOptions {
             max_tetrahedra: usize::MAX,
-            decompose_faces: generate::DECOMPOSE_FACES,
-            decompose_tets: improve::DECOMPOSE_TETS,
+            front: generate::FrontOptions::default(),
+            improve: improve::ImproveOptions::default(),
             bulk_faces: 2048,
             bulk_retry_radius: 10.0,
             bulk_retries: 3,
@@ -173,8 +171,15 @@ pub fn mesh(
         let t = std::time::Instant::now();
         let mut points: Vec<predicates::P> = grid.surface.points.iter().map(|p| [p.x, p.y, p.z]).collect();
         let s = &grid.surface;
-        let (stats, adapted) =
-            improve::adapt_boundary(&mut points, &mut grid.tets, nodes, &s.triangles, &s.faces, field);
+        let (stats, adapted) = improve::adapt_boundary(
+            &mut points,
+            &mut grid.tets,
+            nodes,
+            &s.triangles,
+            &s.faces,
+            field,
+            &options.improve,
+        );
         let pick = |of: &[u32]| adapted.origin.iter().map(|&t| of[t as usize]).collect::<Vec<u32>>();
         let (faces, tag_of) = (pick(&s.faces), pick(&s.tag_of));
         grid.surface.points = points.iter().map(|p| mesh::Point3::new(p[0], p[1], p[2])).collect();
@@ -253,8 +258,7 @@ pub fn fill(
         let made_before = bulk.map_or(0, |b| b.tets.len());
         let progress_on = |made: usize, open: usize| progress(made_before + made, open);
         let budget = max_tetrahedra.saturating_sub(made_before);
-        let g =
-            generate::decomposed(front_points, &inward, front_field, &progress_on, budget, options.decompose_faces)?;
+        let g = generate::decomposed(front_points, &inward, front_field, &progress_on, budget, &options.front)?;
         Ok::<_, FrontError>(g.finish(on_front))
     };
     let t1 = std::time::Instant::now();
@@ -296,7 +300,7 @@ pub fn fill(
         }
     });
     let t2 = std::time::Instant::now();
-    let improved = improve::improve_decomposed(&mut pts, &mut tets, nb, field, options.decompose_tets);
+    let improved = improve::improve_decomposed(&mut pts, &mut tets, nb, field, &options.improve);
     let seconds = (t2.duration_since(t1).as_secs_f64(), t2.elapsed().as_secs_f64());
     let base = points.len() as u32;
     let tets = tets
@@ -336,7 +340,13 @@ pub struct BoundReport {
 /// [`improve::raise_to`] (a dihedral angle above 180° − bound counts as below too: the sine
 /// sees both). The boundary's nodes, and the nodes of the layers' cells and of the tetrahedra
 /// before `from`, do not move; nodes of edge splits are appended to the grid's points.
-pub fn raise_to_bound(grid: &mut VolumeMesh, from: usize, field: &SizingField, bound_deg: f64) -> BoundReport {
+pub fn raise_to_bound(
+    grid: &mut VolumeMesh,
+    from: usize,
+    field: &SizingField,
+    bound_deg: f64,
+    options: &improve::ImproveOptions,
+) -> BoundReport {
     let t0 = std::time::Instant::now();
     let n = grid.surface.points.len();
     let from = from.min(grid.tets.len());
@@ -361,7 +371,7 @@ pub fn raise_to_bound(grid: &mut VolumeMesh, from: usize, field: &SizingField, b
         global.iter().map(|&g| grid.surface.points[g as usize]).map(|p| [p.x, p.y, p.z]).collect();
     let mut tets: Vec<[u32; 4]> = grid.tets[from..].iter().map(|t| t.map(|v| local[v as usize])).collect();
     let count = global.len();
-    let r = improve::raise_to(&mut pts, &mut tets, fixed, field, bound_deg.to_radians().sin());
+    let r = improve::raise_to(&mut pts, &mut tets, fixed, field, bound_deg.to_radians().sin(), options);
     // Back: the free nodes where they moved to, the new nodes after the grid's.
     for (l, &g) in global.iter().enumerate().skip(fixed) {
         let p = pts[l];

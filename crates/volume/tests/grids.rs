@@ -52,12 +52,22 @@ struct Measures {
 /// The stage's options with the front decomposed from `faces` faces and the improvement from
 /// `tets` tetrahedra.
 fn options(faces: usize, tets: usize) -> volume::VolumeOptions {
-    volume::VolumeOptions { decompose_faces: faces, decompose_tets: tets, ..volume::VolumeOptions::default() }
+    volume::VolumeOptions {
+        front: volume::generate::FrontOptions { decompose_faces: faces, ..Default::default() },
+        improve: volume::improve::ImproveOptions { decompose_tets: tets, ..Default::default() },
+        ..volume::VolumeOptions::default()
+    }
 }
 
 /// Mesh surface and volume and check everything that must always hold.
 fn check(m: &Model, f: &SizingField, name: &str) -> (VolumeMesh, Measures) {
-    check_with(m, f, name, volume::generate::DECOMPOSE_FACES, volume::improve::DECOMPOSE_TETS)
+    check_with(
+        m,
+        f,
+        name,
+        volume::generate::FrontOptions::default().decompose_faces,
+        volume::improve::ImproveOptions::default().decompose_tets,
+    )
 }
 
 /// [`check`] with the front decomposed from `faces` faces and the improvement from `tets`
