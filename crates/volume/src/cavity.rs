@@ -127,6 +127,9 @@ pub(crate) struct Scratch {
 #[derive(Clone, Debug, Default)]
 struct Table {
     slots: Vec<Entry>,
+    /// The part in use for this cavity: `mask + 1` slots (a power of two), so that a small
+    /// cavity after a large one probes a small, cached part of the table.
+    mask: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -147,13 +150,13 @@ fn face_key(f: [u32; 3]) -> u128 {
 const SHELL: u128 = 1 << 127;
 
 impl Table {
-    /// Room for `n` entries, the round being `round`.
+    /// Room for `n` entries, at most half of the part in use.
     fn reserve(&mut self, n: usize) {
         let size = (2 * n).next_power_of_two().max(64);
         if self.slots.len() < size {
-            let empty = Entry { key: 0, round: 0, value: Partner::Nothing };
-            self.slots = vec![empty; size];
+            self.slots.resize(size, Entry { key: 0, round: 0, value: Partner::Nothing });
         }
+        self.mask = size - 1;
     }
 
     /// The entries of every round before `round` empty again (the rounds have wrapped).
@@ -164,7 +167,7 @@ impl Table {
     /// The slot of `key` in this round, or the empty one where it would go.
     #[inline]
     fn find(&self, key: u128, round: u32) -> usize {
-        let mask = self.slots.len() - 1;
+        let mask = self.mask;
         let h = (key as u64) ^ ((key >> 64) as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
         let mut i = (h.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
         while self.slots[i].round == round && self.slots[i].key != key {

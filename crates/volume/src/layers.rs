@@ -16,11 +16,11 @@
 //! layer whose height does not exceed the local spacing along n, s = 1/√(nᵀMn) at the layer's base,
 //! nor the shortest top edge of the node's column below it (aspect ratio ≈ 1 at the top, so the
 //! inviscid tetrahedra start at the right size); z at the last layer whose top edges have grown
-//! or shrunk by at most [`LATERAL`] against the wall's (convex edges of small radius such as a
+//! or shrunk by at most [`LayerOptions::lateral`] against the wall's (convex edges of small radius such as a
 //! leading edge fan the columns out and stretch the top faces, concave corners squeeze them);
-//! [`PROXIMITY`] × the distance along n to the nearest other surface triangle (facing walls
+//! [`LayerOptions::proximity`] × the distance along n to the nearest other surface triangle (facing walls
 //! leave a gap between their layers); 0 where n cannot see all its wall triangles
-//! ([`MIN_VISIBILITY`]). Neighbours' thicknesses then differ by at most [`SLOPE`] × their
+//! ([`LayerOptions::min_visibility`]). Neighbours' thicknesses then differ by at most [`LayerOptions::slope`] × their
 //! distance, so the layers' top is a gentle surface. A node's layer count is the largest k with
 //! zₖ ≤ T.
 //!
@@ -46,29 +46,46 @@ use sizing::SizingField;
 
 use crate::predicates::{orient_sign, P};
 
-/// Smallest dot product of a marching direction with the inward normals of its node's wall
-/// triangles (cos 84°): below it the node gets no layers (a cusp such as a sharp trailing edge
-/// with no room for one direction).
-pub const MIN_VISIBILITY: f64 = 0.1;
+/// The layers' thresholds (one tuning struct beside the user's [`LayerSpec`]): the defaults are
+/// the values every test, example and benchmark of this repository runs with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerOptions {
+    /// Smallest dot product of a marching direction with the inward normals of its node's wall
+    /// triangles: below it the node gets no layers (a cusp such as a sharp trailing edge with
+    /// no room for one direction). Default 0.1 (cos 84°).
+    pub min_visibility: f64,
+    /// Fraction of the distance along n to the nearest other surface that a node's layers may
+    /// fill: two facing walls keep a gap of at least 1 − 2·proximity of their distance.
+    /// Default 0.45.
+    pub proximity: f64,
+    /// Largest factor by which a column's top edges may grow (or, inverted, shrink) against the
+    /// same edges on the wall: beyond it the top faces, the inviscid front, are too stretched
+    /// for the front (convex edges of small radius grow them, concave corners shrink them).
+    /// Default 2.
+    pub lateral: f64,
+    /// Largest difference of two neighbours' layer thicknesses per unit of their distance.
+    /// Default 0.5.
+    pub slope: f64,
+    /// Largest angle (radians) between a face's triangle normals for the face to count as
+    /// planar, so that layers may slide along it. Default 1e-6.
+    pub planar_angle: f64,
+    /// Rounds of stopping and re-grading before the layers give up (each round stops nodes
+    /// lower). Default 60.
+    pub max_rounds: usize,
+}
 
-/// Fraction of the distance along n to the nearest other surface that a node's layers may fill:
-/// two facing walls keep a gap of at least 1 − 2·PROXIMITY of their distance.
-pub const PROXIMITY: f64 = 0.45;
-
-/// Largest factor by which a column's top edges may grow (or, inverted, shrink) against the
-/// same edges on the wall: beyond it the top faces, the inviscid front, are too stretched for
-/// the front (convex edges of small radius grow them, concave corners shrink them).
-pub const LATERAL: f64 = 2.0;
-
-/// Largest difference of two neighbours' layer thicknesses per unit of their distance.
-pub const SLOPE: f64 = 0.5;
-
-/// Largest angle (radians) between a face's triangle normals for the face to count as planar,
-/// so that layers may slide along it.
-pub const PLANAR_ANGLE: f64 = 1e-6;
-
-/// Rounds of stopping and re-grading before the layers give up (each round stops nodes lower).
-const MAX_ROUNDS: usize = 60;
+impl Default for LayerOptions {
+    fn default() -> LayerOptions {
+        LayerOptions {
+            min_visibility: 0.1,
+            proximity: 0.45,
+            lateral: 2.0,
+            slope: 0.5,
+            planar_angle: 1e-6,
+            max_rounds: 60,
+        }
+    }
+}
 
 /// The kind of the layer cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -159,7 +176,7 @@ pub struct LayerStats {
     pub full: usize,
     /// Nodes stopped where the layer height reached the local spacing.
     pub by_spacing: usize,
-    /// Nodes stopped where a top edge would have grown or shrunk by more than [`LATERAL`].
+    /// Nodes stopped where a top edge would have grown or shrunk by more than [`LayerOptions::lateral`].
     pub by_stretching: usize,
     /// Nodes stopped by a facing surface.
     pub by_proximity: usize,
@@ -251,8 +268,13 @@ fn incidence(n: usize, tris: &[[u32; 3]]) -> (Vec<usize>, Vec<u32>) {
 
 /// Grow layers on the wall triangles of `surface` (oriented as the domain's boundary, normals
 /// out of the domain: [`SurfaceMesh::orient_as_domain`]).
-pub fn grow(surface: &SurfaceMesh, field: &SizingField, spec: &LayerSpec) -> Result<Layers, LayerError> {
-    let walls = Walls::new(surface, spec)?;
+pub fn grow(
+    surface: &SurfaceMesh,
+    field: &SizingField,
+    spec: &LayerSpec,
+    opts: &LayerOptions,
+) -> Result<Layers, LayerError> {
+    let walls = Walls::new(surface, spec, opts)?;
     let direction = walls.directions();
     let mut stats = LayerStats { wall_nodes: walls.wall_node.iter().filter(|&&w| w).count(), ..LayerStats::default() };
     let own = walls.own_stops(field, &direction);
@@ -268,7 +290,7 @@ pub fn grow(surface: &SurfaceMesh, field: &SizingField, spec: &LayerSpec) -> Res
         }
     }
     let own_thickness = thickness.clone();
-    grade(surface, &walls.neighbours, &mut thickness);
+    grade(surface, &walls.neighbours, &mut thickness, opts.slope);
     stats.by_grading =
         (0..surface.points.len()).filter(|&i| walls.wall_node[i] && thickness[i] < own_thickness[i]).count();
     let count = walls.settle(&direction, thickness, &mut stats)?;
@@ -282,9 +304,9 @@ enum Stop {
     Full,
     /// The next layer would be taller than the local spacing or the top edges.
     Spacing,
-    /// Its direction cannot see all its wall triangles ([`MIN_VISIBILITY`]): no layers.
+    /// Its direction cannot see all its wall triangles ([`LayerOptions::min_visibility`]): no layers.
     Invisible,
-    /// The next layer's top edges would grow or shrink past [`LATERAL`].
+    /// The next layer's top edges would grow or shrink past [`LayerOptions::lateral`].
     Stretching,
 }
 
@@ -293,6 +315,7 @@ enum Stop {
 struct Walls<'a> {
     surface: &'a SurfaceMesh,
     spec: &'a LayerSpec,
+    opts: &'a LayerOptions,
     start: Vec<usize>,
     list: Vec<u32>,
     inward: Vec<Vector3>,
@@ -305,7 +328,7 @@ struct Walls<'a> {
 impl<'a> Walls<'a> {
     /// The walls of `spec` on `surface`; refused when there is none, or when a face the layers
     /// would slide along is not planar.
-    fn new(surface: &'a SurfaceMesh, spec: &'a LayerSpec) -> Result<Walls<'a>, LayerError> {
+    fn new(surface: &'a SurfaceMesh, spec: &'a LayerSpec, opts: &'a LayerOptions) -> Result<Walls<'a>, LayerError> {
         let n = surface.points.len();
         let tris = &surface.triangles;
         let is_wall = |t: usize| spec.walls.get(surface.faces[t] as usize).copied().unwrap_or(false);
@@ -318,6 +341,7 @@ impl<'a> Walls<'a> {
         let mut w = Walls {
             surface,
             spec,
+            opts,
             start,
             list,
             inward,
@@ -337,7 +361,7 @@ impl<'a> Walls<'a> {
             let of_face: Vec<usize> = (0..tris.len()).filter(|&t| surface.faces[t] == f).collect();
             let c = of_face.iter().map(|&t| surface.normal(t)).sum::<Vector3>().normalize();
             let worst = of_face.iter().map(|&t| w.inward[t].dot(&-c).clamp(-1.0, 1.0).acos()).fold(0.0, f64::max);
-            if !(worst <= PLANAR_ANGLE) {
+            if !(worst <= opts.planar_angle) {
                 return Err(LayerError::NotPlanar { face: f as usize + 1, angle_deg: worst.to_degrees() });
             }
             w.plane.insert(f, c);
@@ -467,12 +491,12 @@ impl<'a> Walls<'a> {
     fn own_stop(&self, i: usize, field: &SizingField, direction: &[Vector3]) -> (f64, Stop) {
         let (spec, pts) = (self.spec, &self.surface.points);
         let d = direction[i];
-        if d == Vector3::zeros() || self.visibility(i, &d) < MIN_VISIBILITY {
+        if d == Vector3::zeros() || self.visibility(i, &d) < self.opts.min_visibility {
             return (0.0, Stop::Invisible);
         }
         let x = pts[i];
         // Lateral: the top edges at level k, against the same edges on the wall (ratio in
-        // [1/LATERAL, LATERAL]); the shortest bounds the next layer's height (aspect ≈ 1).
+        // [1/lateral, lateral]); the shortest bounds the next layer's height (aspect ≈ 1).
         let lateral = |k: usize| -> Option<f64> {
             let z = spec.level(k);
             let mut shortest = f64::INFINITY;
@@ -480,7 +504,7 @@ impl<'a> Walls<'a> {
                 let j = j as usize;
                 let wall = (x - pts[j]).norm();
                 let top = (x + d * z - pts[j] - direction[j] * z).norm();
-                if !(top <= LATERAL * wall && top * LATERAL >= wall) {
+                if !(top <= self.opts.lateral * wall && top * self.opts.lateral >= wall) {
                     return None;
                 }
                 shortest = shortest.min(top);
@@ -488,7 +512,7 @@ impl<'a> Walls<'a> {
             Some(shortest)
         };
         // Spacing: layer k + 1 fits while δₖ₊₁ ≤ s(base of layer k + 1) and δₖ₊₁ ≤ the shortest
-        // top edge of layer k; the top may not stretch beyond LATERAL. The spacing grows away
+        // top edge of layer k; the top may not stretch beyond `lateral`. The spacing grows away
         // from the wall, so a spacing queried lower down is a lower bound: the field is queried
         // again only when δₖ₊₁ passes it.
         let spacing = |k: usize| 1.0 / field.size(&(x + d * spec.level(k))).length(&d);
@@ -506,7 +530,7 @@ impl<'a> Walls<'a> {
         (spec.level(spec.max_layers), Stop::Full)
     }
 
-    /// The thicknesses held to [`PROXIMITY`] × the distance along n to the nearest other surface
+    /// The thicknesses held to [`LayerOptions::proximity`] × the distance along n to the nearest other surface
     /// triangle (0 off the walls and where the node has no layers).
     fn proximity(&self, direction: &[Vector3], own: &[Option<(f64, Stop)>]) -> Vec<f64> {
         let (surface, tris) = (self.surface, &self.surface.triangles);
@@ -528,7 +552,7 @@ impl<'a> Walls<'a> {
                     return t_own;
                 }
                 let (x, d) = (surface.points[i], direction[i]);
-                let y = x + d * (t_own / PROXIMITY);
+                let y = x + d * (t_own / self.opts.proximity);
                 let env = AABB::from_corners(p(&x.inf(&y)), p(&x.sup(&y)));
                 let mut nearest = f64::INFINITY;
                 for g in tree.locate_in_envelope_intersecting(&env) {
@@ -544,14 +568,14 @@ impl<'a> Walls<'a> {
                         nearest = nearest.min(s);
                     }
                 }
-                t_own.min(PROXIMITY * nearest)
+                t_own.min(self.opts.proximity * nearest)
             })
             .collect()
     }
 
     /// The layer counts: from the graded thicknesses, a node of an invalid cell (or of a top
     /// that crosses the surface or another top) stopped lower and the stops graded again, until
-    /// every cell is valid ([`MAX_ROUNDS`] at most).
+    /// every cell is valid ([`LayerOptions::max_rounds`] at most).
     fn settle(
         &self,
         direction: &[Vector3],
@@ -578,7 +602,7 @@ impl<'a> Walls<'a> {
                 break;
             }
             rounds += 1;
-            if rounds > MAX_ROUNDS {
+            if rounds > self.opts.max_rounds {
                 let i = bad.first().map(|b| b.0).or(crossing.first().copied()).unwrap_or(0);
                 let x = surface.points[i];
                 return Err(LayerError::Unsettled {
@@ -597,7 +621,7 @@ impl<'a> Walls<'a> {
                 thickness[i] = thickness[i].min(spec.level(count[i] / 2));
                 lowered.insert(i);
             }
-            grade(surface, &self.neighbours, &mut thickness);
+            grade(surface, &self.neighbours, &mut thickness, self.opts.slope);
             count = counts(&thickness);
         }
         stats.by_validity = lowered.len();
@@ -731,9 +755,9 @@ impl<'a> Walls<'a> {
     }
 }
 
-/// Thickness grading: Tᵢ ≤ Tⱼ + SLOPE·|xᵢ − xⱼ| over wall neighbours (a shortest-path sweep from
+/// Thickness grading: Tᵢ ≤ Tⱼ + slope·|xᵢ − xⱼ| over wall neighbours (a shortest-path sweep from
 /// the thinnest nodes up, so the result is the largest graded field under the stops).
-fn grade(surface: &SurfaceMesh, neighbours: &[Vec<u32>], thickness: &mut [f64]) {
+fn grade(surface: &SurfaceMesh, neighbours: &[Vec<u32>], thickness: &mut [f64], slope: f64) {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
     let mut heap: BinaryHeap<Reverse<(u64, u32)>> = BinaryHeap::new();
@@ -748,7 +772,7 @@ fn grade(surface: &SurfaceMesh, neighbours: &[Vec<u32>], thickness: &mut [f64]) 
             continue;
         }
         for &j in &neighbours[i as usize] {
-            let limit = t + SLOPE * (surface.points[i as usize] - surface.points[j as usize]).norm();
+            let limit = t + slope * (surface.points[i as usize] - surface.points[j as usize]).norm();
             if limit < thickness[j as usize] {
                 thickness[j as usize] = limit;
                 heap.push(Reverse((limit.to_bits(), j)));

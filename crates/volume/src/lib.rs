@@ -115,6 +115,8 @@ pub struct VolumeOptions {
     pub front: generate::FrontOptions,
     /// The improvement's thresholds, and from how many tetrahedra it works in halves.
     pub improve: improve::ImproveOptions,
+    /// The viscous layers' thresholds ([`mesh_layered`]).
+    pub layers: layers::LayerOptions,
     /// The Delaunay bulk ([`bulk`]) is made for regions bounded by at least this many faces, on
     /// an isotropic field (`usize::MAX`: never). Default 2048: smaller regions' bulk would be
     /// thin.
@@ -133,6 +135,7 @@ impl Default for VolumeOptions {
             max_tetrahedra: usize::MAX,
             front: generate::FrontOptions::default(),
             improve: improve::ImproveOptions::default(),
+            layers: layers::LayerOptions::default(),
             bulk_faces: 2048,
             bulk_retry_radius: 10.0,
             bulk_retries: 3,
@@ -441,7 +444,7 @@ pub fn mesh_layered(
     let max_tetrahedra = options.max_tetrahedra;
     let t0 = std::time::Instant::now();
     let boundary = oriented(surface)?;
-    let grown = layers::grow(&boundary, field, spec)?;
+    let grown = layers::grow(&boundary, field, spec, &options.layers)?;
     let mut points = grown.points.clone();
     let slid: std::collections::BTreeSet<u32> = grown.slides.iter().map(|s| s.0).collect();
     let is_wall = |t: usize| spec.walls.get(boundary.faces[t] as usize).copied().unwrap_or(false);
