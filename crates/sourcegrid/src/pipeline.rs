@@ -77,6 +77,9 @@ pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> 
         seconds.surface
     );
     let mut rep = report::surface(&model, &field, &grid, &faces, seconds);
+    for w in rep.faces.iter().filter_map(report::FaceLine::area_warning) {
+        eprintln!("warning: {w}");
+    }
     let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
     if !options.surface_only {
         let options = volume::VolumeOptions { max_tetrahedra: limits.tetrahedra, ..volume::VolumeOptions::default() };

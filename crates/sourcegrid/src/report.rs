@@ -39,6 +39,8 @@ pub struct Report {
     pub defects: Vec<String>,
     pub self_intersections: Vec<Crossing>,
     pub quality: Quality,
+    /// The surface grid's area against the model's trimmed area (a check of the trims).
+    pub area: AreaLine,
     pub faces: Vec<FaceLine>,
     #[serde(skip_serializing_if = "absent")]
     pub front: Option<FrontLine>,
@@ -166,6 +168,49 @@ pub struct FaceLine {
     pub interior_nodes: usize,
     pub swaps: usize,
     pub min_angle_deg: Option<f64>,
+    /// The face's triangles' area.
+    pub area: f64,
+    /// The model face's trimmed area (its integral over the trimmed parameter domain).
+    pub model_area: f64,
+}
+
+/// The surface grid's total area against the model's.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct AreaLine {
+    pub grid: f64,
+    pub model: f64,
+    /// (grid − model) / model.
+    pub relative_difference: f64,
+}
+
+/// A face whose grid's area differs from its trimmed area by more than this fraction — and by
+/// more than two of its triangles' mean area — is named in a warning. The triangles of a face
+/// inscribed in its surface fall short of its area by about (h/R)²/12 for spacing h on
+/// curvature radius R (under 1 % at h < R/3); a face of a few triangles, or a thin one whose
+/// curved sides its chords cut, can fall short by a triangle's area (the M6's 13-triangle
+/// tip faces by 7 %), which says nothing of its trim. Past both, the difference is a trim's (a
+/// loop taken the wrong way, parameter curves off their model curves) or a part of the face
+/// left unmeshed.
+pub const AREA_WARNING: f64 = 0.05;
+
+impl FaceLine {
+    /// The warning on this face's area, when its grid's differs from the model's by more than
+    /// [`AREA_WARNING`].
+    pub fn area_warning(&self) -> Option<String> {
+        let gap = (self.area - self.model_area).abs();
+        let triangle = self.model_area / self.triangles.max(1) as f64;
+        let d = (self.area - self.model_area) / self.model_area;
+        let judged = self.triangles == 0 || gap > 2.0 * triangle;
+        (self.model_area > 0.0 && judged && !(d.abs() <= AREA_WARNING)).then(|| {
+            format!(
+                "face {}: its surface grid's area {:.6e} differs by {:+.2} % from the model's trimmed area {:.6e} (a wrong trim, or a part of the face not meshed; `sourcegrid inspect` lists its loops)",
+                self.id,
+                self.area,
+                100.0 * d,
+                self.model_area
+            )
+        })
+    }
 }
 
 /// The advancing front's counts.
@@ -358,9 +403,12 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
         model.shells.iter().filter(|sh| sh.closed).map(|sh| sh.faces.iter().map(|f| f.0).collect()).collect();
     let m = surface_measures(grid, &shells, Some(field));
     let mut face_min = vec![f64::INFINITY; model.faces.len()];
+    let mut face_area = vec![0.0; model.faces.len()];
     for (t, a) in m.least_angles.iter().enumerate() {
         let f = grid.faces[t] as usize;
         face_min[f] = face_min[f].min(*a);
+        let [p, q, r] = grid.triangles[t].map(|v| grid.points[v as usize]);
+        face_area[f] += 0.5 * (q - p).cross(&(r - p)).norm();
     }
     let faces = faces
         .iter()
@@ -371,8 +419,13 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
             interior_nodes: f.interior_nodes,
             swaps: f.swaps,
             min_angle_deg: face_min[i].is_finite().then_some(face_min[i]),
+            area: face_area[i],
+            model_area: model.faces[i].area,
         })
         .collect();
+    let (grid_area, model_area) = (face_area.iter().sum::<f64>(), model.area());
+    let area =
+        AreaLine { grid: grid_area, model: model_area, relative_difference: (grid_area - model_area) / model_area };
     Report {
         nodes: grid.points.len(),
         triangles: grid.triangles.len(),
@@ -389,6 +442,7 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
         defects: m.defects,
         self_intersections: m.crossings,
         quality: m.quality,
+        area,
         faces,
         ..Report::default()
     }

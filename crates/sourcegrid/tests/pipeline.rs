@@ -45,6 +45,14 @@ fn the_pipeline_returns_the_grid_and_the_report_it_writes() {
     let exact = 64.0 - 4.0 * std::f64::consts::PI / 3.0;
     let v = run.grid.volume();
     assert!(v > exact && v - exact < 0.02 * (4.0 * std::f64::consts::PI / 3.0), "volume {v} against {exact}");
+    // The model's trimmed area by hand: the box's six sides and the sphere; the grid's a
+    // little less (its triangles are inscribed in the sphere), by under 1 % here.
+    let model_area = 6.0 * 16.0 + 4.0 * std::f64::consts::PI;
+    assert!((r.area.model - model_area).abs() < 1e-6 * model_area, "{} against {model_area}", r.area.model);
+    assert!(r.area.grid < r.area.model && r.area.relative_difference > -0.01, "{:?}", r.area);
+    let sphere = r.faces.iter().find(|f| (f.model_area - 4.0 * std::f64::consts::PI).abs() < 1e-6).unwrap();
+    assert!(sphere.area < sphere.model_area && sphere.area > 0.99 * sphere.model_area);
+    assert!(r.faces.iter().all(|f| f.area_warning().is_none()));
     // report.json is this report.
     let text = std::fs::read_to_string(run.out.join("report.json")).unwrap();
     let disk: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -80,4 +88,26 @@ fn the_pipeline_refuses_a_bad_case_as_input() {
     let message = failure.to_string();
     assert!(message.contains("bad.toml") && message.contains("spacing"), "{message}");
     assert!(!dir.join("out").exists(), "files written for a refused case");
+}
+
+/// The area warning's rule, by hand: a face 12 % short over 100 triangles is named; one 7 %
+/// short over 13 triangles (a gap of one triangle's area: chords, not a trim) is not; a face
+/// with area and no triangles is.
+#[test]
+fn a_face_whose_grid_misses_its_area_is_named() {
+    use sourcegrid::report::FaceLine;
+    let line = |triangles, area| FaceLine {
+        id: 7,
+        triangles,
+        interior_nodes: 0,
+        swaps: 0,
+        min_angle_deg: None,
+        area,
+        model_area: 1.0,
+    };
+    let w = line(100, 0.88).area_warning().expect("12 % over 100 triangles");
+    assert!(w.contains("face 7") && w.contains("-12.00 %"), "{w}");
+    assert!(line(13, 0.93).area_warning().is_none());
+    assert!(line(100, 0.97).area_warning().is_none());
+    assert!(line(0, 0.0).area_warning().is_some());
 }
