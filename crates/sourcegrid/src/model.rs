@@ -156,7 +156,16 @@ fn read_part(case: &Case, entry: &CadEntry) -> Result<Part, InputError> {
             ),
         ));
     }
-    let model = read_cad(&path, g.reproject_trims, g.sew_tolerance)?;
+    let mut model = read_cad(&path, g.reproject_trims, g.sew_tolerance)?;
+    if g.sew_tolerance.is_none() {
+        if let Some(looser) = looser_sewing(&model) {
+            let again = read_cad(&path, g.reproject_trims, Some(looser.tolerance))?;
+            if let Some(note) = looser.note(&model, &again, entry.path) {
+                model = again;
+                model.notes.push(note);
+            }
+        }
+    }
     if let Some(t) = g.sew_tolerance {
         let size = model.tolerances.model_size;
         if t > MAX_SEW_RELATIVE * size {
@@ -612,6 +621,52 @@ fn symmetric_domain(
         None => (Tolerances::for_model(RawFace::extent(&raw).diagonal(), None), "model".to_string()),
     };
     Ok(sew(raw, tags.0, tolerances, &units, notes))
+}
+
+/// A looser sewing of a file whose edges do not meet to its own tolerance: when every open
+/// edge lies within [`SMALL_GAP`] of the model size of another, twice the widest gap.
+struct LooserSewing {
+    tolerance: f64,
+    widest: f64,
+    /// The open edges' numbers and gaps before.
+    open: Vec<(usize, f64)>,
+}
+
+/// The looser sewing that may close `model`, if its open edges are all small gaps.
+fn looser_sewing(model: &Model) -> Option<LooserSewing> {
+    let open = model.open_edges();
+    if open.is_empty() || open.len() > MAX_GAP_EDGES {
+        return None;
+    }
+    let gaps = model.open_edge_gaps(&open, GAP_SAMPLES, GAP_SEGMENTS);
+    let gaps: Vec<f64> = gaps.into_iter().collect::<Option<_>>()?;
+    let widest = gaps.iter().copied().fold(0.0, f64::max);
+    let size = model.tolerances.model_size;
+    (widest > 0.0 && widest <= SMALL_GAP * size).then(|| LooserSewing {
+        tolerance: (2.0 * widest).max(model.tolerances.sew),
+        widest,
+        open: open.iter().zip(&gaps).map(|(o, &g)| (o.edge.0 as usize + 1, g)).collect(),
+    })
+}
+
+impl LooserSewing {
+    /// The note on the sewing taken, when `again` (sewn looser) has fewer open edges than
+    /// `first`: the tolerances, the widest gap closed and the edges joined.
+    fn note(&self, first: &Model, again: &Model, file: &str) -> Option<String> {
+        let left = again.open_edges().len();
+        if left >= self.open.len() {
+            return None;
+        }
+        let edges: Vec<String> = self.open.iter().map(|(e, g)| format!("{e} ({g:.2e})")).collect();
+        Some(format!(
+            "{file}: its edges do not all meet to its own sewing tolerance {:.3e}; sewn again at {:.3e} (twice the widest gap, {:.3e}, within {SMALL_GAP:e} of the model size; `[geometry] sew_tolerance` overrides): {} open edges joined — edges (gap) {} — {left} left open",
+            first.tolerances.sew,
+            self.tolerance,
+            self.widest,
+            self.open.len() - left,
+            edges.join(", ")
+        ))
+    }
 }
 
 /// The largest `sew_tolerance` taken, as a fraction of the model size.

@@ -343,38 +343,54 @@ fn an_open_model_is_refused_before_any_grid_naming_its_open_edges() {
 }
 
 /// A file whose edges do not meet to its own tolerance: cad/seam-cylinder-in-box.stp with its
-/// top cap 1e-4 above the side's top circle, on its own circle starting a quarter turn further
-/// (so that the two circles' points do not pair up). The refusal names the gap and
-/// the `sew_tolerance` that joins it; with that key the model closes and meshes to a valid grid.
+/// top cap a gap above the side's top circle, on its own circle starting a quarter turn further
+/// (so that the two circles' points do not pair up). A gap of 1e-4 (within 1e-3 of the model
+/// size) is sewn again at twice the gap, said in a note, and meshes to a valid grid; a
+/// `sew_tolerance` too small for it overrides, and the refusal names the gap and the
+/// tolerance that joins it; with that key the model closes too. A gap of 0.05 (past 1e-3 of
+/// the model) is a missing face: refused, not sewn.
 #[test]
-fn a_gap_wider_than_the_files_tolerance_is_closed_by_the_sew_tolerance_it_suggests() {
+fn a_gap_wider_than_the_files_tolerance_is_sewn_again_or_named() {
     let dir = testdata::Scratch::new("gap-model");
     let text = std::fs::read_to_string(testdata::cad("seam-cylinder-in-box.stp")).unwrap();
     let (cap_edge, cap_origin) = ("#52=ORIENTED_EDGE('',*,*,#25,.T.);", "#55=CARTESIAN_POINT('',(0.0,0.0,3.0));");
     assert!(text.contains(cap_edge) && text.contains(cap_origin), "cad/seam-cylinder-in-box.stp changed");
-    let gap = text
-        .replace(cap_edge, "#52=ORIENTED_EDGE('',*,*,#9102,.T.);")
-        .replace(cap_origin, "#55=CARTESIAN_POINT('',(0.0,0.0,3.0001));")
-        .replace(
-            "ENDSEC;\nEND-ISO",
-            "#9100=CARTESIAN_POINT('',(0.0,2.0,3.0001));\n#9101=VERTEX_POINT('',#9100);\n#9105=DIRECTION('',(0.0,1.0,0.0));\n#9103=AXIS2_PLACEMENT_3D('',#55,#20,#9105);\n#9104=CIRCLE('',#9103,2.0);\n#9102=EDGE_CURVE('',#9101,#9101,#9104,.T.);\nENDSEC;\nEND-ISO",
-        );
-    std::fs::write(dir.join("gap.stp"), gap).unwrap();
+    let lifted = |z: &str| {
+        text.replace(cap_edge, "#52=ORIENTED_EDGE('',*,*,#9102,.T.);")
+            .replace(cap_origin, &format!("#55=CARTESIAN_POINT('',(0.0,0.0,{z}));"))
+            .replace(
+                "ENDSEC;\nEND-ISO",
+                &format!("#9100=CARTESIAN_POINT('',(0.0,2.0,{z}));\n#9101=VERTEX_POINT('',#9100);\n#9105=DIRECTION('',(0.0,1.0,0.0));\n#9103=AXIS2_PLACEMENT_3D('',#55,#20,#9105);\n#9104=CIRCLE('',#9103,2.0);\n#9102=EDGE_CURVE('',#9101,#9101,#9104,.T.);\nENDSEC;\nEND-ISO"),
+            )
+    };
+    std::fs::write(dir.join("gap.stp"), lifted("3.0001")).unwrap();
     let case = |extra: &str| {
         format!(
             "[geometry]\nfile = \"gap.stp\"\n{extra}\n[[geometry.tag]]\nfaces = [1, 2, 3]\nname = \"body\"\nbc = 4000\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.1\nmax_spacing = 4.0\n[[source]]\nkind = \"surface\"\nfaces = \"body\"\ncurvature_angle = 15.0\n"
         )
     };
-    std::fs::write(dir.join("gap.toml"), case("")).unwrap();
-    let out = bin().arg("mesh").arg(dir.join("gap.toml")).arg("-o").arg(dir.join("out")).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let run = |extra: &str| {
+        std::fs::write(dir.join("gap.toml"), case(extra)).unwrap();
+        let out = bin().arg("mesh").arg(dir.join("gap.toml")).arg("-o").arg(dir.join("out")).output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (code, err) = run("");
+    assert_eq!(code, Some(0), "{err}");
+    for want in ["sewn again at 2.000e-4", "widest gap, 1.000e-4", "2 open edges joined", "0 left open", "valid: true"]
+    {
+        assert!(err.contains(want), "no `{want}` in: {err}");
+    }
+    let (code, err) = run("sew_tolerance = 5.0e-5");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(!err.contains("sewn again"), "{err}");
     for want in ["2 open edge(s)", "1.000e-4 from the nearest other open edge", "sew_tolerance = 2.0e-4"] {
         assert!(err.contains(want), "no `{want}` in: {err}");
     }
-    std::fs::write(dir.join("gap.toml"), case("sew_tolerance = 2.0e-4")).unwrap();
-    let out = bin().arg("mesh").arg(dir.join("gap.toml")).arg("-o").arg(dir.join("out")).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
+    let (code, err) = run("sew_tolerance = 2.0e-4");
+    assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("2 shells (2 closed)") && err.contains("valid: true"), "{err}");
+    std::fs::write(dir.join("gap.stp"), lifted("3.05")).unwrap();
+    let (code, err) = run("");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("2 open edge(s)") && !err.contains("sewn again"), "{err}");
 }

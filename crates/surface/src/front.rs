@@ -81,6 +81,36 @@ pub(crate) fn normal_at(s: &Surface, u: f64, v: f64) -> Vector3 {
     Vector3::z()
 }
 
+/// A boundary segment across which the surface normal turns by more than this (cos 120°) is
+/// too coarse for its face's curvature to start a front on: no chart of the segment holds
+/// both of its ends' tangent planes (a semicircle's chord, its normals opposite, runs along
+/// them).
+const COARSE_TURN: f64 = -0.5;
+
+/// The refusal of a face whose boundary is too coarse for its curvature: the first segment
+/// over which the normal turns past [`COARSE_TURN`], its ends and the turn.
+fn coarse_segment(front: &Front) -> Option<String> {
+    let mut edges: Vec<(u32, u32)> = front.map.keys().copied().collect();
+    edges.sort_unstable();
+    edges.into_iter().find_map(|(a, b)| {
+        let (na, nb) = (&front.nodes[a as usize], &front.nodes[b as usize]);
+        let turn = na.n.dot(&nb.n);
+        (turn < COARSE_TURN).then(|| {
+            format!(
+                "a boundary segment from ({:.6e}, {:.6e}, {:.6e}) to ({:.6e}, {:.6e}, {:.6e}), {:.4e} long, spans a turn of the surface normal of {:.0}°: the spacing there is too coarse for the face's curvature — give its faces a curvature source (`[[source]] kind = \"surface\"`, `curvature_angle = 15`) or a smaller `[sizing] max_spacing`",
+                na.p.x,
+                na.p.y,
+                na.p.z,
+                nb.p.x,
+                nb.p.y,
+                nb.p.z,
+                (nb.p - na.p).norm(),
+                turn.clamp(-1.0, 1.0).acos().to_degrees()
+            )
+        })
+    })
+}
+
 /// Why a front stopped early.
 enum Stop {
     /// Edges left (count) and where.
@@ -262,6 +292,11 @@ impl<'a> Front<'a> {
         }
         let n = n.normalize();
         let e1 = (ab - n * n.dot(&ab)).normalize();
+        if !e1.iter().all(|c| c.is_finite()) {
+            // The edge runs along the normal: no chart holds it (a segment across a turn of
+            // the surface that [`coarse_segment`] lets through). No apex from here.
+            return None;
+        }
         let e2 = n.cross(&e1);
         let chart = |p: &Point3| -> Coord<f64> {
             let d = p - m;
@@ -506,6 +541,9 @@ pub fn mesh_face(
     }
     if front.alive() == 0 {
         seed(&mut front);
+    }
+    if let Some(message) = coarse_segment(&front) {
+        return Err(SurfaceError::Geometry { face: f + 1, message });
     }
     // A front that passes through itself keeps making triangles over the same area: stop it at
     // 16 times the count the face's area allows at its shortest front edge.
