@@ -81,11 +81,11 @@ pub(crate) fn normal_at(s: &Surface, u: f64, v: f64) -> Vector3 {
     Vector3::z()
 }
 
-/// A boundary segment across which the surface normal turns by more than this (cos 120°) is
-/// too coarse for its face's curvature to start a front on: no chart of the segment holds
-/// both of its ends' tangent planes (a semicircle's chord, its normals opposite, runs along
-/// them).
-const COARSE_TURN: f64 = -0.5;
+/// A boundary segment across which the surface normal turns by more than this (cos 160°) is
+/// too coarse for its face's curvature to start a front on: as the turn nears 180° no chart of
+/// the segment holds both of its ends' tangent planes (a semicircle's chord, its normals
+/// opposite, runs along them). A circle of three segments (120° each) still meshes.
+const COARSE_TURN: f64 = -0.94;
 
 /// The refusal of a face whose boundary is too coarse for its curvature: the first segment
 /// over which the normal turns past [`COARSE_TURN`], its ends and the turn.
