@@ -106,15 +106,20 @@ fn neighbours_of(node_count: usize, tets: &[[u32; 4]]) -> Vec<[Option<Tet>; 4]> 
     }
     let mut adj = vec![[None; 4]; tets.len()];
     for v in 0..node_count {
-        let bucket = &mut entries[start[v]..start[v + 1]];
-        bucket.sort_unstable();
-        for w in bucket.windows(2).filter(|w| w[0].0 == w[1].0) {
-            let ((_, t, i), (_, u, j)) = (w[0], w[1]);
-            adj[t.index()][i as usize] = Some(u);
-            adj[u.index()][j as usize] = Some(t);
-        }
+        pair_faces(&mut entries[start[v]..start[v + 1]], &mut adj);
     }
     adj
+}
+
+/// Sort `faces` (a face's key, its tetrahedron, its slot there) and join each two with the same
+/// key as neighbours, both ways.
+fn pair_faces<K: Copy + Ord>(faces: &mut [(K, Tet, u8)], adj: &mut [[Option<Tet>; 4]]) {
+    faces.sort_unstable();
+    for w in faces.windows(2).filter(|w| w[0].0 == w[1].0) {
+        let ((_, t, i), (_, u, j)) = (w[0], w[1]);
+        adj[t.index()][i as usize] = Some(u);
+        adj[u.index()][j as usize] = Some(t);
+    }
 }
 
 /// Each node's ball: the tetrahedra that hold it, in slot order (counted first, so that each
@@ -424,12 +429,7 @@ impl TetMesh {
                 adj.push(n);
             }
         }
-        open.sort_unstable();
-        for w in open.windows(2).filter(|w| w[0].0 == w[1].0) {
-            let ((_, t, i), (_, u, j)) = (w[0], w[1]);
-            adj[t.index()][i as usize] = Some(u);
-            adj[u.index()][j as usize] = Some(t);
-        }
+        pair_faces(&mut open, &mut adj);
         let ball = balls_of(points.len(), &cells);
         let generation = vec![0; cells.len()];
         TetMesh {
