@@ -378,6 +378,19 @@ impl TetMesh {
         self.edit(&cavity.old, Some(&cavity.new), cavity.seal, &mut made).map(|()| made)
     }
 
+    /// [`TetMesh::commit`] of the cavity `old` → `new` sealed `seal`, given as
+    /// borrowed lists: the new tetrahedra's handles go into `made`, in the order of `new` (an
+    /// operator's tries with no allocation per edit).
+    pub fn commit_lists(
+        &mut self,
+        old: &[Tet],
+        new: &[[u32; 4]],
+        seal: Seal,
+        made: &mut Vec<Tet>,
+    ) -> Result<(), CavityError> {
+        self.edit(old, Some(new), seal, made)
+    }
+
     /// Commit the star cavity of `old` and `apex` ([`Cavity::star`]) without listing its new
     /// tetrahedra first: they are worked out from the boundary as it is checked (an insertion's
     /// one pass over the cavity's faces). Their handles go into `made`, in the boundary's order.

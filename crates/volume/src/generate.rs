@@ -27,7 +27,7 @@ use sizing::{Size, SizingField};
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use crate::cavity::{Cavity, CavityError};
+use crate::cavity::{Cavity, CavityError, Seal};
 use crate::front::{key, Added, Front, Near};
 use crate::metric::Map;
 use crate::predicates::{apart, inward_faces, positive, segment_meets_triangle, tet_holds, P};
@@ -189,6 +189,8 @@ pub struct Generator<'a> {
     stamp: u32,
     /// The thresholds.
     opts: FrontOptions,
+    /// The handles of an edit's new tetrahedra (a working list).
+    made: Vec<Tet>,
 }
 
 /// The planes of a positive tetrahedron's faces as (a point, the outward normal).
@@ -426,6 +428,7 @@ impl<'a> Generator<'a> {
             side,
             deferred: false,
             opts,
+            made: Vec::new(),
         }
     }
 
@@ -748,7 +751,7 @@ impl<'a> Generator<'a> {
     /// own tests passed it, so only an inconsistency would).
     fn build(&mut self, base_id: u32, base: [u32; 3], q: u32) -> bool {
         let tet = [base[0], base[1], base[2], q];
-        if self.mesh.commit(&Cavity::open(Vec::new(), vec![tet])).is_err() {
+        if self.mesh.commit_lists(&[], &[tet], Seal::Open, &mut self.made).is_err() {
             return false;
         }
         self.front.remove(base_id);

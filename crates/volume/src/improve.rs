@@ -26,7 +26,7 @@
 use sizing::SizingField;
 
 use crate::boundary::Boundary;
-use crate::cavity::Cavity;
+use crate::cavity::Seal;
 use crate::metric::Tensor;
 use crate::predicates::{positive, positive_volume6, EDGES, P};
 use crate::tetmesh::{Tet, TetMesh};
@@ -234,6 +234,11 @@ struct Grid<'a> {
     boundary: Option<Boundary>,
     /// The thresholds.
     opts: ImproveOptions,
+    /// Working lists kept between edits: an edit's old tetrahedra's nodes and its new handles.
+    gone: Vec<[u32; 4]>,
+    made: Vec<Tet>,
+    /// A node's ball ranked by quality, worst first (smoothing's working list).
+    ranked: Vec<(f64, Tet)>,
 }
 
 impl<'a> Grid<'a> {
@@ -269,6 +274,9 @@ impl<'a> Grid<'a> {
             smooth_failed: vec![0; n],
             boundary: None,
             opts: ImproveOptions::default(),
+            gone: Vec::new(),
+            made: Vec::new(),
+            ranked: Vec::new(),
         }
     }
 
@@ -482,8 +490,7 @@ impl<'a> Grid<'a> {
         };
         self.mesh.points[keep as usize] = x;
         // A boundary node merged away moves the region's boundary: an open cavity.
-        let cavity = if on_boundary { Cavity::open(old, new) } else { Cavity::closed(old, new) };
-        if !self.apply(cavity) {
+        if !self.apply(&old, &new, if on_boundary { Seal::Open } else { Seal::Closed }) {
             self.mesh.points[keep as usize] = home;
             return false;
         }
@@ -575,25 +582,30 @@ impl<'a> Grid<'a> {
     /// Replace tetrahedra `old` by `new` in the same region, through the mesh's one edit
     /// ([`Cavity`]): false, nothing changed, when the cavity is refused.
     fn replace(&mut self, old: &[Tet], new: &[[u32; 4]]) -> bool {
-        self.apply(Cavity::closed(old.to_vec(), new.to_vec()))
+        self.apply(old, new, Seal::Closed)
     }
 
-    /// Commit `cavity` (false, nothing changed, when it is refused): the nodes of its old and
-    /// new tetrahedra touched, the new slots' qualities stale.
-    fn apply(&mut self, cavity: Cavity) -> bool {
-        let gone: Vec<[u32; 4]> = cavity.old.iter().map(|&t| self.mesh.nodes(t)).collect();
-        let Ok(made) = self.mesh.commit(&cavity) else { return false };
-        self.clock += 1;
-        for x in gone.iter().chain(&cavity.new) {
-            self.touch(x);
+    /// Commit the cavity `old` → `new` sealed `seal` (false, nothing changed, when it is
+    /// refused): the nodes of its old and new tetrahedra touched, the new slots' qualities stale.
+    fn apply(&mut self, old: &[Tet], new: &[[u32; 4]], seal: Seal) -> bool {
+        let (mut gone, mut made) = (std::mem::take(&mut self.gone), std::mem::take(&mut self.made));
+        gone.clear();
+        gone.extend(old.iter().map(|&t| self.mesh.nodes(t)));
+        let done = self.mesh.commit_lists(old, new, seal, &mut made).is_ok();
+        if done {
+            self.clock += 1;
+            for x in gone.iter().chain(new) {
+                self.touch(x);
+            }
+            self.qual.resize(self.mesh.slots(), f64::NAN);
+            self.reconnect_failed.resize(self.mesh.slots(), 0);
+            for t in &made {
+                self.qual[t.index()] = f64::NAN;
+                self.reconnect_failed[t.index()] = 0;
+            }
         }
-        self.qual.resize(self.mesh.slots(), f64::NAN);
-        self.reconnect_failed.resize(self.mesh.slots(), 0);
-        for t in made {
-            self.qual[t.index()] = f64::NAN;
-            self.reconnect_failed[t.index()] = 0;
-        }
-        true
+        (self.gone, self.made) = (gone, made);
+        done
     }
 
     /// The tetrahedra around edge ab.
@@ -641,35 +653,43 @@ impl<'a> Grid<'a> {
     /// Remove edge ab: the tetrahedra around it become the best triangulation of its ring,
     /// each triangle joined to a and to b.
     fn remove_edge(&mut self, a: u32, b: u32) -> bool {
-        let around = self.around(a, b);
-        let m = around.len();
+        // The tetrahedra around ab, at most a ring's worth (fixed arrays: this is tried on every
+        // edge of every poor tetrahedron).
+        let mut around = [Tet::new(0); MAX_RING];
+        let mut m = 0;
+        for &t in self.mesh.ball(a).iter().filter(|&&t| self.mesh.nodes(t).contains(&b)) {
+            if m == MAX_RING {
+                return false;
+            }
+            around[m] = t;
+            m += 1;
+        }
         if !(3..=self.opts.max_ring.min(MAX_RING)).contains(&m) {
             return false;
         }
+        let around = &around[..m];
         // The ring, in the turn where [a, b, r_i, r_{i+1}] is positive.
-        let mut next = Vec::with_capacity(m);
-        for &t in &around {
+        let mut next = [(0u32, 0u32); MAX_RING];
+        for (k, &t) in around.iter().enumerate() {
             let x = self.mesh.nodes(t);
-            let o: Vec<u32> = x.iter().copied().filter(|&v| v != a && v != b).collect();
-            let (u, v) = (o[0], o[1]);
+            let mut o = x.into_iter().filter(|&v| v != a && v != b);
+            let (Some(u), Some(v)) = (o.next(), o.next()) else { return false };
             let p = |k: u32| &self.mesh.points[k as usize];
-            if positive(p(a), p(b), p(u), p(v)) {
-                next.push((u, v));
-            } else {
-                next.push((v, u));
-            }
+            next[k] = if positive(p(a), p(b), p(u), p(v)) { (u, v) } else { (v, u) };
         }
-        let mut ring = vec![next[0].0];
-        while ring.len() < m {
-            let last = *ring.last().unwrap();
+        let next = &next[..m];
+        let mut ring = [0u32; MAX_RING];
+        ring[0] = next[0].0;
+        for len in 1..m {
+            let last = ring[len - 1];
             let Some(&(_, v)) = next.iter().find(|(u, _)| *u == last) else { return false };
-            if ring.contains(&v) {
+            if ring[..len].contains(&v) {
                 return false;
             }
-            ring.push(v);
+            ring[len] = v;
         }
-        let last = *ring.last().unwrap();
-        if !next.iter().any(|&(u, v)| u == last && v == ring[0]) {
+        let ring = &ring[..m];
+        if !next.iter().any(|&(u, v)| u == ring[m - 1] && v == ring[0]) {
             return false; // open ring: a boundary edge
         }
         let old_q = around.iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
@@ -716,8 +736,12 @@ impl<'a> Grid<'a> {
             return false;
         }
         let mut new = Vec::with_capacity(2 * (m - 2));
-        let mut stack = vec![(0usize, m - 1)];
-        while let Some((i, j)) = stack.pop() {
+        let mut stack = [(0usize, 0usize); MAX_RING];
+        let mut top = 1;
+        stack[0] = (0, m - 1);
+        while top > 0 {
+            top -= 1;
+            let (i, j) = stack[top];
             if j < i + 2 {
                 continue;
             }
@@ -725,10 +749,11 @@ impl<'a> Grid<'a> {
             let (ri, rk, rj) = (ring[i], ring[k], ring[j]);
             new.push([ri, rk, rj, b]);
             new.push([rj, rk, ri, a]);
-            stack.push((i, k));
-            stack.push((k, j));
+            stack[top] = (i, k);
+            stack[top + 1] = (k, j);
+            top += 2;
         }
-        if !self.replace(&around, &new) {
+        if !self.replace(around, &new) {
             return false;
         }
         self.stats.edge_removals += 1;
@@ -812,6 +837,14 @@ impl<'a> Grid<'a> {
     /// there (steps along ±x, ±y, ±z, halved when none helps: the worst quality is not smooth,
     /// so no gradient).
     fn smooth(&mut self, v: u32) -> bool {
+        let mut ranked = std::mem::take(&mut self.ranked);
+        let moved = self.smooth_ranked(v, &mut ranked);
+        self.ranked = ranked;
+        moved
+    }
+
+    /// [`Grid::smooth`] with a working list for v's ball ranked by quality.
+    fn smooth_ranked(&mut self, v: u32, ranked: &mut Vec<(f64, Tet)>) -> bool {
         // A boundary node moves only within its face's plane, when it may ([`Boundary`]);
         // `along`: its boundary neighbours.
         let (plane, along) = match (self.fixed[v as usize], &self.boundary) {
@@ -824,10 +857,11 @@ impl<'a> Grid<'a> {
         };
         // The ball, worst tetrahedron first: a trial that fails most often fails there, so
         // `beats` stops after one or two qualities.
-        let mut ball: Vec<(f64, Tet)> = self.mesh.ball(v).iter().map(|&t| (self.q_of(t), t)).collect();
-        ball.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        let now = ball.first().map_or(f64::INFINITY, |x| x.0);
-        let worst_first: Vec<Tet> = ball.into_iter().map(|x| x.1).collect();
+        ranked.clear();
+        ranked.extend(self.mesh.ball(v).iter().map(|&t| (self.q_of(t), t)));
+        ranked.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let now = ranked.first().map_or(f64::INFINITY, |x| x.0);
+        let worst_first = &ranked[..];
         // A boundary node's boundary edges must stay in the unit range, or no farther out than
         // they were (the tetrahedra's shape does not see size; the boundary's spacing is what
         // merges made).
@@ -840,7 +874,7 @@ impl<'a> Grid<'a> {
                 return None;
             }
             let mut w = f64::INFINITY;
-            for &t in &worst_first {
+            for &(_, t) in worst_first {
                 let q = g.q_of(t);
                 if q <= bound {
                     return None;
@@ -1288,6 +1322,7 @@ pub fn improve_decomposed(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cavity::Cavity;
     use crate::predicates::orient;
 
     #[test]
