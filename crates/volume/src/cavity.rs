@@ -122,6 +122,19 @@ pub(crate) struct Scratch {
     plan: Vec<[Partner; 4]>,
 }
 
+impl Scratch {
+    /// A new round of marks, for a mesh of `slots` slots (the marks cleared when the rounds wrap).
+    fn next_round(&mut self, slots: usize) {
+        self.round = self.round.wrapping_add(1);
+        if self.round == 0 {
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.table.clear();
+            self.round = 1;
+        }
+        self.mark.resize(slots, 0);
+    }
+}
+
 /// A scratch hash table of the cavity's faces: open addressing with linear probing,
 /// at most half full, its entries of an older round empty — so a new round clears it.
 #[derive(Clone, Debug, Default)]
@@ -202,13 +215,7 @@ impl TetMesh {
     /// apex, worked out into `s.star` (and compared with `new` when it is given).
     fn plan(&self, old: &[Tet], new: Option<&[[u32; 4]]>, seal: Seal, s: &mut Scratch) -> Result<(), CavityError> {
         // Mark the old tetrahedra (a new round each time: no clearing).
-        s.round = s.round.wrapping_add(1);
-        if s.round == 0 {
-            s.mark.iter_mut().for_each(|m| *m = 0);
-            s.table.clear();
-            s.round = 1;
-        }
-        s.mark.resize(self.slots(), 0);
+        s.next_round(self.slots());
         for &t in old {
             if t.index() >= self.slots() || !self.is_live(t) || s.mark[t.index()] == s.round {
                 return Err(CavityError::NotLive(t));
@@ -275,6 +282,12 @@ impl TetMesh {
     /// boundary faces across each edge — every edge met twice, turned opposite ways.
     fn plan_star(&self, old: &[Tet], new: Option<&[[u32; 4]]>, apex: u32, s: &mut Scratch) -> Result<(), CavityError> {
         self.shell(old, &s.mark, s.round, &mut s.shell);
+        self.plan_cone(new, apex, s)
+    }
+
+    /// The rest of [`TetMesh::plan_star`] once `s.shell` holds the region's boundary: the cone
+    /// of the apex over it, checked positive and closed.
+    fn plan_cone(&self, new: Option<&[[u32; 4]]>, apex: u32, s: &mut Scratch) -> Result<(), CavityError> {
         s.plan.clear();
         s.star.clear();
         for (k, &(f, outer)) in s.shell.iter().enumerate() {
@@ -332,18 +345,19 @@ impl TetMesh {
                 let outer = match n {
                     None => Partner::Nothing,
                     Some(n) if mark[n.index()] == round => continue,
-                    Some(n) => {
-                        // n's face on t is the one opposite its node off the face (read from
-                        // its nodes, which a cavity's search has just looked at).
-                        let f = face(x, i);
-                        let y = self.nodes(n);
-                        let j = (0..4).find(|&j| !f.contains(&y[j])).expect("neighbours share a face");
-                        Partner::Kept(n, j as u8)
-                    }
+                    Some(n) => Partner::Kept(n, self.face_slot(n, face(x, i))),
                 };
                 out.push((face(x, i), outer));
             }
         }
+    }
+
+    /// The slot in tetrahedron n of its face on the nodes of f: the one opposite its node off f
+    /// (read from its nodes, which a cavity's search has just looked at).
+    #[inline]
+    fn face_slot(&self, n: Tet, f: [u32; 3]) -> u8 {
+        let y = self.nodes(n);
+        (0..4).find(|&j| !f.contains(&y[j])).expect("neighbours share a face") as u8
     }
 
     /// The tetrahedron that stays and holds face f (turned into a new tetrahedron) from the
@@ -410,20 +424,76 @@ impl TetMesh {
         let mut s = std::mem::take(&mut self.scratch);
         let planned = self.plan(old, new, seal, &mut s);
         if planned.is_ok() {
-            for &t in old {
-                self.vacate(t, seal == Seal::Open);
-            }
             let new = if matches!(seal, Seal::Star(_)) { &s.star } else { new.unwrap_or_default() };
-            made.extend(new.iter().map(|&x| self.place(x)));
-            for (k, partners) in s.plan.iter().enumerate() {
-                for (i, p) in partners.iter().enumerate() {
-                    match *p {
-                        Partner::New(j, f) => self.join(made[k], i, made[j as usize], f as usize),
-                        Partner::Kept(n, f) => self.join(made[k], i, n, f as usize),
-                        Partner::Nothing => {}
-                    }
+            self.change(old, new, seal, &s.plan, made);
+        }
+        self.scratch = s;
+        planned
+    }
+
+    /// The change of a planned cavity: the old slots freed, the new tetrahedra placed and
+    /// joined as `plan` says.
+    fn change(&mut self, old: &[Tet], new: &[[u32; 4]], seal: Seal, plan: &[[Partner; 4]], made: &mut Vec<Tet>) {
+        for &t in old {
+            self.vacate(t, seal == Seal::Open);
+        }
+        made.extend(new.iter().map(|&x| self.place(x)));
+        for (k, partners) in plan.iter().enumerate() {
+            for (i, p) in partners.iter().enumerate() {
+                match *p {
+                    Partner::New(j, f) => self.join(made[k], i, made[j as usize], f as usize),
+                    Partner::Kept(n, f) => self.join(made[k], i, n, f as usize),
+                    Partner::Nothing => {}
                 }
             }
+        }
+    }
+
+    /// Grow the star cavity of `apex` from `seed` and commit it: seed and the tetrahedra reached
+    /// from it across faces, each taken when `joins` holds for it, go into `old` in
+    /// the order they are reached; the region's boundary is gathered in the same walk (a
+    /// Bowyer–Watson insertion's one pass, refine's `ref_cavity_form_insert`), then checked and
+    /// committed as [`TetMesh::commit_star`] does. The new tetrahedra's handles go into `made`.
+    pub fn grow_star(
+        &mut self,
+        seed: Tet,
+        apex: u32,
+        mut joins: impl FnMut(&TetMesh, Tet) -> bool,
+        old: &mut Vec<Tet>,
+        made: &mut Vec<Tet>,
+    ) -> Result<(), CavityError> {
+        old.clear();
+        made.clear();
+        if seed.index() >= self.slots() || !self.is_live(seed) {
+            return Err(CavityError::NotLive(seed));
+        }
+        let mut s = std::mem::take(&mut self.scratch);
+        s.next_round(self.slots());
+        s.mark[seed.index()] = s.round;
+        old.push(seed);
+        s.shell.clear();
+        let mut k = 0;
+        while k < old.len() {
+            let t = old[k];
+            k += 1;
+            let x = self.nodes(t);
+            for (i, n) in self.neighbours(t).into_iter().enumerate() {
+                let outer = match n {
+                    None => Partner::Nothing,
+                    Some(n) if s.mark[n.index()] == s.round => continue,
+                    Some(n) if joins(self, n) => {
+                        s.mark[n.index()] = s.round;
+                        old.push(n);
+                        continue;
+                    }
+                    Some(n) => Partner::Kept(n, self.face_slot(n, face(x, i))),
+                };
+                s.shell.push((face(x, i), outer));
+            }
+        }
+        let planned = self.plan_cone(None, apex, &mut s);
+        if planned.is_ok() {
+            self.change(old, &s.star, Seal::Star(apex), &s.plan, made);
         }
         self.scratch = s;
         planned

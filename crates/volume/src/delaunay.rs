@@ -30,9 +30,7 @@ pub struct Delaunay {
     last: Tet,
     /// Tetrahedra made by the last insertion.
     created: Vec<Tet>,
-    // Scratch of an insertion: the cavity and the stamps that mark it.
-    stamp: Vec<u32>,
-    round: u32,
+    /// The last insertion's cavity (a working list).
     cavity: Vec<Tet>,
 }
 
@@ -91,8 +89,6 @@ impl Delaunay {
             mesh: TetMesh::without_balls(v.to_vec(), &[[0, 1, 2, 3]]),
             last: Tet::new(0),
             created: vec![Tet::new(0)],
-            stamp: vec![0],
-            round: 0,
             cavity: Vec::new(),
         }
     }
@@ -178,33 +174,16 @@ impl Delaunay {
         if !self.holds(v, &x) {
             return None;
         }
-        self.round = self.round.wrapping_add(1);
-        if self.round == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.round = 1;
-        }
-        let round = self.round;
-        self.stamp.resize(self.mesh.slots(), 0);
-        // The cavity: a walk over the tetrahedra whose spheres hold x, from t.
-        self.cavity.clear();
-        self.cavity.push(t);
-        self.stamp[t.index()] = round;
-        let mut k = 0;
-        while k < self.cavity.len() {
-            let c = self.cavity[k];
-            k += 1;
-            for n in self.mesh.neighbours(c).into_iter().flatten() {
-                if self.stamp[n.index()] != round && self.holds(self.mesh.nodes(n), &x) {
-                    self.stamp[n.index()] = round;
-                    self.cavity.push(n);
-                }
-            }
-        }
-        // The new node and the tetrahedra joining it to the cavity's faces (each turned into
-        // the cavity, where x lies: [f, x] is positive). With exact signs the cavity is
-        // star-shaped from x and the commit passes; were it refused, x is left out.
+        // The cavity: the tetrahedra whose spheres hold x, reached from t across faces; the new
+        // node joined to its boundary's faces (each turned into the cavity, where x lies: [f, x]
+        // is positive). With exact signs the cavity is star-shaped from x and the commit passes;
+        // were it refused, x is left out.
         let p = self.mesh.add_node(x);
-        if self.mesh.commit_star(&self.cavity, p, &mut self.created).is_err() {
+        let holds = |m: &TetMesh, n: Tet| {
+            let q = m.nodes(n).map(|i| &m.points[i as usize]);
+            in_sphere(q[0], q[1], q[2], q[3], &x)
+        };
+        if self.mesh.grow_star(t, p, holds, &mut self.cavity, &mut self.created).is_err() {
             debug_assert!(false, "a Delaunay cavity is star-shaped from its point");
             self.mesh.pop_node();
             return None;

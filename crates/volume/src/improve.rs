@@ -473,7 +473,7 @@ impl<'a> Grid<'a> {
         let home = self.mesh.points[keep as usize];
         let mid = [0, 1, 2].map(|k| 0.5 * (home[k] + self.mesh.points[gone as usize][k]));
         let kept: Vec<Tet> = self.mesh.ball(keep).iter().copied().filter(|t| !around.contains(t)).collect();
-        let old_q = old.iter().chain(&kept).map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
+        let old_q = old.iter().chain(&kept).map(|&t| self.q_stored(t)).fold(f64::INFINITY, f64::min);
         let mut best: Option<(f64, P)> = None;
         let places: &[P] = if self.fixed[keep as usize] { &[home] } else { &[mid, home] };
         for &x in places {
@@ -579,6 +579,15 @@ impl<'a> Grid<'a> {
         self.q(self.mesh.nodes(t))
     }
 
+    /// [`Grid::q_of`] from the stored qualities where they are current: only where every node
+    /// is at rest (not during a move's trials, when the stored values are of the old place).
+    fn q_stored(&self, t: Tet) -> f64 {
+        match self.qual.get(t.index()) {
+            Some(q) if !q.is_nan() => *q,
+            _ => self.q_of(t),
+        }
+    }
+
     /// Replace tetrahedra `old` by `new` in the same region, through the mesh's one edit
     /// ([`Cavity`]): false, nothing changed, when the cavity is refused.
     fn replace(&mut self, old: &[Tet], new: &[[u32; 4]]) -> bool {
@@ -641,7 +650,7 @@ impl<'a> Grid<'a> {
             (a, c, b)
         };
         let new = [[a, b, e, d], [b, c, e, d], [c, a, e, d]];
-        let old_q = self.q_of(t).min(self.q_of(u));
+        let old_q = self.q_stored(t).min(self.q_stored(u));
         let new_q = new.iter().map(|&n| self.q(n)).fold(f64::INFINITY, f64::min);
         if new_q > old_q + self.opts.gain && self.replace(&[t, u], &new) {
             self.stats.face_swaps += 1;
@@ -692,7 +701,7 @@ impl<'a> Grid<'a> {
         if !next.iter().any(|&(u, v)| u == ring[m - 1] && v == ring[0]) {
             return false; // open ring: a boundary edge
         }
-        let old_q = around.iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
+        let old_q = around.iter().map(|&t| self.q_stored(t)).fold(f64::INFINITY, f64::min);
         // Triangle (i, j, k), i < j < k in ring order, gives [r_i, r_j, r_k, b] and
         // [r_k, r_j, r_i, a].
         // The triangle's worst tetrahedron when both beat `floor`, else None (its value could
@@ -797,7 +806,7 @@ impl<'a> Grid<'a> {
             return false;
         }
         let old: Vec<[u32; 4]> = around.iter().map(|&t| self.mesh.nodes(t)).collect();
-        let old_q = around.iter().map(|&t| self.q_of(t)).fold(f64::INFINITY, f64::min);
+        let old_q = around.iter().map(|&t| self.q_stored(t)).fold(f64::INFINITY, f64::min);
         let (pa, pb) = (self.mesh.points[a as usize], self.mesh.points[b as usize]);
         let q = self.push_node([0, 1, 2].map(|k| 0.5 * (pa[k] + pb[k])));
         let halves: Vec<[u32; 4]> = old
@@ -858,7 +867,7 @@ impl<'a> Grid<'a> {
         // The ball, worst tetrahedron first: a trial that fails most often fails there, so
         // `beats` stops after one or two qualities.
         ranked.clear();
-        ranked.extend(self.mesh.ball(v).iter().map(|&t| (self.q_of(t), t)));
+        ranked.extend(self.mesh.ball(v).iter().map(|&t| (self.q_stored(t), t)));
         ranked.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let now = ranked.first().map_or(f64::INFINITY, |x| x.0);
         let worst_first = &ranked[..];
@@ -973,7 +982,7 @@ impl Grid<'_> {
                 if x.iter().all(|&v| self.touched[v as usize] <= self.reconnect_failed[t.index()]) {
                     continue;
                 }
-                if self.q_of(t) < self.opts.poor {
+                if self.q_stored(t) < self.opts.poor {
                     if self.reconnect(t) {
                         changed += 1;
                     } else {
@@ -1001,7 +1010,7 @@ impl Grid<'_> {
                 flat.into_iter().filter(|&t| self.mesh.nodes(t).iter().all(|&v| self.fixed[v as usize])).collect();
             for t in stuck {
                 let Some(x) = self.mesh.get(t) else { continue };
-                if self.q_of(t) >= self.opts.bad {
+                if self.q_stored(t) >= self.opts.bad {
                     continue;
                 }
                 for (i, j) in EDGES {
@@ -1114,7 +1123,7 @@ pub fn raise_to(
         let mut changed = 0;
         for t in bad {
             let Some(x) = g.mesh.get(t) else { continue };
-            if g.q_of(t) >= bound {
+            if g.q_stored(t) >= bound {
                 continue;
             }
             if g.reconnect(t) {

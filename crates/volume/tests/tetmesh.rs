@@ -272,3 +272,45 @@ fn a_star_committed_from_its_boundary_is_the_listed_star() {
     assert_eq!((derived.tets(), derived.boundary()), before);
     derived.validate().unwrap();
 }
+
+/// A star grown from a seed takes exactly the tetrahedra reached through those that join (the
+/// first cube's six, not the second's, which meet them across a face) and commits the same
+/// star as the cavity listed whole; grown where the cone would fold, it is refused and the
+/// mesh is left as it was.
+#[test]
+fn a_star_grown_from_a_seed_is_the_listed_star() {
+    let (p, tets) = two_cubes();
+    let mut listed = TetMesh::new(p.clone(), &tets);
+    let mut grown = TetMesh::new(p, &tets);
+    let centre = [0.55, 0.45, 0.5];
+    let (a, b) = (listed.add_node(centre), grown.add_node(centre));
+    let first_cube = |m: &TetMesh, t: Tet| m.nodes(t).iter().all(|&v| v % 3 != 2);
+    let made_listed = listed.commit(&Cavity::star(&listed, (0..6).map(Tet::new).collect(), a)).unwrap();
+    let (mut old, mut made) = (Vec::new(), Vec::new());
+    grown.grow_star(Tet::new(0), b, first_cube, &mut old, &mut made).unwrap();
+    let mut taken = old.clone();
+    taken.sort_unstable();
+    assert_eq!(taken, (0..6).map(Tet::new).collect::<Vec<_>>());
+    assert_eq!(made.len(), 12);
+    grown.validate().unwrap();
+    let mut sorted = made.clone();
+    sorted.sort_unstable();
+    let mut sorted_listed = made_listed.clone();
+    sorted_listed.sort_unstable();
+    assert_eq!(sorted, sorted_listed);
+    let nodes = |m: &TetMesh| {
+        let mut x: Vec<[u32; 4]> = m.live().map(|t| m.nodes(t)).collect();
+        x.sort_unstable();
+        x
+    };
+    assert_eq!(nodes(&grown), nodes(&listed));
+    assert!((volume(&grown) - 2.0).abs() < 1e-12);
+    // The second cube grown from one of its tetrahedra, coned from the node inside the first:
+    // its faces towards the first cube turn away from that node.
+    let before = (grown.tets(), grown.boundary());
+    let seed = grown.live().find(|&t| grown.nodes(t).iter().any(|&v| v % 3 == 2)).unwrap();
+    let second = |m: &TetMesh, t: Tet| !m.nodes(t).contains(&b);
+    assert!(matches!(grown.grow_star(seed, b, second, &mut old, &mut made), Err(CavityError::NotPositive(_))));
+    assert_eq!((grown.tets(), grown.boundary()), before);
+    grown.validate().unwrap();
+}
