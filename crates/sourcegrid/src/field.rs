@@ -3,12 +3,9 @@
 //! model, and the library's complaints mapped back to the case file's line and key.
 
 use geometry::{FaceId, Model, Point3, Surface, Vector3};
-use sizing::{
-    BoxMode, ConeSource, Direction, LineSource, PointSource, SizingError, SizingField, SizingParams, Source,
-    SphereSource, Stretch, SurfaceOptions, SurfaceSource,
-};
+use sizing::{BoxMode, Direction, SizingError, SizingField, SizingParams, Source, Stretch, SurfaceSource};
 
-use crate::case::{Case, FaceSelection, Seg, SourceSpec, StretchSpec};
+use crate::case::{Case, FaceSelection, Seg, SourceSpec, StretchSpec, SurfaceSpec};
 use crate::error::InputError;
 
 /// Δs_max when the case does not set it: a tenth of the model's diagonal.
@@ -39,8 +36,10 @@ pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<Sizing
         .sources
         .iter()
         .flat_map(|src| {
-            let mut v: Vec<f64> = src.spacing.map(|x| x.ends().to_vec()).unwrap_or_default();
-            v.extend(src.corner_spacing.iter().flatten());
+            let mut v: Vec<f64> = src.common().spacing.map(|x| x.ends().to_vec()).unwrap_or_default();
+            if let SourceSpec::Surface(s) = src {
+                v.extend(s.corner_spacing.iter().flatten());
+            }
             v
         })
         .fold(f64::INFINITY, f64::min);
@@ -81,17 +80,12 @@ pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<Sizing
 
 type Fault = (&'static str, String);
 
+/// A source's stretching in the field's terms (its direction checked given, or its kind's
+/// default).
 fn stretch(spec: &SourceSpec) -> Result<Option<Stretch>, Fault> {
-    let Some(StretchSpec { ratio, direction, mode, along }) = &spec.stretch else { return Ok(None) };
+    let Some(StretchSpec { ratio, direction, mode, along }) = &spec.common().stretch else { return Ok(None) };
     let direction = if let Some(d) = direction {
         Direction::Fixed(Vector3::new(d[0], d[1], d[2]))
-    } else if let Some(m) = mode {
-        match m.as_str() {
-            "axial" => Direction::Axial,
-            "tangential" => Direction::Tangential,
-            "circumferential" => Direction::Circumferential,
-            other => return Err(("stretch", format!("`{other}` is not a stretching mode"))),
-        }
     } else if let Some(a) = along {
         if a == "v" {
             Direction::V
@@ -99,79 +93,53 @@ fn stretch(spec: &SourceSpec) -> Result<Option<Stretch>, Fault> {
             Direction::U
         }
     } else {
-        Direction::Axial
+        match mode.as_deref().or(spec.kind().default_mode) {
+            Some("axial") => Direction::Axial,
+            Some("tangential") => Direction::Tangential,
+            Some("circumferential") => Direction::Circumferential,
+            Some(other) => return Err(("stretch", format!("`{other}` is not a stretching mode"))),
+            None => return Err(("stretch", "stretching needs a direction".into())),
+        }
     };
     Ok(Some(Stretch { ratio: *ratio, direction }))
 }
 
 /// The library sources of one `[[source]]` table (a surface source gives one per face).
 fn convert(spec: &SourceSpec, model: &Model, bounds: sizing::Bounds) -> Result<Vec<Source>, Fault> {
-    let spacing = spec.spacing.map(|v| v.ends()).unwrap_or([1.0, 1.0]);
-    let strength = spec.strength.map(|v| v.ends()).unwrap_or([1.0, 1.0]);
-    let radius = spec.radius.map(|v| v.ends()).unwrap_or([0.0, 0.0]);
-    let inner = spec.inner_radius.map(|v| v.ends()).unwrap_or([0.0, 0.0]);
     let stretch = stretch(spec)?;
-    let missing = |k: &'static str| (k, format!("a {} source needs `{k}`", spec.kind));
-    Ok(match spec.kind.as_str() {
-        "point" => vec![Source::Point(PointSource {
-            center: p3(spec.center.ok_or_else(|| missing("center"))?),
-            spacing: spacing[0],
-            strength: strength[0],
-            stretch,
-        })],
-        "line" => vec![Source::Line(LineSource {
-            a: p3(spec.a.ok_or_else(|| missing("a"))?),
-            b: p3(spec.b.ok_or_else(|| missing("b"))?),
-            spacing,
-            strength,
-            stretch,
-        })],
-        "sphere" => vec![Source::Sphere(SphereSource {
-            center: p3(spec.center.ok_or_else(|| missing("center"))?),
-            radius: radius[0],
-            inner_radius: inner[0],
-            spacing: spacing[0],
-            strength: strength[0],
-            stretch,
-        })],
-        "cylinder" | "cone" => {
-            let mut c = ConeSource::new(
-                p3(spec.end1.ok_or_else(|| missing("end1"))?),
-                p3(spec.end2.ok_or_else(|| missing("end2"))?),
-                radius,
-                inner,
-                spacing,
-            );
-            c.strength = strength;
-            c.stretch = stretch;
-            vec![Source::Cone(c)]
-        }
-        _ => {
-            let options = SurfaceOptions {
-                curvature_angle: spec.curvature_angle,
-                corner_spacing: spec.corner_spacing,
-                cells_across: spec.cells_across,
-                spacing: spec.spacing.map(|v| v.ends()[0]),
-                surface_growth: spec.surface_growth.unwrap_or(sizing::source::DEFAULT_SURFACE_GROWTH),
-                grid: None,
-            };
-            let mut out = Vec::new();
-            let mut add = |mut s: SurfaceSource| {
-                s.strength = strength[0];
-                s.stretch = stretch;
-                out.push(Source::Surface(Box::new(s)));
-            };
-            if let Some(n) = &spec.nurbs {
-                let surface = nurbs_surface(n).map_err(|e| ("nurbs", e))?;
-                add(SurfaceSource::from_surface(surface, &options, bounds).map_err(|e| ("nurbs", e.to_string()))?);
-            } else {
-                for id in faces(spec.faces.as_ref(), model)? {
-                    add(SurfaceSource::from_face(model, id, &options, bounds).map_err(|e| ("faces", e.to_string()))?);
-                }
-            }
-            out
-        }
+    Ok(match spec {
+        SourceSpec::Point(s) => vec![s.source(stretch)],
+        SourceSpec::Line(s) => vec![s.source(stretch)],
+        SourceSpec::Sphere(s) => vec![s.source(stretch)],
+        SourceSpec::Cylinder(s) | SourceSpec::Cone(s) => vec![s.source(stretch)],
+        SourceSpec::Surface(s) => surface_sources(s, stretch, model, bounds)?,
     })
+}
+
+/// A surface source's sources: one on its NURBS surface, or one per model face it selects.
+fn surface_sources(
+    spec: &SurfaceSpec,
+    stretch: Option<Stretch>,
+    model: &Model,
+    bounds: sizing::Bounds,
+) -> Result<Vec<Source>, Fault> {
+    let options = spec.options();
+    let strength = spec.common.strength()[0];
+    let mut out = Vec::new();
+    let mut add = |mut s: SurfaceSource| {
+        s.strength = strength;
+        s.stretch = stretch;
+        out.push(Source::Surface(Box::new(s)));
+    };
+    if let Some(n) = &spec.nurbs {
+        let surface = nurbs_surface(n).map_err(|e| ("nurbs", e))?;
+        add(SurfaceSource::from_surface(surface, &options, bounds).map_err(|e| ("nurbs", e.to_string()))?);
+    } else {
+        for id in faces(spec.faces.as_ref(), model)? {
+            add(SurfaceSource::from_face(model, id, &options, bounds).map_err(|e| ("faces", e.to_string()))?);
+        }
+    }
+    Ok(out)
 }
 
 /// The faces a selection names (the case loader has checked it names some).

@@ -12,7 +12,7 @@ use geometry::tolerance::Tolerances;
 use geometry::{Aabb, Model, Point3, Tag, Vector3};
 use std::path::{Path, PathBuf};
 
-use crate::case::{CadEntry, Case, FaceSelection, PrimitiveSpec, Seg, BOX_SIDES};
+use crate::case::{CadEntry, Case, FaceSelection, PrimitiveSpec, Seg, SourceSpec, SurfaceSpec, BOX_SIDES};
 use crate::error::InputError;
 
 /// Default BC numbers (FUN3D's): viscous wall for bodies, far field for the outer boundary.
@@ -406,7 +406,7 @@ pub fn build(case: &Case) -> Result<Model, InputError> {
         }
     };
     for (i, s) in case.file.sources.iter().enumerate() {
-        if let Some(sel) = &s.faces {
+        if let SourceSpec::Surface(SurfaceSpec { faces: Some(sel), .. }) = s {
             check_selection(sel, vec![K("source"), I(i), K("faces")])?;
         }
     }

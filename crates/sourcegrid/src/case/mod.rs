@@ -1,8 +1,9 @@
 //! The case file (SPEC §4): its schema, parsing with serde, and the checks of values that parse
 //! but cannot be meshed. Every fault becomes an [`InputError`] naming the file, line and key, and
-//! what is accepted.
+//! what is accepted. The `[[source]]` tables, one struct per kind, are in the `source` module.
 
 mod locate;
+mod source;
 
 use std::path::{Path, PathBuf};
 
@@ -10,6 +11,10 @@ use serde::Deserialize;
 
 pub use locate::Seg;
 use locate::{display, span_of};
+pub use source::{
+    Common, ConeSpec, Kind, LineSpec, NurbsSpec, PointSpec, SourceSpec, SphereSpec, StretchSpec, SurfaceSpec,
+    COMMON_KEYS, KINDS,
+};
 
 use crate::error::InputError;
 
@@ -299,56 +304,6 @@ impl Default for SizingSection {
     }
 }
 
-/// Stretching of a source.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StretchSpec {
-    pub ratio: f64,
-    pub direction: Option<[f64; 3]>,
-    pub mode: Option<String>,
-    pub along: Option<String>,
-}
-
-/// `[[source]]`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SourceSpec {
-    pub kind: String,
-    /// A label for messages and pictures.
-    #[allow(dead_code)]
-    pub name: Option<String>,
-    pub center: Option<[f64; 3]>,
-    pub a: Option<[f64; 3]>,
-    pub b: Option<[f64; 3]>,
-    pub end1: Option<[f64; 3]>,
-    pub end2: Option<[f64; 3]>,
-    pub spacing: Option<OneOrTwo>,
-    pub strength: Option<OneOrTwo>,
-    pub radius: Option<OneOrTwo>,
-    pub inner_radius: Option<OneOrTwo>,
-    pub stretch: Option<StretchSpec>,
-    pub faces: Option<FaceSelection>,
-    pub curvature_angle: Option<f64>,
-    pub corner_spacing: Option<[f64; 4]>,
-    pub cells_across: Option<f64>,
-    pub surface_growth: Option<f64>,
-    /// A NURBS surface given in the case file (a surface source away from the model's faces).
-    pub nurbs: Option<NurbsSpec>,
-}
-
-/// A NURBS surface in a case file: degrees, control-point counts, knot vectors, control points
-/// (u fastest) and optional weights.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NurbsSpec {
-    pub degree: [usize; 2],
-    pub count: [usize; 2],
-    pub knots_u: Vec<f64>,
-    pub knots_v: Vec<f64>,
-    pub points: Vec<[f64; 3]>,
-    pub weights: Option<Vec<f64>>,
-}
-
 /// `[layers]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -407,7 +362,9 @@ pub struct CaseFile {
     pub geometry: GeometrySection,
     #[serde(default)]
     pub sizing: SizingSection,
-    #[serde(default, rename = "source")]
+    /// The `[[source]]` tables: this pass checks that they are an array of tables, and
+    /// [`Case::parse`] reads them after it, keeping each key's place in the file.
+    #[serde(default, rename = "source", deserialize_with = "source::shape")]
     pub sources: Vec<SourceSpec>,
     pub layers: Option<LayersSection>,
     #[serde(default)]
@@ -441,6 +398,38 @@ pub const MAX_LENGTH: f64 = 1e12;
 /// Smallest ratio of a primitive's lengths (a radius to a length, one box side to another).
 pub const MIN_PROPORTION: f64 = 1e-9;
 
+/// A fault the TOML reader found at `span` of `text` (the contents of `path`), its message in the
+/// case file's words, located at the key that stands before `=` on the line of the value.
+fn toml_error(path: &Path, text: &str, span: std::ops::Range<usize>, message: &str) -> InputError {
+    let mut message = message.trim().to_string();
+    for (from, to) in [
+        (
+            "data did not match any variant of untagged enum OneOrTwo",
+            "expected a number or an array of two numbers [end1, end2]",
+        ),
+        (
+            "data did not match any variant of untagged enum FaceSelection",
+            "expected \"all\", a tag name, a list of tag names, or a list of face ids",
+        ),
+        ("expected f64", "expected a number"),
+        ("expected i64", "expected an integer"),
+        ("expected i32", "expected an integer"),
+        ("expected a sequence", "expected an array"),
+        ("expected a map", "expected a table"),
+    ] {
+        message = message.replace(from, to);
+    }
+    let start = span.start.min(text.len());
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let key = text[line_start..start]
+        .split('=')
+        .next()
+        .filter(|_| text[line_start..start].contains('='))
+        .map(|k| k.trim().to_string())
+        .unwrap_or_default();
+    InputError::at_span(path, text, span, &key, message)
+}
+
 /// A finite number of magnitude at most [`MAX_LENGTH`].
 fn in_range(x: f64) -> bool {
     x.is_finite() && x.abs() <= MAX_LENGTH
@@ -448,16 +437,6 @@ fn in_range(x: f64) -> bool {
 
 /// Output formats the case file may ask for (SPEC §7).
 pub const FORMATS: [&str; 9] = mesh::format::NAMES;
-
-/// Source kinds and the keys each takes (besides `kind`, `name`, `spacing`, `strength`, `stretch`).
-const SOURCE_KEYS: [(&str, &[&str]); 6] = [
-    ("point", &["center"]),
-    ("line", &["a", "b"]),
-    ("sphere", &["center", "radius", "inner_radius"]),
-    ("cylinder", &["end1", "end2", "radius", "inner_radius"]),
-    ("cone", &["end1", "end2", "radius", "inner_radius"]),
-    ("surface", &["faces", "nurbs", "curvature_angle", "corner_spacing", "cells_across", "surface_growth"]),
-];
 
 const PRIMITIVE_KEYS: [(&str, &[&str]); 6] = [
     ("sphere", &["center", "radius"]),
@@ -488,37 +467,10 @@ impl Case {
 
     /// Parse and check case text (as if read from `path`).
     pub fn parse(path: &Path, text: String) -> Result<Case, InputError> {
-        let file: CaseFile = toml::from_str(&text).map_err(|e| {
-            let span = e.span().unwrap_or(0..0);
-            let mut message = e.message().trim().to_string();
-            for (from, to) in [
-                (
-                    "data did not match any variant of untagged enum OneOrTwo",
-                    "expected a number or an array of two numbers [end1, end2]",
-                ),
-                (
-                    "data did not match any variant of untagged enum FaceSelection",
-                    "expected \"all\", a tag name, a list of tag names, or a list of face ids",
-                ),
-                ("expected f64", "expected a number"),
-                ("expected i64", "expected an integer"),
-                ("expected i32", "expected an integer"),
-                ("expected a sequence", "expected an array"),
-            ] {
-                message = message.replace(from, to);
-            }
-            // The key is what stands before `=` on the line of the value, when it does.
-            let start = span.start.min(text.len());
-            let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
-            let key = text[line_start..start]
-                .split('=')
-                .next()
-                .filter(|_| text[line_start..start].contains('='))
-                .map(|k| k.trim().to_string())
-                .unwrap_or_default();
-            InputError::at_span(path, &text, span, &key, message)
-        })?;
-        let case = Case { path: path.to_path_buf(), text, file };
+        let file: CaseFile =
+            toml::from_str(&text).map_err(|e| toml_error(path, &text, e.span().unwrap_or(0..0), e.message()))?;
+        let mut case = Case { path: path.to_path_buf(), text, file };
+        case.file.sources = source::read_all(&case)?;
         case.check()?;
         Ok(case)
     }
@@ -538,7 +490,7 @@ impl Case {
         self.check_geometry()?;
         self.check_sizing()?;
         for (i, src) in self.file.sources.iter().enumerate() {
-            self.check_source(i, src)?;
+            src.check(self, i)?;
         }
         self.check_volume()?;
         self.check_output()
@@ -945,258 +897,6 @@ impl Case {
         for r in required {
             if !given.iter().any(|(k, present)| k == r && *present) {
                 return Err(self.error_at(at, format!("a {} needs `{r}` (it takes {})", p.kind, keys.join(", "))));
-            }
-        }
-        Ok(())
-    }
-
-    fn check_source(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
-        use Seg::{Index as I, Key as K};
-        let key = |k: &'static str| vec![K("source"), I(i), K(k)];
-        let Some((_, keys)) = SOURCE_KEYS.iter().find(|(k, _)| *k == s.kind) else {
-            let kinds: Vec<&str> = SOURCE_KEYS.iter().map(|k| k.0).collect();
-            return Err(self
-                .error_at(&key("kind"), format!("`{}` is not a source kind; accepted: {}", s.kind, kinds.join(", "))));
-        };
-        let given: [(&'static str, bool); 13] = [
-            ("center", s.center.is_some()),
-            ("a", s.a.is_some()),
-            ("b", s.b.is_some()),
-            ("end1", s.end1.is_some()),
-            ("end2", s.end2.is_some()),
-            ("radius", s.radius.is_some()),
-            ("inner_radius", s.inner_radius.is_some()),
-            ("faces", s.faces.is_some()),
-            ("curvature_angle", s.curvature_angle.is_some()),
-            ("corner_spacing", s.corner_spacing.is_some()),
-            ("cells_across", s.cells_across.is_some()),
-            ("surface_growth", s.surface_growth.is_some()),
-            ("nurbs", s.nurbs.is_some()),
-        ];
-        for (k, present) in given {
-            if present && !keys.contains(&k) {
-                return Err(self.error_at(
-                    &key(k),
-                    format!(
-                        "`{k}` does not apply to a {} source (it takes {}, spacing, strength, stretch)",
-                        s.kind,
-                        keys.join(", ")
-                    ),
-                ));
-            }
-        }
-        let has = |k: &str| given.iter().any(|(g, p)| *g == k && *p);
-        let points = [("center", s.center), ("a", s.a), ("b", s.b), ("end1", s.end1), ("end2", s.end2)];
-        for (k, v) in points {
-            if v.is_some_and(|v| !v.iter().all(|c| in_range(*c))) {
-                return Err(
-                    self.error_at(&key(k), format!("`{k}` must be finite numbers of magnitude at most {MAX_LENGTH:e}"))
-                );
-            }
-        }
-        for (k, v) in [("radius", &s.radius), ("inner_radius", &s.inner_radius)] {
-            if v.is_some_and(|v| !v.ends().iter().all(|c| in_range(*c))) {
-                return Err(
-                    self.error_at(&key(k), format!("`{k}` must be finite, of magnitude at most {MAX_LENGTH:e}"))
-                );
-            }
-        }
-        let required: &[&str] = match s.kind.as_str() {
-            "point" => &["center"],
-            "line" => &["a", "b"],
-            "sphere" => &["center", "radius"],
-            "cylinder" | "cone" => &["end1", "end2", "radius"],
-            _ => &[],
-        };
-        if s.kind == "surface" && s.faces.is_some() == s.nurbs.is_some() {
-            return Err(self.error_at(
-                &[K("source"), I(i)],
-                "a surface source needs either `faces` (model faces) or `nurbs` (a surface given here), not both",
-            ));
-        }
-        for r in required {
-            if !has(r) {
-                return Err(self.error_at(&[K("source"), I(i)], format!("a {} source needs `{r}`", s.kind)));
-            }
-        }
-        // A surface source without `spacing` or options sizes by curvature at θ = 15° (paper Fig. 4).
-        if s.kind != "surface" && s.spacing.is_none() {
-            return Err(self.error_at(&[K("source"), I(i)], format!("a {} source needs `spacing` (Δs₀)", s.kind)));
-        }
-        self.check_source_values(i, s)?;
-        self.check_stretch(i, s)?;
-        self.check_surface_options(i, s)
-    }
-
-    /// A source's values: one per end only where it has two ends, spacings and strengths
-    /// positive, ends apart, radii in order.
-    fn check_source_values(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
-        use Seg::{Index as I, Key as K};
-        let key = |k: &'static str| vec![K("source"), I(i), K(k)];
-        let two_ended = matches!(s.kind.as_str(), "line" | "cylinder" | "cone");
-        let values = |k: &'static str, v: &Option<OneOrTwo>| -> Result<(), InputError> {
-            if let Some(OneOrTwo::Two(_)) = v {
-                if !two_ended {
-                    return Err(
-                        self.error_at(&key(k), format!("a {} source takes one `{k}` value, not one per end", s.kind))
-                    );
-                }
-            }
-            Ok(())
-        };
-        for (k, v) in [
-            ("spacing", &s.spacing),
-            ("strength", &s.strength),
-            ("radius", &s.radius),
-            ("inner_radius", &s.inner_radius),
-        ] {
-            values(k, v)?;
-        }
-        for (k, v) in [("spacing", &s.spacing), ("strength", &s.strength)] {
-            if let Some(v) = v {
-                for x in v.ends() {
-                    if !(x > 0.0 && x.is_finite()) {
-                        return Err(self.error_at(&key(k), format!("{k} must be positive (got {x})")));
-                    }
-                    if k == "spacing" && x < 1e-200 {
-                        return Err(self.error_at(
-                            &key(k),
-                            format!("spacing {x:e} is below the smallest spacing sourcegrid accepts (1e-200)"),
-                        ));
-                    }
-                }
-            }
-        }
-        let dist =
-            |p: [f64; 3], q: [f64; 3]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
-        if let (Some(a), Some(b)) = (s.a, s.b) {
-            if !(dist(a, b) > 0.0) {
-                return Err(self.error_at(&key("b"), "a line source needs two different end points a and b"));
-            }
-        }
-        if let (Some(a), Some(b)) = (s.end1, s.end2) {
-            if !(dist(a, b) > 0.0) {
-                return Err(
-                    self.error_at(&key("end2"), format!("a {} source has zero length: end1 and end2 coincide", s.kind))
-                );
-            }
-        }
-        if let Some(r) = &s.radius {
-            let [r1, r2] = r.ends();
-            let ok = match s.kind.as_str() {
-                "cone" => r1 >= 0.0 && r2 >= 0.0 && r1.max(r2) > 0.0 && r1.is_finite() && r2.is_finite(),
-                _ => r1 > 0.0 && r2 > 0.0 && r1.is_finite() && r2.is_finite(),
-            };
-            if !ok {
-                return Err(self.error_at(
-                    &key("radius"),
-                    format!("radius must be positive (got {r1}, {r2}); a cone may have 0 at one end"),
-                ));
-            }
-            if let Some(ri) = &s.inner_radius {
-                let [i1, i2] = ri.ends();
-                if i1 < 0.0 || i2 < 0.0 || i1 >= r1.max(1e-300) && i2 >= r2 || i1 > r1 || i2 > r2 {
-                    return Err(self.error_at(
-                        &key("inner_radius"),
-                        format!("inner_radius ({i1}, {i2}) must lie in [0, radius) ({r1}, {r2})"),
-                    ));
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// A source's stretching: a positive ratio and one direction (a vector, a mode of the
-    /// source's kind, or a surface's parameter).
-    fn check_stretch(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
-        use Seg::{Index as I, Key as K};
-        let Some(st) = &s.stretch else { return Ok(()) };
-        let sk = |k: &'static str| vec![K("source"), I(i), K("stretch"), K(k)];
-        if !(st.ratio > 0.0 && st.ratio.is_finite()) {
-            return Err(
-                self.error_at(&sk("ratio"), format!("the stretch ratio ΔS₀/Δs₀ must be positive (got {})", st.ratio))
-            );
-        }
-        let n = [st.direction.is_some(), st.mode.is_some(), st.along.is_some()].iter().filter(|x| **x).count();
-        if n > 1 {
-            return Err(self.error_at(&[K("source"), I(i), K("stretch")], "give one of `direction`, `mode` or `along`"));
-        }
-        if let Some(d) = st.direction {
-            if !(d.iter().map(|x| x * x).sum::<f64>() > 0.0) || !d.iter().all(|c| c.is_finite()) {
-                return Err(
-                    self.error_at(&sk("direction"), "the stretching direction must be a finite, non-zero vector")
-                );
-            }
-        }
-        if let Some(m) = &st.mode {
-            let ok: &[&str] = match s.kind.as_str() {
-                "cylinder" | "cone" => &["axial", "tangential", "circumferential"],
-                "line" => &["axial"],
-                _ => &[],
-            };
-            if !ok.contains(&m.as_str()) {
-                return Err(self.error_at(
-                    &sk("mode"),
-                    if ok.is_empty() {
-                        format!("a {} source takes no stretching mode; give `direction`", s.kind)
-                    } else {
-                        format!("`{m}` is not a stretching mode of a {} source; accepted: {}", s.kind, ok.join(", "))
-                    },
-                ));
-            }
-        }
-        if let Some(a) = &st.along {
-            if s.kind != "surface" || !["u", "v"].contains(&a.as_str()) {
-                return Err(self.error_at(&sk("along"), "`along` (\"u\" or \"v\") applies to surface sources"));
-            }
-        }
-        if n == 0 && s.kind != "line" {
-            return Err(self.error_at(
-                &[K("source"), I(i), K("stretch")],
-                "stretching needs a direction: `direction = [x, y, z]`, `mode = …` or `along = \"u\"|\"v\"`",
-            ));
-        }
-        Ok(())
-    }
-
-    /// A surface source's options: curvature angle, corner spacings, cells across, growth, face ids.
-    fn check_surface_options(&self, i: usize, s: &SourceSpec) -> Result<(), InputError> {
-        use Seg::{Index as I, Key as K};
-        let key = |k: &'static str| vec![K("source"), I(i), K(k)];
-        if let Some(a) = s.curvature_angle {
-            if !(a > 0.0 && a < 180.0) {
-                return Err(self.error_at(
-                    &key("curvature_angle"),
-                    format!("curvature_angle θ must lie in (0, 180) degrees (got {a})"),
-                ));
-            }
-        }
-        if let Some(c) = s.corner_spacing {
-            if let Some(k) = c.iter().position(|x| !(*x > 0.0 && x.is_finite())) {
-                return Err(self.error_at(
-                    &key("corner_spacing"),
-                    format!("corner spacing {} (corner {}) must be positive", c[k], k + 1),
-                ));
-            }
-        }
-        if let Some(n) = s.cells_across {
-            if !(n >= 1.0 && n.is_finite()) {
-                return Err(self.error_at(&key("cells_across"), format!("cells_across must be at least 1 (got {n})")));
-            }
-        }
-        if let Some(g) = s.surface_growth {
-            if !(g > 0.0 && g.is_finite()) {
-                return Err(
-                    self.error_at(&key("surface_growth"), format!("surface_growth Γ_s must be positive (got {g})"))
-                );
-            }
-        }
-        if let Some(FaceSelection::Ids(ids)) = &s.faces {
-            if let Some(k) = ids.iter().position(|&id| id < 1) {
-                return Err(self.error_at(
-                    &[K("source"), I(i), K("faces"), I(k)],
-                    "face ids start at 1 (as `sourcegrid inspect` lists them)",
-                ));
             }
         }
         Ok(())
