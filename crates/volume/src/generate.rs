@@ -117,9 +117,6 @@ impl Default for FrontOptions {
     }
 }
 
-/// A node id that is not yet a node: the ideal point under test.
-const NEW: u32 = u32::MAX;
-
 /// Counters of what the front did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct FrontStats {
@@ -558,14 +555,15 @@ impl<'a> Generator<'a> {
             dot(&d, &d) < 0.25 * target * target
         };
         cand.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
-        let mut order: Vec<u32> = cand.iter().filter(|c| close(c.1)).map(|c| c.1).collect();
+        // (None: the ideal point.)
+        let mut order: Vec<Option<u32>> = cand.iter().filter(|c| close(c.1)).map(|c| Some(c.1)).collect();
         let n_close = order.len();
-        order.push(NEW);
-        order.extend(cand.iter().filter(|c| !close(c.1)).map(|c| c.1).take(self.opts.far_candidates));
+        order.push(None);
+        order.extend(cand.iter().filter(|c| !close(c.1)).map(|c| Some(c.1)).take(self.opts.far_candidates));
         self.cand = cand;
         let mut built = false;
         for &v in &order {
-            if v == NEW {
+            let Some(v) = v else {
                 // A new point only where no front node is about as good.
                 if n_close > 0 && class == 0 {
                     continue;
@@ -575,9 +573,9 @@ impl<'a> Generator<'a> {
                 let heights = self.opts.heights;
                 for &f in &heights[..(1 + 2 * class).min(heights.len())] {
                     let x = [0, 1, 2].map(|k| g[k] + f * (ideal[k] - g[k]));
-                    if self.opens_good_faces(base, NEW, &x, &map, face_threshold)
+                    if self.opens_good_faces(base, None, &x, &map, face_threshold)
                         && self.new_point_fits(&near, base, &x, clear)
-                        && self.tet_fits(&near, id, base, NEW, &x)
+                        && self.tet_fits(&near, id, base, None, &x)
                     {
                         let q = self.add_node(x);
                         if self.build(id, base, q) {
@@ -590,10 +588,10 @@ impl<'a> Generator<'a> {
                     break;
                 }
                 continue;
-            }
+            };
             let q = self.mesh.points[v as usize];
-            if self.opens_good_faces(base, v, &q, &map, face_threshold)
-                && self.tet_fits(&near, id, base, v, &q)
+            if self.opens_good_faces(base, Some(v), &q, &map, face_threshold)
+                && self.tet_fits(&near, id, base, Some(v), &q)
                 && self.build(id, base, v)
             {
                 self.stats.connected += 1;
@@ -605,10 +603,17 @@ impl<'a> Generator<'a> {
         built
     }
 
+    /// The apex q of a tetrahedron under test as a node id: its own, or for a point not yet a
+    /// node (None) the id it would get — no node has it, so the exact tests' rules on shared
+    /// nodes hold as for any other point.
+    fn apex_id(&self, q: Option<u32>) -> u32 {
+        q.unwrap_or(self.mesh.node_count() as u32)
+    }
+
     /// Every face the tetrahedron (base, q at x) would open — not close — has a shape
     /// 4√3A/Σl² (after the metric map; 1 for the equilateral triangle) of at least `least`:
     /// a front of thin faces leaves only slivers to build on.
-    fn opens_good_faces(&self, base: [u32; 3], q: u32, x: &P, map: &Map, least: f64) -> bool {
+    fn opens_good_faces(&self, base: [u32; 3], q: Option<u32>, x: &P, map: &Map, least: f64) -> bool {
         let shape = |t: [P; 3]| {
             let (u, v, w) = (map.map(&sub(&t[1], &t[0])), map.map(&sub(&t[2], &t[0])), map.map(&sub(&t[2], &t[1])));
             let n = cross(&u, &v);
@@ -617,8 +622,8 @@ impl<'a> Generator<'a> {
         // A thin base (a sliver of the surface grid) cannot open good faces: ask at most half
         // its own shape of them.
         let least = least.min(0.5 * shape(base.map(|v| self.mesh.points[v as usize])));
-        side_faces(base, q).iter().all(|s| {
-            if q != NEW && self.front.find(*s).is_some() {
+        side_faces(base, self.apex_id(q)).iter().all(|s| {
+            if q.is_some() && self.front.find(*s).is_some() {
                 return true;
             }
             shape(s.map(|v| self.points_or(v, x))) >= least
@@ -638,18 +643,19 @@ impl<'a> Generator<'a> {
         })
     }
 
-    /// Tetrahedron (base, q) — q a node, or [`NEW`] at x — is positive, and meets the front only
+    /// Tetrahedron (base, q) — q a node, or None for a new point at x — is positive, and meets the front only
     /// where it should: along the base and along faces it closes.
     /// `near`: a superset of the front faces whose boxes meet the tetrahedron's.
-    fn tet_fits(&self, near: &[Near], base_id: u32, base: [u32; 3], q: u32, x: &P) -> bool {
+    fn tet_fits(&self, near: &[Near], base_id: u32, base: [u32; 3], apex: Option<u32>, x: &P) -> bool {
         let [pa, pb, pc] = base.map(|v| self.mesh.points[v as usize]);
         if !positive(&pa, &pb, &pc, x) {
             return false;
         }
+        let q = self.apex_id(apex);
         let sides = side_faces(base, q);
         // A side face already on the front must be there the other way round (it closes);
         // the same way round it would put the tetrahedron on the meshed side.
-        if q != NEW {
+        if apex.is_some() {
             for s in &sides {
                 if let Some(f) = self.front.find(*s) {
                     if same_turn(self.front.face(f).nodes, *s) {
@@ -737,13 +743,10 @@ impl<'a> Generator<'a> {
         }
     }
 
+    /// Node v's place, or x for the id of a point not yet a node ([`Generator::apex_id`]).
     #[inline]
     fn points_or(&self, v: u32, x: &P) -> P {
-        if v == NEW {
-            *x
-        } else {
-            self.mesh.points[v as usize]
-        }
+        self.mesh.points.get(v as usize).copied().unwrap_or(*x)
     }
 
     /// Add tetrahedron (base, q) through the mesh's edit: the base leaves the front, its three
@@ -851,10 +854,10 @@ impl<'a> Generator<'a> {
         let mut nodes: Vec<u32> = faces.iter().flatten().copied().collect();
         nodes.sort_unstable();
         nodes.dedup();
-        let shape = |x: &P, apex: u32| -> f64 {
+        let shape = |x: &P, apex: Option<u32>| -> f64 {
             let mut worst = f64::INFINITY;
             for f in &faces {
-                if f.contains(&apex) {
+                if apex.is_some_and(|a| f.contains(&a)) {
                     continue;
                 }
                 let [a, b, c] = f.map(|v| self.mesh.points[v as usize]);
@@ -869,31 +872,36 @@ impl<'a> Generator<'a> {
             [0, 1, 2].map(|k| nodes.iter().map(|&v| self.mesh.points[v as usize][k]).sum::<f64>() / nodes.len() as f64);
         // The mean of the nodes may lie outside the pocket's kernel (a twisted pocket, like
         // Schönhardt's polyhedron): then look for the kernel's deepest point.
-        let centre = if shape(&mean, NEW) > 0.0 { mean } else { self.kernel_point(&faces, mean) };
-        let mut best = (shape(&centre, NEW), NEW);
+        let centre = if shape(&mean, None) > 0.0 { mean } else { self.kernel_point(&faces, mean) };
+        let mut best = (shape(&centre, None), None);
         for &v in &nodes {
-            let q = shape(&self.mesh.points[v as usize], v);
+            let q = shape(&self.mesh.points[v as usize], Some(v));
             if q > best.0 {
-                best = (q, v);
+                best = (q, Some(v));
             }
         }
         if !(best.0 > self.opts.pocket_shape) {
             return self.fill_pocket_greedily(&nodes);
         }
-        let x = if best.1 == NEW { centre } else { self.mesh.points[best.1 as usize] };
+        let x = best.1.map_or(centre, |v| self.mesh.points[v as usize]);
         let (lo, hi) = nodes.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), &v| {
             let p = self.mesh.points[v as usize];
             ([0, 1, 2].map(|k| lo[k].min(p[k])), [0, 1, 2].map(|k| hi[k].max(p[k])))
         });
         let mut near = std::mem::take(&mut self.near);
         self.front.near_faces(lo, hi, &mut near);
-        let fits =
-            pocket.iter().zip(&faces).all(|(f, n)| n.contains(&best.1) || self.tet_fits(&near, *f, *n, best.1, &x));
+        let fits = pocket
+            .iter()
+            .zip(&faces)
+            .all(|(f, n)| best.1.is_some_and(|v| n.contains(&v)) || self.tet_fits(&near, *f, *n, best.1, &x));
         self.near = near;
         if !fits {
             return false;
         }
-        let apex = if best.1 == NEW { self.add_node(centre) } else { best.1 };
+        let apex = match best.1 {
+            Some(v) => v,
+            None => self.add_node(centre),
+        };
         for (f, nodes) in pocket.iter().zip(&faces) {
             if !nodes.contains(&apex) && self.front.face(*f).alive {
                 // A refusal leaves the face on the front, to be met again.
@@ -984,7 +992,7 @@ impl<'a> Generator<'a> {
             best.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
             let pick = best.iter().find(|&&(_, f, v)| {
                 let n = self.front.face(f).nodes;
-                self.tet_fits(&near, f, n, v, &self.mesh.points[v as usize])
+                self.tet_fits(&near, f, n, Some(v), &self.mesh.points[v as usize])
             });
             let Some(&(_, f, v)) = pick else { break };
             let n = self.front.face(f).nodes;

@@ -192,16 +192,25 @@ pub struct LayerStats {
     pub counts: (usize, usize),
 }
 
-/// A boundary face of the layers on a face the layers slide along: a triangle or a
-/// quadrilateral (4th node `u32::MAX` for a triangle), turned out of the domain.
+/// A boundary face of the layers on a face the layers slide along, turned out of the domain.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Side {
-    /// Nodes.
-    pub nodes: [u32; 4],
+    /// Its nodes.
+    pub nodes: SideNodes,
     /// The model face (0-based) and the tag.
     pub face: u32,
     /// Tag index.
     pub tag: u32,
+}
+
+/// The nodes of a [`Side`]: a triangle where one node of the column's edge has stopped
+/// growing, else a quadrilateral.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SideNodes {
+    /// Three nodes.
+    Triangle([u32; 3]),
+    /// Four nodes, in turn.
+    Quad([u32; 4]),
 }
 
 /// The layers grown on a surface grid.
@@ -741,11 +750,11 @@ impl<'a> Walls<'a> {
                 for lv in 1..=count[ia].max(count[ib]) {
                     let (a0, b0, a1, b1) = (id(ia, lv - 1), id(ib, lv - 1), id(ia, lv), id(ib, lv));
                     let nodes = if a1 == a0 {
-                        [a0, b1, b0, u32::MAX]
+                        SideNodes::Triangle([a0, b1, b0])
                     } else if b1 == b0 {
-                        [a0, a1, b0, u32::MAX]
+                        SideNodes::Triangle([a0, a1, b0])
                     } else {
-                        [a0, a1, b1, b0]
+                        SideNodes::Quad([a0, a1, b1, b0])
                     };
                     sides.push(Side { nodes, face: surface.faces[s], tag: surface.tag_of[s] });
                 }

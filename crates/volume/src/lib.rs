@@ -479,20 +479,24 @@ pub fn mesh_layered(
     }
     let mut grid = VolumeMesh::default();
     for side in &grown.sides {
-        if side.nodes[3] == u32::MAX {
-            out.triangles.push([side.nodes[0], side.nodes[1], side.nodes[2]]);
-            out.faces.push(side.face);
-            out.tag_of.push(side.tag);
-        } else if spec.elements == layers::Elements::Tet {
-            for tri in mesh::volume::split_quad(side.nodes) {
+        match side.nodes {
+            layers::SideNodes::Triangle(tri) => {
                 out.triangles.push(tri);
                 out.faces.push(side.face);
                 out.tag_of.push(side.tag);
             }
-        } else {
-            grid.quads.push(side.nodes);
-            grid.quad_faces.push(side.face);
-            grid.quad_tag_of.push(side.tag);
+            layers::SideNodes::Quad(quad) if spec.elements == layers::Elements::Tet => {
+                for tri in mesh::volume::split_quad(quad) {
+                    out.triangles.push(tri);
+                    out.faces.push(side.face);
+                    out.tag_of.push(side.tag);
+                }
+            }
+            layers::SideNodes::Quad(quad) => {
+                grid.quads.push(quad);
+                grid.quad_faces.push(side.face);
+                grid.quad_tag_of.push(side.tag);
+            }
         }
     }
     let layer_seconds = t0.elapsed().as_secs_f64();
