@@ -17,7 +17,7 @@
 //! across the same face, or — for an open cavity — whatever live tetrahedron holds it turned
 //! the other way.
 
-use crate::predicates::orient_sign;
+use crate::predicates::{orient_sign, P};
 use crate::tetmesh::{face, reversed, rotated, Tet, TetMesh};
 
 /// Whether a cavity keeps its region's boundary.
@@ -497,6 +497,21 @@ impl TetMesh {
         }
         self.scratch = s;
         planned
+    }
+
+    /// Move node v to x, the tetrahedra unchanged: checked as the star of v's ball from x
+    /// would be (every tetrahedron of the ball positive with v at x, on the exact sign), and
+    /// refused with v left where it was. Smoothing's one edit.
+    pub fn move_node(&mut self, v: u32, x: P) -> Result<(), CavityError> {
+        let home = std::mem::replace(&mut self.points[v as usize], x);
+        let folded = self.ball(v).iter().map(|&t| self.nodes(t)).find(|&n| !self.positive(n));
+        match folded {
+            Some(n) => {
+                self.points[v as usize] = home;
+                Err(CavityError::NotPositive(n))
+            }
+            None => Ok(()),
+        }
     }
 
     /// Four distinct nodes of positive orientation (exact).

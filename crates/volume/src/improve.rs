@@ -959,8 +959,9 @@ impl<'a> Grid<'a> {
                 step *= 0.5;
             }
         }
-        self.mesh.points[v as usize] = best.1;
-        if best.1 != home {
+        // The move itself goes through the mesh's edit, which checks the ball at the new place.
+        self.mesh.points[v as usize] = home;
+        if best.1 != home && self.mesh.move_node(v, best.1).is_ok() {
             self.stale(v);
             self.stats.moves += 1;
             self.stats.boundary_moves += usize::from(plane.is_some());

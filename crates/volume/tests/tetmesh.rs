@@ -314,3 +314,20 @@ fn a_star_grown_from_a_seed_is_the_listed_star() {
     assert_eq!((grown.tets(), grown.boundary()), before);
     grown.validate().unwrap();
 }
+
+/// A node moved within its ball's kernel is moved; moved through a face of its ball (the apex
+/// of the bipyramid below the middle triangle) it is refused and left where it was.
+#[test]
+fn a_node_moves_only_where_its_ball_stays_positive() {
+    let mut m = two_tets();
+    let before = m.tets();
+    m.move_node(3, [0.1, 0.0, 0.3]).unwrap();
+    assert_eq!(m.points[3], [0.1, 0.0, 0.3]);
+    assert_eq!(m.tets(), before);
+    m.validate().unwrap();
+    // Volume of the bipyramid: (1/3)·(3√3/4)·(0.3 + 0.8).
+    assert!((volume(&m) - 3f64.sqrt() / 4.0 * 1.1).abs() < 1e-12);
+    assert!(matches!(m.move_node(3, [0.0, 0.0, -0.2]), Err(CavityError::NotPositive(_))));
+    assert_eq!(m.points[3], [0.1, 0.0, 0.3]);
+    m.validate().unwrap();
+}
