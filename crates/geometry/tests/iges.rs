@@ -559,3 +559,28 @@ fn a_hole_across_the_seam_of_a_periodic_surface() {
     let full = 2.0 * PI * 2.0 * 3.0;
     assert!(((full - away) - PI * 0.5 * 0.5).abs() < 1e-3 * PI * 0.25, "{away}");
 }
+
+/// A file whose 142s give parameter-space curves on their faces and model-space curves 1 % of
+/// the radius off them (an exporter that recomputed one from the other): with PREF = 1 the
+/// parameter-space curves are taken (the sphere's area 4πr², the shell closed, a note naming the
+/// disagreement and PREF); with PREF = 0 the model-space curves are projected instead, as the
+/// file does not rank them, and the note says so.
+#[test]
+fn the_preferred_trimming_representation_is_taken_where_the_two_disagree() {
+    use geometry::iges::{write_model_with, WriteOptions};
+    let r = 0.5;
+    let m = sewn(sphere_faces(Point3::new(1., 2., 3.), r, 0).unwrap());
+    let offset = [0.01 * r, -0.007 * r, 0.004 * r];
+    let preferred = read(&write_model_with(&m, &WriteOptions { pref: 1, model_offset: offset })).unwrap().model;
+    assert!(preferred.shells.iter().all(|s| s.closed && s.oriented), "{:?}", preferred.open_edges());
+    let area: f64 = areas(&preferred).iter().sum();
+    assert!(rel(area, 4.0 * PI * r * r) < 1e-9, "area {area}");
+    assert!(preferred.notes.iter().any(|n| n.contains("PREF = 1") && n.contains("taken")), "{:?}", preferred.notes);
+    let unranked = read(&write_model_with(&m, &WriteOptions { pref: 0, model_offset: offset })).unwrap().model;
+    assert!(unranked.notes.iter().any(|n| n.contains("recomputed by projection")), "{:?}", unranked.notes);
+    assert!(!unranked.notes.iter().any(|n| n.contains("PREF = 1")));
+    // A PREF outside 0–3 is refused naming it.
+    let bad = write_model_with(&m, &WriteOptions { pref: 7, model_offset: [0.0; 3] });
+    let e = read(&bad).unwrap_err().to_string();
+    assert!(e.contains("PREF is 7"), "{e}");
+}

@@ -2,10 +2,12 @@
 //! with boundaries 141), and untrimmed surfaces.
 //!
 //! A trimming loop's parameter-space curves are used as the file gives them when the surface's
-//! parameterisation is the file's own (entity 128) and their image lies on the model-space curve;
-//! otherwise (surfaces of revolution, whose NURBS parameters differ from IGES's angle, or
-//! parameter curves that disagree with the model) they are recomputed by projecting the
-//! model-space curve onto the surface. Planes get exact parameter curves by an affine map.
+//! parameterisation is the file's own (entity 128) and their image lies on the model-space curve,
+//! or, when the two disagree, where the 142 prefers them (PREF = 1) and they close on the
+//! surface; otherwise (surfaces of revolution, whose NURBS parameters differ from IGES's angle,
+//! or parameter curves that disagree with a model curve the file does not rank below them) they
+//! are recomputed by projecting the model-space curve onto the surface. Planes get exact
+//! parameter curves by an affine map.
 
 use super::entity::{Decoder, Params, SurfaceDef};
 use super::file::Directory;
@@ -20,6 +22,21 @@ struct IgesLoop {
     model: Vec<Curve>,
     /// Parameter-space segments in loop order, when given.
     param: Option<Vec<Curve>>,
+    /// The file prefers the parameter-space curves (a 142's PREF = 1).
+    param_preferred: bool,
+}
+
+/// The widest gap, on the surface, between one parameter-space segment's end and the next one's
+/// start (the last's end and the first's start included): how far the chain is from closing.
+fn chain_gap(param: &[Curve], surface: &crate::nurbs::Surface) -> f64 {
+    let at = |c: &Curve, end: bool| {
+        let (t0, t1) = c.range();
+        let q = c.point(if end { t1 } else { t0 });
+        surface.point(q.x, q.y)
+    };
+    (0..param.len())
+        .map(|i| (at(&param[i], true) - at(&param[(i + 1) % param.len()], false)).norm())
+        .fold(0.0, |w: f64, d| if d.is_nan() { f64::NAN } else { w.max(d) })
 }
 
 pub struct FaceReader<'a> {
@@ -40,12 +57,19 @@ impl FaceReader<'_> {
         let p = self.dec.params_of(de, from, 142, "trimming curve")?;
         p.need(5, "a curve on a parametric surface (142)")?;
         let (b, c) = (p.int(2, "parameter curve pointer")?, p.int(3, "model curve pointer")?);
+        let pref = p.int_or(4, 0, "preferred representation PREF")?;
+        if !(0..=3).contains(&pref) {
+            return Err(p.fail(
+                4,
+                format!("PREF is {pref}; accepted values are 0 (unspecified), 1 (parameter space), 2 (model space), 3 (either)"),
+            ));
+        }
         let model = if c != 0 { self.dec.curve(c, p.d, 1)? } else { Vec::new() };
         let param = if b != 0 { Some(self.dec.curve(b, p.d, 1)?.iter().map(flat).collect()) } else { None };
         if model.is_empty() && param.is_none() {
             return Err(p.fail(2, "the curve has neither a parameter-space nor a model-space definition"));
         }
-        Ok(IgesLoop { model, param })
+        Ok(IgesLoop { model, param, param_preferred: pref == 1 })
     }
 
     /// Loop of a boundary entity (141).
@@ -77,7 +101,7 @@ impl FaceReader<'_> {
             param.extend(psegs);
             i += 3 + k;
         }
-        Ok(IgesLoop { model, param: have_param.then_some(param) })
+        Ok(IgesLoop { model, param: have_param.then_some(param), param_preferred: false })
     }
 
     /// Turn file loops into raw loops on `surface`.
@@ -114,12 +138,18 @@ impl FaceReader<'_> {
                         }
                     }
                 }
+                let closes = || chain_gap(param, surface) <= self.tol.sew;
                 if worst <= self.tol.pcurve && !worst.is_nan() {
                     usable = true;
-                    coedges =
-                        param.iter().map(|pc| RawCoedge { pcurve: pc.clone(), curve: None, edge: None }).collect();
+                } else if l.param_preferred && closes() {
+                    usable = true;
+                    self.notes.push(format!("{what}: model-space trimming curves lie {worst:.3e} from the parameter-space ones, which the file prefers (PREF = 1) and which close on the surface: taken"));
                 } else {
                     self.notes.push(format!("{what}: parameter-space trimming curves lie {worst:.3e} from their model-space curves; recomputed by projection"));
+                }
+                if usable {
+                    coedges =
+                        param.iter().map(|pc| RawCoedge { pcurve: pc.clone(), curve: None, edge: None }).collect();
                 }
             }
             if !usable {

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 pub use entity::MAX_DEPTH;
 pub use file::{Global, MAX_RECORDS};
-pub use write::{write_model, IgesWriter, Value};
+pub use write::{write_model, write_model_with, IgesWriter, Value, WriteOptions};
 
 use crate::brep::{sew, RawFace};
 use crate::tolerance::Tolerances;

@@ -200,11 +200,35 @@ fn units_flag(units: &str) -> i64 {
     }
 }
 
+/// How [`write_model_with`] writes the trimming curves (test files of exporters' habits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WriteOptions {
+    /// Each 142's preferred representation (PREF): 0 unspecified, 1 the parameter-space curve,
+    /// 2 the model-space curve, 3 either.
+    pub pref: i64,
+    /// A translation of every model-space trimming curve (zero: the curves lie on their faces),
+    /// to write a file whose two representations disagree.
+    pub model_offset: [f64; 3],
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions { pref: 1, model_offset: [0.0; 3] }
+    }
+}
+
 /// Export the faces of `model` as trimmed B-spline surfaces: each face a 128 with a 144 whose
 /// loops are 142s with parameter-space (126, z = 0) and model-space (126) curves. Model-space
 /// curves are the edges' curves when the model has them, else interpolated through the images
 /// of the parameter curves.
 pub fn write_model(model: &Model) -> String {
+    write_model_with(model, &WriteOptions::default())
+}
+
+/// [`write_model`] with the trimming curves written as `opts` says.
+pub fn write_model_with(model: &Model, opts: &WriteOptions) -> String {
+    let [dx, dy, dz] = opts.model_offset;
+    let shift = nalgebra::Matrix4::new(1.0, 0.0, 0.0, dx, 0.0, 1.0, 0.0, dy, 0.0, 0.0, 1.0, dz, 0.0, 0.0, 0.0, 1.0);
     let mut w = IgesWriter::new(&model.units, model.tolerances.sew);
     for f in &model.faces {
         let s = w.surface(&f.surface);
@@ -217,7 +241,7 @@ pub fn write_model(model: &Model) -> String {
                 let pts: Vec<crate::Point3> =
                     ce.pcurve.sample(32).into_iter().map(|(_, q)| f.surface.point(q.x, q.y)).collect();
                 match Curve::interpolate(&pts) {
-                    Ok(mc) => mcs.push(w.curve(&mc)),
+                    Ok(mc) => mcs.push(w.curve(&mc.transformed(&shift))),
                     // A collapsed side (pole): a zero-length line.
                     Err(_) => {
                         let p = pts[0];
@@ -231,7 +255,7 @@ pub fn write_model(model: &Model) -> String {
                 std::iter::once(Value::Int(mcs.len() as i64)).chain(mcs.into_iter().map(Value::Int)).collect();
             let pc = w.add(102, 0, 0, pv);
             let mc = w.add(102, 0, 0, mv);
-            loops.push(w.add(142, 0, 0, vec![0.into(), s.into(), pc.into(), mc.into(), 1.into()]));
+            loops.push(w.add(142, 0, 0, vec![0.into(), s.into(), pc.into(), mc.into(), opts.pref.into()]));
         }
         let mut v: Vec<Value> = vec![s.into(), 1.into(), ((loops.len() as i64) - 1).into()];
         v.extend(loops.into_iter().map(Value::Int));
