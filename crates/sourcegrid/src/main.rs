@@ -131,12 +131,13 @@ fn estimate(case_path: &Path) -> Result<(), Failure> {
     let case = Case::load(case_path)?;
     let model = model::build(&case)?;
     let field = field::build(&case, &model, None)?;
-    let (grid, _) = surface::mesh_model(&model, &field).map_err(|e| match e {
-        surface::SurfaceError::Geometry { .. } => {
-            Failure::Input(InputError::file(&case.path, format!("the geometry cannot be meshed: {e}")))
-        }
-        _ => Failure::Internal { stage: "surface grid", message: e.to_string() },
-    })?;
+    let (grid, _) =
+        surface::mesh(&model, &field, &surface::SurfaceOptions::default(), &|_, _| {}).map_err(|e| match e {
+            surface::SurfaceError::Geometry { .. } => {
+                Failure::Input(InputError::file(&case.path, format!("the geometry cannot be meshed: {e}")))
+            }
+            _ => Failure::Internal { stage: "surface grid", message: e.to_string() },
+        })?;
     let mut grid = grid;
     let domain = grid.orient_as_domain();
     if !(domain > 0.0) {
@@ -296,7 +297,7 @@ fn render(input: &Path, output: &Path, o: RenderOptions) -> Result<(), Failure> 
             // A cut through the case's volume grid.
             let cut = render::field::Cut::parse(&cut).map_err(|m| usage(&format!("--cut: {m}")))?;
             let field = field::build(&case, &model, None)?;
-            let (grid, _) = surface::mesh_model(&model, &field)
+            let (grid, _) = surface::mesh(&model, &field, &surface::SurfaceOptions::default(), &|_, _| {})
                 .map_err(|e| Failure::Internal { stage: "surface grid", message: e.to_string() })?;
             let (vgrid, _) = volume::mesh(&grid, &field, &volume::VolumeOptions::default(), &|_, _| {})
                 .map_err(|e| Failure::Internal { stage: "volume grid", message: e.to_string() })?;
@@ -304,7 +305,7 @@ fn render(input: &Path, output: &Path, o: RenderOptions) -> Result<(), Failure> 
         }
         let view = render::grid::View::parse(view).map_err(|m| usage(&format!("--view: {m}")))?;
         let field = field::build(&case, &model, None)?;
-        let (grid, _) = surface::mesh_model(&model, &field)
+        let (grid, _) = surface::mesh(&model, &field, &surface::SurfaceOptions::default(), &|_, _| {})
             .map_err(|e| Failure::Internal { stage: "surface grid", message: e.to_string() })?;
         // Leave out faces as large as the model (a far field, a symmetry plane) when there are others.
         let size = model.bbox().diagonal();

@@ -64,7 +64,9 @@ pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> 
     let out = options.output.clone().unwrap_or_else(|| case.folder().join("out"));
     let t2 = Instant::now();
     let limits = &options.limits;
-    let (grid, faces) = surface_stage(&case, &model, &field, limits)?;
+    let surface_options =
+        surface::SurfaceOptions { max_triangles: limits.triangles, ..surface::SurfaceOptions::default() };
+    let (grid, faces) = surface_stage(&case, &model, &field, &surface_options)?;
     let seconds = report::Spent {
         geometry: t1.duration_since(t0).as_secs_f64(),
         sizing: t2.duration_since(t1).as_secs_f64(),
@@ -83,7 +85,7 @@ pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> 
     let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
     if !options.surface_only {
         let options = volume::VolumeOptions { max_tetrahedra: limits.tetrahedra, ..volume::VolumeOptions::default() };
-        let run = Run { case: &case, model: &model, field: &field, out: &out, limits, options };
+        let run = Run { case: &case, model: &model, field: &field, out: &out, limits, surface_options, options };
         grid = run.volume_stage(grid, &faces, seconds, &mut rep)?;
     }
     report::write_all(&case, &out, &grid, &rep)?;
@@ -140,12 +142,13 @@ fn sizing_stage(case: &Case, model: &geometry::Model, t1: Instant) -> Result<siz
     Ok(field)
 }
 
-/// The surface grid, with the limit on its triangles; a model that cannot be meshed is bad input.
+/// The surface grid, with the limit on its triangles in `options`; a model that cannot be meshed
+/// is bad input.
 fn surface_stage(
     case: &Case,
     model: &geometry::Model,
     field: &sizing::SizingField,
-    limits: &Limits,
+    options: &surface::SurfaceOptions,
 ) -> Result<(mesh::SurfaceMesh, Vec<surface::FaceReport>), Failure> {
     let terminal = terminal();
     // Progress on a terminal only (quiet when stderr is a file or a pipe).
@@ -154,7 +157,7 @@ fn surface_stage(
             eprint!("\rsurface grid: {done}/{all} faces");
         }
     };
-    let result = surface::mesh_model_limited(model, field, &progress, limits.triangles);
+    let result = surface::mesh(model, field, options, &progress);
     if terminal {
         eprintln!();
     }
@@ -168,7 +171,7 @@ fn surface_stage(
             &case.path,
             format!(
                 "{e} ({} triangles, `--max-triangles`): check the sources' spacings and the sizing bounds",
-                limits.triangles
+                options.max_triangles
             ),
         )),
         _ => Failure::Internal { stage: "surface grid", message: e.to_string() },
@@ -204,14 +207,15 @@ fn print_summary(rep: &report::Report, out: &Path) {
     );
 }
 
-/// What every volume step reads: the case, its model and field, the output folder, limits and
-/// the volume stage's options.
+/// What every volume step reads: the case, its model and field, the output folder, limits, the
+/// surface stage's options (for the faces the layers slide along) and the volume stage's.
 struct Run<'a> {
     case: &'a Case,
     model: &'a geometry::Model,
     field: &'a sizing::SizingField,
     out: &'a Path,
     limits: &'a Limits,
+    surface_options: surface::SurfaceOptions,
     options: volume::VolumeOptions,
 }
 
@@ -312,7 +316,8 @@ impl Run<'_> {
             Some(section) => {
                 let spec = layer_spec(case, self.model, section)?;
                 let remesh = |f: u32, points: &[mesh::Point3], moved: &[(u32, u32)]| {
-                    surface::remesh_face(self.model, f as usize, field, points, moved).map_err(|e| e.to_string())
+                    surface::remesh_face(self.model, f as usize, field, points, moved, &self.surface_options)
+                        .map_err(|e| e.to_string())
                 };
                 eprintln!(
                     "layers: first height {:e}, growth {}, at most {} layers of {}s on {} faces",

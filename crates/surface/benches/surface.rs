@@ -55,13 +55,21 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("surface");
     g.sample_size(10);
     for (name, model, f) in &cases {
-        let (grid, _) = surface::mesh_model(model, f).unwrap();
+        let (grid, _) = surface::mesh(model, f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
         eprintln!("{name}: {} triangles", grid.triangles.len());
         g.throughput(Throughput::Elements(grid.triangles.len() as u64));
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             g.bench_function(format!("{name}/{threads}-thread"), |b| {
-                b.iter(|| pool.install(|| surface::mesh_model(model, f).unwrap().0.triangles.len()))
+                b.iter(|| {
+                    pool.install(|| {
+                        surface::mesh(model, f, &surface::SurfaceOptions::default(), &|_, _| {})
+                            .unwrap()
+                            .0
+                            .triangles
+                            .len()
+                    })
+                })
             });
         }
     }

@@ -7,8 +7,7 @@ use geometry::{Model, Point3};
 use rayon::prelude::*;
 use sizing::SizingField;
 
-/// Chords per edge for the metric-length integral.
-const SAMPLES: usize = 256;
+use crate::SurfaceOptions;
 
 /// The nodes of the model's edges.
 #[derive(Clone, Debug, Default)]
@@ -20,9 +19,17 @@ pub struct EdgeNodes {
     pub edges: Vec<Vec<(u32, f64)>>,
 }
 
-/// Discretise every edge of `model` in `field`'s metric (edges in parallel; the result does not
-/// depend on the thread count).
-pub fn discretise(model: &Model, field: &SizingField, max_nodes: usize) -> Result<EdgeNodes, crate::SurfaceError> {
+/// Discretise every edge of `model` in `field`'s metric, with
+/// [`SurfaceOptions::edge_samples`] chords per edge for its metric length (edges in parallel;
+/// the result does not depend on the thread count). An edge that would take more nodes than
+/// [`SurfaceOptions::max_triangles`] is refused with [`crate::SurfaceError::TooLarge`] before
+/// its nodes are made.
+pub fn discretise(
+    model: &Model,
+    field: &SizingField,
+    options: &SurfaceOptions,
+) -> Result<EdgeNodes, crate::SurfaceError> {
+    let (samples, max_nodes) = (options.edge_samples, options.max_triangles);
     let cuts: Vec<Vec<f64>> = (0..model.edges.len())
         .into_par_iter()
         .map(|e| {
@@ -31,7 +38,7 @@ pub fn discretise(model: &Model, field: &SizingField, max_nodes: usize) -> Resul
                 return Ok(vec![0.0, 1.0]);
             }
             let id = geometry::brep::EdgeId(e as u32);
-            let pts: Vec<Point3> = (0..=SAMPLES).map(|k| model.edge_point(id, k as f64 / SAMPLES as f64)).collect();
+            let pts: Vec<Point3> = (0..=samples).map(|k| model.edge_point(id, k as f64 / samples as f64)).collect();
             let mut cum = vec![0.0];
             for w in pts.windows(2) {
                 let mid = nalgebra::center(&w[0], &w[1]);
@@ -53,10 +60,10 @@ pub fn discretise(model: &Model, field: &SizingField, max_nodes: usize) -> Resul
             let mut s = vec![0.0];
             for j in 1..n {
                 let target = total * j as f64 / n as f64;
-                let k = cum.partition_point(|&c| c < target).clamp(1, SAMPLES);
+                let k = cum.partition_point(|&c| c < target).clamp(1, samples);
                 let (c0, c1) = (cum[k - 1], cum[k]);
                 let f = if c1 > c0 { (target - c0) / (c1 - c0) } else { 0.0 };
-                s.push((k as f64 - 1.0 + f) / SAMPLES as f64);
+                s.push((k as f64 - 1.0 + f) / samples as f64);
             }
             s.push(1.0);
             Ok(s)

@@ -7,12 +7,13 @@
 //!
 //! Each step takes the shortest front edge ab, sets up the chart of its midpoint m (tangent plane
 //! with axes e₁ = ab/|ab|, e₂ = n × e₁ towards the face), and places the ideal apex
-//! c* = m + e₂·√(δ² − |ab|²/4) with δ the local spacing (clamped to [0.6, 1.6]·|ab| so that the
-//! triangle stays well shaped), projected on the surface. A front node near c* is preferred to a
-//! new node. A candidate is accepted when, in the chart, c is left of ab, the new edges cross no
-//! front edge, no front node lies inside abc, and the 3-D triangle agrees with the surface normal.
-//! The front then loses ab and gains or cancels ac and cb. An edge that finds no candidate is
-//! retried later with a wider search; the face fails (with its position) when nothing advances.
+//! c* = m + e₂·√(δ² − |ab|²/4) with δ the local spacing (clamped to [`FrontOptions::grading`]
+//! times |ab| so that the triangle stays well shaped), projected on the surface. A front node
+//! near c* is preferred to a new node. A candidate is accepted when, in the chart, c is left of
+//! ab, the new edges cross no front edge, no front node lies inside abc, and the 3-D triangle
+//! agrees with the surface normal. The front then loses ab and gains or cancels ac and cb. An
+//! edge that finds no candidate is retried later with a wider search; the face fails (with its
+//! position) when nothing advances. Every threshold is a field of [`FrontOptions`].
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
@@ -27,7 +28,7 @@ use rstar::{RTree, AABB};
 use sizing::SizingField;
 
 use crate::edges::EdgeNodes;
-use crate::SurfaceError;
+use crate::{SurfaceError, SurfaceOptions};
 
 /// A triangulated face: its local nodes (with the global id of boundary nodes) and triangles
 /// (counter-clockwise about S_u × S_v).
@@ -39,16 +40,92 @@ pub struct FaceGrid {
     pub global: Vec<Option<u32>>,
     /// Triangles in local nodes.
     pub triangles: Vec<[u32; 3]>,
-    /// Edge swaps made by the improvement.
+    /// Edge swaps made by the improvement's rounds.
     pub swaps: usize,
 }
 
-/// Front edges whose nodes' normals make a cosine below this with the base edge's normal are
-/// not in its chart (the far side of a thin or closed surface).
-const NORMAL_FILTER: f64 = -0.1;
+/// The front's thresholds (one tuning struct): the defaults are the values every test,
+/// example and benchmark of this repository runs with. Distances in δ are fractions of the
+/// metric side asked of the triangle (1 clamped by [`FrontOptions::grading`]), measured in the
+/// metric of the field at the base edge's midpoint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontOptions {
+    /// The side δ asked of a triangle (metric units) is 1 kept within these factors of its base
+    /// edge's metric length ℓ, so that the triangle stays shaped and the grid grades by at most
+    /// this much per row. The first must not exceed the second. Default (0.6, 1.6).
+    pub grading: (f64, f64),
+    /// Front edges and nodes are searched within (this + the base edge's failures)·δ of the base
+    /// edge's midpoint, at the metric's longest spacing, plus the edge's length: a failure
+    /// widens the search. Default 2.
+    pub reach: f64,
+    /// Front nodes within this many δ of the ideal apex are tried first, nearest first.
+    /// Default 0.7.
+    pub near_apex: f64,
+    /// The ideal apex, projected on the surface from the base edge's parameters, is projected
+    /// afresh when that lands farther than this many δ from it, and is a candidate only within
+    /// this many δ. Default 0.5.
+    pub projection: f64,
+    /// A new node is tried only while the base edge has failed fewer than this many times; after
+    /// that only existing front nodes are. Default 3.
+    pub new_node_fails: u8,
+    /// A new node must lie farther than this many δ from every nearby front node. Default 0.5.
+    pub node_clearance: f64,
+    /// A new node must lie farther than this many δ from every nearby front edge. Default 0.35.
+    pub edge_clearance: f64,
+    /// A triangle is accepted only when the cosine of the angle between its normal and the
+    /// base edge's surface normal exceeds this. Default 0.3 (within about 73°).
+    pub facing: f64,
+    /// Front edges whose nodes' normals make a cosine below this with the base edge's normal
+    /// are not in its chart (the far side of a thin or closed surface); edges turned less stay
+    /// in as obstacles. Default −0.1 (about 96°: past a right angle, since blocking a candidate
+    /// is safe and overlooking an edge is not).
+    pub normal_filter: f64,
+    /// Attempts per front edge before it is given up (the face fails when nothing advances).
+    /// Default 6.
+    pub max_fails: u8,
+    /// A face is refused when the surface normal turns across one of its boundary segments by
+    /// more than the angle of this cosine: as the turn nears 180° no chart of the segment holds
+    /// both of its ends' tangent planes (a semicircle's chord, its normals opposite, runs along
+    /// them). Default −0.94 (about 160°: a circle of three segments, 120° each, still meshes).
+    pub coarse_turn: f64,
+    /// Triangles a face draws at a time from the model's shared budget
+    /// ([`crate::SurfaceOptions::max_triangles`]): one atomic update per this many triangles,
+    /// and the budget's granularity per face. Default 1024.
+    pub budget_step: usize,
+    /// A face stops with [`SurfaceError::Stuck`] at this many times the triangles its area
+    /// holds at its shortest front edge, plus 10 000 (a front that passes through itself keeps
+    /// making triangles over the same area). Default 16.
+    pub runaway: f64,
+    /// A pole of the parameterisation is an apex (it gets a fan of triangles first, since a
+    /// chart cannot see around it) when the normals at eight points round it make a cosine
+    /// below this with the first of them. Default 0.95 (about 18°).
+    pub apex_turn: f64,
+    /// An apex's fan grows rings one spacing apart until a ring has at least this many nodes:
+    /// beyond it a front edge's chart sees a small enough part of the way round. Default 16.
+    pub rim_nodes: usize,
+}
 
-/// Attempts per front edge before the face fails.
-const MAX_FAILS: u8 = 6;
+impl Default for FrontOptions {
+    fn default() -> FrontOptions {
+        FrontOptions {
+            grading: (0.6, 1.6),
+            reach: 2.0,
+            near_apex: 0.7,
+            projection: 0.5,
+            new_node_fails: 3,
+            node_clearance: 0.5,
+            edge_clearance: 0.35,
+            facing: 0.3,
+            normal_filter: -0.1,
+            max_fails: 6,
+            coarse_turn: -0.94,
+            budget_step: 1024,
+            runaway: 16.0,
+            apex_turn: 0.95,
+            rim_nodes: 16,
+        }
+    }
+}
 
 type EdgeBox = GeomWithData<Rectangle<[f64; 3]>, u32>;
 
@@ -81,21 +158,15 @@ pub(crate) fn normal_at(s: &Surface, u: f64, v: f64) -> Vector3 {
     Vector3::z()
 }
 
-/// A boundary segment across which the surface normal turns by more than this (cos 160°) is
-/// too coarse for its face's curvature to start a front on: as the turn nears 180° no chart of
-/// the segment holds both of its ends' tangent planes (a semicircle's chord, its normals
-/// opposite, runs along them). A circle of three segments (120° each) still meshes.
-const COARSE_TURN: f64 = -0.94;
-
 /// The refusal of a face whose boundary is too coarse for its curvature: the first segment
-/// over which the normal turns past [`COARSE_TURN`], its ends and the turn.
+/// over which the normal turns past [`FrontOptions::coarse_turn`], its ends and the turn.
 fn coarse_segment(front: &Front) -> Option<String> {
     let mut edges: Vec<(u32, u32)> = front.map.keys().copied().collect();
     edges.sort_unstable();
     edges.into_iter().find_map(|(a, b)| {
         let (na, nb) = (&front.nodes[a as usize], &front.nodes[b as usize]);
         let turn = na.n.dot(&nb.n);
-        (turn < COARSE_TURN).then(|| {
+        (turn < front.opts.coarse_turn).then(|| {
             format!(
                 "a boundary segment from ({:.6e}, {:.6e}, {:.6e}) to ({:.6e}, {:.6e}, {:.6e}), {:.4e} long, spans a turn of the surface normal of {:.0}°: the spacing there is too coarse for the face's curvature — give its faces a curvature source (`[[source]] kind = \"surface\"`, `curvature_angle = 15`) or a smaller `[sizing] max_spacing`",
                 na.p.x,
@@ -119,9 +190,6 @@ enum Stop {
     Budget,
 }
 
-/// Triangles drawn from the shared budget at a time.
-const BUDGET_STEP: usize = 1024;
-
 /// Take `n` from a shared budget; false when it does not hold them.
 fn draw(budget: &AtomicUsize, n: usize) -> bool {
     budget.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| b.checked_sub(n)).is_ok()
@@ -137,14 +205,17 @@ pub(crate) struct Front<'a> {
     tree: RTree<EdgeBox>,
     heap: BinaryHeap<Reverse<(u8, u64, u32)>>,
     pub triangles: Vec<[u32; 3]>,
+    /// The thresholds.
+    opts: FrontOptions,
 }
 
 impl<'a> Front<'a> {
-    fn new(surface: &'a Surface, field: &'a SizingField) -> Self {
+    fn new(surface: &'a Surface, field: &'a SizingField, opts: FrontOptions) -> Self {
         Front {
             surface,
             proj: SurfaceProjector::new(surface),
             field,
+            opts,
             nodes: Vec::new(),
             edges: Vec::new(),
             map: HashMap::new(),
@@ -214,7 +285,7 @@ impl<'a> Front<'a> {
     }
 
     /// Run the front until it is empty or stuck, or the model's triangle budget (shared by
-    /// every face, drawn from in steps of [`BUDGET_STEP`]) runs out.
+    /// every face, drawn from in steps of [`FrontOptions::budget_step`]) runs out.
     fn run(&mut self, max_triangles: usize, budget_left: &AtomicUsize) -> Result<(), Stop> {
         // Each step either makes a triangle or counts a failure of one edge: a front that keeps
         // growing without closing (it cannot happen on a valid face) stops at the budget.
@@ -232,7 +303,8 @@ impl<'a> Front<'a> {
             }
             let (a, b) = (e.a, e.b);
             if let Some(c) = self.advance(a, b, fails) {
-                if self.triangles.len().is_multiple_of(BUDGET_STEP) && !draw(budget_left, BUDGET_STEP) {
+                let step = self.opts.budget_step;
+                if self.triangles.len().is_multiple_of(step) && !draw(budget_left, step) {
                     return Err(Stop::Budget);
                 }
                 self.kill(k);
@@ -242,7 +314,7 @@ impl<'a> Front<'a> {
             } else {
                 let e = &mut self.edges[k as usize];
                 e.fails += 1;
-                if e.fails < MAX_FAILS {
+                if e.fails < self.opts.max_fails {
                     self.queue(k);
                 }
             }
@@ -268,7 +340,8 @@ impl<'a> Front<'a> {
             // The other side of a thin or closed surface is not in this chart; edges turned by
             // less than a right angle stay in it (as obstacles, even if distorted: blocking a
             // candidate is safe, overlooking an edge is not).
-            if self.nodes[e.a as usize].n.dot(n) < NORMAL_FILTER || self.nodes[e.b as usize].n.dot(n) < NORMAL_FILTER {
+            let filter = self.opts.normal_filter;
+            if self.nodes[e.a as usize].n.dot(n) < filter || self.nodes[e.b as usize].n.dot(n) < filter {
                 continue;
             }
             near.push((e.a, e.b));
@@ -316,8 +389,10 @@ impl<'a> Front<'a> {
         let gw = g * w;
         let across = Vector2::new(-gw.y, gw.x);
         let across = across / across.dot(&(g * across)).sqrt();
-        // δ, the metric side asked (1), clamped to [0.6, 1.6]·ℓ so that the triangle stays shaped.
-        let delta = 1f64.clamp(0.6 * ell, 1.6 * ell);
+        let opts = self.opts;
+        // δ, the metric side asked (1), clamped to the grading's factors of ℓ so that the
+        // triangle stays shaped.
+        let delta = 1f64.clamp(opts.grading.0 * ell, opts.grading.1 * ell);
         let height = (delta * delta - 0.25 * ell * ell).max(0.0).sqrt();
         let apex = Vector2::new(0.5 * (ca.x + cb.x), 0.5 * (ca.y + cb.y)) + across * height;
         let ideal = m + e1 * apex.x + e2 * apex.y;
@@ -326,14 +401,14 @@ impl<'a> Front<'a> {
         // Nearby front edges and nodes: within the search's metric reach, in model units at the
         // metric's longest spacing.
         let longest = size.spacing.max(size.secondary);
-        let reach = (2.0 + fails as f64) * delta * longest + len;
+        let reach = (opts.reach + fails as f64) * delta * longest + len;
         let (near, verts) = self.near_front(a, b, &m, &n, reach);
         let valid = |c: Coord<f64>, pc: &Point3, cid: Option<u32>, nodes: &[Node]| -> bool {
             if orient2d(ca, cb, c) <= 0.0 {
                 return false;
             }
             let tn = (pb - pa).cross(&(pc - pa));
-            if tn.dot(&n) <= 0.3 * tn.norm() {
+            if tn.dot(&n) <= opts.facing * tn.norm() {
                 return false;
             }
             for &(p, q) in &near {
@@ -377,7 +452,7 @@ impl<'a> Front<'a> {
         let mut close: Vec<(f64, u32)> = verts
             .iter()
             .map(|&v| (metric(self.nodes[v as usize].p - ideal), v))
-            .filter(|(d, _)| *d < 0.7 * delta)
+            .filter(|(d, _)| *d < opts.near_apex * delta)
             .collect();
         close.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         for &(_, v) in &close {
@@ -389,17 +464,17 @@ impl<'a> Front<'a> {
         // 2. A new node at the ideal point, on the surface, not too near the front.
         let (ua, va) = (self.nodes[a as usize].u, self.nodes[a as usize].v);
         let mut f = self.proj.project_from(&ideal, ua, va);
-        if metric(f.point - ideal) > 0.5 * delta {
+        if metric(f.point - ideal) > opts.projection * delta {
             f = self.proj.project(&ideal);
         }
         let pc = f.point;
-        if metric(pc - ideal) < 0.5 * delta && fails < 3 {
+        if metric(pc - ideal) < opts.projection * delta && fails < opts.new_node_fails {
             let cc = chart(&pc);
             let qc = to_metric(&pc);
-            let clear = verts.iter().all(|&v| metric(self.nodes[v as usize].p - pc) > 0.5 * delta)
+            let clear = verts.iter().all(|&v| metric(self.nodes[v as usize].p - pc) > opts.node_clearance * delta)
                 && near.iter().all(|&(p, q)| {
                     let (qp, qq) = (to_metric(&self.nodes[p as usize].p), to_metric(&self.nodes[q as usize].p));
-                    Aabb::segment_distance(&qc, &qp, &qq) > 0.35 * delta
+                    Aabb::segment_distance(&qc, &qp, &qq) > opts.edge_clearance * delta
                 });
             if clear && valid(cc, &pc, None, &self.nodes) {
                 let nn = normal_at(self.surface, f.u, f.v);
@@ -444,16 +519,18 @@ fn on_segment(s: Coord<f64>, t: Coord<f64>, x: Coord<f64>) -> bool {
     dot > 0.0 && dot < len2
 }
 
-/// Triangulate face `f` of `model`.
+/// Triangulate face `f` of `model` from its loops' `nodes`, drawing its triangles from
+/// `budget_left`, with the front's and the improvement's thresholds of `options`.
 pub fn mesh_face(
     model: &Model,
     f: usize,
     nodes: &EdgeNodes,
     field: &SizingField,
     budget_left: &AtomicUsize,
+    options: &SurfaceOptions,
 ) -> Result<FaceGrid, SurfaceError> {
     let face = &model.faces[f];
-    let mut front = Front::new(&face.surface, field);
+    let mut front = Front::new(&face.surface, field, options.front);
     let mut local: HashMap<u32, u32> = HashMap::new();
     let size = model.bbox().diagonal();
     if !(face.area > 1e-14 * size * size) {
@@ -546,14 +623,14 @@ pub fn mesh_face(
         return Err(SurfaceError::Geometry { face: f + 1, message });
     }
     // A front that passes through itself keeps making triangles over the same area: stop it at
-    // 16 times the count the face's area allows at its shortest front edge.
+    // `runaway` times the count the face's area allows at its shortest front edge.
     let shortest = front
         .map
         .keys()
         .map(|&(a, b)| (front.nodes[a as usize].p - front.nodes[b as usize].p).norm())
         .fold(f64::INFINITY, f64::min);
     let max_triangles = if shortest.is_finite() && shortest > 0.0 {
-        (16.0 * face.area / (0.433 * shortest * shortest)).min(1e9) as usize + 10_000
+        (options.front.runaway * face.area / (0.433 * shortest * shortest)).min(1e9) as usize + 10_000
     } else {
         usize::MAX
     };
@@ -567,7 +644,7 @@ pub fn mesh_face(
         triangles: std::mem::take(&mut front.triangles),
         swaps: 0,
     };
-    grid.swaps = crate::improve::improve(&mut front, &mut grid);
+    grid.swaps = crate::improve::improve(&mut front, &mut grid, &options.improve);
     Ok(grid)
 }
 
@@ -589,12 +666,12 @@ fn apex_fan(front: &mut Front, apex: u32, pcurve: &geometry::Curve) {
     let normals: Vec<Vector3> = (0..8)
         .map(|i| normal_at(front.surface, du0 + (du1 - du0) * (i as f64 + 0.5) / 8.0, vp + inward * 1e-3 * (v1 - v0)))
         .collect();
-    let turns = normals.iter().any(|n| n.dot(&normals[0]) < 0.95);
+    let turns = normals.iter().any(|n| n.dot(&normals[0]) < front.opts.apex_turn);
     if !turns {
         return;
     }
     // Rings at distances h, 2h, … from the apex (h the spacing there), each with about
-    // circumference/h nodes, until a ring has RIM_NODES: beyond it a front edge's chart sees a
+    // circumference/h nodes, until a ring has `rim_nodes`: beyond it a front edge's chart sees a
     // small enough part of the way around. The rings are joined by strips of triangles.
     let h = front.field.size(&pa).spacing;
     let mean_distance = |front: &Front, dv: f64| -> f64 {
@@ -636,7 +713,7 @@ fn apex_fan(front: &mut Front, apex: u32, pcurve: &geometry::Curve) {
             })
             .collect();
         rings.push(ring);
-        if k >= RIM_NODES {
+        if k >= front.opts.rim_nodes {
             break;
         }
     }
@@ -682,9 +759,6 @@ fn apex_fan(front: &mut Front, apex: u32, pcurve: &geometry::Curve) {
         front.push_edge(t[0], t[2]);
     }
 }
-
-/// Nodes on the last ring of an apex patch.
-const RIM_NODES: usize = 16;
 
 /// A seed triangle for a face without boundary, at the middle of its parameter domain.
 fn seed(front: &mut Front) {

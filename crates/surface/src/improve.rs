@@ -13,6 +13,46 @@ use nalgebra::Matrix3;
 
 use crate::front::{normal_at, FaceGrid, Front};
 
+/// The improvement's thresholds (one tuning struct): the defaults are the values every test,
+/// example and benchmark of this repository runs with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImproveOptions {
+    /// Rounds of a swap pass then a smoothing pass, fewer when a swap pass changes nothing; a
+    /// last swap pass follows them. Default 3.
+    pub rounds: usize,
+    /// Sweeps over the edges in a swap pass, fewer when a sweep swaps nothing (an edge's two
+    /// triangles are swapped at most once a sweep). Default 4.
+    pub swap_sweeps: usize,
+    /// A swap is made when it raises the smaller minimum angle of the edge's two triangles by
+    /// more than this (degrees, in the metric). Default 1e-9: a gain within rounding is none.
+    pub swap_gain: f64,
+    /// A swap's new triangles must face like the surface: the cosine of the angle between a
+    /// new triangle's normal and the sum of its nodes' surface normals must exceed this.
+    /// Default 0.5 (within 60°).
+    pub swap_facing: f64,
+    /// A smoothed node's move is undone where an incident triangle's normal makes a cosine of at
+    /// most this with the node's surface normal (the triangle folds). Default 0.3 (about 73°,
+    /// the front's own acceptance, [`crate::front::FrontOptions::facing`]).
+    pub smooth_facing: f64,
+    /// A smoothed node's move is undone where its worst incident angle (degrees, in the metric)
+    /// falls below the lower of its old value and this. Default 20: a move that lowers the worst
+    /// angle is kept while it stays at 20° or more.
+    pub smooth_floor: f64,
+}
+
+impl Default for ImproveOptions {
+    fn default() -> ImproveOptions {
+        ImproveOptions {
+            rounds: 3,
+            swap_sweeps: 4,
+            swap_gain: 1e-9,
+            swap_facing: 0.5,
+            smooth_facing: 0.3,
+            smooth_floor: 20.0,
+        }
+    }
+}
+
 /// Smallest angle of triangle abc (degrees), in the metric of `root` when the field has one.
 fn min_angle(root: Option<&Matrix3<f64>>, a: &Point3, b: &Point3, c: &Point3) -> f64 {
     let g = match root {
@@ -41,27 +81,28 @@ impl Roots {
     }
 }
 
-/// Improve `grid` (the triangles of `front`); returns the number of swaps.
-pub(crate) fn improve(front: &mut Front, grid: &mut FaceGrid) -> usize {
+/// Improve `grid` (the triangles of `front`) with the thresholds of `opts`; returns the number
+/// of swaps of its rounds.
+pub(crate) fn improve(front: &mut Front, grid: &mut FaceGrid, opts: &ImproveOptions) -> usize {
     // One sizing query per node for all the passes (smoothing moves nodes by a fraction of an
     // edge: the metric there is the one of their first place, to first order).
     let roots = Roots::new(front);
     let mut swaps = 0;
-    for _ in 0..3 {
-        let s = swap_pass(front, grid, &roots);
+    for _ in 0..opts.rounds {
+        let s = swap_pass(front, grid, &roots, opts);
         swaps += s;
-        smooth_pass(front, grid, &roots);
+        smooth_pass(front, grid, &roots, opts);
         if s == 0 {
             break;
         }
     }
-    swap_pass(front, grid, &roots);
+    swap_pass(front, grid, &roots, opts);
     swaps
 }
 
-fn swap_pass(front: &Front, grid: &mut FaceGrid, roots: &Roots) -> usize {
+fn swap_pass(front: &Front, grid: &mut FaceGrid, roots: &Roots, opts: &ImproveOptions) -> usize {
     let mut count = 0;
-    for _ in 0..4 {
+    for _ in 0..opts.swap_sweeps {
         let mut edge_tris: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
         for (t, tri) in grid.triangles.iter().enumerate() {
             for k in 0..3 {
@@ -96,7 +137,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid, roots: &Roots) -> usize {
             let angle = |i: u32, j: u32, k: u32| min_angle(r.as_ref(), &p(i), &p(j), &p(k));
             let before = angle(x, y, c).min(angle(y, x, d));
             let after = angle(c, x, d).min(angle(d, y, c));
-            if after <= before + 1e-9 {
+            if after <= before + opts.swap_gain {
                 continue;
             }
             // The new triangles must face like the surface.
@@ -104,7 +145,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid, roots: &Roots) -> usize {
                 let (pa, pb, pc) = (p(q[0]), p(q[1]), p(q[2]));
                 let tn = (pb - pa).cross(&(pc - pa));
                 let n = front.nodes[q[0] as usize].n + front.nodes[q[1] as usize].n + front.nodes[q[2] as usize].n;
-                tn.dot(&n) > 0.5 * tn.norm() * n.norm()
+                tn.dot(&n) > opts.swap_facing * tn.norm() * n.norm()
             };
             let (n1, n2) = ([c, x, d], [d, y, c]);
             if ok(n1) && ok(n2) {
@@ -124,7 +165,7 @@ fn swap_pass(front: &Front, grid: &mut FaceGrid, roots: &Roots) -> usize {
     count
 }
 
-fn smooth_pass(front: &mut Front, grid: &mut FaceGrid, roots: &Roots) {
+fn smooth_pass(front: &mut Front, grid: &mut FaceGrid, roots: &Roots, opts: &ImproveOptions) {
     let n = front.nodes.len();
     let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut incident: Vec<Vec<usize>> = vec![Vec::new(); n];
@@ -152,7 +193,7 @@ fn smooth_pass(front: &mut Front, grid: &mut FaceGrid, roots: &Roots) {
                     let tri = grid.triangles[t];
                     let [a, b, c] = tri.map(|v| front.nodes[v as usize].p);
                     let tn = (b - a).cross(&(c - a));
-                    if tn.dot(&front.nodes[i].n) <= 0.3 * tn.norm() {
+                    if tn.dot(&front.nodes[i].n) <= opts.smooth_facing * tn.norm() {
                         -1.0
                     } else {
                         min_angle(roots.mean(&tri).as_ref(), &a, &b, &c)
@@ -164,7 +205,7 @@ fn smooth_pass(front: &mut Front, grid: &mut FaceGrid, roots: &Roots) {
         front.nodes[i].p = f.point;
         front.nodes[i].u = f.u;
         front.nodes[i].v = f.v;
-        if worst(front) < before.min(20.0) {
+        if worst(front) < before.min(opts.smooth_floor) {
             (front.nodes[i].p, front.nodes[i].u, front.nodes[i].v) = old;
         } else {
             front.nodes[i].n = normal_at(front.surface, f.u, f.v);

@@ -5,7 +5,10 @@
 //! * [`edges`] — 1-D discretisation: segments of metric length ≈ 1 along each edge.
 //! * [`front`] — the advancing front of one face, in local tangent-plane charts.
 //! * [`improve`] — smoothing on the surface and edge swaps.
-//! * [`mesh_model`] — all of it, giving a [`mesh::SurfaceMesh`].
+//!
+//! [`mesh()`] is the whole stage: model + sizing field → [`mesh::SurfaceMesh`], with every
+//! threshold in [`SurfaceOptions`] ([`front::FrontOptions`], [`improve::ImproveOptions`]);
+//! [`remesh_face`] triangulates one face again after its boundary nodes moved.
 //!
 //! The front works in model space with local charts (the tangent plane at each base edge)
 //! rather than in (u, v): poles, seams and stretched parameterisations then need no special
@@ -64,44 +67,67 @@ pub struct FaceReport {
     pub triangles: usize,
     /// Nodes created inside the face.
     pub interior_nodes: usize,
-    /// Edge swaps made.
+    /// Edge swaps made by the improvement's rounds ([`improve::ImproveOptions::rounds`]; the
+    /// last swap pass after them is not counted).
     pub swaps: usize,
 }
 
-/// How far over the triangle budget the prediction from the edges must be for a refusal
-/// before meshing (the prediction is exact for uniform spacings only).
-pub const PREDICTION_MARGIN: f64 = 10.0;
-
-/// Mesh every face of `model` with the spacing of `field`.
-pub fn mesh_model(model: &Model, field: &SizingField) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
-    mesh_model_with(model, field, &|_, _| {})
+/// How the surface stage works: its limit and every threshold of its edges, fronts and
+/// improvement, with their defaults in one place ([`Default`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceOptions {
+    /// The stage stops with [`SurfaceError::TooLarge`] once the faces together would make more
+    /// triangles (memory stays bounded whatever the field asks); an edge that would take more
+    /// nodes is refused too. Default: no limit.
+    pub max_triangles: usize,
+    /// A field whose edges' spacing predicts ([`edges::predicted_triangles`]) more than this
+    /// many times `max_triangles` is refused before any face is meshed; below it the budget
+    /// itself stops the faces while they are meshed. The prediction is exact for a uniform
+    /// spacing only: a field finer inside a face than on its boundary makes more. Default 10.
+    pub prediction_margin: f64,
+    /// Chords per model edge for its metric length ∫ √(tᵀMt) ds (the field at each chord's
+    /// middle), at least 1. Default 256.
+    pub edge_samples: usize,
+    /// The advancing front's thresholds.
+    pub front: front::FrontOptions,
+    /// The improvement's thresholds (swaps and smoothing).
+    pub improve: improve::ImproveOptions,
 }
 
-/// [`mesh_model`], calling `progress(faces done, faces)` as faces finish (from any thread).
-pub fn mesh_model_with(
-    model: &Model,
-    field: &SizingField,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
-    mesh_model_limited(model, field, progress, usize::MAX)
+impl Default for SurfaceOptions {
+    fn default() -> SurfaceOptions {
+        SurfaceOptions {
+            max_triangles: usize::MAX,
+            prediction_margin: 10.0,
+            edge_samples: 256,
+            front: front::FrontOptions::default(),
+            improve: improve::ImproveOptions::default(),
+        }
+    }
 }
 
-/// [`mesh_model_with`] that stops with [`SurfaceError::TooLarge`] once the faces together
-/// have made more than `max_triangles` (memory stays bounded whatever the field asks).
-pub fn mesh_model_limited(
+/// Mesh every face of `model` with the spacing of `field`: the surface stage.
+///
+/// Every model edge is discretised once ([`edges::discretise`]), then every face is
+/// triangulated by its advancing front ([`front::mesh_face`]), faces in parallel; the grid is
+/// the same for any thread count. The field is given to the fronts with its stretching held to
+/// [`sizing::FRONT_RATIO`]. `progress(faces done, faces)` is called as faces finish (from any
+/// thread). Returns the grid and the counts of each face.
+pub fn mesh(
     model: &Model,
     field: &SizingField,
+    options: &SurfaceOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
-    max_triangles: usize,
 ) -> Result<(SurfaceMesh, Vec<FaceReport>), SurfaceError> {
+    let max_triangles = options.max_triangles;
     let capped = field.with_ratio_at_most(sizing::FRONT_RATIO); // the fronts' ratio
     let field = capped.as_ref().unwrap_or(field);
     let budget = std::sync::atomic::AtomicUsize::new(max_triangles);
-    let mut nodes = edges::discretise(model, field, max_triangles)?;
+    let mut nodes = edges::discretise(model, field, options)?;
     // Refuse at once a field that asks for far more than the budget (the budget itself stops
     // the others while they are meshed).
     let predicted = edges::predicted_triangles(model, &nodes);
-    if predicted > PREDICTION_MARGIN * max_triangles as f64 {
+    if predicted > options.prediction_margin * max_triangles as f64 {
         return Err(SurfaceError::TooLarge {
             place: format!("the edges' spacing implies about {predicted:.3e} triangles"),
         });
@@ -111,7 +137,7 @@ pub fn mesh_model_limited(
     let results: Vec<Result<front::FaceGrid, SurfaceError>> = (0..n)
         .into_par_iter()
         .map(|f| {
-            let r = front::mesh_face(model, f, &nodes, field, &budget);
+            let r = front::mesh_face(model, f, &nodes, field, &budget, options);
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
             r
         })
@@ -155,22 +181,24 @@ pub fn mesh_model_limited(
 /// Triangulate face `f` again after some of its boundary nodes moved (viscous layers sliding
 /// along a symmetry plane push the plane's loop out to the layers' top).
 ///
-/// `points` are the grid's nodes so far — the surface grid's nodes first, as
-/// [`mesh_model`] numbered them — and `moved` pairs a surface node with the node that replaces
-/// it on the face's loops. The loops are the face's edge nodes (found again by their exact
-/// positions), with the moved ones replaced; the face is then meshed as [`mesh_model`] meshes
-/// it. Returns the new interior nodes (numbered from `points.len()`) and the triangles.
+/// `points` are the grid's nodes so far — the surface grid's nodes first, as [`mesh()`]
+/// numbered them with the same `options` — and `moved` pairs a surface node with the node that
+/// replaces it on the face's loops. The loops are the face's edge nodes (found again by their
+/// exact positions), with the moved ones replaced; the face is then meshed as [`mesh()`] meshes
+/// it, its triangles drawn from a budget of [`SurfaceOptions::max_triangles`] of its own.
+/// Returns the new interior nodes (numbered from `points.len()`) and the triangles.
 pub fn remesh_face(
     model: &Model,
     f: usize,
     field: &SizingField,
     points: &[mesh::Point3],
     moved: &[(u32, u32)],
+    options: &SurfaceOptions,
 ) -> Result<(Vec<mesh::Point3>, Vec<[u32; 3]>), SurfaceError> {
     use std::collections::HashMap;
     let capped = field.with_ratio_at_most(sizing::FRONT_RATIO); // the fronts' ratio
     let field = capped.as_ref().unwrap_or(field);
-    let nodes = edges::discretise(model, field, usize::MAX)?;
+    let nodes = edges::discretise(model, field, options)?;
     let key = |p: &mesh::Point3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
     let by_place: HashMap<[u64; 3], u32> = points.iter().enumerate().map(|(i, p)| (key(p), i as u32)).collect();
     let moved: HashMap<u32, u32> = moved.iter().copied().collect();
@@ -205,8 +233,8 @@ pub fn remesh_face(
             }
         }
     }
-    let budget = std::sync::atomic::AtomicUsize::new(usize::MAX);
-    let g = front::mesh_face(model, f, &alt, field, &budget)?;
+    let budget = std::sync::atomic::AtomicUsize::new(options.max_triangles);
+    let g = front::mesh_face(model, f, &alt, field, &budget, options)?;
     let mut new_points = Vec::new();
     let mut id = Vec::with_capacity(g.points.len());
     for (k, p) in g.points.iter().enumerate() {

@@ -3,6 +3,7 @@
 //! model's; metric edge lengths and angles against the bounds of the surface-grid issue; the
 //! same grid whatever the thread count.
 
+use std::collections::HashSet;
 use std::path::PathBuf;
 
 use geometry::brep::{sew, RawFace};
@@ -47,7 +48,8 @@ struct Measures {
 
 /// Mesh and check everything that must always hold; return the measures with bounds.
 fn check(m: &Model, f: &SizingField, name: &str) -> (SurfaceMesh, Measures) {
-    let (grid, _) = surface::mesh_model(m, f).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (grid, _) =
+        surface::mesh(m, f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
     let shells: Vec<Vec<u32>> =
         m.shells.iter().filter(|s| s.closed).map(|s| s.faces.iter().map(|f| f.0).collect()).collect();
     assert!(!shells.is_empty(), "{name}: no closed shell");
@@ -160,11 +162,95 @@ fn the_same_grid_whatever_the_thread_count() {
     let m = model(faces);
     let f = field(&m, &[0], 12.0, 0.02, 0.6, 0.2);
     let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| surface::mesh_model(&m, &f))
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}))
     };
     let (a, _) = run(1).unwrap();
     let (b, _) = run(2).unwrap();
     assert_eq!(a, b);
+}
+
+/// The sphere in a box of [`sphere_in_a_box`], for the options' tests.
+fn sphere_in_box() -> (Model, SizingField) {
+    let mut faces = sphere_faces(Point3::origin(), 1.0, 0).unwrap();
+    faces.extend(box_faces(Point3::new(-4., -4., -4.), Point3::new(4., 4., 4.), 1).unwrap());
+    let m = model(faces);
+    let f = field(&m, &[0], 10.0, 0.01, 0.8, 0.15);
+    (m, f)
+}
+
+type Grid = (SurfaceMesh, Vec<surface::FaceReport>);
+
+fn mesh_with(m: &Model, f: &SizingField, opts: &surface::SurfaceOptions) -> Result<Grid, surface::SurfaceError> {
+    surface::mesh(m, f, opts, &|_, _| {})
+}
+
+/// `max_triangles` bounds the grid: below the grid's count the stage stops, refused before any
+/// face is meshed when the edges' prediction is past `prediction_margin` times the budget and
+/// by the budget itself otherwise; a budget the faces' draws fit in gives the same grid.
+#[test]
+fn the_triangle_budget_and_the_prediction_margin() {
+    let (m, f) = sphere_in_box();
+    let defaults = surface::SurfaceOptions::default();
+    let (grid, faces) = mesh_with(&m, &f, &defaults).unwrap();
+    let n = grid.triangles.len();
+    let nodes = surface::edges::discretise(&m, &f, &defaults).unwrap();
+    let predicted = surface::edges::predicted_triangles(&m, &nodes);
+    assert!(predicted > 0.5 * n as f64 && predicted < 2.0 * n as f64, "{predicted} for {n}");
+    let budget = n / 2;
+    let too_large = |margin: f64| {
+        let opts = surface::SurfaceOptions { max_triangles: budget, prediction_margin: margin, ..defaults };
+        match mesh_with(&m, &f, &opts) {
+            Err(surface::SurfaceError::TooLarge { place }) => place,
+            other => panic!("margin {margin}: {:?}", other.map(|(g, _)| g.triangles.len())),
+        }
+    };
+    // The prediction is twice the budget: refused at once under a margin of 1, by the budget
+    // while meshing under one of 4 (and under the default 10).
+    let at_once = too_large(1.0);
+    assert!(at_once.contains("the edges' spacing implies"), "{at_once}");
+    for margin in [4.0, defaults.prediction_margin] {
+        let later = too_large(margin);
+        assert!(later.contains("the budget ran out on face"), "{later}");
+    }
+    // Each face draws at most one step past its own triangles.
+    let fits = n + defaults.front.budget_step * faces.len();
+    let (bounded, _) = mesh_with(&m, &f, &surface::SurfaceOptions { max_triangles: fits, ..defaults }).unwrap();
+    assert_eq!(bounded, grid);
+}
+
+/// The improvement's rounds and sweeps at 0 leave the front's grid: no swap, no node moved —
+/// the same triangle and node counts and the same boundary nodes as the improved grid, its
+/// interior nodes elsewhere and its least angle lower.
+#[test]
+fn no_improvement_leaves_the_fronts_grid() {
+    let (m, f) = sphere_in_box();
+    let defaults = surface::SurfaceOptions::default();
+    let (improved, faces) = mesh_with(&m, &f, &defaults).unwrap();
+    assert!(faces.iter().map(|r| r.swaps).sum::<usize>() > 0);
+    let off = surface::improve::ImproveOptions { rounds: 0, swap_sweeps: 0, ..defaults.improve };
+    let (raw, raw_faces) = mesh_with(&m, &f, &surface::SurfaceOptions { improve: off, ..defaults }).unwrap();
+    assert!(raw_faces.iter().all(|r| r.swaps == 0));
+    assert_eq!(raw.triangles.len(), improved.triangles.len());
+    assert_eq!(raw.points.len(), improved.points.len());
+    // Nodes by position (the grid numbers them by first use, which swaps change): the same
+    // edge nodes, and most interior ones elsewhere.
+    let key = |p: &Point3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    let places = |g: &SurfaceMesh| g.points.iter().map(key).collect::<HashSet<_>>();
+    let (raw_at, improved_at) = (places(&raw), places(&improved));
+    let edge_at: HashSet<_> = surface::edges::discretise(&m, &f, &defaults).unwrap().points.iter().map(key).collect();
+    let raw_edges: HashSet<_> = raw_at.intersection(&edge_at).collect();
+    let improved_edges: HashSet<_> = improved_at.intersection(&edge_at).collect();
+    assert!(!raw_edges.is_empty());
+    assert_eq!(raw_edges, improved_edges);
+    let interior = raw.points.len() - raw_edges.len();
+    let moved = raw_at.difference(&improved_at).count();
+    assert!(moved > interior / 2, "{moved} of {interior} interior nodes moved");
+    let (raw_angle, improved_angle) = (triangle_angles(&raw).0, triangle_angles(&improved).0);
+    assert!(raw_angle < improved_angle, "{raw_angle:.2}° unimproved, {improved_angle:.2}° improved");
 }
 
 #[test]
@@ -180,7 +266,7 @@ fn an_open_loop_is_refused_naming_the_face() {
     face.loops[0].coedges.pop();
     let m = model(vec![face]);
     let f = field(&m, &[0], 10.0, 0.01, 0.2, 0.2);
-    let err = surface::mesh_model(&m, &f).unwrap_err();
+    let err = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap_err();
     assert!(matches!(err, surface::SurfaceError::Geometry { face: 1, .. }), "{err}");
     assert!(err.to_string().contains("face 1") && err.to_string().contains("open"), "{err}");
 }

@@ -152,7 +152,7 @@ impl Default for VolumeOptions {
 /// by the interior ones. `progress(tetrahedra, open faces)` is called now and then.
 ///
 /// On a field stretched past [`sizing::FRONT_RATIO`] the surface grid was made at that ratio
-/// (`surface::mesh_model`), and the boundary is adapted with the tetrahedra
+/// (`surface::mesh`), and the boundary is adapted with the tetrahedra
 /// ([`improve::adapt_boundary`]): nodes inside model faces may be merged along them. The
 /// boundary's nodes are then the surface nodes that are left, first and in their order, and
 /// [`VolumeReport::merged`] counts the others by face.

@@ -34,7 +34,7 @@ fn sphere_in_box() -> (Model, SizingField) {
 #[test]
 fn the_bulk_keeps_its_promises() {
     let (m, f) = sphere_in_box();
-    let (mut surface, _) = surface::mesh_model(&m, &f).unwrap();
+    let (mut surface, _) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
     surface.orient_as_domain();
     let points: Vec<P> = surface.points.iter().map(|p| [p.x, p.y, p.z]).collect();
     let b = bulk::build(&points, &surface.triangles, &f, usize::MAX, &|_| {}).unwrap();
@@ -90,7 +90,7 @@ fn the_bulk_keeps_its_promises() {
 #[test]
 fn the_grid_with_the_bulk_is_valid_and_like_the_fronts() {
     let (m, f) = sphere_in_box();
-    let (surface, _) = surface::mesh_model(&m, &f).unwrap();
+    let (surface, _) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
     let mut counts = Vec::new();
     for bulk_faces in [volume::VolumeOptions::default().bulk_faces, usize::MAX] {
         let options = volume::VolumeOptions { bulk_faces, ..volume::VolumeOptions::default() };

@@ -74,7 +74,7 @@ fn the_predicted_count_is_within_15_percent_of_a_real_grid() {
     p.growth = 0.35;
     p.bbox = BoxMode::Footpoint;
     let field = SizingField::new(p, vec![Source::Surface(Box::new(source))]).unwrap();
-    let (surface, _) = surface::mesh_model(&model, &field).unwrap();
+    let (surface, _) = surface::mesh(&model, &field, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
     let mut oriented = surface.clone();
     oriented.orient_as_domain();
     let e = volume::estimate::estimate(&oriented, &field);

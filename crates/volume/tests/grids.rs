@@ -73,7 +73,8 @@ fn check(m: &Model, f: &SizingField, name: &str) -> (VolumeMesh, Measures) {
 /// [`check`] with the front decomposed from `faces` faces and the improvement from `tets`
 /// tetrahedra.
 fn check_with(m: &Model, f: &SizingField, name: &str, faces: usize, tets: usize) -> (VolumeMesh, Measures) {
-    let (surface, _) = surface::mesh_model(m, f).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (surface, _) =
+        surface::mesh(m, f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
     let (grid, report) =
         volume::mesh(&surface, f, &options(faces, tets), &|_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
     let defects = mesh::check::tetrahedra(&grid, 10);
@@ -235,7 +236,7 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     let mut p = SizingParams::new(0.05, 3.0);
     p.growth = 0.3;
     let f = SizingField::new(p, vec![Source::Cone(c)]).unwrap();
-    let (surface, _) = surface::mesh_model(&m, &f).unwrap();
+    let (surface, _) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
     let (grid, report) = volume::mesh(&surface, &f, &volume::VolumeOptions::default(), &|_, _| {}).unwrap();
     let defects = mesh::check::tetrahedra(&grid, 10);
     assert!(defects.is_empty(), "{defects:?}");
