@@ -93,8 +93,9 @@ pub struct FrontOptions {
     /// and the budget's granularity per face. Default 1024.
     pub budget_step: usize,
     /// A face stops with [`SurfaceError::Stuck`] at this many times the triangles its area
-    /// holds at its shortest front edge, plus 10 000 (a front that passes through itself keeps
-    /// making triangles over the same area). Default 16.
+    /// holds at its shortest front edge (or at the field's Δs_min, where a model edge is shorter
+    /// still), and 64 a front edge, plus 10 000 (a front that passes through itself keeps making
+    /// triangles over the same area). Default 16.
     pub runaway: f64,
     /// A pole of the parameterisation is an apex (it gets a fan of triangles first, since a
     /// chart cannot see around it) when the normals at eight points round it make a cosine
@@ -623,14 +624,18 @@ pub fn mesh_face(
         return Err(SurfaceError::Geometry { face: f + 1, message });
     }
     // A front that passes through itself keeps making triangles over the same area: stop it at
-    // `runaway` times the count the face's area allows at its shortest front edge.
+    // `runaway` times the count the face's area allows at its shortest front edge, or at the
+    // field's least spacing Δs_min where an edge of the model is shorter still (triangles below
+    // Δs_min only grade away from such edges: 64 a front edge), plus 10 000.
     let shortest = front
         .map
         .keys()
         .map(|&(a, b)| (front.nodes[a as usize].p - front.nodes[b as usize].p).norm())
         .fold(f64::INFINITY, f64::min);
-    let max_triangles = if shortest.is_finite() && shortest > 0.0 {
-        (options.front.runaway * face.area / (0.433 * shortest * shortest)).min(1e9) as usize + 10_000
+    let h = shortest.max(field.bounds().min);
+    let max_triangles = if h.is_finite() && h > 0.0 {
+        let graded = 64 * front.alive();
+        (options.front.runaway * face.area / (0.433 * h * h)).min(1e9) as usize + graded + 10_000
     } else {
         usize::MAX
     };
