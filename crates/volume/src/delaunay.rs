@@ -170,8 +170,7 @@ impl Delaunay {
     /// `None`, nothing changed): the tetrahedra whose circumspheres hold x are replaced by those
     /// joining x to their union's faces, as one closed cavity. Returns x's node.
     pub fn insert_in(&mut self, x: P, t: Tet) -> Option<u32> {
-        let v = self.mesh.get(t)?;
-        if !self.holds(v, &x) {
+        if self.mesh.get(t).is_none() || !holds(&self.mesh, t, &x) {
             return None;
         }
         // The cavity: the tetrahedra whose spheres hold x, reached from t across faces; the new
@@ -179,11 +178,8 @@ impl Delaunay {
         // is positive). With exact signs the cavity is star-shaped from x and the commit passes;
         // were it refused, x is left out.
         let p = self.mesh.add_node(x);
-        let holds = |m: &TetMesh, n: Tet| {
-            let q = m.nodes(n).map(|i| &m.points[i as usize]);
-            in_sphere(q[0], q[1], q[2], q[3], &x)
-        };
-        if self.mesh.grow_star(t, p, holds, &mut self.cavity, &mut self.created).is_err() {
+        let joins = |m: &TetMesh, n: Tet| holds(m, n, &x);
+        if self.mesh.grow_star(t, p, joins, &mut self.cavity, &mut self.created).is_err() {
             debug_assert!(false, "a Delaunay cavity is star-shaped from its point");
             self.mesh.pop_node();
             return None;
@@ -191,13 +187,13 @@ impl Delaunay {
         self.last = self.created[0];
         Some(p)
     }
+}
 
-    /// x lies strictly inside the circumsphere of the tetrahedron on nodes v.
-    #[inline]
-    fn holds(&self, v: [u32; 4], x: &P) -> bool {
-        let q = v.map(|i| &self.mesh.points[i as usize]);
-        in_sphere(q[0], q[1], q[2], q[3], x)
-    }
+/// x lies strictly inside the circumsphere of tetrahedron t of `mesh`.
+#[inline]
+fn holds(mesh: &TetMesh, t: Tet, x: &P) -> bool {
+    let q = mesh.nodes(t).map(|i| &mesh.points[i as usize]);
+    in_sphere(q[0], q[1], q[2], q[3], x)
 }
 
 #[cfg(test)]

@@ -589,7 +589,7 @@ impl<'a> Grid<'a> {
     }
 
     /// Replace tetrahedra `old` by `new` in the same region, through the mesh's one edit
-    /// ([`Cavity`]): false, nothing changed, when the cavity is refused.
+    /// ([`crate::cavity::Cavity`]): false, nothing changed, when the cavity is refused.
     fn replace(&mut self, old: &[Tet], new: &[[u32; 4]]) -> bool {
         self.apply(old, new, Seal::Closed)
     }
