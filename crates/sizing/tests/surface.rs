@@ -3,7 +3,7 @@
 //! ONERA M6 wing and a torus.
 
 use geometry::brep::{sew, RawFace};
-use geometry::primitives::{cone_faces, sphere_faces, torus_faces};
+use geometry::primitives::{box_faces, cone_faces, cylinder_faces, sphere_faces, torus_faces};
 use geometry::tolerance::Tolerances;
 use geometry::{FaceId, Model, Point3, Surface, Tag, Vector3};
 use sizing::{BoxMode, Direction, SizingField, SizingParams, Source, Stretch, SurfaceOptions, SurfaceSource};
@@ -296,5 +296,69 @@ fn the_index_gives_the_exhaustive_answer_with_boxes() {
             let all = f.size_exhaustive(&x, mode).spacing;
             assert_eq!(fast.to_bits(), all.to_bits(), "{mode} at {x}: {fast} vs {all}");
         }
+    }
+}
+
+/// The thin-face option's source on face `f`: its width alone, one cell across.
+fn width_source(m: &Model, f: usize) -> SurfaceSource {
+    let opts = SurfaceOptions { curvature_angle: None, width_cells: Some(1.0), ..SurfaceOptions::default() };
+    SurfaceSource::from_face(m, FaceId(f as u32), &opts, sizing::Bounds { min: 1e-6, max: 10.0 }).unwrap()
+}
+
+#[test]
+fn a_slab_s_sides_are_as_wide_as_it_is_thick() {
+    // A 4 × 1 × 0.01 slab: each side face is a strip 0.01 across (its long edges share no
+    // vertex); the top and bottom are 1 across (4 along).
+    let m = model(box_faces(Point3::new(0., 0., 0.), Point3::new(4., 1., 0.01), 0).unwrap());
+    for (f, face) in m.faces.iter().enumerate() {
+        let w = SurfaceSource::least_width(&m, FaceId(f as u32)).expect("every side of a box has a width");
+        let expected = if face.origin.ends_with("z-") || face.origin.ends_with("z+") { 1.0 } else { 0.01 };
+        assert!((w - expected).abs() < 1e-9, "{}: width {w}, expected {expected}", face.origin);
+    }
+    // The strip's source: Δs₀ = 0.01 in its middle, far from its short ends.
+    let side = m.faces.iter().position(|f| f.origin.ends_with("y-")).unwrap();
+    let src = width_source(&m, side);
+    let h = src.grid().interpolate(0.5, 0.5);
+    assert!((h - 0.01).abs() < 1e-9, "{h}");
+}
+
+#[test]
+fn a_thin_drum_s_wall_has_its_height_and_its_caps_no_width() {
+    // A cylinder of radius 1 and height 0.02: the wall's two rims share no vertex (the seam
+    // joins them), so it is 0.02 across; a cap is bounded by one round edge, a corner-free
+    // boundary with nothing across it.
+    let m = model(cylinder_faces(Point3::new(0., 0., 0.), Point3::new(0., 0., 0.02), 1.0, 0).unwrap());
+    for (f, face) in m.faces.iter().enumerate() {
+        let w = SurfaceSource::least_width(&m, FaceId(f as u32));
+        if face.kind == "plane" {
+            assert_eq!(w, None, "{}", face.origin);
+        } else {
+            let w = w.expect("the wall has a width");
+            assert!((w - 0.02).abs() < 1e-6, "{}: {w}", face.origin);
+        }
+    }
+}
+
+#[test]
+fn a_hole_does_not_make_its_face_thin_and_a_blunt_base_is_as_wide_as_it_is() {
+    // The shared ONERA M6: the symmetry plane (face 2) holds the wing root as a hole 0.1 chord
+    // thick, but is 99 wide round it (to its rim, radius 100); each half of the blunt trailing
+    // edge's base (faces 5, 6) is a strip as wide as its end edges: 0.0057 at the root, 0.0032
+    // at the tip (the edges' lengths in the file).
+    let import = geometry::iges::read_file(&testdata::cad("onera-m6-sharp-te.igs")).unwrap();
+    let m = import.model;
+    let plane = SurfaceSource::least_width(&m, FaceId(1)).expect("the plane has a width");
+    assert!(plane > 50.0, "the symmetry plane measured {plane} across");
+    for f in [4, 5] {
+        let ends: Vec<f64> = m.faces[f]
+            .loops
+            .iter()
+            .flat_map(|l| l.coedges.iter())
+            .map(|c| m.edges[c.edge.index()].length)
+            .filter(|l| *l < 0.01)
+            .collect();
+        let tip = ends.iter().copied().fold(f64::INFINITY, f64::min);
+        let w = SurfaceSource::least_width(&m, FaceId(f as u32)).unwrap();
+        assert!(w <= tip * (1.0 + 1e-6) && w >= 0.9 * tip, "face {}: width {w}, tip edge {tip}", f + 1);
     }
 }

@@ -3,7 +3,9 @@
 //! model, and the library's complaints mapped back to the case file's line and key.
 
 use geometry::{FaceId, Model, Point3, Surface, Vector3};
-use sizing::{BoxMode, Direction, SizingError, SizingField, SizingParams, Source, Stretch, SurfaceSource};
+use sizing::{
+    BoxMode, Direction, SizingError, SizingField, SizingParams, Source, Stretch, SurfaceOptions, SurfaceSource,
+};
 
 use crate::case::{Case, FaceSelection, Seg, SourceSpec, StretchSpec, SurfaceSpec};
 use crate::error::InputError;
@@ -28,6 +30,25 @@ pub fn of_case_file(path: &std::path::Path) -> Result<SizingField, crate::error:
 
 /// Build the sizing field of `case` on `model`, queried in `mode` (None: the case's choice).
 pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<SizingField, InputError> {
+    build_reporting(case, model, mode).map(|(field, _)| field)
+}
+
+/// What the field's defaults sized on their own: the faces `[sizing] proximity` sized by their
+/// width (with their least widths) and the faces `[sizing] curvature` sized by their curvature.
+#[derive(Clone, Debug, Default)]
+pub struct Defaults {
+    /// Thin faces and their least widths.
+    pub thin: Vec<(FaceId, f64)>,
+    /// Curved faces no surface table names.
+    pub curved: Vec<FaceId>,
+}
+
+/// [`build`], with what its defaults sized.
+pub fn build_reporting(
+    case: &Case,
+    model: &Model,
+    mode: Option<BoxMode>,
+) -> Result<(SizingField, Defaults), InputError> {
     use Seg::{Index as I, Key as K};
     let s = &case.file.sizing;
     let size = model.bbox().diagonal().max(f64::MIN_POSITIVE);
@@ -44,7 +65,10 @@ pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<Sizing
         })
         .fold(f64::INFINITY, f64::min);
     let max_spacing = s.max_spacing.unwrap_or(DEFAULT_MAX_FRACTION * size);
-    let min_spacing = s.min_spacing.unwrap_or((DEFAULT_MIN_FRACTION * size).min(prescribed).min(max_spacing));
+    let thin = if s.proximity { thin_faces(model, max_spacing) } else { Vec::new() };
+    let narrowest = thin.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+    let min_spacing =
+        s.min_spacing.unwrap_or((DEFAULT_MIN_FRACTION * size).min(prescribed).min(narrowest).min(max_spacing));
     let bbox = match mode {
         Some(m) => m,
         None => match &s.bbox {
@@ -71,11 +95,68 @@ pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<Sizing
             table_of.push(i);
         }
     }
-    SizingField::new(params, sources).map_err(|e| match e {
-        SizingError::Source { index, message } => case.error_at(&[K("source"), I(table_of[index - 1])], message),
+    // The faces' own sources after the tables' (numbered past them: a library complaint about
+    // one names the face, not a table).
+    let (own, curved) = face_sources(case, model, &thin, bounds)?;
+    sources.extend(own);
+    let field = SizingField::new(params, sources).map_err(|e| match e {
+        SizingError::Source { index, message } if index <= table_of.len() => {
+            case.error_at(&[K("source"), I(table_of[index - 1])], message)
+        }
+        SizingError::Source { message, .. } => case.error_at(&[K("sizing")], message),
         SizingError::Parameter(m) => case.error_at(&[K("sizing")], m),
         other => case.error_at(&[K("source")], other.to_string()),
-    })
+    })?;
+    Ok((field, Defaults { thin, curved }))
+}
+
+/// The faces whose width ([`SurfaceSource::least_width`]) is below Δs_max somewhere, with
+/// that least width: the only ones the thin-face sizing can change.
+fn thin_faces(model: &Model, max_spacing: f64) -> Vec<(FaceId, f64)> {
+    (0..model.faces.len())
+        .map(|i| FaceId(i as u32))
+        .filter_map(|f| SurfaceSource::least_width(model, f).filter(|w| *w < max_spacing).map(|w| (f, w)))
+        .collect()
+}
+
+/// The faces' own sources (SPEC §2 defaults): on each face no `[[source]]` table names,
+/// curvature at `[sizing] curvature_angle` (eq. 7) unless `curvature = false`; on each thin face,
+/// its width, one cell across. A source that cannot ask less than Δs_max anywhere (a plane's
+/// curvature) is left out. Returns them and the curved faces they size.
+fn face_sources(
+    case: &Case,
+    model: &Model,
+    thin: &[(FaceId, f64)],
+    bounds: sizing::Bounds,
+) -> Result<(Vec<Source>, Vec<FaceId>), InputError> {
+    let s = &case.file.sizing;
+    let mut named = vec![false; model.faces.len()];
+    for spec in &case.file.sources {
+        if let SourceSpec::Surface(t) = spec {
+            for f in faces(t.faces.as_ref(), model).unwrap_or_default() {
+                named[f.index()] = true;
+            }
+        }
+    }
+    let (mut out, mut curved) = (Vec::new(), Vec::new());
+    for (i, &named) in named.iter().enumerate() {
+        let face = FaceId(i as u32);
+        let curvature = (s.curvature && !named).then_some(s.curvature_angle);
+        let width = thin.iter().any(|t| t.0 == face).then_some(1.0);
+        if curvature.is_none() && width.is_none() {
+            continue;
+        }
+        let options = SurfaceOptions { curvature_angle: curvature, width_cells: width, ..SurfaceOptions::default() };
+        let src = SurfaceSource::from_face(model, face, &options, bounds)
+            .map_err(|e| case.error_at(&[Seg::Key("sizing")], format!("face {}: {e}", i + 1)))?;
+        if src.min_spacing() < bounds.max {
+            if curvature.is_some() && src.grid().min_spacing() < bounds.max {
+                curved.push(face);
+            }
+            out.push(Source::Surface(Box::new(src)));
+        }
+    }
+    Ok((out, curved))
 }
 
 type Fault = (&'static str, String);

@@ -287,18 +287,20 @@ fn broken_points_and_grid_files() {
     }
 }
 
-/// The public hemisphere-cylinder (cad/hemisph-cyl.igs) with a minimal case — the file and a
-/// growth, no source — spaces its unit-radius nose at the field's largest spacing, so one
-/// boundary segment spans a semicircle, its ends' normals opposite. The surface stage refused
-/// nothing and its front divided by a zero chart vector (a panic); the face is now refused in
-/// milliseconds, named with the segment and the turn; with a curvature source it meshes.
+/// The public hemisphere-cylinder (cad/hemisph-cyl.igs) without curvature sizing — the file, a
+/// growth and `[sizing] curvature = false` — spaces its unit-radius nose at the field's largest
+/// spacing, so one boundary segment spans a semicircle, its ends' normals opposite. The surface
+/// stage refused nothing and its front divided by a zero chart vector (a panic); the face is now
+/// refused in milliseconds, named with the segment and the turn. The minimal case itself (the
+/// file and the growth) sizes the faces by their curvature by default, and meshes.
 #[test]
 fn a_boundary_too_coarse_for_its_curvature_is_refused_not_a_panic() {
     let dir = testdata::Scratch::new("coarse-boundary");
     let igs = dir.join("hemisph-cyl.igs");
     std::fs::copy(testdata::cad("hemisph-cyl.igs"), &igs).unwrap();
     let case = dir.join("coarse.toml");
-    std::fs::write(&case, "[geometry]\nfile = \"hemisph-cyl.igs\"\n[sizing]\ngrowth = 0.3\n").unwrap();
+    std::fs::write(&case, "[geometry]\nfile = \"hemisph-cyl.igs\"\n[sizing]\ngrowth = 0.3\ncurvature = false\n")
+        .unwrap();
     let out = dir.join("out");
     let r = refused(
         &["mesh".as_ref(), case.as_os_str(), "--surface-only".as_ref(), "-o".as_ref(), out.as_os_str()],
@@ -309,11 +311,7 @@ fn a_boundary_too_coarse_for_its_curvature_is_refused_not_a_panic() {
         assert!(r.stderr.contains(want), "no `{want}` in: {}", r.stderr);
     }
     assert!(!out.exists(), "files written for a refused face");
-    std::fs::write(
-        &case,
-        "[geometry]\nfile = \"hemisph-cyl.igs\"\n[sizing]\ngrowth = 0.3\n[[source]]\nkind = \"surface\"\nfaces = [1, 2, 3, 4, 5]\ncurvature_angle = 20.0\n",
-    )
-    .unwrap();
+    std::fs::write(&case, "[geometry]\nfile = \"hemisph-cyl.igs\"\n[sizing]\ngrowth = 0.3\n").unwrap();
     let m = measured({
         let mut cmd = bin();
         cmd.args([

@@ -557,9 +557,13 @@ fn the_step_hemisphere_cylinder_meshes_to_a_valid_grid() {
     }
 }
 
-/// The M6 as STEP and as IGES, meshed by one case: both grids valid, their surface grids within
-/// 1 % (the models are one, tests/step.rs in the geometry crate). The tetrahedra are compared
-/// more loosely: the volume front's count moves by 2.4 % on this case when the growth moves by
+/// The M6 as STEP and as IGES, meshed by one case with curvature sources only (issue #28): the
+/// blunt trailing edge's base, 0.0032–0.0057 wide, is sized by its width (`[sizing] proximity`,
+/// on by default), so both grids are valid with no surface angle and no dihedral angle below
+/// 10° (1.5° and 5.8° on the base's needles without it). Their surface grids agree within 3 %:
+/// the models are one (tests/step.rs in the geometry crate), but the faces' own sources sit on
+/// each file's surfaces, parameterised differently (2.6 % apart on this case); the tetrahedra
+/// within 5 %: the volume front's count moves by 2.4 % on this case when the growth moves by
 /// 1e-5, so no closer agreement of two models can be seen in it.
 #[test]
 fn the_m6_as_step_and_as_iges_mesh_alike() {
@@ -570,9 +574,8 @@ fn the_m6_as_step_and_as_iges_mesh_alike() {
         std::fs::write(
             &case,
             format!(
-                "[geometry]\nfile = {:?}\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.002\nmax_spacing = 40.0\n\
-                 [[source]]\nkind = \"surface\"\nfaces = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]\ncurvature_angle = 40.0\n\
-                 [[source]]\nkind = \"surface\"\nfaces = [5, 6]\ncells_across = 1\n",
+                "[geometry]\nfile = {:?}\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.0005\nmax_spacing = 40.0\n\
+                 [[source]]\nkind = \"surface\"\nfaces = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]\ncurvature_angle = 40.0\n",
                 testdata::cad(file).display().to_string()
             ),
         )
@@ -583,11 +586,14 @@ fn the_m6_as_step_and_as_iges_mesh_alike() {
         let report: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
         assert_eq!(report["valid"], true, "{file}: {}", report["defects"]);
+        let q = &report["quality"];
+        assert!(q["min_angle_deg"].as_f64().unwrap() >= 10.0, "{file}: {q}");
+        assert!(q["min_dihedral_deg"].as_f64().unwrap() >= 10.0, "{file}: {q}");
         counts.push((report["triangles"].as_f64().unwrap(), report["tetrahedra"].as_f64().unwrap()));
     }
     let change = |a: f64, b: f64| (a - b).abs() / b;
     let ((ts, vs), (ti, vi)) = (counts[0], counts[1]);
-    assert!(change(ts, ti) < 0.01, "triangles: STEP {ts}, IGES {ti}");
+    assert!(change(ts, ti) < 0.03, "triangles: STEP {ts}, IGES {ti}");
     assert!(change(vs, vi) < 0.05, "tetrahedra: STEP {vs}, IGES {vi}");
 }
 

@@ -320,11 +320,57 @@ impl<'a> Front<'a> {
                 }
             }
         }
+        if self.alive() > 0 && self.triangles.len() <= max_triangles {
+            self.close_pockets();
+        }
         if self.alive() == 0 {
             Ok(())
         } else {
             let k = *self.map.values().min().unwrap();
             Err(Stop::Stuck(self.alive(), self.nodes[self.edges[k as usize].a as usize].p))
+        }
+    }
+
+    /// The last resort ([`crate::ears`]): each pocket left on the front — a cycle of its
+    /// edges — cut into triangles in the parameter plane where it is a simple polygon there.
+    /// Pockets that are not (or a front that is not a set of cycles) stay open.
+    fn close_pockets(&mut self) {
+        let mut next: HashMap<u32, (u32, u32)> = HashMap::new();
+        for (&(a, b), &k) in &self.map {
+            if next.insert(a, (b, k)).is_some() {
+                return; // Two front edges leave one node: a pinched front.
+            }
+        }
+        let mut starts: Vec<u32> = next.keys().copied().collect();
+        starts.sort_unstable();
+        let mut done: std::collections::HashSet<u32> = std::collections::HashSet::new();
+        for s in starts {
+            if done.contains(&s) {
+                continue;
+            }
+            let (mut cycle, mut edges, mut v) = (Vec::new(), Vec::new(), s);
+            while let Some(&(w, k)) = next.get(&v) {
+                if !done.insert(v) {
+                    break;
+                }
+                cycle.push(v);
+                edges.push(k);
+                v = w;
+            }
+            if v != s {
+                continue;
+            }
+            let uv: Vec<Coord<f64>> =
+                cycle.iter().map(|&v| Coord { x: self.nodes[v as usize].u, y: self.nodes[v as usize].v }).collect();
+            let p: Vec<Point3> = cycle.iter().map(|&v| self.nodes[v as usize].p).collect();
+            // The unmeshed side is on the left of the front's edges: counter-clockwise in (u, v)
+            // where S_u × S_v is the nodes' normal, which `normal_at` makes it.
+            if let Some(tris) = crate::ears::clip(&uv, &p) {
+                for k in edges {
+                    self.kill(k);
+                }
+                self.triangles.extend(tris.iter().map(|t| t.map(|i| cycle[i])));
+            }
         }
     }
 
@@ -438,6 +484,10 @@ impl<'a> Front<'a> {
                 if orient2d(ca, cb, cv) > 0.0 && orient2d(cb, c, cv) > 0.0 && orient2d(c, ca, cv) > 0.0 {
                     return false;
                 }
+                // Nor on a new edge (a T-junction).
+                if on_segment(ca, c, cv) || on_segment(c, cb, cv) {
+                    return false;
+                }
             }
             true
         };
@@ -496,6 +546,11 @@ impl<'a> Front<'a> {
     }
 }
 
+/// A node within this fraction of an edge's length from it lies on it: chart coordinates are
+/// projections, so nodes collinear in model space (a straight boundary's) are collinear in the
+/// chart only up to rounding, and an exact test would let a new edge run through one.
+const ON_SEGMENT: f64 = 1e-9;
+
 /// Proper crossing of segments s–t and p–q (exact orientation tests on the chart coordinates).
 fn crosses(s: Coord<f64>, t: Coord<f64>, p: Coord<f64>, q: Coord<f64>) -> bool {
     let (d1, d2) = (orient2d(s, t, p), orient2d(s, t, q));
@@ -512,11 +567,13 @@ fn crosses(s: Coord<f64>, t: Coord<f64>, p: Coord<f64>, q: Coord<f64>) -> bool {
 
 /// x lies on segment s–t (collinear and between the ends, ends excluded).
 fn on_segment(s: Coord<f64>, t: Coord<f64>, x: Coord<f64>) -> bool {
-    if orient2d(s, t, x) != 0.0 {
+    let len2 = (t.x - s.x).powi(2) + (t.y - s.y).powi(2);
+    // |orient2d| is twice the triangle's area: the node's distance from the line times the
+    // length.
+    if orient2d(s, t, x).abs() > ON_SEGMENT * len2 {
         return false;
     }
     let dot = (x.x - s.x) * (t.x - s.x) + (x.y - s.y) * (t.y - s.y);
-    let len2 = (t.x - s.x).powi(2) + (t.y - s.y).powi(2);
     dot > 0.0 && dot < len2
 }
 

@@ -3,7 +3,8 @@
 //! by an advancing front on the surface, faces in parallel.
 //!
 //! * [`edges`] — 1-D discretisation: segments of metric length ≈ 1 along each edge.
-//! * [`front`] — the advancing front of one face, in local tangent-plane charts.
+//! * [`front`] — the advancing front of one face, in local tangent-plane charts; what it
+//!   cannot close, `ears` cuts in the parameter plane.
 //! * [`improve`] — smoothing on the surface and edge swaps.
 //!
 //! [`mesh()`] is the whole stage: model + sizing field → [`mesh::SurfaceMesh`], with every
@@ -17,6 +18,7 @@
 //! way).
 #![warn(missing_docs)]
 
+mod ears;
 pub mod edges;
 pub mod front;
 pub mod improve;

@@ -7,6 +7,7 @@ mod point;
 mod surface;
 mod trim;
 mod volume;
+mod width;
 
 pub use line::LineSource;
 pub use point::PointSource;
@@ -119,7 +120,7 @@ impl Source {
             Source::Line(s) => s.spacing[0].min(s.spacing[1]),
             Source::Sphere(s) => s.spacing,
             Source::Cone(s) => s.spacing[0].min(s.spacing[1]),
-            Source::Surface(s) => s.grid().min_spacing(),
+            Source::Surface(s) => s.min_spacing(),
         }
     }
 

@@ -5,7 +5,9 @@
 //! 1. curvature, Δs₀ = 2 sin(θ/2)/κ_max (eq. 7), clamped to [Δs_min, Δs_max];
 //! 2. the user's values at the four parameter corners, bilinear inside;
 //! 3. L_min/n, the shortest boundary edge over the number of cells across it;
-//! 4. a uniform `spacing`.
+//! 4. a uniform `spacing`;
+//! 5. (model faces) w/n, the face's width at the nearest boundary point over the number of cells
+//!    across it ([`super::width`]), clamped to [Δs_min, Δs_max].
 //!
 //! Then the values are smoothed: sweeps in ±u and ±v limit each node to its neighbour's value
 //! plus Γ_s times their distance, until nothing changes. A query projects x on the surface
@@ -19,6 +21,7 @@ use geometry::nurbs::{FundamentalForms, SurfaceProjector};
 use geometry::{Aabb, FaceId, Model, Point3, Surface, Vector3};
 
 use super::trim::Trim;
+use super::width::Width;
 use super::{Direction, Stretch};
 use crate::growth::Growth;
 use crate::size::{Bounds, Contribution};
@@ -44,6 +47,8 @@ pub struct SurfaceOptions {
     pub cells_across: Option<f64>,
     /// A uniform Δs₀.
     pub spacing: Option<f64>,
+    /// n of option 5: Δs₀ = w/n, w the face's width (model faces only; ignored on a surface).
+    pub width_cells: Option<f64>,
     /// Γ_s of the smoothing sweeps.
     pub surface_growth: f64,
     /// n_u × n_v; None: chosen from the surface (at least 20 × 20).
@@ -58,6 +63,7 @@ impl Default for SurfaceOptions {
             corner_spacing: None,
             cells_across: None,
             spacing: None,
+            width_cells: None,
             surface_growth: DEFAULT_SURFACE_GROWTH,
             grid: None,
         }
@@ -127,6 +133,7 @@ pub struct SurfaceSource {
     projector: SurfaceProjector<'static>,
     trim: Option<Trim>,
     grid: SurfaceGrid,
+    thin: Option<Thin>,
     bounds: Aabb,
     extent: Aabb,
     /// a.
@@ -147,7 +154,20 @@ impl SurfaceSource {
         let f = model.faces.get(face.index()).ok_or(SizingError::NoFace(face.index() + 1))?;
         let shortest = shortest_edge(model, &f.loops);
         let trim = Trim::of(&f.surface, &f.loops);
-        Self::build(f.surface.clone(), trim, shortest, options, bounds)
+        let width = match options.width_cells {
+            Some(_) => Width::of(model, &f.loops, trim.as_ref(), width_floor(model)),
+            None => None,
+        };
+        Self::build(f.surface.clone(), trim, shortest, width, options, bounds)
+    }
+
+    /// The least width of a model face ([`super::width`]), None when it has none: what the
+    /// thin-face option asks at the least, before any source is built (the field's default
+    /// Δs_min never clamps it).
+    pub fn least_width(model: &Model, face: FaceId) -> Option<f64> {
+        let f = model.faces.get(face.index())?;
+        let trim = Trim::of(&f.surface, &f.loops);
+        Width::of(model, &f.loops, trim.as_ref(), width_floor(model)).map(|w| w.least())
     }
 
     /// A source on any surface (its whole parameter domain); option 3 uses the shortest of its
@@ -166,13 +186,14 @@ impl SurfaceSource {
                 shortest = shortest.min(l);
             }
         }
-        Self::build(surface, None, shortest, options, bounds)
+        Self::build(surface, None, shortest, None, options, bounds)
     }
 
     fn build(
         surface: Surface,
         trim: Option<Trim>,
         shortest_edge: f64,
+        width: Option<Width>,
         options: &SurfaceOptions,
         bounds: Bounds,
     ) -> Result<SurfaceSource, SizingError> {
@@ -180,7 +201,11 @@ impl SurfaceSource {
             return Err(SizingError::Surface("the surface has non-finite control points or weights".into()));
         }
         let bbox = surface.bbox();
-        let grid = spacing_grid(&surface, shortest_edge, options, bounds)?;
+        let grid = spacing_grid(&surface, shortest_edge, width.as_ref(), options, bounds)?;
+        let thin = match (width, options.width_cells) {
+            (Some(width), Some(cells)) => Some(Thin { width, cells, bounds }),
+            _ => None,
+        };
         let projector = SurfaceProjector::owned(surface);
         // The extent of the face itself: its sample points inside the trims and its boundary.
         let mut extent = Aabb::empty();
@@ -196,7 +221,7 @@ impl SurfaceSource {
                 }
             }
         }
-        Ok(SurfaceSource { projector, trim, grid, bounds: bbox, extent, strength: 1.0, stretch: None })
+        Ok(SurfaceSource { projector, trim, grid, thin, bounds: bbox, extent, strength: 1.0, stretch: None })
     }
 
     /// The surface.
@@ -207,6 +232,11 @@ impl SurfaceSource {
     /// The Δs₀ grid.
     pub fn grid(&self) -> &SurfaceGrid {
         &self.grid
+    }
+
+    /// The least Δs₀ of the source: its grid's, or less where option 5 asks it at a foot point.
+    pub fn min_spacing(&self) -> f64 {
+        self.thin.as_ref().map_or(self.grid.min_spacing(), |t| t.least().min(self.grid.min_spacing()))
     }
 
     /// A box holding the whole source (the surface's control net).
@@ -269,6 +299,7 @@ impl SurfaceSource {
     /// a cylinder's axis — κ_d = 0 and the ratio stands.
     pub fn at_foot(&self, foot: &SurfaceFoot) -> (f64, f64, Vector3) {
         let ds0 = self.grid.interpolate(foot.u, foot.v);
+        let ds0 = self.thin.as_ref().map_or(ds0, |t| ds0.min(t.spacing(&foot.point)));
         let Some(Stretch { ratio, direction }) = self.stretch else { return (ds0, 1.0, Vector3::zeros()) };
         // One evaluation: the second derivatives only when the curvature bounds the ratio.
         let (su, sv, forms) = match self.grid.chord_factor {
@@ -371,6 +402,40 @@ impl SurfaceSource {
     }
 }
 
+/// Option 5 at a query: the width at the foot point itself, which a strip lying across the
+/// parameter grid's cells (a swept trailing edge's base on a plane patch) would lose between the
+/// grid's nodes.
+#[derive(Clone, Debug)]
+struct Thin {
+    width: Width,
+    cells: f64,
+    bounds: Bounds,
+}
+
+impl Thin {
+    /// Δs₀ = w/n at the foot point p, clamped (infinite where p is not within a width of the
+    /// boundary).
+    fn spacing(&self, p: &Point3) -> f64 {
+        let w = self.width.at(p);
+        if w.is_finite() {
+            self.bounds.clamp(w / self.cells)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The least Δs₀ it gives.
+    fn least(&self) -> f64 {
+        self.bounds.clamp(self.width.least() / self.cells)
+    }
+}
+
+/// Widths below this are not counted: ten sewing tolerances, under which a face is a sliver the
+/// model cannot tell from a line.
+fn width_floor(model: &Model) -> f64 {
+    10.0 * model.tolerances.sew
+}
+
 /// The shortest non-degenerate edge of a face's loops.
 fn shortest_edge(model: &Model, loops: &[Loop]) -> f64 {
     loops
@@ -455,6 +520,7 @@ fn node_parameters(
 fn spacing_grid(
     surface: &Surface,
     shortest_edge: f64,
+    width: Option<&Width>,
     options: &SurfaceOptions,
     bounds: Bounds,
 ) -> Result<SurfaceGrid, SizingError> {
@@ -470,7 +536,8 @@ fn spacing_grid(
     let any_option = options.curvature_angle.is_some()
         || options.corner_spacing.is_some()
         || options.cells_across.is_some()
-        || options.spacing.is_some();
+        || options.spacing.is_some()
+        || options.width_cells.is_some();
     let curvature_angle = if any_option { options.curvature_angle } else { Some(DEFAULT_CURVATURE_ANGLE) };
     if let Some(theta) = curvature_angle {
         if !(theta > 0.0 && theta < 180.0) {
@@ -486,6 +553,13 @@ fn spacing_grid(
         }
         Some(n) => return Err(SizingError::Surface(format!("cells_across must be at least 1 (got {n})"))),
         None => None,
+    };
+    let option5 = match (options.width_cells, width) {
+        (Some(n), Some(w)) if n >= 1.0 && n.is_finite() => Some((n, w)),
+        (Some(n), _) if !(n >= 1.0 && n.is_finite()) => {
+            return Err(SizingError::Surface(format!("the cells across a face's width must be at least 1 (got {n})")))
+        }
+        _ => None,
     };
     for &v in &vs {
         for &u in &us {
@@ -506,6 +580,9 @@ fn spacing_grid(
             }
             if let Some(c) = options.spacing {
                 h = h.min(c);
+            }
+            if let Some((n, w)) = option5 {
+                h = h.min(bounds.clamp(w.at(points.last().expect("pushed above")) / n));
             }
             if !h.is_finite() {
                 h = bounds.max;

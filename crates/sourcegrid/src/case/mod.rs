@@ -284,6 +284,23 @@ pub struct SizingSection {
     pub bbox: Option<String>,
     /// m of the m × m bounding-box face grids.
     pub bbox_grid: Option<i64>,
+    /// Thin faces sized by their width (SPEC §2); on unless false.
+    #[serde(default = "default_on")]
+    pub proximity: bool,
+    /// Faces no surface source names sized by their curvature (eq. 7); on unless false.
+    #[serde(default = "default_on")]
+    pub curvature: bool,
+    /// θ of eq. (7) for those faces, degrees.
+    #[serde(default = "default_curvature_angle")]
+    pub curvature_angle: f64,
+}
+
+fn default_on() -> bool {
+    true
+}
+
+fn default_curvature_angle() -> f64 {
+    sizing::source::DEFAULT_CURVATURE_ANGLE
 }
 
 fn default_growth() -> f64 {
@@ -300,6 +317,9 @@ impl Default for SizingSection {
             mean_spacing: None,
             bbox: None,
             bbox_grid: None,
+            proximity: true,
+            curvature: true,
+            curvature_angle: sizing::source::DEFAULT_CURVATURE_ANGLE,
         }
     }
 }
@@ -687,6 +707,13 @@ impl Case {
                     self.error_at(&[K("sizing"), K("bbox_grid")], format!("bbox_grid {m} must lie in 2..=1000"))
                 );
             }
+        }
+        let theta = s.curvature_angle;
+        if !(theta > 0.0 && theta < 180.0) {
+            return Err(self.error_at(
+                &[K("sizing"), K("curvature_angle")],
+                format!("curvature_angle θ must lie in (0, 180) degrees (got {theta})"),
+            ));
         }
         Ok(())
     }

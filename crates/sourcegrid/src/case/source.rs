@@ -349,6 +349,7 @@ impl SurfaceSpec {
             corner_spacing: self.corner_spacing,
             cells_across: self.cells_across,
             spacing: self.common.spacing.map(|v| v.ends()[0]),
+            width_cells: None,
             surface_growth: self.surface_growth.unwrap_or(sizing::source::DEFAULT_SURFACE_GROWTH),
             grid: None,
         }
