@@ -561,10 +561,11 @@ fn the_step_hemisphere_cylinder_meshes_to_a_valid_grid() {
 /// blunt trailing edge's base, 0.0032–0.0057 wide, is sized by its width (`[sizing] proximity`,
 /// on by default), so both grids are valid with no surface angle and no dihedral angle below
 /// 10° (1.5° and 5.8° on the base's needles without it). Their surface grids agree within 3 %:
-/// the models are one (tests/step.rs in the geometry crate), but the faces' own sources sit on
-/// each file's surfaces, parameterised differently (2.6 % apart on this case); the tetrahedra
-/// within 5 %: the volume front's count moves by 2.4 % on this case when the growth moves by
-/// 1e-5, so no closer agreement of two models can be seen in it.
+/// the models are one (tests/step.rs in the geometry crate), but the thin faces' sources sit on
+/// each file's surfaces, parameterised differently (2.5 % apart on this case; the far field's
+/// default curvature sizing, off here, parts them further); the tetrahedra within 5 % (4.1 %):
+/// the volume front's count moves by 2.4 % on this case when the growth moves by 1e-5, so no
+/// closer agreement of two models can be seen in it.
 #[test]
 fn the_m6_as_step_and_as_iges_mesh_alike() {
     let dir = testdata::Scratch::new("m6-step-iges");
@@ -574,7 +575,7 @@ fn the_m6_as_step_and_as_iges_mesh_alike() {
         std::fs::write(
             &case,
             format!(
-                "[geometry]\nfile = {:?}\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.0005\nmax_spacing = 40.0\n\
+                "[geometry]\nfile = {:?}\n[sizing]\ngrowth = 0.5\nmin_spacing = 0.0005\nmax_spacing = 40.0\ncurvature = false\n\
                  [[source]]\nkind = \"surface\"\nfaces = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]\ncurvature_angle = 40.0\n",
                 testdata::cad(file).display().to_string()
             ),
