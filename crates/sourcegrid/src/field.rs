@@ -43,6 +43,28 @@ pub struct Defaults {
     pub curved: Vec<FaceId>,
 }
 
+impl Defaults {
+    /// What they sized, for the `sizing:` line (empty when nothing): `, N thin face(s) … , M
+    /// face(s) by their curvature at θ°`.
+    pub fn summary(&self, curvature_angle: f64) -> String {
+        let mut out = String::new();
+        if let Some(&(face, width)) = self.thin.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+            out += &format!(
+                ", {} thin face(s) sized by their width (`[sizing] proximity`; the narrowest, face {}, {width:.3e})",
+                self.thin.len(),
+                face.index() + 1
+            );
+        }
+        if !self.curved.is_empty() {
+            out += &format!(
+                ", {} face(s) by their curvature at {curvature_angle}° (`[sizing] curvature`)",
+                self.curved.len()
+            );
+        }
+        out
+    }
+}
+
 /// [`build`], with what its defaults sized.
 pub fn build_reporting(
     case: &Case,

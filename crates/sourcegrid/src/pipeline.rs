@@ -130,20 +130,9 @@ fn sizing_stage(case: &Case, model: &geometry::Model, t1: Instant) -> Result<siz
     for w in field.warnings() {
         eprintln!("warning: {w}");
     }
-    let mut thin = match own.thin.len() {
-        0 => String::new(),
-        n => format!(
-            ", {n} thin face(s) sized by their width (`[sizing] proximity`; the narrowest, face {}, {:.3e})",
-            own.thin.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map_or(0, |t| t.0.index() + 1),
-            own.thin.iter().map(|t| t.1).fold(f64::INFINITY, f64::min)
-        ),
-    };
-    if !own.curved.is_empty() {
-        let angle = case.file.sizing.curvature_angle;
-        thin += &format!(", {} face(s) by their curvature at {angle}° (`[sizing] curvature`)", own.curved.len());
-    }
+    let own = own.summary(case.file.sizing.curvature_angle);
     eprintln!(
-        "sizing: {} sources ({} tables{thin}), spacing in [{:.3e}, {:.3e}], bounding boxes `{}`, {:.2} s",
+        "sizing: {} sources ({} tables{own}), spacing in [{:.3e}, {:.3e}], bounding boxes `{}`, {:.2} s",
         field.sources().len(),
         case.file.sources.len(),
         field.bounds().min,
