@@ -222,6 +222,8 @@ pub struct FrontLine {
     pub cavities: usize,
     pub tetrahedra_removed: usize,
     pub pockets: usize,
+    pub recovered: usize,
+    pub steiner_points: usize,
     pub seconds: f64,
 }
 
@@ -567,6 +569,8 @@ pub fn volume(
         cavities: f.cavities,
         tetrahedra_removed: f.removed,
         pockets: f.pockets,
+        recovered: f.recovered,
+        steiner_points: f.steiner,
         seconds: vr.seconds.0,
     });
     rep.bulk = vr.bulk.as_ref().map(|b| BulkLine {

@@ -598,6 +598,33 @@ fn the_m6_as_step_and_as_iges_mesh_alike() {
     assert!(change(vs, vi) < 0.05, "tetrahedra: STEP {vs}, IGES {vi}");
 }
 
+/// The M6 with every default sizing turned off: Δs_min = Δs_max/100 leaves the 0.0005-wide
+/// blunt base in needles of 0.06°, the front cannot close round the tip's trailing edge, and
+/// closure by recovery (the Delaunay kernel with the faces recovered, docs/volume.md) fills the
+/// place: a valid grid whose boundary is the surface grid, where the front alone stopped with an
+/// internal error after 24 re-opened cavities.
+#[test]
+fn needles_at_the_m6_tip_are_closed_by_recovery() {
+    let dir = testdata::Scratch::new("m6-needles");
+    let case = dir.join("case.toml");
+    std::fs::write(
+        &case,
+        format!(
+            "[geometry]\nfile = {:?}\n[sizing]\nproximity = false\ncurvature = false\n",
+            testdata::cad("onera-m6-sharp-te.igs").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("-o").arg(dir.join("out")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true, "{}", report["defects"]);
+    let q = &report["quality"];
+    assert!(q["min_angle_deg"].as_f64().unwrap() < 0.1, "the surface has its needles: {q}");
+    assert!(report["front"]["recovered"].as_u64().unwrap() >= 1, "{}", report["front"]);
+}
+
 /// A full cylinder whose side face closes through its seam edge, inside a box: as one STEP file
 /// (cad/seam-cylinder-in-box.stp); as the cylinder alone in its file with the box a far field
 /// of the case; and inside a box and a sphere placed round it by `size`. Each a valid grid of

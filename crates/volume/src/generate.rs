@@ -91,6 +91,20 @@ pub struct FrontOptions {
     /// Fronts of at least this many faces are advanced in halves ([`decomposed`]); smaller ones
     /// run as one. Default 4096.
     pub decompose_faces: usize,
+    /// A place re-opened this many times is closed by recovery instead ([`crate::recovery`]):
+    /// the closed part of the front there filled by the Delaunay kernel with its faces
+    /// recovered. Default 6.
+    pub recover_after: u8,
+    /// Recovery takes parts of at most this many faces. Default 20 000.
+    pub recovery_faces: usize,
+    /// Before recovery the tetrahedra with a node within this many local spacings of the place
+    /// are removed (the front's cascade of small cells there goes with them), the ball doubling
+    /// each time the part cannot be filled. Default 2.
+    pub recovery_radius: f64,
+    /// At most this many balls are tried. Default 3.
+    pub recovery_clears: u32,
+    /// The recovery's limits.
+    pub recovery: crate::recovery::RecoveryOptions,
 }
 
 impl Default for FrontOptions {
@@ -113,6 +127,11 @@ impl Default for FrontOptions {
             far_candidates: 1024,
             own_query: 256,
             decompose_faces: 4096,
+            recover_after: 6,
+            recovery_faces: 20_000,
+            recovery_radius: 2.0,
+            recovery_clears: 3,
+            recovery: Default::default(),
         }
     }
 }
@@ -132,6 +151,12 @@ pub struct FrontStats {
     pub removed: usize,
     /// Pockets filled from one point.
     pub pockets: usize,
+    /// Parts of the front closed by recovery ([`crate::recovery`]).
+    pub recovered: usize,
+    /// Steiner points the recovery added.
+    pub steiner: usize,
+    /// Of those, the ones on front faces and edges, split on the meshed side too.
+    pub splits: usize,
 }
 
 /// Why the front stopped.
@@ -188,6 +213,10 @@ pub struct Generator<'a> {
     opts: FrontOptions,
     /// The handles of an edit's new tetrahedra (a working list).
     made: Vec<Tet>,
+    /// Nodes numbered below are the front's first (the region's boundary and the bulk's):
+    /// closure by recovery puts no Steiner point on an edge or face of theirs alone, whose
+    /// other side is not this mesh's to split.
+    fixed: usize,
 }
 
 /// The planes of a positive tetrahedron's faces as (a point, the outward normal).
@@ -426,6 +455,7 @@ impl<'a> Generator<'a> {
             deferred: false,
             opts,
             made: Vec::new(),
+            fixed: n,
         }
     }
 
@@ -801,6 +831,9 @@ impl<'a> Generator<'a> {
             dot(&d, &d) <= r * r
         });
         let layers = place.map_or(0, |i| self.reopened[i].2);
+        if layers >= self.opts.recover_after && self.recover_part(face)? {
+            return Ok(());
+        }
         if layers >= self.opts.max_reopen {
             return Err(FrontError::Stuck {
                 x: c[0],
@@ -845,6 +878,201 @@ impl<'a> Generator<'a> {
         Ok(())
     }
 
+    /// Closure by recovery: the closed part of the front through `face` — with every part that
+    /// comes within its box, since one may lie inside another — filled by
+    /// [`crate::recovery::fill`] and joined to the mesh as one open cavity. False, nothing
+    /// changed, when the part is larger than [`FrontOptions::recovery_faces`] or cannot be
+    /// filled.
+    fn recover_part(&mut self, face: [u32; 3]) -> Result<bool, FrontError> {
+        let p = face.map(|v| self.mesh.points[v as usize]);
+        let c = [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0);
+        let h = self.spacing_at(&c);
+        let mut start = face;
+        for k in 0..self.opts.recovery_clears {
+            let radius = self.opts.recovery_radius * h * f64::from(1u32 << k);
+            self.clear_ball(&c, radius)?;
+            // The stuck face, or a face left in the cleared ball.
+            let Some(id) = self.front.find(start).or_else(|| self.front_face_near(&c, radius)) else {
+                return Ok(false);
+            };
+            start = self.front.face(id).nodes;
+            let Some(part) = self.closed_part(id) else { return Ok(false) };
+            let faces: Vec<[u32; 3]> = part.iter().map(|&f| self.front.face(f).nodes).collect();
+            let fixed = self.fixed;
+            let may_split = |nodes: &[u32]| nodes.iter().any(|&v| v as usize >= fixed);
+            let Ok(filling) = crate::recovery::fill(&self.mesh.points, &faces, &may_split, &self.opts.recovery) else {
+                continue;
+            };
+            if !self.splits_hold(&filling) {
+                continue;
+            }
+            self.stats.steiner += filling.steiner.len();
+            for x in filling.steiner {
+                self.add_node(x);
+            }
+            for &f in &part {
+                self.front.remove(f);
+            }
+            for split in &filling.splits {
+                self.split_behind(split)?;
+            }
+            self.stats.splits += filling.splits.len();
+            self.mesh.commit(&Cavity::open(Vec::new(), filling.tets.clone())).map_err(|e| self.internal(e))?;
+            self.stats.made += filling.tets.len();
+            self.stats.recovered += 1;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// The recovery's splits can be made on the meshed side: each tetrahedron they make
+    /// ([`Generator::split_behind`]), worked out in order on a copy of the tetrahedra they
+    /// touch, is positive (exact) — checked before anything changes.
+    fn splits_hold(&self, filling: &crate::recovery::Filling) -> bool {
+        use crate::recovery::Split;
+        let n = self.mesh.node_count();
+        let at = |v: u32| if (v as usize) < n { self.mesh.points[v as usize] } else { filling.steiner[v as usize - n] };
+        let carrier = |split: &Split| match *split {
+            Split::Edge { ends, node } => (ends.to_vec(), node),
+            Split::Face { nodes, node } => (nodes.to_vec(), node),
+        };
+        let mut local: Vec<[u32; 4]> = Vec::new();
+        for split in &filling.splits {
+            let (c, _) = carrier(split);
+            if c.iter().all(|&v| (v as usize) < n) {
+                local.extend(
+                    self.mesh
+                        .ball(c[0])
+                        .iter()
+                        .map(|&t| self.mesh.nodes(t))
+                        .filter(|x| c.iter().all(|v| x.contains(v))),
+                );
+            }
+        }
+        local.sort_unstable();
+        local.dedup();
+        for split in &filling.splits {
+            let (c, s) = carrier(split);
+            let (hit, mut keep): (Vec<[u32; 4]>, Vec<[u32; 4]>) =
+                local.into_iter().partition(|x| c.iter().all(|v| x.contains(v)));
+            if hit.is_empty() {
+                return false;
+            }
+            for x in hit {
+                for i in 0..4 {
+                    let g = crate::tetmesh::face(x, i);
+                    if c.iter().all(|v| g.contains(v)) {
+                        continue;
+                    }
+                    let q = [g[0], g[1], g[2], s].map(at);
+                    if crate::predicates::orient_sign(&q[0], &q[1], &q[2], &q[3]) <= 0 {
+                        return false;
+                    }
+                    keep.push([g[0], g[1], g[2], s]);
+                }
+            }
+            local = keep;
+        }
+        true
+    }
+
+    /// Make a split of the recovery's on the meshed side: the tetrahedra that hold the split
+    /// edge, or the one behind the split face, each replaced by the cone from the Steiner point
+    /// over its faces that do not hold the edge or face.
+    fn split_behind(&mut self, split: &crate::recovery::Split) -> Result<(), FrontError> {
+        use crate::recovery::Split;
+        let (carrier, s): (Vec<u32>, u32) = match *split {
+            Split::Edge { ends, node } => (ends.to_vec(), node),
+            Split::Face { nodes, node } => (nodes.to_vec(), node),
+        };
+        let old: Vec<Tet> = match *split {
+            Split::Edge { ends: [a, b], .. } => self.mesh.around(a, b),
+            Split::Face { nodes, .. } => {
+                self.mesh.holder(crate::tetmesh::reversed(nodes)).map(|(t, _)| t).into_iter().collect()
+            }
+        };
+        let mut new = Vec::new();
+        for &t in &old {
+            let x = self.mesh.nodes(t);
+            for i in 0..4 {
+                let g = crate::tetmesh::face(x, i);
+                if !carrier.iter().all(|v| g.contains(v)) {
+                    new.push([g[0], g[1], g[2], s]);
+                }
+            }
+        }
+        self.stats.made += new.len();
+        self.stats.removed += old.len();
+        self.mesh.commit(&Cavity::open(old, new)).map(|_| ()).map_err(|e| self.internal(e))
+    }
+
+    /// Remove every tetrahedron with a node within `radius` of x: the front's own nodes there
+    /// go, and the part to recover is bounded by the boundary and by faces made farther away.
+    fn clear_ball(&mut self, x: &P, radius: f64) -> Result<(), FrontError> {
+        let r2 = radius * radius;
+        let mut tets: Vec<Tet> = (0..self.mesh.node_count() as u32)
+            .filter(|&v| {
+                let d = sub(&self.mesh.points[v as usize], x);
+                dot(&d, &d) <= r2
+            })
+            .flat_map(|v| self.mesh.ball(v).to_vec())
+            .collect();
+        tets.sort_unstable();
+        tets.dedup();
+        if tets.is_empty() {
+            return Ok(());
+        }
+        self.stats.cavities += 1;
+        self.remove_tets(tets)
+    }
+
+    /// A live front face whose box meets the ball of `radius` about x.
+    fn front_face_near(&self, x: &P, radius: f64) -> Option<u32> {
+        let mut near = Vec::new();
+        self.front.near(x.map(|c| c - radius), x.map(|c| c + radius), &mut near);
+        near.first().copied()
+    }
+
+    /// The front faces joined to `start` across edges, with every face whose box meets the
+    /// box of those and the faces joined to it, again and again: None past
+    /// [`FrontOptions::recovery_faces`].
+    fn closed_part(&mut self, start: u32) -> Option<Vec<u32>> {
+        let mut part = vec![start];
+        let mut inside: std::collections::HashSet<u32> = part.iter().copied().collect();
+        let mut near = Vec::new();
+        let mut i = 0;
+        loop {
+            while i < part.len() {
+                if part.len() > self.opts.recovery_faces {
+                    return None;
+                }
+                let n = self.front.face(part[i]).nodes;
+                let (lo, hi) = crate::front::bbox(n.map(|v| &self.mesh.points[v as usize]));
+                self.front.near(lo, hi, &mut near);
+                for &g in &near {
+                    let m = self.front.face(g).nodes;
+                    if n.iter().filter(|v| m.contains(v)).count() >= 2 && inside.insert(g) {
+                        part.push(g);
+                    }
+                }
+                i += 1;
+            }
+            // Parts within the box: their faces and those joined to them.
+            let (lo, hi) = part.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), &f| {
+                let (a, b) = crate::front::bbox(self.front.face(f).nodes.map(|v| &self.mesh.points[v as usize]));
+                ([0, 1, 2].map(|k| lo[k].min(a[k])), [0, 1, 2].map(|k| hi[k].max(b[k])))
+            });
+            self.front.near(lo, hi, &mut near);
+            let before = part.len();
+            part.extend(near.iter().copied().filter(|g| inside.insert(*g)));
+            if part.len() == before {
+                break;
+            }
+        }
+        part.sort_unstable();
+        Some(part)
+    }
+
     /// Closure by a pocket: when the stuck face belongs to a small closed part of the front,
     /// fill it with the tetrahedra from one point that sees every face of it — a new point at
     /// the pocket's centre, or one of its nodes — whichever gives the best worst shape.
@@ -872,7 +1100,11 @@ impl<'a> Generator<'a> {
             [0, 1, 2].map(|k| nodes.iter().map(|&v| self.mesh.points[v as usize][k]).sum::<f64>() / nodes.len() as f64);
         // The mean of the nodes may lie outside the pocket's kernel (a twisted pocket, like
         // Schönhardt's polyhedron): then look for the kernel's deepest point.
-        let centre = if shape(&mean, None) > 0.0 { mean } else { self.kernel_point(&faces, mean) };
+        let centre = if shape(&mean, None) > 0.0 {
+            mean
+        } else {
+            crate::recovery::kernel_point(&self.mesh.points, &faces, mean)
+        };
         let mut best = (shape(&centre, None), None);
         for &v in &nodes {
             let q = shape(&self.mesh.points[v as usize], Some(v));
@@ -910,50 +1142,6 @@ impl<'a> Generator<'a> {
         }
         self.stats.pockets += 1;
         true
-    }
-
-    /// The point deepest inside the faces' positive half-spaces — the Chebyshev centre of the
-    /// pocket's kernel, max over x of min over faces of the signed distance — by projected
-    /// subgradient ascent from `start` (steps shrinking as 1/√k from half the mean edge). Only a
-    /// proposal: the caller checks the tetrahedra it makes exactly.
-    fn kernel_point(&self, faces: &[[u32; 3]], start: P) -> P {
-        let planes: Vec<(P, P)> = faces
-            .iter()
-            .map(|f| {
-                let [a, b, c] = f.map(|v| self.mesh.points[v as usize]);
-                let n = cross(&sub(&b, &a), &sub(&c, &a));
-                let len = dot(&n, &n).sqrt().max(f64::MIN_POSITIVE);
-                (a, n.map(|x| x / len))
-            })
-            .collect();
-        let edge = faces
-            .iter()
-            .map(|f| {
-                let [a, b, c] = f.map(|v| self.mesh.points[v as usize]);
-                (dist(&a, &b) + dist(&b, &c) + dist(&c, &a)) / 3.0
-            })
-            .sum::<f64>()
-            / faces.len() as f64;
-        let depth = |x: &P| {
-            planes.iter().enumerate().map(|(i, (p, n))| (dot(n, &sub(x, p)), i)).fold((f64::INFINITY, 0), |m, d| {
-                if d.0 < m.0 {
-                    d
-                } else {
-                    m
-                }
-            })
-        };
-        let (mut x, mut best) = (start, (depth(&start).0, start));
-        for k in 1..=400 {
-            let (d, i) = depth(&x);
-            if d > best.0 {
-                best = (d, x);
-            }
-            let step = 0.5 * edge / (k as f64).sqrt();
-            let n = planes[i].1;
-            x = [0, 1, 2].map(|j| x[j] + step * n[j]);
-        }
-        best.1
     }
 
     /// A pocket that no one point sees whole (a fold of the front): fill it one tetrahedron at

@@ -14,6 +14,7 @@
 //! * [`bulk`] — the Delaunay bulk away from the boundary, refined to the field.
 //! * [`front`] — the front: oriented faces by node set, by place and by turn.
 //! * [`generate`] — the advancing front, its decomposition into halves and its closure ladder.
+//! * [`recovery`] — a closed part of the front filled by the Delaunay kernel with its faces recovered.
 //! * [`improve`] — face swaps, edge removal and smoothing of the poor tetrahedra.
 //! * [`estimate`] — predicted tetrahedron and node counts from the field alone.
 //!
@@ -34,6 +35,7 @@ pub mod improve;
 pub mod layers;
 pub mod metric;
 pub mod predicates;
+pub mod recovery;
 pub mod tetmesh;
 pub mod vector;
 

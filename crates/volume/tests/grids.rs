@@ -294,3 +294,29 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     assert!(unit_after > unit_before + 0.12, "{unit_before} -> {unit_after}");
     assert!(slid > 0 && report.improve.boundary_moves >= slid, "{slid} {:?}", report.improve);
 }
+
+/// A front held to shapes it often cannot reach, so that it gives up at place after place:
+/// each closed by recovery (the Delaunay kernel with the part's faces recovered), and the grid
+/// still valid, its boundary the surface grid's, its volume what the surface encloses.
+#[test]
+fn a_front_that_gives_up_everywhere_is_closed_by_recovery() {
+    let (m, f) = sphere_in_box();
+    let (surface, _) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
+    let strict = |shape| volume::generate::Class { shape, face_shape: shape, radius: 1.2, clearance: 0.45 };
+    let front = volume::generate::FrontOptions {
+        classes: [strict(0.7), strict(0.65), strict(0.6), strict(0.55), strict(0.5)],
+        max_reopen: 1,
+        recover_after: 0,
+        ..Default::default()
+    };
+    let options = volume::VolumeOptions { front, bulk_faces: usize::MAX, ..Default::default() };
+    let (grid, report) = volume::mesh(&surface, &f, &options, &|_, _| {}).unwrap();
+    eprintln!("{:?} {} tetrahedra", report.front, grid.tets.len());
+    assert!(report.front.recovered >= 1 && report.front.splits > 0, "{:?}", report.front);
+    let defects = mesh::check::tetrahedra(&grid, 10);
+    assert!(defects.is_empty(), "{defects:?}");
+    assert_eq!(&grid.surface.points[..surface.points.len()], &surface.points[..]);
+    assert_eq!(grid.surface.triangles.len(), surface.triangles.len());
+    let (v, enclosed) = (grid.volume(), grid.enclosed_volume());
+    assert!((v - enclosed).abs() <= 1e-9 * enclosed, "tetrahedra {v} vs boundary {enclosed}");
+}
