@@ -100,4 +100,57 @@ impl PointTree {
         }
         (best.0 != u32::MAX).then(|| (best.0 as usize, best.1.sqrt()))
     }
+
+    /// The indices of the points within distance `radius` of x (closed), into `out`, sorted.
+    pub fn within(&self, x: &Point3, radius: f64, out: &mut Vec<usize>) {
+        out.clear();
+        if self.nodes.is_empty() {
+            return;
+        }
+        let r2 = radius * radius;
+        let mut stack = vec![0u32];
+        while let Some(id) = stack.pop() {
+            let n = &self.nodes[id as usize];
+            if n.bounds.distance_squared(x) > r2 {
+                continue;
+            }
+            if n.leaf {
+                out.extend(
+                    self.order[n.a as usize..n.b as usize]
+                        .iter()
+                        .filter(|&&i| (self.points[i as usize] - x).norm_squared() <= r2)
+                        .map(|&i| i as usize),
+                );
+            } else {
+                stack.extend([n.a, n.b]);
+            }
+        }
+        out.sort_unstable();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        /// The points within a radius are exactly those a scan finds, sorted; the nearest is
+        /// the scan's least distance, ties to the lowest index.
+        #[test]
+        fn queries_find_what_a_scan_finds(
+            coords in proptest::collection::vec(proptest::array::uniform3(-10.0f64..10.0), 0..200),
+            x in proptest::array::uniform3(-12.0f64..12.0),
+            radius in 0.0f64..8.0,
+        ) {
+            let points: Vec<Point3> = coords.iter().map(|c| Point3::new(c[0], c[1], c[2])).collect();
+            let tree = PointTree::new(points.clone());
+            let x = Point3::new(x[0], x[1], x[2]);
+            let mut found = Vec::new();
+            tree.within(&x, radius, &mut found);
+            let scan: Vec<usize> = (0..points.len()).filter(|&i| (points[i] - x).norm() <= radius).collect();
+            proptest::prop_assert_eq!(found, scan);
+            let nearest = (0..points.len()).min_by(|&a, &b| (points[a] - x).norm().total_cmp(&(points[b] - x).norm()));
+            proptest::prop_assert_eq!(tree.nearest(&x).map(|n| n.0), nearest);
+        }
+    }
 }

@@ -311,7 +311,8 @@ fn a_slab_s_sides_are_as_wide_as_it_is_thick() {
     // vertex); the top and bottom are 1 across (4 along).
     let m = model(box_faces(Point3::new(0., 0., 0.), Point3::new(4., 1., 0.01), 0).unwrap());
     for (f, face) in m.faces.iter().enumerate() {
-        let w = SurfaceSource::least_width(&m, FaceId(f as u32)).expect("every side of a box has a width");
+        let w =
+            SurfaceSource::least_width(&m, FaceId(f as u32), f64::INFINITY).expect("every side of a box has a width");
         let expected = if face.origin.ends_with("z-") || face.origin.ends_with("z+") { 1.0 } else { 0.01 };
         assert!((w - expected).abs() < 1e-9, "{}: width {w}, expected {expected}", face.origin);
     }
@@ -329,7 +330,7 @@ fn a_thin_drum_s_wall_has_its_height_and_its_caps_no_width() {
     // boundary with nothing across it.
     let m = model(cylinder_faces(Point3::new(0., 0., 0.), Point3::new(0., 0., 0.02), 1.0, 0).unwrap());
     for (f, face) in m.faces.iter().enumerate() {
-        let w = SurfaceSource::least_width(&m, FaceId(f as u32));
+        let w = SurfaceSource::least_width(&m, FaceId(f as u32), f64::INFINITY);
         if face.kind == "plane" {
             assert_eq!(w, None, "{}", face.origin);
         } else {
@@ -347,7 +348,7 @@ fn a_hole_does_not_make_its_face_thin_and_a_blunt_base_is_as_wide_as_it_is() {
     // at the tip (the edges' lengths in the file).
     let import = geometry::iges::read_file(&testdata::cad("onera-m6-sharp-te.igs")).unwrap();
     let m = import.model;
-    let plane = SurfaceSource::least_width(&m, FaceId(1)).expect("the plane has a width");
+    let plane = SurfaceSource::least_width(&m, FaceId(1), f64::INFINITY).expect("the plane has a width");
     assert!(plane > 50.0, "the symmetry plane measured {plane} across");
     for f in [4, 5] {
         let ends: Vec<f64> = m.faces[f]
@@ -358,7 +359,7 @@ fn a_hole_does_not_make_its_face_thin_and_a_blunt_base_is_as_wide_as_it_is() {
             .filter(|l| *l < 0.01)
             .collect();
         let tip = ends.iter().copied().fold(f64::INFINITY, f64::min);
-        let w = SurfaceSource::least_width(&m, FaceId(f as u32)).unwrap();
+        let w = SurfaceSource::least_width(&m, FaceId(f as u32), f64::INFINITY).unwrap();
         assert!(w <= tip * (1.0 + 1e-6) && w >= 0.9 * tip, "face {}: width {w}, tip edge {tip}", f + 1);
     }
 }

@@ -135,9 +135,11 @@ pub fn build_reporting(
 /// The faces whose width ([`SurfaceSource::least_width`]) is below Δs_max somewhere, with
 /// that least width: the only ones the thin-face sizing can change.
 fn thin_faces(model: &Model, max_spacing: f64) -> Vec<(FaceId, f64)> {
+    use rayon::prelude::*;
     (0..model.faces.len())
+        .into_par_iter()
         .map(|i| FaceId(i as u32))
-        .filter_map(|f| SurfaceSource::least_width(model, f).filter(|w| *w < max_spacing).map(|w| (f, w)))
+        .filter_map(|f| SurfaceSource::least_width(model, f, max_spacing).map(|w| (f, w)))
         .collect()
 }
 
@@ -160,20 +162,31 @@ fn face_sources(
             }
         }
     }
+    // Each face's source, in parallel and in face order.
+    use rayon::prelude::*;
+    let built: Vec<Result<Option<(SurfaceSource, bool)>, InputError>> = named
+        .par_iter()
+        .enumerate()
+        .map(|(i, &named)| {
+            let face = FaceId(i as u32);
+            let curvature = (s.curvature && !named).then_some(s.curvature_angle);
+            let width = thin.iter().any(|t| t.0 == face).then_some(1.0);
+            if curvature.is_none() && width.is_none() {
+                return Ok(None);
+            }
+            let options =
+                SurfaceOptions { curvature_angle: curvature, width_cells: width, ..SurfaceOptions::default() };
+            let src = SurfaceSource::from_face(model, face, &options, bounds)
+                .map_err(|e| case.error_at(&[Seg::Key("sizing")], format!("face {}: {e}", i + 1)))?;
+            let curved = curvature.is_some() && src.grid().min_spacing() < bounds.max;
+            Ok((src.min_spacing() < bounds.max).then_some((src, curved)))
+        })
+        .collect();
     let (mut out, mut curved) = (Vec::new(), Vec::new());
-    for (i, &named) in named.iter().enumerate() {
-        let face = FaceId(i as u32);
-        let curvature = (s.curvature && !named).then_some(s.curvature_angle);
-        let width = thin.iter().any(|t| t.0 == face).then_some(1.0);
-        if curvature.is_none() && width.is_none() {
-            continue;
-        }
-        let options = SurfaceOptions { curvature_angle: curvature, width_cells: width, ..SurfaceOptions::default() };
-        let src = SurfaceSource::from_face(model, face, &options, bounds)
-            .map_err(|e| case.error_at(&[Seg::Key("sizing")], format!("face {}: {e}", i + 1)))?;
-        if src.min_spacing() < bounds.max {
-            if curvature.is_some() && src.grid().min_spacing() < bounds.max {
-                curved.push(face);
+    for (i, b) in built.into_iter().enumerate() {
+        if let Some((src, is_curved)) = b? {
+            if is_curved {
+                curved.push(FaceId(i as u32));
             }
             out.push(Source::Surface(Box::new(src)));
         }

@@ -155,19 +155,20 @@ impl SurfaceSource {
         let shortest = shortest_edge(model, &f.loops);
         let trim = Trim::of(&f.surface, &f.loops);
         let width = match options.width_cells {
-            Some(_) => Width::of(model, &f.loops, trim.as_ref(), width_floor(model)),
+            // A width past Δs_max times the cells across it asks nothing.
+            Some(cells) => Width::of(model, &f.loops, trim.as_ref(), width_floor(model), bounds.max * cells.max(1.0)),
             None => None,
         };
         Self::build(f.surface.clone(), trim, shortest, width, options, bounds)
     }
 
-    /// The least width of a model face ([`super::width`]), None when it has none: what the
-    /// thin-face option asks at the least, before any source is built (the field's default
-    /// Δs_min never clamps it).
-    pub fn least_width(model: &Model, face: FaceId) -> Option<f64> {
+    /// The least width of a model face ([`super::width`]) below `reach`, None when it has
+    /// none: what the thin-face option asks at the least, before any source is built (the
+    /// field's default Δs_min never clamps it).
+    pub fn least_width(model: &Model, face: FaceId, reach: f64) -> Option<f64> {
         let f = model.faces.get(face.index())?;
         let trim = Trim::of(&f.surface, &f.loops);
-        Width::of(model, &f.loops, trim.as_ref(), width_floor(model)).map(|w| w.least())
+        Width::of(model, &f.loops, trim.as_ref(), width_floor(model), reach).map(|w| w.least())
     }
 
     /// A source on any surface (its whole parameter domain); option 3 uses the shortest of its

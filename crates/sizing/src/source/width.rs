@@ -47,51 +47,67 @@ pub(crate) struct Width {
 }
 
 impl Width {
-    /// The widths of a face — `loops`, `trim` its trimmed region — of `model`; a
-    /// width below `floor` (a sliver the sewing tolerance cannot tell from a line) is not
-    /// counted. None when no boundary point has a width.
-    pub(crate) fn of(model: &Model, loops: &[Loop], trim: Option<&Trim>, floor: f64) -> Option<Width> {
+    /// The widths of a face — `loops`, `trim` its trimmed region — of `model`, those below
+    /// `reach` (a width past it asks nothing of the grid: its spacing would be larger than the
+    /// field's largest); a width below `floor` (a sliver the sewing tolerance cannot tell from
+    /// a line) is not counted. None when no boundary point has a width.
+    ///
+    /// Each sample's candidates are the chords with a sample within `reach` and a chord's
+    /// length of it, nearest first; the first that passes the tests below is its width.
+    pub(crate) fn of(model: &Model, loops: &[Loop], trim: Option<&Trim>, floor: f64, reach: f64) -> Option<Width> {
         let mut samples = sampled(model, loops);
+        let tree = PointTree::new(samples.iter().map(|s| s.point).collect());
+        let longest = samples
+            .windows(2)
+            .filter(|w| w[0].edge == w[1].edge)
+            .map(|w| (w[1].point - w[0].point).norm())
+            .fold(0.0, f64::max);
         let touches = |a: usize, b: usize| {
             let (va, vb) = (model.edges[a].vertices, model.edges[b].vertices);
             a == b || va.iter().any(|v| vb.contains(v))
         };
         let inside = |uv: Point2| trim.is_none_or(|t| t.contains(uv.x, uv.y));
+        let chords = Chords { samples: &samples, tree: &tree, longest };
         let widths: Vec<f64> = (0..samples.len())
             .map(|i| {
                 let p = &samples[i];
                 let tangent = tangent(&samples, i);
-                let mut width = f64::INFINITY;
-                for w in samples.windows(2) {
-                    let (q0, q1) = (&w[0], &w[1]);
-                    if q0.edge != q1.edge || touches(p.edge, q0.edge) {
-                        continue;
-                    }
-                    let (s, q) = nearest_on(&p.point, &q0.point, &q1.point);
-                    let chord = q - p.point;
-                    let d = chord.norm();
-                    // Across the face: off the boundary's own direction at p, and through the
-                    // face — the chord's midpoint inside the loops in (u, v), not in a hole,
-                    // and clear of the boundary (a chord along a third edge, the side of a
-                    // rectangular hole between its top and bottom, measures that edge).
-                    if !(d < width) || d < floor || chord.dot(&tangent).abs() > ACROSS * d {
-                        continue;
-                    }
-                    let quv = q0.uv + (q1.uv - q0.uv) * s;
-                    let mid = nalgebra::center(&p.point, &q);
-                    if inside(Point2::new(0.5 * (p.uv.x + quv.x), 0.5 * (p.uv.y + quv.y)))
-                        && boundary_distance(&samples, &mid) >= CLEAR * d
-                    {
-                        width = d;
-                    }
-                }
-                width
+                // (distance, chord start, place along the chord)
+                let mut candidates: Vec<(f64, usize, f64)> = chords
+                    .near(&p.point, reach)
+                    .into_iter()
+                    .filter(|&j| !touches(p.edge, samples[j].edge))
+                    .map(|j| {
+                        let (s, q) = nearest_on(&p.point, &samples[j].point, &samples[j + 1].point);
+                        ((q - p.point).norm(), j, s)
+                    })
+                    .filter(|&(d, _, _)| d < reach && d >= floor)
+                    .collect();
+                candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                candidates
+                    .into_iter()
+                    .find(|&(d, j, s)| {
+                        let (q0, q1) = (&samples[j], &samples[j + 1]);
+                        let q = q0.point + (q1.point - q0.point) * s;
+                        let chord = q - p.point;
+                        // Across the face: off the boundary's own direction at p, and through
+                        // the face — the chord's midpoint inside the loops in (u, v), not in a
+                        // hole, and clear of the boundary (a chord along a third edge, the side
+                        // of a rectangular hole between its top and bottom, measures that edge).
+                        if chord.dot(&tangent).abs() > ACROSS * d {
+                            return false;
+                        }
+                        let quv = q0.uv + (q1.uv - q0.uv) * s;
+                        let mid = nalgebra::center(&p.point, &q);
+                        inside(Point2::new(0.5 * (p.uv.x + quv.x), 0.5 * (p.uv.y + quv.y)))
+                            && !chords.any_within(&mid, CLEAR * d)
+                    })
+                    .map_or(f64::INFINITY, |(d, _, _)| d)
             })
             .collect();
         for (s, w) in samples.iter_mut().zip(widths) {
             s.width = w;
         }
-        let tree = PointTree::new(samples.iter().map(|s| s.point).collect());
         samples.iter().any(|s| s.width.is_finite()).then_some(Width { samples, tree })
     }
 
@@ -172,11 +188,35 @@ fn nearest_on(x: &Point3, a: &Point3, b: &Point3) -> (f64, Point3) {
     (s, a + e * s)
 }
 
-/// The distance from x to the boundary's chords.
-fn boundary_distance(samples: &[Sample], x: &Point3) -> f64 {
-    samples
-        .windows(2)
-        .filter(|w| w[0].edge == w[1].edge)
-        .map(|w| (x - nearest_on(x, &w[0].point, &w[1].point).1).norm())
-        .fold(f64::INFINITY, f64::min)
+/// The boundary's chords (consecutive samples of one edge), found by place.
+struct Chords<'a> {
+    samples: &'a [Sample],
+    tree: &'a PointTree,
+    /// The longest chord.
+    longest: f64,
+}
+
+impl Chords<'_> {
+    /// The chords (by their first sample) that may come within `radius` of x: those with a
+    /// sample within `radius` and the longest chord of it. Sorted.
+    fn near(&self, x: &Point3, radius: f64) -> Vec<usize> {
+        let mut found = Vec::new();
+        self.tree.within(x, radius + self.longest, &mut found);
+        let mut out: Vec<usize> = found
+            .iter()
+            .flat_map(|&j| [j.wrapping_sub(1), j])
+            .filter(|&j| j < self.samples.len().saturating_sub(1) && self.samples[j].edge == self.samples[j + 1].edge)
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Some chord passes strictly within `radius` of x.
+    fn any_within(&self, x: &Point3, radius: f64) -> bool {
+        self.near(x, radius).into_iter().any(|j| {
+            let q = nearest_on(x, &self.samples[j].point, &self.samples[j + 1].point).1;
+            (x - q).norm() < radius
+        })
+    }
 }
