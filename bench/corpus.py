@@ -14,7 +14,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CORPUS = [
     ("sphere-rational.igs", 'farfield = { kind = "sphere", size = 5 }', "one rational NURBS sphere (OCC)"),
     ("cube-bounded-surfaces.igs", 'farfield = { kind = "sphere", size = 5 }', "a box of bounded surfaces (143/141)"),
-    ("cube_filet.stp", 'farfield = { kind = "sphere", size = 5 }', "a cube with filleted edges (STEP)"),
+    ("cube_filet.stp", 'farfield = { kind = "sphere", size = 5 }', "a filleted cube's fillets alone (STEP): an open shell"),
     ("nested-assembly.stp", 'farfield = { kind = "box", size = 3 }', "three placed bodies (STEP assembly)"),
     ("seam-cylinder-in-box.stp", None, "a cylinder in a box, a seam edge (STEP)"),
     ("hemisph-cyl.igs", None, "hemisphere–cylinder half model with its far field (IGES)"),
@@ -23,6 +23,13 @@ CORPUS = [
     ("onera-m6-sharp-te.stp", None, "the same as STEP"),
     ("Block.stp", 'farfield = { kind = "box", size = 3 }', "a 533-face machined block (STEP)"),
 ]
+
+# Files whose right answer is a refusal: what the refusal must name.
+REFUSALS = {
+    # 25 fillet and corner faces with the cube's six flat faces absent from the file (Open
+    # CASCADE reads the same open shell): the domain is not closed.
+    "cube_filet.stp": "not closed",
+}
 
 # The bar for a corpus grid.
 MIN_DIHEDRAL = 10.0
@@ -82,7 +89,10 @@ def file_area(binary, name, report):
     return (sum(f["area"] for f in faces) - model) / model if model > 0 else None
 
 
-def verdict(row):
+def verdict(name, row):
+    if name in REFUSALS:
+        ok = row["outcome"] == "refused" and REFUSALS[name] in row.get("message", "")
+        return "refused, as it should be" if ok else "should be refused (%s), %s" % (REFUSALS[name], row["outcome"])
     if row["outcome"] != "meshed":
         return row["outcome"]
     bad = []
@@ -135,7 +145,7 @@ def main():
                 ]
             else:
                 cells = ["–"] * 7
-            out = verdict(r) + (": " + r["message"].replace("|", "\\|") if r.get("message") else "")
+            out = verdict(name, r) + (": " + r["message"].replace("|", "\\|") if r.get("message") else "")
             f.write("| %s | %s | `%s` | %s | %.1f | %s |\n" % (name, what, ff, " | ".join(cells), r["seconds"], out))
     print("wrote", a.out, file=sys.stderr)
 

@@ -17,7 +17,7 @@
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use geometry::nurbs::SurfaceProjector;
 use geometry::{Aabb, Model, Point3, Surface, Vector3};
@@ -191,9 +191,33 @@ enum Stop {
     Budget,
 }
 
-/// Take `n` from a shared budget; false when it does not hold them.
-fn draw(budget: &AtomicUsize, n: usize) -> bool {
-    budget.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| b.checked_sub(n)).is_ok()
+/// The model's triangle budget, shared by the faces meshed in parallel, and whether the stage
+/// has already failed on some face (the others then stop: the grid will not be made).
+#[derive(Debug)]
+pub struct Budget {
+    left: AtomicUsize,
+    failed: AtomicBool,
+}
+
+impl Budget {
+    /// A budget of `triangles`.
+    pub fn new(triangles: usize) -> Budget {
+        Budget { left: AtomicUsize::new(triangles), failed: AtomicBool::new(false) }
+    }
+
+    /// Take `n`; false when the budget does not hold them or the stage has failed.
+    fn draw(&self, n: usize) -> bool {
+        !self.failed() && self.left.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| b.checked_sub(n)).is_ok()
+    }
+
+    /// The stage has failed on a face.
+    pub fn fail(&self) {
+        self.failed.store(true, Ordering::Relaxed);
+    }
+
+    fn failed(&self) -> bool {
+        self.failed.load(Ordering::Relaxed)
+    }
 }
 
 pub(crate) struct Front<'a> {
@@ -287,15 +311,19 @@ impl<'a> Front<'a> {
 
     /// Run the front until it is empty or stuck, or the model's triangle budget (shared by
     /// every face, drawn from in steps of [`FrontOptions::budget_step`]) runs out.
-    fn run(&mut self, max_triangles: usize, budget_left: &AtomicUsize) -> Result<(), Stop> {
+    fn run(&mut self, max_triangles: usize, budget: &Budget) -> Result<(), Stop> {
         // Each step either makes a triangle or counts a failure of one edge: a front that keeps
         // growing without closing (it cannot happen on a valid face) stops at the budget.
-        let budget = 64 * (self.edges.len() + 1000) + 50_000_000;
-        let mut steps = 0;
+        let max_steps = 64 * (self.edges.len() + 1000) + 50_000_000;
+        let mut steps = 0usize;
         while let Some(Reverse((fails, _, k))) = self.heap.pop() {
             steps += 1;
-            if steps > budget || self.triangles.len() > max_triangles {
+            if steps > max_steps || self.triangles.len() > max_triangles {
                 break;
+            }
+            // Another face has failed: stop here too.
+            if steps.is_multiple_of(4096) && budget.failed() {
+                return Err(Stop::Budget);
             }
 
             let e = &self.edges[k as usize];
@@ -305,7 +333,7 @@ impl<'a> Front<'a> {
             let (a, b) = (e.a, e.b);
             if let Some(c) = self.advance(a, b, fails) {
                 let step = self.opts.budget_step;
-                if self.triangles.len().is_multiple_of(step) && !draw(budget_left, step) {
+                if self.triangles.len().is_multiple_of(step) && !budget.draw(step) {
                     return Err(Stop::Budget);
                 }
                 self.kill(k);
@@ -578,13 +606,13 @@ fn on_segment(s: Coord<f64>, t: Coord<f64>, x: Coord<f64>) -> bool {
 }
 
 /// Triangulate face `f` of `model` from its loops' `nodes`, drawing its triangles from
-/// `budget_left`, with the front's and the improvement's thresholds of `options`.
+/// `budget`, with the front's and the improvement's thresholds of `options`.
 pub fn mesh_face(
     model: &Model,
     f: usize,
     nodes: &EdgeNodes,
     field: &SizingField,
-    budget_left: &AtomicUsize,
+    budget: &Budget,
     options: &SurfaceOptions,
 ) -> Result<FaceGrid, SurfaceError> {
     let face = &model.faces[f];
@@ -696,7 +724,7 @@ pub fn mesh_face(
     } else {
         usize::MAX
     };
-    front.run(max_triangles, budget_left).map_err(|s| match s {
+    front.run(max_triangles, budget).map_err(|s| match s {
         Stop::Stuck(open, p) => SurfaceError::Stuck { face: f + 1, open, x: p.x, y: p.y, z: p.z },
         Stop::Budget => SurfaceError::TooLarge { place: format!("the budget ran out on face {}", f + 1) },
     })?;
@@ -838,4 +866,20 @@ fn seed(front: &mut Front) {
     front.push_edge(b, a);
     front.push_edge(c, b);
     front.push_edge(a, c);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Budget;
+
+    #[test]
+    fn a_budget_gives_what_it_holds_and_nothing_once_the_stage_failed() {
+        let b = Budget::new(10);
+        assert!(b.draw(4) && b.draw(6));
+        assert!(!b.draw(1), "spent");
+        let b = Budget::new(10);
+        assert!(b.draw(3));
+        b.fail();
+        assert!(b.failed() && !b.draw(1), "failed elsewhere");
+    }
 }

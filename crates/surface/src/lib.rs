@@ -124,7 +124,7 @@ pub fn mesh(
     let max_triangles = options.max_triangles;
     let capped = field.with_ratio_at_most(sizing::FRONT_RATIO); // the fronts' ratio
     let field = capped.as_ref().unwrap_or(field);
-    let budget = std::sync::atomic::AtomicUsize::new(max_triangles);
+    let budget = front::Budget::new(max_triangles);
     let mut nodes = edges::discretise(model, field, options)?;
     // Refuse at once a field that asks for far more than the budget (the budget itself stops
     // the others while they are meshed).
@@ -140,10 +140,22 @@ pub fn mesh(
         .into_par_iter()
         .map(|f| {
             let r = front::mesh_face(model, f, &nodes, field, &budget, options);
+            if r.is_err() {
+                // The stage has failed: the other faces stop soon after.
+                budget.fail();
+            }
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
             r
         })
         .collect();
+    // The failure to report: the first face's in order that failed on its own, not one stopped
+    // because another had failed (reported as a budget run out). Which faces got to fail before
+    // the others stopped can depend on the threads; every one reported is a real failure.
+    if let Some(e) =
+        results.iter().find_map(|r| r.as_ref().err().filter(|e| !matches!(e, SurfaceError::TooLarge { .. })))
+    {
+        return Err(e.clone());
+    }
     let mut mesh = SurfaceMesh {
         tags: model.tags.iter().map(|t| Tag { name: t.name.clone(), bc: t.bc }).collect(),
         ..SurfaceMesh::default()
@@ -235,7 +247,7 @@ pub fn remesh_face(
             }
         }
     }
-    let budget = std::sync::atomic::AtomicUsize::new(options.max_triangles);
+    let budget = front::Budget::new(options.max_triangles);
     let g = front::mesh_face(model, f, &alt, field, &budget, options)?;
     let mut new_points = Vec::new();
     let mut id = Vec::with_capacity(g.points.len());
