@@ -91,84 +91,134 @@ pub fn fill(
     may_split: &dyn Fn(&[u32]) -> bool,
     opts: &RecoveryOptions,
 ) -> Result<Filling, RecoveryError> {
-    let mut ids: Vec<u32> = faces.iter().flatten().copied().collect();
-    ids.sort_unstable();
-    ids.dedup();
-    // Local numbers: the enclosing tetrahedron's four nodes, then the part's, then Steiner points.
-    let local: HashMap<u32, u32> = ids.iter().enumerate().map(|(k, &g)| (g, 4 + k as u32)).collect();
-    let mut part: Vec<[u32; 3]> = faces.iter().map(|f| f.map(|v| local[&v])).collect();
-    let mut nodes: Vec<P> = ids.iter().map(|&g| points[g as usize]).collect();
-    let global = |v: u32| {
-        let k = (v - 4) as usize;
-        if k < ids.len() {
-            ids[k]
-        } else {
-            (points.len() + k - ids.len()) as u32
-        }
-    };
-    let mut splits: Vec<Split> = Vec::new();
+    let mut w = Work::new(points, faces);
     let mut round = 0;
     loop {
-        let mut r = match Recovery::new(&nodes, &part) {
+        let mut r = match Recovery::new(&w.nodes, &w.part) {
             Ok(r) => r,
-            Err(RecoveryError::Coincident(k)) if k >= ids.len() && !splits.iter().any(|s| s.node() == 4 + k as u32) => {
+            Err(RecoveryError::Coincident(k)) if w.is_free(k) => {
                 // A free Steiner point where a node is already: left out.
-                nodes.remove(k);
-                for s in &mut splits {
-                    s.renumber_after(4 + k as u32);
-                }
+                w.drop_node(k);
                 continue;
             }
             Err(e) => return Err(e),
         };
         let missing = r.recover(opts.growth);
         if missing.is_empty() {
-            let tets = r.inside()?;
-            return Ok(Filling {
-                steiner: nodes[ids.len()..].to_vec(),
-                tets: tets.into_iter().map(|t| t.map(global)).collect(),
-                splits: splits.iter().map(|s| s.map(global)).collect(),
-            });
+            return Ok(w.filling(r.inside()?));
         }
-        if round == opts.steiner_rounds {
-            return star(points, faces).ok_or(RecoveryError::Unrecovered { missing: missing.len(), faces: part.len() });
+        if round == opts.steiner_rounds || !w.add_steiner(&r, &missing, may_split, round) {
+            let unrecovered = RecoveryError::Unrecovered { missing: missing.len(), faces: w.part.len() };
+            return star(points, faces).ok_or(unrecovered);
         }
-        let gl = |x: &[u32]| x.iter().map(|&v| global(v)).collect::<Vec<u32>>();
-        let before = nodes.len();
-        // Missing edges that may be split, at their midpoints; then missing faces that may be
-        // split (their edges in), at their centroids; Steiner points over the others.
-        let mut free = Vec::new();
+        round += 1;
+    }
+}
+
+/// A part under way: its nodes in local numbers (the enclosing tetrahedron's four, then the
+/// part's, then the Steiner points), its faces as split so far, and the splits.
+struct Work<'a> {
+    /// The caller's points.
+    points: &'a [P],
+    /// The part's nodes' numbers among them, in local order.
+    ids: Vec<u32>,
+    /// The places of local nodes 4, 5, ….
+    nodes: Vec<P>,
+    part: Vec<[u32; 3]>,
+    splits: Vec<Split>,
+}
+
+impl<'a> Work<'a> {
+    fn new(points: &'a [P], faces: &[[u32; 3]]) -> Work<'a> {
+        let mut ids: Vec<u32> = faces.iter().flatten().copied().collect();
+        ids.sort_unstable();
+        ids.dedup();
+        let local: HashMap<u32, u32> = ids.iter().enumerate().map(|(k, &g)| (g, 4 + k as u32)).collect();
+        let part = faces.iter().map(|f| f.map(|v| local[&v])).collect();
+        let nodes = ids.iter().map(|&g| points[g as usize]).collect();
+        Work { points, ids, nodes, part, splits: Vec::new() }
+    }
+
+    /// Local node v's number among the caller's points, the Steiner points after them.
+    fn global(&self, v: u32) -> u32 {
+        let k = (v - 4) as usize;
+        if k < self.ids.len() {
+            self.ids[k]
+        } else {
+            (self.points.len() + k - self.ids.len()) as u32
+        }
+    }
+
+    /// Node k (of `nodes`) is a Steiner point on no split: it may be left out.
+    fn is_free(&self, k: usize) -> bool {
+        k >= self.ids.len() && !self.splits.iter().any(|s| s.node() == 4 + k as u32)
+    }
+
+    /// Leave out free node k: the numbers after it move down by one.
+    fn drop_node(&mut self, k: usize) {
+        let gone = 4 + k as u32;
+        self.nodes.remove(k);
+        let down = |v: u32| if v > gone { v - 1 } else { v };
+        for f in &mut self.part {
+            *f = f.map(down);
+        }
+        for s in &mut self.splits {
+            *s = s.map(down);
+        }
+    }
+
+    /// Steiner points for what `r` is missing: each missing edge that may be split, at its
+    /// midpoint; each missing face that may be split (its edges in), at its centroid; over
+    /// every other missing face not split this round, a point inside the part. False when no
+    /// point was added.
+    fn add_steiner(
+        &mut self,
+        r: &Recovery,
+        missing: &[usize],
+        may_split: &dyn Fn(&[u32]) -> bool,
+        round: usize,
+    ) -> bool {
+        let before = self.nodes.len();
+        let global = |w: &Work, x: &[u32]| x.iter().map(|&v| w.global(v)).collect::<Vec<u32>>();
+        let at = |v: u32| r.mesh.points[v as usize];
         let mut split_now = Vec::new();
         for (a, b) in r.edges.iter().copied().filter(|&e| !r.has_edge(e)) {
-            if may_split(&gl(&[a, b])) {
+            if may_split(&global(self, &[a, b])) {
                 split_now.push(pair(a, b));
-                let s = 4 + nodes.len() as u32;
-                nodes.push([0, 1, 2].map(|k| 0.5 * (r.mesh.points[a as usize][k] + r.mesh.points[b as usize][k])));
-                part = split_edge(&part, a, b, s);
-                splits.push(Split::Edge { ends: [a, b], node: s });
+                let s = 4 + self.nodes.len() as u32;
+                self.nodes.push([0, 1, 2].map(|k| 0.5 * (at(a)[k] + at(b)[k])));
+                self.part = split_edge(&self.part, a, b, s);
+                self.splits.push(Split::Edge { ends: [a, b], node: s });
             }
         }
-        for &k in &missing {
+        let mut free = Vec::new();
+        for &k in missing {
             let f = r.faces[k];
-            let edges_in = (0..3).all(|j| r.has_edge(pair(f[j], f[(j + 1) % 3])));
-            if (0..3).any(|j| split_now.contains(&pair(f[j], f[(j + 1) % 3]))) {
+            let edges = [0, 1, 2].map(|j| pair(f[j], f[(j + 1) % 3]));
+            if edges.iter().any(|e| split_now.contains(e)) {
                 continue;
             }
-            if edges_in && may_split(&gl(&f)) {
-                let s = 4 + nodes.len() as u32;
-                nodes.push([0, 1, 2].map(|j| f.iter().map(|&v| r.mesh.points[v as usize][j]).sum::<f64>() / 3.0));
-                part.retain(|&g| g != f);
-                part.extend([[f[0], f[1], s], [f[1], f[2], s], [f[2], f[0], s]]);
-                splits.push(Split::Face { nodes: f, node: s });
+            if edges.iter().all(|&e| r.has_edge(e)) && may_split(&global(self, &f)) {
+                let s = 4 + self.nodes.len() as u32;
+                self.nodes.push([0, 1, 2].map(|j| f.iter().map(|&v| at(v)[j]).sum::<f64>() / 3.0));
+                self.part.retain(|&g| g != f);
+                self.part.extend([[f[0], f[1], s], [f[1], f[2], s], [f[2], f[0], s]]);
+                self.splits.push(Split::Face { nodes: f, node: s });
             } else {
                 free.extend(r.steiner_over(f, round));
             }
         }
-        nodes.extend(free);
-        if nodes.len() == before {
-            return star(points, faces).ok_or(RecoveryError::Unrecovered { missing: missing.len(), faces: part.len() });
+        self.nodes.extend(free);
+        self.nodes.len() > before
+    }
+
+    /// The filling of tetrahedra `tets` (local numbers).
+    fn filling(&self, tets: Vec<[u32; 4]>) -> Filling {
+        Filling {
+            steiner: self.nodes[self.ids.len()..].to_vec(),
+            tets: tets.into_iter().map(|t| t.map(|v| self.global(v))).collect(),
+            splits: self.splits.iter().map(|s| s.map(|v| self.global(v))).collect(),
         }
-        round += 1;
     }
 }
 
@@ -205,11 +255,6 @@ impl Split {
             Split::Edge { ends, node } => Split::Edge { ends: ends.map(&f), node: f(node) },
             Split::Face { nodes, node } => Split::Face { nodes: nodes.map(&f), node: f(node) },
         }
-    }
-
-    /// Node numbers above `gone` move down by one (a free Steiner point before them left out).
-    fn renumber_after(&mut self, gone: u32) {
-        *self = self.map(|v| if v > gone { v - 1 } else { v });
     }
 }
 
