@@ -7,6 +7,7 @@ use std::collections::HashMap;
 
 use volume::predicates::{orient, orient_sign, P};
 use volume::recovery::{fill, split_edge, Filling, RecoveryOptions, Split};
+use volume::tetmesh::rotated;
 
 /// The region's volume from its faces (turned into it): −Σ a·(b × c)/6.
 fn enclosed(p: &[P], faces: &[[u32; 3]]) -> f64 {
@@ -19,17 +20,6 @@ fn enclosed(p: &[P], faces: &[[u32; 3]]) -> f64 {
         })
         .sum::<f64>()
         / 6.0
-}
-
-/// A face turned to a canonical rotation (least node first).
-fn rotated([a, b, c]: [u32; 3]) -> [u32; 3] {
-    if a < b && a < c {
-        [a, b, c]
-    } else if b < c {
-        [b, c, a]
-    } else {
-        [c, a, b]
-    }
 }
 
 /// The part's faces with the filling's splits made, in order.
