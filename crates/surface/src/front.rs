@@ -738,6 +738,10 @@ pub fn mesh_face(
     Ok(grid)
 }
 
+/// A side of the parameter domain is a pole when all of it lies within this many local
+/// spacings of the apex (it is one point, to the surface's own accuracy).
+const POLE: f64 = 1e-3;
+
 /// If the pole along `pcurve` (a collapsed side of the parameter domain) is an apex — the normal
 /// turns around it — surround it by a fan of triangles at one local spacing and put the fan's
 /// rim on the front.
@@ -753,6 +757,13 @@ fn apex_fan(front: &mut Front, apex: u32, pcurve: &geometry::Curve) {
     let vp = q0.y;
     let inward = if (vp - v0).abs() < (vp - v1).abs() { 1.0 } else { -1.0 };
     let pa = front.nodes[apex as usize].p;
+    // A pole collapses the whole side to the apex: a collapsed edge elsewhere (a sliver edge of
+    // the file on a cylinder's side, its pcurve a short piece of v = const) is no pole, and the
+    // fan's rings round the full u range would cross the face.
+    let h = front.field.size(&pa).spacing;
+    if (0..=16).any(|i| (front.surface.point(du0 + (du1 - du0) * i as f64 / 16.0, vp) - pa).norm() > POLE * h) {
+        return;
+    }
     let normals: Vec<Vector3> = (0..8)
         .map(|i| normal_at(front.surface, du0 + (du1 - du0) * (i as f64 + 0.5) / 8.0, vp + inward * 1e-3 * (v1 - v0)))
         .collect();
@@ -763,7 +774,6 @@ fn apex_fan(front: &mut Front, apex: u32, pcurve: &geometry::Curve) {
     // Rings at distances h, 2h, … from the apex (h the spacing there), each with about
     // circumference/h nodes, until a ring has `rim_nodes`: beyond it a front edge's chart sees a
     // small enough part of the way around. The rings are joined by strips of triangles.
-    let h = front.field.size(&pa).spacing;
     let mean_distance = |front: &Front, dv: f64| -> f64 {
         (0..8)
             .map(|i| (front.surface.point(du0 + (du1 - du0) * i as f64 / 8.0, vp + inward * dv) - pa).norm())
