@@ -764,6 +764,11 @@ fn apex_fan(front: &mut Front, apex: u32, pcurve: &geometry::Curve) {
     if (0..=16).any(|i| (front.surface.point(du0 + (du1 - du0) * i as f64 / 16.0, vp) - pa).norm() > POLE * h) {
         return;
     }
+    // The fan's rings go all the way round: a face that is a sector of the cone (its pole's
+    // pcurve spans part of u, edges from the apex bound the rest) would be crossed by them.
+    if (q1.x - q0.x).abs() < (1.0 - 1e-6) * (du1 - du0) {
+        return;
+    }
     let normals: Vec<Vector3> = (0..8)
         .map(|i| normal_at(front.surface, du0 + (du1 - du0) * (i as f64 + 0.5) / 8.0, vp + inward * 1e-3 * (v1 - v0)))
         .collect();

@@ -309,29 +309,33 @@ fn stretched_field_gives_triangles_stretched_along_it() {
     assert!(aligned as f64 >= 0.9 * count, "{aligned} of {count} triangles have their longest edge within 30° of d");
 }
 
-/// A collapsed sliver edge on a cylinder's side is no pole: the Block's face 249 (CATIA V5, via
-/// STEP; cad/Block.stp) has two zero-length edges along v = const, and each was taken for a pole
-/// whose fan of rings round the whole u range crossed the face — the face was refused as "too
-/// coarse for its curvature". It meshes, to its own area.
+/// The block's faces (CATIA V5, via STEP; cad/Block.stp) that its collapsed edges broke: face
+/// 249, a cylinder's side with two zero-length sliver edges along v = const, each taken for a
+/// pole whose fan of rings round the whole u range crossed the face (refused as "too coarse for
+/// its curvature"); and face 478, a 346° sector of a cone whose apex is a true pole, where the
+/// fan's rings went round the missing 14° too and the front stopped. Each meshes at a uniform
+/// spacing to its own area, within the chords' deficit.
 #[test]
-fn a_collapsed_edge_on_a_cylinder_is_no_pole() {
+fn collapsed_edges_that_are_no_full_pole_get_no_fan() {
     let m = geometry::step::read_file(&testdata::cad("Block.stp")).unwrap().model;
-    let f = 248;
-    let degenerate = m.faces[f].loops.iter().flat_map(|l| &l.coedges).filter(|c| m.edges[c.edge.index()].degenerate);
-    assert_eq!(degenerate.count(), 2, "cad/Block.stp changed");
-    let field = SizingField::new(SizingParams::new(0.4, 0.4), Vec::new()).unwrap();
     let opts = surface::SurfaceOptions::default();
-    let nodes = surface::edges::discretise(&m, &field, &opts).unwrap();
-    let g = surface::front::mesh_face(&m, f, &nodes, &field, &surface::front::Budget::new(usize::MAX), &opts)
-        .unwrap_or_else(|e| panic!("{e}"));
-    let area: f64 = g
-        .triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| g.points[v as usize]);
-            0.5 * (b - a).cross(&(c - a)).norm()
-        })
-        .sum();
-    let want = m.faces[f].area;
-    assert!((area - want).abs() < 1e-3 * want, "grid {area} against the face's {want}");
+    for (f, h, tolerance) in [(248, 0.4, 1e-3), (477, 0.1, 5e-3)] {
+        let degenerate =
+            m.faces[f].loops.iter().flat_map(|l| &l.coedges).filter(|c| m.edges[c.edge.index()].degenerate);
+        assert!(degenerate.count() >= 1, "cad/Block.stp changed");
+        let field = SizingField::new(SizingParams::new(h, h), Vec::new()).unwrap();
+        let nodes = surface::edges::discretise(&m, &field, &opts).unwrap();
+        let g = surface::front::mesh_face(&m, f, &nodes, &field, &surface::front::Budget::new(usize::MAX), &opts)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let area: f64 = g
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| g.points[v as usize]);
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .sum();
+        let want = m.faces[f].area;
+        assert!((area - want).abs() < tolerance * want, "face {}: grid {area} against the face's {want}", f + 1);
+    }
 }
