@@ -31,6 +31,7 @@ use crate::cavity::{Cavity, CavityError, Seal};
 use crate::front::{key, Added, Front, Near};
 use crate::metric::Map;
 use crate::predicates::{apart, inward_faces, positive, segment_meets_triangle, tet_holds, P};
+use crate::recovery::Split;
 use crate::tetmesh::{Tet, TetMesh};
 use crate::vector::{cross, dist, dot, point_triangle_distance, sub};
 use mesh::quality::mean_ratio;
@@ -926,50 +927,31 @@ impl<'a> Generator<'a> {
     }
 
     /// The recovery's splits can be made on the meshed side: each tetrahedron they make
-    /// ([`Generator::split_behind`]), worked out in order on a copy of the tetrahedra they
-    /// touch, is positive (exact) — checked before anything changes.
+    /// ([`Split::cone`]), worked out in order on a copy of the tetrahedra they touch, is
+    /// positive (exact) — checked before anything changes.
     fn splits_hold(&self, filling: &crate::recovery::Filling) -> bool {
-        use crate::recovery::Split;
         let n = self.mesh.node_count();
         let at = |v: u32| if (v as usize) < n { self.mesh.points[v as usize] } else { filling.steiner[v as usize - n] };
-        let carrier = |split: &Split| match *split {
-            Split::Edge { ends, node } => (ends.to_vec(), node),
-            Split::Face { nodes, node } => (nodes.to_vec(), node),
-        };
         let mut local: Vec<[u32; 4]> = Vec::new();
         for split in &filling.splits {
-            let (c, _) = carrier(split);
+            let c = split.carrier();
             if c.iter().all(|&v| (v as usize) < n) {
-                local.extend(
-                    self.mesh
-                        .ball(c[0])
-                        .iter()
-                        .map(|&t| self.mesh.nodes(t))
-                        .filter(|x| c.iter().all(|v| x.contains(v))),
-                );
+                local.extend(self.mesh.ball(c[0]).iter().map(|&t| self.mesh.nodes(t)).filter(|x| split.touches(x)));
             }
         }
         local.sort_unstable();
         local.dedup();
         for split in &filling.splits {
-            let (c, s) = carrier(split);
-            let (hit, mut keep): (Vec<[u32; 4]>, Vec<[u32; 4]>) =
-                local.into_iter().partition(|x| c.iter().all(|v| x.contains(v)));
+            let (hit, mut keep): (Vec<[u32; 4]>, Vec<[u32; 4]>) = local.into_iter().partition(|x| split.touches(x));
             if hit.is_empty() {
                 return false;
             }
-            for x in hit {
-                for i in 0..4 {
-                    let g = crate::tetmesh::face(x, i);
-                    if c.iter().all(|v| g.contains(v)) {
-                        continue;
-                    }
-                    let q = [g[0], g[1], g[2], s].map(at);
-                    if crate::predicates::orient_sign(&q[0], &q[1], &q[2], &q[3]) <= 0 {
-                        return false;
-                    }
-                    keep.push([g[0], g[1], g[2], s]);
+            for t in hit.into_iter().flat_map(|x| split.cone(x)) {
+                let q = t.map(at);
+                if crate::predicates::orient_sign(&q[0], &q[1], &q[2], &q[3]) <= 0 {
+                    return false;
                 }
+                keep.push(t);
             }
             local = keep;
         }
@@ -977,30 +959,15 @@ impl<'a> Generator<'a> {
     }
 
     /// Make a split of the recovery's on the meshed side: the tetrahedra that hold the split
-    /// edge, or the one behind the split face, each replaced by the cone from the Steiner point
-    /// over its faces that do not hold the edge or face.
-    fn split_behind(&mut self, split: &crate::recovery::Split) -> Result<(), FrontError> {
-        use crate::recovery::Split;
-        let (carrier, s): (Vec<u32>, u32) = match *split {
-            Split::Edge { ends, node } => (ends.to_vec(), node),
-            Split::Face { nodes, node } => (nodes.to_vec(), node),
-        };
+    /// edge, or the one behind the split face, each replaced by its [`Split::cone`].
+    fn split_behind(&mut self, split: &Split) -> Result<(), FrontError> {
         let old: Vec<Tet> = match *split {
             Split::Edge { ends: [a, b], .. } => self.mesh.around(a, b),
             Split::Face { nodes, .. } => {
                 self.mesh.holder(crate::tetmesh::reversed(nodes)).map(|(t, _)| t).into_iter().collect()
             }
         };
-        let mut new = Vec::new();
-        for &t in &old {
-            let x = self.mesh.nodes(t);
-            for i in 0..4 {
-                let g = crate::tetmesh::face(x, i);
-                if !carrier.iter().all(|v| g.contains(v)) {
-                    new.push([g[0], g[1], g[2], s]);
-                }
-            }
-        }
+        let new: Vec<[u32; 4]> = old.iter().flat_map(|&t| split.cone(self.mesh.nodes(t))).collect();
         self.stats.made += new.len();
         self.stats.removed += old.len();
         self.mesh.commit(&Cavity::open(old, new)).map(|_| ()).map_err(|e| self.internal(e))

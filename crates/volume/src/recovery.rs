@@ -250,6 +250,29 @@ impl Split {
         }
     }
 
+    /// The split edge's or face's nodes.
+    pub fn carrier(&self) -> &[u32] {
+        match self {
+            Split::Edge { ends, .. } => ends,
+            Split::Face { nodes, .. } => nodes,
+        }
+    }
+
+    /// Tetrahedron x holds the split edge or face.
+    pub fn touches(&self, x: &[u32; 4]) -> bool {
+        self.carrier().iter().all(|v| x.contains(v))
+    }
+
+    /// What replaces tetrahedron x, which holds the split edge or face: its faces that do not
+    /// hold it, each joined to the Steiner point.
+    pub fn cone(&self, x: [u32; 4]) -> impl Iterator<Item = [u32; 4]> + '_ {
+        let s = self.node();
+        (0..4)
+            .map(move |i| face(x, i))
+            .filter(|g| !self.carrier().iter().all(|v| g.contains(v)))
+            .map(move |g| [g[0], g[1], g[2], s])
+    }
+
     fn map(&self, f: impl Fn(u32) -> u32) -> Split {
         match *self {
             Split::Edge { ends, node } => Split::Edge { ends: ends.map(&f), node: f(node) },
@@ -575,35 +598,29 @@ impl Recovery {
         })
     }
 
-    /// Steiner points over face f (turned into the region), for round `round` (from 0): over
-    /// its centroid and over the midpoint of each of its edges still missing, at the regular
-    /// tetrahedron's height halved `round` times, or lower by further halvings — the first
-    /// point of each whose tetrahedron on f is clear of every other face of the part.
-    fn steiner_over(&self, f: [u32; 3], round: usize) -> Vec<P> {
+    /// A Steiner point over face f (turned into the region), for round `round` (from 0): over
+    /// its centroid, at the regular tetrahedron's height halved `round` times, or lower by
+    /// further halvings — the first whose tetrahedron on f is clear of every other face of the
+    /// part.
+    fn steiner_over(&self, f: [u32; 3], round: usize) -> Option<P> {
         let p = &self.mesh.points;
         let [a, b, c] = f.map(|v| p[v as usize]);
         let n = cross(&sub(&b, &a), &sub(&c, &a));
         let len = dot(&n, &n).sqrt();
         if !(len > 0.0) {
-            return Vec::new();
+            return None;
         }
         let edge = (dist(&a, &b) + dist(&b, &c) + dist(&c, &a)) / 3.0;
-        let anchors = [[0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0)];
-        let start = (2.0f64 / 3.0).sqrt() * edge * 0.5f64.powi(round.min(60) as i32);
-        anchors
-            .iter()
-            .filter_map(|g| {
-                let mut h = start;
-                for _ in 0..24 {
-                    let x = [0, 1, 2].map(|k| g[k] + h * n[k] / len);
-                    if orient_sign(&a, &b, &c, &x) > 0 && self.clear(f, &x) {
-                        return Some(x);
-                    }
-                    h *= 0.5;
-                }
-                None
-            })
-            .collect()
+        let g = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+        let mut h = (2.0f64 / 3.0).sqrt() * edge * 0.5f64.powi(round.min(60) as i32);
+        for _ in 0..24 {
+            let x = [0, 1, 2].map(|k| g[k] + h * n[k] / len);
+            if orient_sign(&a, &b, &c, &x) > 0 && self.clear(f, &x) {
+                return Some(x);
+            }
+            h *= 0.5;
+        }
+        None
     }
 
     /// The tetrahedron of face f and point x meets no other face of the part but in f's nodes
