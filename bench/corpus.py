@@ -71,22 +71,26 @@ def run(binary, name, farfield, timeout):
             min_dihedral=q.get("min_dihedral_deg"),
             min_angle=q.get("min_angle_deg"),
             unit=q.get("metric_edge_length", {}).get("fraction_in_unit_range"),
-            area=r.get("area", {}).get("relative_difference"),
-            model_area=file_area(binary, name, r),
+            **file_area(binary, name, r),
         )
         return row
 
 
 def file_area(binary, name, report):
-    """The grid's area on the file's own faces against their trimmed area, relative: the far
-    field a case adds (its faces numbered after the file's) is the case's, not the model's."""
+    """The grid's area on the file's own faces against their trimmed area, relative: the area its
+    triangles cover on the surfaces (the bar: a check of the trims) and their flat area (short by
+    the chordal deficit of the spacing). The far field a case adds (its faces numbered after the
+    file's) is the case's, not the model's."""
     p = subprocess.run([binary, "inspect", os.path.join(ROOT, "cad", name)], capture_output=True, text=True)
     if p.returncode != 0:
-        return None
+        return {"covered": None, "flat": None}
     n = len(json.loads(p.stdout)["faces"])
     faces = [f for f in report.get("faces", []) if f["id"] <= n]
     model = sum(f["model_area"] for f in faces)
-    return (sum(f["area"] for f in faces) - model) / model if model > 0 else None
+    if model <= 0:
+        return {"covered": None, "flat": None}
+    relative = lambda key: (sum(f[key] for f in faces) - model) / model
+    return {"covered": relative("covered_area"), "flat": relative("area")}
 
 
 def verdict(name, row):
@@ -102,7 +106,7 @@ def verdict(name, row):
         bad.append("dihedral < %g°" % MIN_DIHEDRAL)
     if row["unit"] is not None and row["unit"] < UNIT_RANGE:
         bad.append("unit range < %d %%" % (100 * UNIT_RANGE))
-    if row["model_area"] is not None and abs(row["model_area"]) > AREA:
+    if row["covered"] is not None and abs(row["covered"]) > AREA:
         bad.append("area off > %g %%" % (100 * AREA))
     return "meets the bar" if not bad else ", ".join(bad)
 
@@ -125,12 +129,14 @@ def main():
             "Every public CAD file in `cad/` meshed with a minimal case: the file, and a far field "
             "placed round it (`size`) where the file is a body alone — no sources, no other key. The bar "
             "(issue #28): a valid grid, no tetrahedron below %g°, at least %d %% of edges in the unit range, "
-            "the grid's surface area on the file's faces within %g %% of their trimmed area (a far field the "
-            "case adds is the case's, not the model's; the area with it is shown beside). Regenerate with "
+            "the area the surface grid covers on the file's faces within %g %% of their trimmed area (each "
+            "triangle refined once on its surface and extrapolated, so that the measure is of the trims, not "
+            "of the spacing; the triangles' flat area, short of it by the chordal deficit of a 15° curvature "
+            "angle, is shown beside; a far field the case adds is the case's, not the model's). Regenerate with "
             "`python3 bench/corpus.py` (release build).\n\n" % (MIN_DIHEDRAL, 100 * UNIT_RANGE, 100 * AREA)
         )
         f.write("Machine: %s, %d cores; %s.\n\n" % (cpu, os.cpu_count(), datetime.date.today().isoformat()))
-        f.write("| file | what | far field | triangles | tetrahedra | least dihedral | least surface angle | unit range | area, the file's faces | area, with the far field | seconds | outcome |\n")
+        f.write("| file | what | far field | triangles | tetrahedra | least dihedral | least surface angle | unit range | area covered, the file's faces | flat area, the file's faces | seconds | outcome |\n")
         f.write("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n")
         for name, far, what, r in rows:
             ff = far.split("=", 1)[1].strip() if far else "the file's"
@@ -140,8 +146,8 @@ def main():
                     "%.1f°" % r["min_dihedral"] if r["min_dihedral"] is not None else "–",
                     "%.1f°" % r["min_angle"] if r["min_angle"] is not None else "–",
                     "%.1f %%" % (100 * r["unit"]) if r["unit"] is not None else "–",
-                    "%+.2e" % r["model_area"] if r["model_area"] is not None else "–",
-                    "%+.2e" % r["area"] if r["area"] is not None else "–",
+                    "%+.2e" % r["covered"] if r["covered"] is not None else "–",
+                    "%+.2e" % r["flat"] if r["flat"] is not None else "–",
                 ]
             else:
                 cells = ["–"] * 7

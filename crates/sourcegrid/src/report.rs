@@ -168,8 +168,10 @@ pub struct FaceLine {
     pub interior_nodes: usize,
     pub swaps: usize,
     pub min_angle_deg: Option<f64>,
-    /// The face's triangles' area.
+    /// The face's triangles' (flat) area.
     pub area: f64,
+    /// The area of the surface its triangles cover (free of the chordal deficit).
+    pub covered_area: f64,
     /// The model face's trimmed area (its integral over the trimmed parameter domain).
     pub model_area: f64,
 }
@@ -177,35 +179,41 @@ pub struct FaceLine {
 /// The surface grid's total area against the model's.
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct AreaLine {
+    /// The triangles' flat area.
     pub grid: f64,
+    /// The area of the surface the triangles cover.
+    pub covered: f64,
+    /// The model's trimmed area.
     pub model: f64,
-    /// (grid − model) / model.
+    /// (grid − model) / model: the trims' error and the chordal deficit of the spacing.
     pub relative_difference: f64,
+    /// (covered − model) / model: the trims' error alone (and the chords of curved loops).
+    pub covered_difference: f64,
 }
 
-/// A face whose grid's area differs from its trimmed area by more than this fraction — and by
-/// more than two of its triangles' mean area — is named in a warning. The triangles of a face
-/// inscribed in its surface fall short of its area by about (h/R)²/12 for spacing h on
-/// curvature radius R (under 1 % at h < R/3); a face of a few triangles, or a thin one whose
-/// curved sides its chords cut, can fall short by a triangle's area (the M6's 13-triangle
-/// tip faces by 7 %), which says nothing of its trim. Past both, the difference is a trim's (a
-/// loop taken the wrong way, parameter curves off their model curves) or a part of the face
-/// left unmeshed.
+/// A face whose grid covers an area of its surface that differs from its trimmed area by more
+/// than this fraction — and by more than two of its triangles' mean area — is named in a
+/// warning. The covered area is free of the triangles' chordal deficit (about (h/R)²/12 for
+/// spacing h on curvature radius R); what remains of the mesh's own error is the area between a
+/// curved loop and its chords, up to a triangle's area on a face of a few triangles or a thin
+/// one (the M6's 13-triangle tip faces), which says nothing of its trim. Past both, the
+/// difference is a trim's (a loop taken the wrong way, parameter curves off their model curves)
+/// or a part of the face left unmeshed.
 pub const AREA_WARNING: f64 = 0.05;
 
 impl FaceLine {
     /// The warning on this face's area, when its grid's differs from the model's by more than
     /// [`AREA_WARNING`].
     pub fn area_warning(&self) -> Option<String> {
-        let gap = (self.area - self.model_area).abs();
+        let gap = (self.covered_area - self.model_area).abs();
         let triangle = self.model_area / self.triangles.max(1) as f64;
-        let d = (self.area - self.model_area) / self.model_area;
+        let d = (self.covered_area - self.model_area) / self.model_area;
         let judged = self.triangles == 0 || gap > 2.0 * triangle;
         (self.model_area > 0.0 && judged && !(d.abs() <= AREA_WARNING)).then(|| {
             format!(
-                "face {}: its surface grid's area {:.6e} differs by {:+.2} % from the model's trimmed area {:.6e} (a wrong trim, or a part of the face not meshed; `sourcegrid inspect` lists its loops)",
+                "face {}: its surface grid covers an area {:.6e} of the surface, {:+.2} % from the model's trimmed area {:.6e} (a wrong trim, or a part of the face not meshed; `sourcegrid inspect` lists its loops)",
                 self.id,
-                self.area,
+                self.covered_area,
                 100.0 * d,
                 self.model_area
             )
@@ -412,7 +420,7 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
         let [p, q, r] = grid.triangles[t].map(|v| grid.points[v as usize]);
         face_area[f] += 0.5 * (q - p).cross(&(r - p)).norm();
     }
-    let faces = faces
+    let faces: Vec<FaceLine> = faces
         .iter()
         .enumerate()
         .map(|(i, f)| FaceLine {
@@ -422,12 +430,19 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
             swaps: f.swaps,
             min_angle_deg: face_min[i].is_finite().then_some(face_min[i]),
             area: face_area[i],
+            covered_area: f.covered_area,
             model_area: model.faces[i].area,
         })
         .collect();
     let (grid_area, model_area) = (face_area.iter().sum::<f64>(), model.area());
-    let area =
-        AreaLine { grid: grid_area, model: model_area, relative_difference: (grid_area - model_area) / model_area };
+    let covered: f64 = faces.iter().map(|f| f.covered_area).sum();
+    let area = AreaLine {
+        grid: grid_area,
+        covered,
+        model: model_area,
+        relative_difference: (grid_area - model_area) / model_area,
+        covered_difference: (covered - model_area) / model_area,
+    };
     Report {
         nodes: grid.points.len(),
         triangles: grid.triangles.len(),

@@ -52,6 +52,10 @@ fn the_pipeline_returns_the_grid_and_the_report_it_writes() {
     assert!(r.area.grid < r.area.model && r.area.relative_difference > -0.01, "{:?}", r.area);
     let sphere = r.faces.iter().find(|f| (f.model_area - 4.0 * std::f64::consts::PI).abs() < 1e-6).unwrap();
     assert!(sphere.area < sphere.model_area && sphere.area > 0.99 * sphere.model_area);
+    // The area the triangles cover on the sphere is its area, to far less than their deficit.
+    let deficit = sphere.model_area - sphere.area;
+    assert!((sphere.covered_area - sphere.model_area).abs() < 0.05 * deficit, "{sphere:?}");
+    assert!(r.area.covered_difference.abs() < 0.05 * r.area.relative_difference.abs(), "{:?}", r.area);
     assert!(r.faces.iter().all(|f| f.area_warning().is_none()));
     // report.json is this report.
     let text = std::fs::read_to_string(run.out.join("report.json")).unwrap();
@@ -90,19 +94,21 @@ fn the_pipeline_refuses_a_bad_case_as_input() {
     assert!(!dir.join("out").exists(), "files written for a refused case");
 }
 
-/// The area warning's rule, by hand: a face 12 % short over 100 triangles is named; one 7 %
-/// short over 13 triangles (a gap of one triangle's area: chords, not a trim) is not; a face
-/// with area and no triangles is.
+/// The area warning's rule, by hand, on the area the triangles cover: a face 12 % short over
+/// 100 triangles is named; one 7 % short over 13 triangles (a gap of one triangle's area:
+/// chords, not a trim) is not; a face with area and no triangles is; the triangles' flat area
+/// (short by their chordal deficit) is not judged.
 #[test]
 fn a_face_whose_grid_misses_its_area_is_named() {
     use sourcegrid::report::FaceLine;
-    let line = |triangles, area| FaceLine {
+    let line = |triangles, covered_area| FaceLine {
         id: 7,
         triangles,
         interior_nodes: 0,
         swaps: 0,
         min_angle_deg: None,
-        area,
+        area: 0.8,
+        covered_area,
         model_area: 1.0,
     };
     let w = line(100, 0.88).area_warning().expect("12 % over 100 triangles");

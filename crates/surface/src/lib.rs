@@ -72,6 +72,10 @@ pub struct FaceReport {
     /// Edge swaps made by the improvement's rounds ([`improve::ImproveOptions::rounds`]; the
     /// last swap pass after them is not counted).
     pub swaps: usize,
+    /// The area of the surface the face's triangles cover, free of the chordal deficit of
+    /// their flat area (each triangle refined once on the surface and extrapolated): against the face's trimmed area, a check of
+    /// its trim that does not depend on the spacing.
+    pub covered_area: f64,
 }
 
 /// How the surface stage works: its limit and every threshold of its edges, fronts and
@@ -185,6 +189,7 @@ pub fn mesh(
             triangles: g.triangles.len(),
             interior_nodes: g.global.iter().filter(|x| x.is_none()).count(),
             swaps: g.swaps,
+            covered_area: g.covered_area,
         });
     }
     mesh.points = nodes.points;

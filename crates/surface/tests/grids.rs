@@ -339,3 +339,46 @@ fn collapsed_edges_that_are_no_full_pole_get_no_fan() {
         assert!((area - want).abs() < tolerance * want, "face {}: grid {area} against the face's {want}", f + 1);
     }
 }
+
+/// The area the triangles cover is the surface's, whatever the spacing, while their flat area
+/// falls short of it by the chordal deficit, about four times less at half the angle: by
+/// hand, a sphere of radius 1 (4π), a torus of radii 2 and 0.6 (4π²·2·0.6) and a closed
+/// cylinder of radius 0.5 and length 3 (2π·0.5·3 + 2·π·0.25).
+#[test]
+fn the_covered_area_is_the_surfaces_and_the_flat_area_falls_short_by_the_chords() {
+    use std::f64::consts::PI;
+    let cases = [
+        ("sphere", sphere_faces(Point3::origin(), 1.0, 0).unwrap(), 4.0 * PI),
+        ("torus", torus_faces(Point3::origin(), Vector3::z(), 2.0, 0.6, 0).unwrap(), 4.0 * PI * PI * 2.0 * 0.6),
+        (
+            "cylinder",
+            cylinder_faces(Point3::origin(), Point3::new(0., 0., 3.), 0.5, 0).unwrap(),
+            2.0 * PI * 0.5 * 3.0 + 2.0 * PI * 0.25,
+        ),
+    ];
+    for (name, faces, exact) in cases {
+        let m = model(faces);
+        let all: Vec<usize> = (0..m.faces.len()).collect();
+        let mut deficits = Vec::new();
+        for theta in [30.0, 15.0] {
+            let f = field(&m, &all, theta, 1e-3, 10.0, 0.2);
+            let (grid, reports) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
+            let flat: f64 = (0..grid.triangles.len()).map(|t| 0.5 * grid.normal(t).norm()).sum();
+            let covered: f64 = reports.iter().map(|r| r.covered_area).sum();
+            let deficit = (exact - flat) / exact;
+            assert!(deficit > 0.0, "{name} at {theta}°: flat {flat} against {exact}");
+            // The covered area misses only the chords of curved loops (the cylinder's rims):
+            // under a twentieth of the deficit.
+            let off = (covered - exact).abs() / exact;
+            eprintln!("{name} at {theta}°: flat area short by {deficit:.2e}, covered area off by {off:.2e}");
+            assert!(
+                off < 0.05 * deficit,
+                "{name} at {theta}°: covered {covered} against {exact} ({off:.2e}; flat short by {deficit:.2e})"
+            );
+            deficits.push(deficit);
+        }
+        // Half the angle, half the spacing: a quarter of the deficit (h² in eq. 7's Δs).
+        let ratio = deficits[0] / deficits[1];
+        assert!((2.5..6.0).contains(&ratio), "{name}: deficits {deficits:?}");
+    }
+}
