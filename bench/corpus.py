@@ -22,6 +22,8 @@ CORPUS = [
     ("onera-m6-sharp-te.igs", None, "ONERA M6 half wing, symmetry plane, far field (IGES)"),
     ("onera-m6-sharp-te.stp", None, "the same as STEP"),
     ("Block.stp", 'farfield = { kind = "box", size = 3 }', "a 533-face machined block (STEP)"),
+    ("split-edge-box.igs", 'farfield = { kind = "box", size = 3 }', "a box with an edge split 0.01 from its corner (this project's)"),
+    ("two-spheres-gap.igs", 'farfield = { kind = "box", size = 3 }', "two spheres 1e-3 apart (this project's)"),
 ]
 
 # Files whose right answer is a refusal: what the refusal must name.

@@ -584,3 +584,56 @@ fn the_preferred_trimming_representation_is_taken_where_the_two_disagree() {
     let e = read(&bad).unwrap_err().to_string();
     assert!(e.contains("PREF is 7"), "{e}");
 }
+
+/// A unit box whose top back edge (y = 1, z = 1) an exporter split 0.01 from its corner: the
+/// pieces are two model edges, 13 in all; the faces on both sides are 1 × 1.
+fn split_edge_box() -> Model {
+    use geometry::brep::{planar_face, plane_axes};
+    use geometry::nurbs::Curve;
+    let face = |pts: &[[f64; 3]]| {
+        let p: Vec<Point3> = pts.iter().map(|a| Point3::new(a[0], a[1], a[2])).collect();
+        let (e1, e2) = plane_axes(&(p[1] - p[0]).cross(&(p[2] - p[0])).normalize());
+        let curves = (0..p.len()).map(|i| Curve::line(p[i], p[(i + 1) % p.len()])).collect();
+        planar_face(p[0], e1, e2, vec![curves], 0, "plane", "split box".into()).unwrap()
+    };
+    let split = [0.99, 1.0, 1.0];
+    sewn(vec![
+        face(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]]),
+        face(&[[0., 0., 1.], [1., 0., 1.], [1., 1., 1.], split, [0., 1., 1.]]),
+        face(&[[0., 0., 0.], [1., 0., 0.], [1., 0., 1.], [0., 0., 1.]]),
+        face(&[[0., 1., 0.], [1., 1., 0.], [1., 1., 1.], split, [0., 1., 1.]]),
+        face(&[[0., 0., 0.], [0., 1., 0.], [0., 1., 1.], [0., 0., 1.]]),
+        face(&[[1., 0., 0.], [1., 1., 0.], [1., 1., 1.], [1., 0., 1.]]),
+    ])
+}
+
+/// Two spheres of radius 0.5 whose closest points are 1e-3 apart, along a direction off their
+/// parameter lines.
+fn two_spheres_a_thousandth_apart() -> Model {
+    let d = geometry::Vector3::new(1.0, 0.37, 0.21).normalize();
+    let mut faces = sphere_faces(Point3::origin(), 0.5, 0).unwrap();
+    faces.extend(sphere_faces(Point3::origin() + d * 1.001, 0.5, 0).unwrap());
+    sewn(faces)
+}
+
+/// The corpus's generated hard cases (`cad/README.md`): written by this test when
+/// `SOURCEGRID_WRITE_FIXTURES` is set, and otherwise checked to be what it writes, with their
+/// topology and areas by hand.
+#[test]
+fn the_generated_corpus_files_are_what_their_builders_write() {
+    for (name, model) in
+        [("split-edge-box.igs", split_edge_box()), ("two-spheres-gap.igs", two_spheres_a_thousandth_apart())]
+    {
+        let text = write_model(&model);
+        let path = testdata::root().join("cad").join(name);
+        if std::env::var_os("SOURCEGRID_WRITE_FIXTURES").is_some() {
+            std::fs::write(&path, &text).unwrap();
+        }
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "{name} is not what its builder writes");
+        let m = read_file(&path).unwrap().model;
+        assert!(m.shells.iter().all(|s| s.closed && s.oriented), "{name}");
+        let (edges, area) = if name.starts_with("split") { (13, 6.0) } else { (m.edges.len(), 2.0 * PI) };
+        assert_eq!(m.edges.len(), edges, "{name}");
+        assert!(rel(m.area(), area) < 1e-9, "{name}: area {}", m.area());
+    }
+}

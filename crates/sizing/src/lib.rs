@@ -9,6 +9,9 @@
 //! * [`index`] — a bounding-volume hierarchy that finds the minimum spacing without evaluating
 //!   every source.
 //! * [`nearest`] — a static point tree (the boxes' stored foot points).
+//! * [`short_edges`] — the line sources that keep the grid's triangles shaped at the model's
+//!   short edges.
+//! * [`gap`] — the gap across the domain between a face and the faces it faces (proximity).
 //! * [`field`] — [`SizingField`], all of it together.
 //!
 //! Reference: S. Z. Pirzadeh, "Advanced Unstructured Grid Generation for Complex Aerodynamic
@@ -18,9 +21,11 @@
 pub mod bbox;
 pub mod error;
 pub mod field;
+pub mod gap;
 pub mod growth;
 pub mod index;
 pub mod nearest;
+pub mod short_edges;
 pub mod size;
 pub mod source;
 
@@ -30,5 +35,6 @@ pub use field::{SizingField, SizingParams, FRONT_RATIO};
 pub use growth::Growth;
 pub use size::{combine, Bounds, Contribution, Size};
 pub use source::{
-    ConeSource, Direction, LineSource, PointSource, Source, SphereSource, Stretch, SurfaceOptions, SurfaceSource,
+    ConeSource, Direction, FaceWidths, LineSource, PointSource, Source, SphereSource, Stretch, SurfaceOptions,
+    SurfaceSource,
 };

@@ -323,6 +323,27 @@ fn a_slab_s_sides_are_as_wide_as_it_is_thick() {
     assert!((h - 0.01).abs() < 1e-9, "{h}");
 }
 
+/// A strip is a width from two sewing tolerances across ([`sizing::short_edges::sliver`]): a
+/// slab 4 × 1 × t of a file whose tolerance is 1e-4 has sides t wide at t = 3e-4 (a chamfer strip
+/// of the machined block is 3.7 of its file's tolerances across) and none at t = 1.5e-4, where
+/// the sewing could merge the strip's two long edges.
+#[test]
+fn a_strip_a_few_sewing_tolerances_across_has_its_width() {
+    for (t, counted) in [(3e-4, true), (1.5e-4, false)] {
+        let faces = box_faces(Point3::new(0., 0., 0.), Point3::new(4., 1., t), 0).unwrap();
+        let size = RawFace::extent(&faces).diagonal();
+        let m = sew(faces, vec![Tag::new("body", 4000)], Tolerances::for_model(size, Some(1e-4)), "model", Vec::new());
+        assert_eq!(sizing::short_edges::sliver(&m), 2e-4);
+        let side = m.faces.iter().position(|f| f.origin.ends_with("y-")).unwrap();
+        let w = SurfaceSource::least_width(&m, FaceId(side as u32), f64::INFINITY);
+        if counted {
+            assert!(w.is_some_and(|w| (w - t).abs() < 1e-12), "{t}: {w:?}");
+        } else {
+            assert!(w.is_none_or(|w| w >= 1.0 - 1e-9), "{t}: {w:?}");
+        }
+    }
+}
+
 #[test]
 fn a_thin_drum_s_wall_has_its_height_and_its_caps_no_width() {
     // A cylinder of radius 1 and height 0.02: the wall's two rims share no vertex (the seam

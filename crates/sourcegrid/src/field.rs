@@ -2,6 +2,7 @@
 //! the `sizing` crate's parameters and sources, with the defaults of SPEC §2 resolved against the
 //! model, and the library's complaints mapped back to the case file's line and key.
 
+use geometry::brep::EdgeId;
 use geometry::{FaceId, Model, Point3, Surface, Vector3};
 use sizing::{
     BoxMode, Direction, SizingError, SizingField, SizingParams, Source, Stretch, SurfaceOptions, SurfaceSource,
@@ -34,13 +35,18 @@ pub fn build(case: &Case, model: &Model, mode: Option<BoxMode>) -> Result<Sizing
 }
 
 /// What the field's defaults sized on their own: the faces `[sizing] proximity` sized by their
-/// width (with their least widths) and the faces `[sizing] curvature` sized by their curvature.
+/// width (with their least widths) and the edges by their length, and the faces `[sizing]
+/// curvature` sized by their curvature.
 #[derive(Clone, Debug, Default)]
 pub struct Defaults {
     /// Thin faces and their least widths.
     pub thin: Vec<(FaceId, f64)>,
     /// Curved faces no surface table names.
     pub curved: Vec<FaceId>,
+    /// Short edges (`[sizing] proximity`) and their lengths.
+    pub short: Vec<(EdgeId, f64)>,
+    /// Faces with a gap across the domain (`[sizing] proximity`) and their least gaps.
+    pub gaps: Vec<(FaceId, f64)>,
 }
 
 impl Defaults {
@@ -52,6 +58,20 @@ impl Defaults {
             out += &format!(
                 ", {} thin face(s) sized by their width (`[sizing] proximity`; the narrowest, face {}, {width:.3e})",
                 self.thin.len(),
+                face.index() + 1
+            );
+        }
+        if let Some(&(edge, length)) = self.short.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+            out += &format!(
+                ", {} short edge(s) sized by their length (`[sizing] proximity`; the shortest, edge {}, {length:.3e})",
+                self.short.len(),
+                edge.index() + 1
+            );
+        }
+        if let Some(&(face, gap)) = self.gaps.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+            out += &format!(
+                ", {} face(s) sized by the gap to the faces across (`[sizing] proximity`; the narrowest, face {}, {gap:.3e})",
+                self.gaps.len(),
                 face.index() + 1
             );
         }
@@ -87,7 +107,8 @@ pub fn build_reporting(
         })
         .fold(f64::INFINITY, f64::min);
     let max_spacing = s.max_spacing.unwrap_or(DEFAULT_MAX_FRACTION * size);
-    let thin = if s.proximity { thin_faces(model, max_spacing) } else { Vec::new() };
+    let widths = if s.proximity { thin_faces(model, max_spacing) } else { Vec::new() };
+    let thin: Vec<(FaceId, f64)> = widths.iter().map(|(f, w)| (*f, w.least())).collect();
     let narrowest = thin.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
     let min_spacing =
         s.min_spacing.unwrap_or((DEFAULT_MIN_FRACTION * size).min(prescribed).min(narrowest).min(max_spacing));
@@ -119,27 +140,117 @@ pub fn build_reporting(
     }
     // The faces' own sources after the tables' (numbered past them: a library complaint about
     // one names the face, not a table).
-    let (own, curved) = face_sources(case, model, &thin, bounds)?;
-    sources.extend(own);
-    let field = SizingField::new(params, sources).map_err(|e| match e {
+    let (own, curved) = face_sources(case, model, widths, bounds)?;
+    let (own, short, gaps) = if s.proximity {
+        let direct = SizingParams { bbox: BoxMode::Direct, ..params };
+        let p = proximity(case, model, direct, &sources, own, &table_of)?;
+        (p.own, p.short, p.gaps)
+    } else {
+        (own, Vec::new(), Vec::new())
+    };
+    if s.min_spacing.is_none() {
+        let least = short.iter().map(|e| e.1).chain(gaps.iter().map(|g| g.1 / sizing::gap::CELLS));
+        params.min_spacing = least.fold(params.min_spacing, f64::min);
+    }
+    sources.extend(own.into_iter().map(|(_, src)| Source::Surface(Box::new(src))));
+    sources.extend(short.iter().map(|&(e, l)| sizing::short_edges::edge_source(model, e, l)));
+    Ok((field_of(case, params, sources, &table_of)?, Defaults { thin, curved, short, gaps }))
+}
+
+/// The faces' own sources, by face.
+type FaceSources = Vec<(FaceId, SurfaceSource)>;
+
+/// What [`proximity`] gives.
+struct Proximity {
+    /// The faces' sources, lowered to their gaps.
+    own: FaceSources,
+    /// The short edges and their lengths.
+    short: Vec<(EdgeId, f64)>,
+    /// The faces with a gap and their least gaps.
+    gaps: Vec<(FaceId, f64)>,
+}
+
+/// What `[sizing] proximity` measures against the field of the tables' `sources` and the
+/// faces' `own` (queried directly: no boxes are built for it): the short edges with their
+/// lengths; the faces' sources lowered to their gaps, in face order (a face with a gap and no
+/// source of its own gets one, from Δs_max); the faces with a gap, with the least.
+fn proximity(
+    case: &Case,
+    model: &Model,
+    direct: SizingParams,
+    sources: &[Source],
+    own: FaceSources,
+    table_of: &[usize],
+) -> Result<Proximity, InputError> {
+    use rayon::prelude::*;
+    let bounds = direct.bounds();
+    let mut all = sources.to_vec();
+    all.extend(own.iter().map(|(_, src)| Source::Surface(Box::new(src.clone()))));
+    let field = field_of(case, direct, all, table_of)?;
+    let short = sizing::short_edges::short_edges(model, &field, sizing::short_edges::sliver(model));
+    let gaps = sizing::gap::Gaps::new(model);
+    let mut by_face: Vec<Option<SurfaceSource>> = (0..model.faces.len()).map(|_| None).collect();
+    for (f, src) in own {
+        by_face[f.index()] = Some(src);
+    }
+    let blank = SurfaceOptions { curvature_angle: None, spacing: Some(bounds.max), ..SurfaceOptions::default() };
+    let growth = SurfaceOptions::default().surface_growth;
+    let lowered: Vec<Option<(SurfaceSource, Option<f64>)>> = by_face
+        .into_par_iter()
+        .enumerate()
+        .map(|(i, src)| {
+            let had = src.is_some();
+            // A face that bounds no domain has no gap; one whose blank source cannot be built
+            // (a degenerate surface the stages refuse on their own) is left as it was.
+            let mut src = match src {
+                Some(src) => src,
+                None if gaps.bounds_domain(i) => {
+                    SurfaceSource::from_face(model, FaceId(i as u32), &blank, bounds).ok()?
+                }
+                None => return None,
+            };
+            let gap = sizing::gap::lower_by_gaps(&gaps, i, &mut src, &|p| field.size(p).spacing, growth);
+            (had || gap.is_some()).then_some((src, gap))
+        })
+        .collect();
+    let mut own = Vec::new();
+    let mut gapped = Vec::new();
+    for (i, l) in lowered.into_iter().enumerate() {
+        if let Some((src, gap)) = l {
+            own.push((FaceId(i as u32), src));
+            gapped.extend(gap.map(|g| (FaceId(i as u32), g)));
+        }
+    }
+    Ok(Proximity { own, short, gaps: gapped })
+}
+
+/// The field of `params` and `sources`, a library complaint mapped to the case file's key
+/// (`table_of`: the `[[source]]` table of each library source that came from one).
+fn field_of(
+    case: &Case,
+    params: SizingParams,
+    sources: Vec<Source>,
+    table_of: &[usize],
+) -> Result<SizingField, InputError> {
+    use Seg::{Index as I, Key as K};
+    SizingField::new(params, sources).map_err(|e| match e {
         SizingError::Source { index, message } if index <= table_of.len() => {
             case.error_at(&[K("source"), I(table_of[index - 1])], message)
         }
         SizingError::Source { message, .. } => case.error_at(&[K("sizing")], message),
         SizingError::Parameter(m) => case.error_at(&[K("sizing")], m),
         other => case.error_at(&[K("source")], other.to_string()),
-    })?;
-    Ok((field, Defaults { thin, curved }))
+    })
 }
 
-/// The faces whose width ([`SurfaceSource::least_width`]) is below Δs_max somewhere, with
-/// that least width: the only ones the thin-face sizing can change.
-fn thin_faces(model: &Model, max_spacing: f64) -> Vec<(FaceId, f64)> {
+/// The faces whose width ([`SurfaceSource::widths`]) is below Δs_max somewhere, with their
+/// widths: the only ones the thin-face sizing can change.
+fn thin_faces(model: &Model, max_spacing: f64) -> Vec<(FaceId, sizing::FaceWidths)> {
     use rayon::prelude::*;
     (0..model.faces.len())
         .into_par_iter()
         .map(|i| FaceId(i as u32))
-        .filter_map(|f| SurfaceSource::least_width(model, f, max_spacing).map(|w| (f, w)))
+        .filter_map(|f| SurfaceSource::widths(model, f, max_spacing).map(|w| (f, w)))
         .collect()
 }
 
@@ -150,9 +261,9 @@ fn thin_faces(model: &Model, max_spacing: f64) -> Vec<(FaceId, f64)> {
 fn face_sources(
     case: &Case,
     model: &Model,
-    thin: &[(FaceId, f64)],
+    thin: Vec<(FaceId, sizing::FaceWidths)>,
     bounds: sizing::Bounds,
-) -> Result<(Vec<Source>, Vec<FaceId>), InputError> {
+) -> Result<(FaceSources, Vec<FaceId>), InputError> {
     let s = &case.file.sizing;
     let mut named = vec![false; model.faces.len()];
     for spec in &case.file.sources {
@@ -162,21 +273,26 @@ fn face_sources(
             }
         }
     }
+    let mut widths: Vec<Option<sizing::FaceWidths>> = (0..model.faces.len()).map(|_| None).collect();
+    for (f, w) in thin {
+        widths[f.index()] = Some(w);
+    }
     // Each face's source, in parallel and in face order.
     use rayon::prelude::*;
     let built: Vec<Result<Option<(SurfaceSource, bool)>, InputError>> = named
-        .par_iter()
+        .into_par_iter()
+        .zip(widths)
         .enumerate()
-        .map(|(i, &named)| {
+        .map(|(i, (named, widths))| {
             let face = FaceId(i as u32);
             let curvature = (s.curvature && !named).then_some(s.curvature_angle);
-            let width = thin.iter().any(|t| t.0 == face).then_some(1.0);
+            let width = widths.is_some().then_some(1.0);
             if curvature.is_none() && width.is_none() {
                 return Ok(None);
             }
             let options =
                 SurfaceOptions { curvature_angle: curvature, width_cells: width, ..SurfaceOptions::default() };
-            let src = SurfaceSource::from_face(model, face, &options, bounds)
+            let src = SurfaceSource::from_face_with_widths(model, face, &options, bounds, widths)
                 .map_err(|e| case.error_at(&[Seg::Key("sizing")], format!("face {}: {e}", i + 1)))?;
             let curved = curvature.is_some() && src.grid().min_spacing() < bounds.max;
             Ok((src.min_spacing() < bounds.max).then_some((src, curved)))
@@ -188,7 +304,7 @@ fn face_sources(
             if is_curved {
                 curved.push(FaceId(i as u32));
             }
-            out.push(Source::Surface(Box::new(src)));
+            out.push((FaceId(i as u32), src));
         }
     }
     Ok((out, curved))

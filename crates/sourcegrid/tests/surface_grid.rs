@@ -111,3 +111,37 @@ fn rippled_surface_is_refined_across_the_crests_only() {
     assert!((4.0..=7.0).contains(&ratio), "{isotropic} isotropic vs {stretched} stretched triangles: {ratio:.2}");
     let _ = std::fs::remove_dir_all(&out_dir);
 }
+
+/// `cad/split-edge-box.igs`: a unit box whose top back edge an exporter split 0.01 from its
+/// corner (the pieces are two model edges; the faces on both sides are 1 × 1, so neither is
+/// thin). The 0.01 piece is one segment of the surface grid, and the field's 0.1 spacing would
+/// put a needle on it on both faces. With `[sizing] proximity` (the default) the piece is a
+/// short edge: a line source of Δs₀ = 0.01 on it, and every triangle has angles of 20° or more.
+/// With `proximity = false` the needles are back, below 10°.
+#[test]
+fn a_short_edge_the_file_split_off_gets_its_own_spacing() {
+    let dir = testdata::Scratch::new("short-edge");
+    std::fs::copy(testdata::cad("split-edge-box.igs"), dir.join("split.igs")).unwrap();
+    let mut least = Vec::new();
+    for proximity in [true, false] {
+        let case = dir.join(format!("case-{proximity}.toml"));
+        std::fs::write(
+            &case,
+            format!(
+                "[geometry]\nfile = \"split.igs\"\nfarfield = {{ kind = \"box\", size = 3 }}\n[sizing]\nmax_spacing = 0.1\nproximity = {proximity}\n"
+            ),
+        )
+        .unwrap();
+        let out_sub = dir.join(format!("out-{proximity}"));
+        let out = bin().arg("mesh").arg(&case).arg("--surface-only").arg("-o").arg(&out_sub).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert_eq!(stderr.contains("1 short edge(s) sized by their length"), proximity, "{stderr}");
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out_sub.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["valid"], true);
+        least.push(report["quality"]["min_angle_deg"].as_f64().unwrap());
+    }
+    eprintln!("least surface angles with and without proximity: {least:?}");
+    assert!(least[0] >= 20.0 && least[1] < 10.0, "least angles with and without proximity: {least:?}");
+}

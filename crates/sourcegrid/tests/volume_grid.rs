@@ -691,3 +691,40 @@ fn a_step_cylinder_with_a_seam_edge_meshes_to_a_valid_grid() {
         assert!(tags.contains(&"body"), "case {k}: tags {tags:?}");
     }
 }
+
+/// Two spheres of radius 0.5 whose closest points are 1e-3 apart, along a direction off the
+/// spheres' parameter lines, meshed with a minimal case (the bodies and a far field): `[sizing]
+/// proximity` finds the gap, gives it two cells across (grid nodes strictly inside it at the
+/// contact, where one flat tetrahedron would otherwise span it) and the grid has no tetrahedron
+/// below 10°.
+#[test]
+fn two_spheres_a_thousandth_apart_get_two_cells_across_their_gap() {
+    let dir = testdata::Scratch::new("gap-spheres");
+    let d = mesh::Vector3::new(1.0, 0.37, 0.21).normalize();
+    let c2 = mesh::Point3::origin() + d * 1.001;
+    let text = format!(
+        "[geometry]\nfarfield = {{ kind = \"box\", min = [-3, -3, -3], max = [4, 4, 4], tag = \"farfield\" }}\n\
+         [[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 0.5\ntag = \"a\"\n\
+         [[geometry.primitive]]\nkind = \"sphere\"\ncenter = [{}, {}, {}]\nradius = 0.5\ntag = \"b\"\n",
+        c2.x, c2.y, c2.z
+    );
+    let path = dir.join("gap.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join("out");
+    let o = bin().arg("mesh").arg(&path).arg("-o").arg(&out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("2 face(s) sized by the gap"), "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true);
+    let dihedral = report["quality"]["min_dihedral_deg"].as_f64().unwrap();
+    assert!(dihedral >= 10.0, "least dihedral {dihedral}°");
+    let grid = mesh::format::read(&out.join("gap.ugrid")).unwrap();
+    let contact = mesh::Point3::origin() + d * 0.5005;
+    let inside = grid.surface.points.iter().filter(|x| {
+        let (da, db) = ((*x - mesh::Point3::origin()).norm() - 0.5, (*x - c2).norm() - 0.5);
+        da > 1e-4 && db > 1e-4 && da + db < 1.1e-3 && (*x - contact).norm() < 0.01
+    });
+    assert!(inside.count() >= 1, "no node inside the gap at the contact");
+}

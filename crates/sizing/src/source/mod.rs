@@ -5,15 +5,15 @@
 mod line;
 mod point;
 mod surface;
-mod trim;
+pub(crate) mod trim;
 mod volume;
 mod width;
 
 pub use line::LineSource;
 pub use point::PointSource;
 pub use surface::{
-    SurfaceFoot, SurfaceGrid, SurfaceOptions, SurfaceSource, DEFAULT_CURVATURE_ANGLE, DEFAULT_SURFACE_GROWTH, MAX_GRID,
-    MIN_GRID,
+    FaceWidths, SurfaceFoot, SurfaceGrid, SurfaceOptions, SurfaceSource, DEFAULT_CURVATURE_ANGLE,
+    DEFAULT_SURFACE_GROWTH, MAX_GRID, MIN_GRID,
 };
 pub use volume::{ConeSource, SphereSource};
 

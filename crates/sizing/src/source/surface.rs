@@ -127,6 +127,18 @@ pub struct SurfaceFoot {
     pub distance: f64,
 }
 
+/// A model face's widths along its boundary, measured once ([`SurfaceSource::widths`]) and read
+/// by the thin-face option of its source ([`SurfaceSource::from_face_with_widths`]).
+#[derive(Clone, Debug)]
+pub struct FaceWidths(Width);
+
+impl FaceWidths {
+    /// The least width.
+    pub fn least(&self) -> f64 {
+        self.0.least()
+    }
+}
+
 /// A surface source.
 #[derive(Clone, Debug)]
 pub struct SurfaceSource {
@@ -151,24 +163,42 @@ impl SurfaceSource {
         options: &SurfaceOptions,
         bounds: Bounds,
     ) -> Result<SurfaceSource, SizingError> {
+        // A width past Δs_max times the cells across it asks nothing.
+        let widths = match options.width_cells {
+            Some(cells) => Self::widths(model, face, bounds.max * cells.max(1.0)),
+            None => None,
+        };
+        Self::from_face_with_widths(model, face, options, bounds, widths)
+    }
+
+    /// [`SurfaceSource::from_face`] with the face's widths measured already ([`FaceWidths`];
+    /// option 5 reads them when `options.width_cells` is set).
+    pub fn from_face_with_widths(
+        model: &Model,
+        face: FaceId,
+        options: &SurfaceOptions,
+        bounds: Bounds,
+        widths: Option<FaceWidths>,
+    ) -> Result<SurfaceSource, SizingError> {
         let f = model.faces.get(face.index()).ok_or(SizingError::NoFace(face.index() + 1))?;
         let shortest = shortest_edge(model, &f.loops);
         let trim = Trim::of(&f.surface, &f.loops);
-        let width = match options.width_cells {
-            // A width past Δs_max times the cells across it asks nothing.
-            Some(cells) => Width::of(model, &f.loops, trim.as_ref(), width_floor(model), bounds.max * cells.max(1.0)),
-            None => None,
-        };
+        let width = options.width_cells.and(widths).map(|w| w.0);
         Self::build(f.surface.clone(), trim, shortest, width, options, bounds)
+    }
+
+    /// The widths of a model face ([`super::width`]) below `reach`, None when it has none.
+    pub fn widths(model: &Model, face: FaceId, reach: f64) -> Option<FaceWidths> {
+        let f = model.faces.get(face.index())?;
+        let trim = Trim::of(&f.surface, &f.loops);
+        Width::of(model, &f.loops, trim.as_ref(), width_floor(model), reach).map(FaceWidths)
     }
 
     /// The least width of a model face ([`super::width`]) below `reach`, None when it has
     /// none: what the thin-face option asks at the least, before any source is built (the
     /// field's default Δs_min never clamps it).
     pub fn least_width(model: &Model, face: FaceId, reach: f64) -> Option<f64> {
-        let f = model.faces.get(face.index())?;
-        let trim = Trim::of(&f.surface, &f.loops);
-        Width::of(model, &f.loops, trim.as_ref(), width_floor(model), reach).map(|w| w.least())
+        Self::widths(model, face, reach).map(|w| w.least())
     }
 
     /// A source on any surface (its whole parameter domain); option 3 uses the shortest of its
@@ -233,6 +263,47 @@ impl SurfaceSource {
     /// The Δs₀ grid.
     pub fn grid(&self) -> &SurfaceGrid {
         &self.grid
+    }
+
+    /// Whether (u, v) lies inside the face's trims (always, on an untrimmed surface).
+    pub fn contains(&self, u: f64, v: f64) -> bool {
+        self.trim.as_ref().is_none_or(|t| t.contains(u, v))
+    }
+
+    /// The same source on a finer grid: cell i in u split in `ku[i]` (at least 1), cell j in v
+    /// in `kv[j]`. The new nodes take the bilinear value of the cell they fall in, which is what
+    /// a query read there before, so the field does not change; a lowering
+    /// ([`SurfaceSource::lower`]) then has the finer nodes.
+    pub fn refine(&mut self, ku: &[usize], kv: &[usize]) {
+        let split = |xs: &[f64], k: &[usize]| -> Vec<f64> {
+            let mut out = Vec::with_capacity(xs.len() + k.iter().sum::<usize>());
+            for (c, w) in xs.windows(2).enumerate() {
+                let n = k.get(c).copied().unwrap_or(1).max(1);
+                out.extend((0..n).map(|i| w[0] + (w[1] - w[0]) * i as f64 / n as f64));
+            }
+            out.push(xs[xs.len() - 1]);
+            out
+        };
+        let (us, vs) = (split(&self.grid.us, ku), split(&self.grid.vs, kv));
+        let mut spacing = Vec::with_capacity(us.len() * vs.len());
+        let mut points = Vec::with_capacity(us.len() * vs.len());
+        for &v in &vs {
+            for &u in &us {
+                spacing.push(self.grid.interpolate(u, v));
+                points.push(self.surface().point(u, v));
+            }
+        }
+        self.grid = SurfaceGrid { us, vs, spacing, points, chord_factor: self.grid.chord_factor };
+    }
+
+    /// Lower Δs₀ at each grid node to `floor[node]` where that is less (nodes in the grid's
+    /// order, i + j·n_u), then smooth the grid again at Γ_s = `surface_growth`.
+    pub fn lower(&mut self, floor: &[f64], surface_growth: f64) {
+        for (h, f) in self.grid.spacing.iter_mut().zip(floor) {
+            *h = h.min(*f);
+        }
+        let (nu, nv) = (self.grid.us.len(), self.grid.vs.len());
+        smooth(&mut self.grid.spacing, &self.grid.points, nu, nv, surface_growth);
     }
 
     /// The least Δs₀ of the source: its grid's, or less where option 5 asks it at a foot point.
@@ -431,10 +502,9 @@ impl Thin {
     }
 }
 
-/// Widths below this are not counted: ten sewing tolerances, under which a face is a sliver the
-/// model cannot tell from a line.
+/// Widths below this are not counted ([`crate::short_edges::sliver`]).
 fn width_floor(model: &Model) -> f64 {
-    10.0 * model.tolerances.sew
+    crate::short_edges::sliver(model)
 }
 
 /// The shortest non-degenerate edge of a face's loops.
