@@ -616,14 +616,36 @@ fn two_spheres_a_thousandth_apart() -> Model {
     sewn(faces)
 }
 
+/// A closed cylinder (radius 0.5, length 3) whose caps' circles are not its side's rims: each
+/// is 7e-5 of the radius larger and starts 3e-5 rad further round, as when an exporter writes
+/// each face's own curve (the hemisphere–cylinder's far-field rim differs so). Sewn at 1e-12,
+/// written as six edges that only a sewing tolerance above the file's own matches.
+fn cylinder_with_own_rims() -> Model {
+    use geometry::brep::{planar_face, plane_axes};
+    use geometry::nurbs::Curve;
+    let (a, b, r) = (Point3::origin(), Point3::new(0.0, 0.0, 3.0), 0.5);
+    let mut faces = geometry::primitives::cylinder_faces(a, b, r, 0).unwrap();
+    let (e1, e2) = plane_axes(&(b - a).normalize());
+    let r2 = r * (1.0 + 7e-5);
+    for (k, end) in [(1, a), (2, b)] {
+        let circle = Curve::arc(end, e1, e2, r2, 3e-5, 3e-5 + 2.0 * PI).unwrap();
+        faces[k] = planar_face(end, e1, e2, vec![vec![circle]], 0, "plane", "own rim".into()).unwrap();
+    }
+    let tags = vec![Tag::new("body", 0)];
+    sew(faces, tags, Tolerances { sew: 1e-12, pcurve: 1e-12, model_size: 3.2 }, "model", Vec::new())
+}
+
 /// The corpus's generated hard cases (`cad/README.md`): written by this test when
 /// `SOURCEGRID_WRITE_FIXTURES` is set, and otherwise checked to be what it writes, with their
 /// topology and areas by hand.
 #[test]
 fn the_generated_corpus_files_are_what_their_builders_write() {
-    for (name, model) in
-        [("split-edge-box.igs", split_edge_box()), ("two-spheres-gap.igs", two_spheres_a_thousandth_apart())]
-    {
+    let files = [
+        ("split-edge-box.igs", split_edge_box()),
+        ("two-spheres-gap.igs", two_spheres_a_thousandth_apart()),
+        ("cylinder-own-rims.igs", cylinder_with_own_rims()),
+    ];
+    for (name, model) in files {
         let text = write_model(&model);
         let path = testdata::root().join("cad").join(name);
         if std::env::var_os("SOURCEGRID_WRITE_FIXTURES").is_some() {
@@ -631,9 +653,17 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
         }
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "{name} is not what its builder writes");
         let m = read_file(&path).unwrap().model;
-        assert!(m.shells.iter().all(|s| s.closed && s.oriented), "{name}");
-        let (edges, area) = if name.starts_with("split") { (13, 6.0) } else { (m.edges.len(), 2.0 * PI) };
-        assert_eq!(m.edges.len(), edges, "{name}");
-        assert!(rel(m.area(), area) < 1e-9, "{name}: area {}", m.area());
+        let (edges, area, off) = match name {
+            "split-edge-box.igs" => (13, 6.0, 1e-9),
+            "two-spheres-gap.igs" => (m.edges.len(), 2.0 * PI, 1e-9),
+            // Read at the file's own tolerance the rims stay apart: four open edges 3.5e-5
+            // from their twins (the pipeline's tolerance search joins them, docs/geometry.md).
+            // The caps are 1.4e-4 larger than πr² each.
+            _ => (5, 2.0 * PI * 0.5 * 3.0 + 2.0 * PI * 0.25, 1e-4),
+        };
+        let closed = m.shells.iter().all(|s| s.closed && s.oriented);
+        assert_eq!(closed, !name.starts_with("cylinder"), "{name}: {:?}", m.notes);
+        assert_eq!(m.edges.len(), edges, "{name}: {:?}", m.notes);
+        assert!(rel(m.area(), area) < off, "{name}: area {}", m.area());
     }
 }

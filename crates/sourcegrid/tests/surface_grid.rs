@@ -145,3 +145,24 @@ fn a_short_edge_the_file_split_off_gets_its_own_spacing() {
     eprintln!("least surface angles with and without proximity: {least:?}");
     assert!(least[0] >= 20.0 && least[1] < 10.0, "least angles with and without proximity: {least:?}");
 }
+
+/// `cad/cylinder-own-rims.igs`: a closed cylinder whose caps' circles are 7e-5 of the radius
+/// larger than its side's rims and start 3e-5 rad further round, written with a file tolerance
+/// of 1e-12. Read at that tolerance it is open; the tolerance search sews it at twice the widest
+/// gap (3.5e-5), says so naming the four edges, and the grid covers the model's area.
+#[test]
+fn rims_given_twice_as_slightly_different_circles_are_sewn() {
+    let dir = testdata::Scratch::new("own-rims");
+    std::fs::copy(testdata::cad("cylinder-own-rims.igs"), dir.join("rims.igs")).unwrap();
+    let case = dir.join("case.toml");
+    std::fs::write(&case, "[geometry]\nfile = \"rims.igs\"\nfarfield = { kind = \"box\", size = 3 }\n").unwrap();
+    let out = bin().arg("mesh").arg(&case).arg("--surface-only").arg("-o").arg(dir.join("out")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("4 open edges joined") && stderr.contains("0 left open"), "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true);
+    let off = report["area"]["covered_difference"].as_f64().unwrap();
+    assert!(off.abs() < 1e-4, "covered area off by {off}");
+}
