@@ -17,6 +17,8 @@
 
 use geometry::nurbs::SurfaceProjector;
 use geometry::{Aabb, Model, Point3, Vector3};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
 
 use crate::source::trim::Trim;
 use crate::source::{SurfaceGrid, SurfaceSource, MAX_GRID};
@@ -43,6 +45,8 @@ pub struct Gaps<'m> {
     probes: Vec<Option<Probe<'m>>>,
     /// Per face, the faces that share a vertex with it (itself included), sorted.
     neighbours: Vec<Vec<u32>>,
+    /// The boxes of the faces that bound the domain, for the faces within a reach.
+    boxes: RTree<GeomWithData<Rectangle<[f64; 3]>, usize>>,
     /// Gaps below this are slivers of the sewing ([`crate::short_edges::sliver`]).
     floor: f64,
 }
@@ -73,8 +77,22 @@ impl<'m> Gaps<'m> {
                     bbox: f.surface.bbox(),
                 })
             })
+            .collect::<Vec<Option<Probe>>>();
+        let boxes = probes
+            .iter()
+            .enumerate()
+            .filter_map(|(b, probe)| {
+                let bx = &probe.as_ref()?.bbox;
+                let corner = |p: &Point3| [p.x, p.y, p.z];
+                Some(GeomWithData::new(Rectangle::from_corners(corner(&bx.min), corner(&bx.max)), b))
+            })
             .collect();
-        Gaps { probes, neighbours: neighbours(model), floor: crate::short_edges::sliver(model) }
+        Gaps {
+            probes,
+            neighbours: neighbours(model),
+            boxes: RTree::bulk_load(boxes),
+            floor: crate::short_edges::sliver(model),
+        }
     }
 
     /// Whether face `face` bounds the domain (lies in a closed shell).
@@ -96,11 +114,12 @@ impl<'m> Gaps<'m> {
     pub fn at(&self, face: usize, p: &Point3, n: &Vector3, reach: f64) -> f64 {
         // The faces whose box comes within the reach, nearest box first: once a gap is found,
         // a box beyond it holds no nearer face.
+        let around =
+            AABB::from_corners([p.x - reach, p.y - reach, p.z - reach], [p.x + reach, p.y + reach, p.z + reach]);
         let mut near: Vec<(f64, usize)> = self
-            .probes
-            .iter()
-            .enumerate()
-            .filter_map(|(b, probe)| probe.as_ref().map(|probe| (probe.bbox.distance(p), b)))
+            .boxes
+            .locate_in_envelope_intersecting(&around)
+            .filter_map(|g| self.probes[g.data].as_ref().map(|probe| (probe.bbox.distance(p), g.data)))
             .filter(|&(d, b)| d < reach && self.neighbours[face].binary_search(&(b as u32)).is_err())
             .collect();
         near.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
