@@ -25,6 +25,7 @@ CORPUS = [
     ("split-edge-box.igs", 'farfield = { kind = "box", size = 3 }', "a box with an edge split 0.01 from its corner (this project's)"),
     ("two-spheres-gap.igs", 'farfield = { kind = "box", size = 3 }', "two spheres 1e-3 apart (this project's)"),
     ("cylinder-own-rims.igs", 'farfield = { kind = "box", size = 3 }', "a cylinder whose rims are given twice, 7e-5 apart (this project's)"),
+    ("degree-12-top-box.igs", 'farfield = { kind = "box", size = 3 }', "a box whose top is a degree-12 patch trimmed along its domain's edges (this project's)"),
 ]
 
 # Files whose right answer is a refusal: what the refusal must name.

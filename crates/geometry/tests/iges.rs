@@ -635,6 +635,69 @@ fn cylinder_with_own_rims() -> Model {
     sew(faces, tags, Tolerances { sew: 1e-12, pcurve: 1e-12, model_size: 3.2 }, "model", Vec::new())
 }
 
+/// A unit box whose top is one degree-12 × 12 Bézier patch of the plane z = 1, parameterised
+/// unevenly in u (x(u) from control abscissae −0.5 + i/6 + 0.05 sin i) and trimmed to the unit
+/// square by one 144 whose loop runs along the domain's edges v = 0 and v = 1: a high-degree
+/// patch whose trim touches the domain edge.
+fn box_with_a_degree_12_top() -> Model {
+    use geometry::brep::{planar_face, plane_axes, RawCoedge, RawFace, RawLoop};
+    use geometry::nurbs::{Curve, Surface};
+    let xs: Vec<f64> = (0..13).map(|i| -0.5 + i as f64 / 6.0 + 0.05 * (i as f64).sin()).collect();
+    let mut points = Vec::new();
+    for j in 0..13 {
+        points.extend(xs.iter().map(|&x| Point3::new(x, j as f64 / 12.0, 1.0)));
+    }
+    let knots = [vec![0.0; 13], vec![1.0; 13]].concat();
+    let top = Surface::from_raw((12, 12), (knots.clone(), knots), (13, 13), &[1.0; 169], &points).unwrap();
+    // u where x(u) = x₀ (x is increasing in u).
+    let u_at = |x0: f64| {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if top.point(mid, 0.5).x < x0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let (u0, u1) = (u_at(0.0), u_at(1.0));
+    let uv = [(u0, 0.0), (u1, 0.0), (u1, 1.0), (u0, 1.0)];
+    let xyz = [[0., 0., 1.], [1., 0., 1.], [1., 1., 1.], [0., 1., 1.]].map(|a| Point3::new(a[0], a[1], a[2]));
+    let coedges = (0..4)
+        .map(|k| RawCoedge {
+            pcurve: Curve::line(
+                Point3::new(uv[k].0, uv[k].1, 0.0),
+                Point3::new(uv[(k + 1) % 4].0, uv[(k + 1) % 4].1, 0.0),
+            ),
+            curve: Some(Curve::line(xyz[k], xyz[(k + 1) % 4])),
+            edge: None,
+        })
+        .collect();
+    let top = RawFace {
+        surface: top,
+        loops: vec![RawLoop { coedges }],
+        tag: 0,
+        kind: "nurbs".into(),
+        origin: "degree-12 top".into(),
+    };
+    let face = |pts: &[[f64; 3]]| {
+        let p: Vec<Point3> = pts.iter().map(|a| Point3::new(a[0], a[1], a[2])).collect();
+        let (e1, e2) = plane_axes(&(p[1] - p[0]).cross(&(p[2] - p[0])).normalize());
+        let curves = (0..p.len()).map(|i| Curve::line(p[i], p[(i + 1) % p.len()])).collect();
+        planar_face(p[0], e1, e2, vec![curves], 0, "plane", "box side".into()).unwrap()
+    };
+    sewn(vec![
+        face(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]]),
+        top,
+        face(&[[0., 0., 0.], [1., 0., 0.], [1., 0., 1.], [0., 0., 1.]]),
+        face(&[[0., 1., 0.], [1., 1., 0.], [1., 1., 1.], [0., 1., 1.]]),
+        face(&[[0., 0., 0.], [0., 1., 0.], [0., 1., 1.], [0., 0., 1.]]),
+        face(&[[1., 0., 0.], [1., 1., 0.], [1., 1., 1.], [1., 0., 1.]]),
+    ])
+}
+
 /// The corpus's generated hard cases (`cad/README.md`): written by this test when
 /// `SOURCEGRID_WRITE_FIXTURES` is set, and otherwise checked to be what it writes, with their
 /// topology and areas by hand.
@@ -644,6 +707,7 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
         ("split-edge-box.igs", split_edge_box()),
         ("two-spheres-gap.igs", two_spheres_a_thousandth_apart()),
         ("cylinder-own-rims.igs", cylinder_with_own_rims()),
+        ("degree-12-top-box.igs", box_with_a_degree_12_top()),
     ];
     for (name, model) in files {
         let text = write_model(&model);
@@ -656,6 +720,7 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
         let (edges, area, off) = match name {
             "split-edge-box.igs" => (13, 6.0, 1e-9),
             "two-spheres-gap.igs" => (m.edges.len(), 2.0 * PI, 1e-9),
+            "degree-12-top-box.igs" => (12, 6.0, 1e-9),
             // Read at the file's own tolerance the rims stay apart: four open edges 3.5e-5
             // from their twins (the pipeline's tolerance search joins them, docs/geometry.md).
             // The caps are 1.4e-4 larger than πr² each.
