@@ -26,6 +26,7 @@ CORPUS = [
     ("two-spheres-gap.igs", 'farfield = { kind = "box", size = 3 }', "two spheres 1e-3 apart (this project's)"),
     ("cylinder-own-rims.igs", 'farfield = { kind = "box", size = 3 }', "a cylinder whose rims are given twice, 7e-5 apart (this project's)"),
     ("degree-12-top-box.igs", 'farfield = { kind = "box", size = 3 }', "a box whose top is a degree-12 patch trimmed along its domain's edges (this project's)"),
+    ("box-pcurves-off.igs", 'farfield = { kind = "box", size = 3 }', "a box whose parameter-space trims are 1e-2 off, PREF = 0 (this project's)"),
 ]
 
 # Files whose right answer is a refusal: what the refusal must name.

@@ -571,16 +571,22 @@ fn the_preferred_trimming_representation_is_taken_where_the_two_disagree() {
     let r = 0.5;
     let m = sewn(sphere_faces(Point3::new(1., 2., 3.), r, 0).unwrap());
     let offset = [0.01 * r, -0.007 * r, 0.004 * r];
-    let preferred = read(&write_model_with(&m, &WriteOptions { pref: 1, model_offset: offset })).unwrap().model;
+    let preferred =
+        read(&write_model_with(&m, &WriteOptions { pref: 1, model_offset: offset, ..WriteOptions::default() }))
+            .unwrap()
+            .model;
     assert!(preferred.shells.iter().all(|s| s.closed && s.oriented), "{:?}", preferred.open_edges());
     let area: f64 = areas(&preferred).iter().sum();
     assert!(rel(area, 4.0 * PI * r * r) < 1e-9, "area {area}");
     assert!(preferred.notes.iter().any(|n| n.contains("PREF = 1") && n.contains("taken")), "{:?}", preferred.notes);
-    let unranked = read(&write_model_with(&m, &WriteOptions { pref: 0, model_offset: offset })).unwrap().model;
+    let unranked =
+        read(&write_model_with(&m, &WriteOptions { pref: 0, model_offset: offset, ..WriteOptions::default() }))
+            .unwrap()
+            .model;
     assert!(unranked.notes.iter().any(|n| n.contains("recomputed by projection")), "{:?}", unranked.notes);
     assert!(!unranked.notes.iter().any(|n| n.contains("PREF = 1")));
     // A PREF outside 0–3 is refused naming it.
-    let bad = write_model_with(&m, &WriteOptions { pref: 7, model_offset: [0.0; 3] });
+    let bad = write_model_with(&m, &WriteOptions { pref: 7, ..WriteOptions::default() });
     let e = read(&bad).unwrap_err().to_string();
     assert!(e.contains("PREF is 7"), "{e}");
 }
@@ -698,6 +704,15 @@ fn box_with_a_degree_12_top() -> Model {
     ])
 }
 
+/// A unit box written with every parameter-space trimming curve 1e-2 off in (u, v) and PREF = 0
+/// (an exporter that recomputed them badly and ranks neither): the model-space curves are
+/// right, and the reader must take them.
+fn box_with_pcurves_off() -> String {
+    use geometry::iges::{write_model_with, WriteOptions};
+    let m = sewn(geometry::primitives::box_faces(Point3::origin(), Point3::new(1., 1., 1.), 0).unwrap());
+    write_model_with(&m, &WriteOptions { pref: 0, pcurve_offset: [1e-2, -7e-3], ..WriteOptions::default() })
+}
+
 /// The corpus's generated hard cases (`cad/README.md`): written by this test when
 /// `SOURCEGRID_WRITE_FIXTURES` is set, and otherwise checked to be what it writes, with their
 /// topology and areas by hand.
@@ -709,8 +724,8 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
         ("cylinder-own-rims.igs", cylinder_with_own_rims()),
         ("degree-12-top-box.igs", box_with_a_degree_12_top()),
     ];
-    for (name, model) in files {
-        let text = write_model(&model);
+    let texts = files.into_iter().map(|(name, m)| (name, write_model(&m)));
+    for (name, text) in texts.chain([("box-pcurves-off.igs", box_with_pcurves_off())]) {
         let path = testdata::root().join("cad").join(name);
         if std::env::var_os("SOURCEGRID_WRITE_FIXTURES").is_some() {
             std::fs::write(&path, &text).unwrap();
@@ -720,7 +735,7 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
         let (edges, area, off) = match name {
             "split-edge-box.igs" => (13, 6.0, 1e-9),
             "two-spheres-gap.igs" => (m.edges.len(), 2.0 * PI, 1e-9),
-            "degree-12-top-box.igs" => (12, 6.0, 1e-9),
+            "degree-12-top-box.igs" | "box-pcurves-off.igs" => (12, 6.0, 1e-9),
             // Read at the file's own tolerance the rims stay apart: four open edges 3.5e-5
             // from their twins (the pipeline's tolerance search joins them, docs/geometry.md).
             // The caps are 1.4e-4 larger than πr² each.
@@ -729,6 +744,9 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
         let closed = m.shells.iter().all(|s| s.closed && s.oriented);
         assert_eq!(closed, !name.starts_with("cylinder"), "{name}: {:?}", m.notes);
         assert_eq!(m.edges.len(), edges, "{name}: {:?}", m.notes);
+        if name == "box-pcurves-off.igs" {
+            assert!(m.notes.iter().any(|n| n.contains("recomputed by projection")), "{:?}", m.notes);
+        }
         assert!(rel(m.area(), area) < off, "{name}: area {}", m.area());
     }
 }

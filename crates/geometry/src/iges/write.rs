@@ -209,11 +209,14 @@ pub struct WriteOptions {
     /// A translation of every model-space trimming curve (zero: the curves lie on their faces),
     /// to write a file whose two representations disagree.
     pub model_offset: [f64; 3],
+    /// A translation (du, dv) of every parameter-space trimming curve, the model-space curves
+    /// staying on the faces: a file whose parameter curves an exporter recomputed badly.
+    pub pcurve_offset: [f64; 2],
 }
 
 impl Default for WriteOptions {
     fn default() -> Self {
-        WriteOptions { pref: 1, model_offset: [0.0; 3] }
+        WriteOptions { pref: 1, model_offset: [0.0; 3], pcurve_offset: [0.0; 2] }
     }
 }
 
@@ -229,6 +232,8 @@ pub fn write_model(model: &Model) -> String {
 pub fn write_model_with(model: &Model, opts: &WriteOptions) -> String {
     let [dx, dy, dz] = opts.model_offset;
     let shift = nalgebra::Matrix4::new(1.0, 0.0, 0.0, dx, 0.0, 1.0, 0.0, dy, 0.0, 0.0, 1.0, dz, 0.0, 0.0, 0.0, 1.0);
+    let [du, dv] = opts.pcurve_offset;
+    let shift_uv = nalgebra::Matrix4::new(1.0, 0.0, 0.0, du, 0.0, 1.0, 0.0, dv, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
     let mut w = IgesWriter::new(&model.units, model.tolerances.sew);
     for f in &model.faces {
         let s = w.surface(&f.surface);
@@ -237,7 +242,7 @@ pub fn write_model_with(model: &Model, opts: &WriteOptions) -> String {
             let mut pcs = Vec::new();
             let mut mcs = Vec::new();
             for ce in &l.coedges {
-                pcs.push(w.curve(&ce.pcurve));
+                pcs.push(w.curve(&ce.pcurve.transformed(&shift_uv)));
                 let pts: Vec<crate::Point3> =
                     ce.pcurve.sample(32).into_iter().map(|(_, q)| f.surface.point(q.x, q.y)).collect();
                 match Curve::interpolate(&pts) {
