@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use geometry::brep::{face_area, sew};
-use geometry::iges::{read, read_file, write_model, IgesWriter, Value};
+use geometry::iges::{read, read_file, read_with, write_model, IgesWriter, Value};
 use geometry::primitives::{cylinder_faces, sphere_faces, torus_faces, wing_faces, Naca4, WingSpec};
 use geometry::tolerance::Tolerances;
 use geometry::{Model, Point3, Tag};
@@ -702,6 +702,22 @@ fn box_with_a_degree_12_top() -> Model {
         face(&[[0., 0., 0.], [0., 1., 0.], [0., 1., 1.], [0., 0., 1.]]),
         face(&[[1., 0., 0.], [1., 1., 0.], [1., 1., 1.], [1., 0., 1.]]),
     ])
+}
+
+/// The same box with PREF = 1: the file prefers its parameter-space curves, which close on each
+/// face but do not meet the neighbouring faces' — the model would be open by 1e-2 along every
+/// edge. The reader takes the model-space curves instead (they agree with the neighbours), says
+/// so, and the box is closed with area 6.
+#[test]
+fn preferred_parameter_curves_that_leave_the_model_open_give_way_to_the_model_curves() {
+    use geometry::iges::{write_model_with, WriteOptions};
+    let m = sewn(geometry::primitives::box_faces(Point3::origin(), Point3::new(1., 1., 1.), 0).unwrap());
+    let text = write_model_with(&m, &WriteOptions { pref: 1, pcurve_offset: [1e-2, -7e-3], ..WriteOptions::default() });
+    let taken = read_with(&text, geometry::iges::ReadOptions { reproject_trims: false, sew_tolerance: None }).unwrap();
+    let m = taken.model;
+    assert!(m.shells.iter().all(|s| s.closed && s.oriented), "{:?}", m.notes);
+    assert!(rel(m.area(), 6.0) < 1e-9, "area {}", m.area());
+    assert!(m.notes.iter().any(|n| n.contains("every trim taken from its model-space curve")), "{:?}", m.notes);
 }
 
 /// A unit box written with every parameter-space trimming curve 1e-2 off in (u, v) and PREF = 0

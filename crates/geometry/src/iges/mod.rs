@@ -122,7 +122,31 @@ pub fn read(text: &str) -> Result<Import, IgesError> {
 }
 
 /// Read and sew IGES text with options.
+///
+/// Where the parameter-space trimming curves the file prefers (PREF = 1, taken though their
+/// model-space curves lie off them) leave the model open, the file is read again with every
+/// trim projected from its model-space curve, and that reading is kept when it leaves fewer
+/// edges open: the representation that agrees with the neighbouring faces is the right one.
 pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
+    let first = read_once(text, options)?;
+    let open = first.model.open_edges().len();
+    let preferred = first.model.notes.iter().any(|n| n.contains("(PREF = 1)"));
+    if open == 0 || !preferred || options.reproject_trims {
+        return Ok(first);
+    }
+    let mut again = read_once(text, ReadOptions { reproject_trims: true, ..options })?;
+    let open_again = again.model.open_edges().len();
+    if open_again >= open {
+        return Ok(first);
+    }
+    again.model.notes.push(format!(
+        "the parameter-space trimming curves the file prefers (PREF = 1) leave {open} edge(s) open, its model-space curves {open_again}: every trim taken from its model-space curve"
+    ));
+    Ok(again)
+}
+
+/// One reading of the file with `options` (see [`read_with`]).
+fn read_once(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
     let file = file::IgesFile::parse(text)?;
     // Surfaces used by trimmed/bounded surfaces are not faces by themselves.
     let mut used_surfaces: HashSet<usize> = HashSet::new();
