@@ -591,17 +591,20 @@ fn the_preferred_trimming_representation_is_taken_where_the_two_disagree() {
     assert!(e.contains("PREF is 7"), "{e}");
 }
 
+/// A planar face bounded by the polygon `pts` (straight edges), for boxes built by hand.
+fn polygon_face(pts: &[[f64; 3]]) -> geometry::brep::RawFace {
+    use geometry::brep::{planar_face, plane_axes};
+    use geometry::nurbs::Curve;
+    let p: Vec<Point3> = pts.iter().map(|a| Point3::new(a[0], a[1], a[2])).collect();
+    let (e1, e2) = plane_axes(&(p[1] - p[0]).cross(&(p[2] - p[0])).normalize());
+    let curves = (0..p.len()).map(|i| Curve::line(p[i], p[(i + 1) % p.len()])).collect();
+    planar_face(p[0], e1, e2, vec![curves], 0, "plane", "polygon".into()).unwrap()
+}
+
 /// A unit box whose top back edge (y = 1, z = 1) an exporter split 0.01 from its corner: the
 /// pieces are two model edges, 13 in all; the faces on both sides are 1 × 1.
 fn split_edge_box() -> Model {
-    use geometry::brep::{planar_face, plane_axes};
-    use geometry::nurbs::Curve;
-    let face = |pts: &[[f64; 3]]| {
-        let p: Vec<Point3> = pts.iter().map(|a| Point3::new(a[0], a[1], a[2])).collect();
-        let (e1, e2) = plane_axes(&(p[1] - p[0]).cross(&(p[2] - p[0])).normalize());
-        let curves = (0..p.len()).map(|i| Curve::line(p[i], p[(i + 1) % p.len()])).collect();
-        planar_face(p[0], e1, e2, vec![curves], 0, "plane", "split box".into()).unwrap()
-    };
+    let face = polygon_face;
     let split = [0.99, 1.0, 1.0];
     sewn(vec![
         face(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]]),
@@ -646,7 +649,7 @@ fn cylinder_with_own_rims() -> Model {
 /// square by one 144 whose loop runs along the domain's edges v = 0 and v = 1: a high-degree
 /// patch whose trim touches the domain edge.
 fn box_with_a_degree_12_top() -> Model {
-    use geometry::brep::{planar_face, plane_axes, RawCoedge, RawFace, RawLoop};
+    use geometry::brep::{RawCoedge, RawFace, RawLoop};
     use geometry::nurbs::{Curve, Surface};
     let xs: Vec<f64> = (0..13).map(|i| -0.5 + i as f64 / 6.0 + 0.05 * (i as f64).sin()).collect();
     let mut points = Vec::new();
@@ -688,12 +691,7 @@ fn box_with_a_degree_12_top() -> Model {
         kind: "nurbs".into(),
         origin: "degree-12 top".into(),
     };
-    let face = |pts: &[[f64; 3]]| {
-        let p: Vec<Point3> = pts.iter().map(|a| Point3::new(a[0], a[1], a[2])).collect();
-        let (e1, e2) = plane_axes(&(p[1] - p[0]).cross(&(p[2] - p[0])).normalize());
-        let curves = (0..p.len()).map(|i| Curve::line(p[i], p[(i + 1) % p.len()])).collect();
-        planar_face(p[0], e1, e2, vec![curves], 0, "plane", "box side".into()).unwrap()
-    };
+    let face = polygon_face;
     sewn(vec![
         face(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]]),
         top,

@@ -20,7 +20,7 @@ use geometry::{Aabb, Model, Point3, Vector3};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, AABB};
 
-use crate::source::trim::Trim;
+use crate::source::trim::{trimmed_foot, Trim};
 use crate::source::{SurfaceGrid, SurfaceSource, MAX_GRID};
 
 /// Cells across a gap: its width over this is the spacing it asks.
@@ -128,7 +128,8 @@ impl<'m> Gaps<'m> {
             if boxed >= best {
                 break;
             }
-            let Some((u, v, q, d)) = self.probes[b].as_ref().and_then(|probe| probe.foot(p, best)) else { continue };
+            let Some(probe) = &self.probes[b] else { continue };
+            let Some((u, v, q, d)) = trimmed_foot(&probe.projector, probe.trim.as_ref(), p, best) else { continue };
             if d < self.floor {
                 continue;
             }
@@ -145,23 +146,6 @@ impl<'m> Gaps<'m> {
         } else {
             f64::INFINITY
         }
-    }
-}
-
-impl Probe<'_> {
-    /// The closest point of the trimmed face to x, (u, v, point, distance), when nearer than
-    /// `within`: the surface's foot first (the trimmed face's is no nearer), then the boundary's
-    /// when that foot is outside the trims.
-    fn foot(&self, x: &Point3, within: f64) -> Option<(f64, f64, Point3, f64)> {
-        let p = self.projector.project(x);
-        if p.distance >= within {
-            return None;
-        }
-        let foot = match &self.trim {
-            Some(t) if !t.contains(p.u, p.v) => t.nearest_on_boundary(self.projector.surface(), x),
-            _ => (p.u, p.v, p.point, p.distance),
-        };
-        (foot.3 < within).then_some(foot)
     }
 }
 

@@ -15,9 +15,10 @@ use geometry::Model;
 use crate::source::{LineSource, Source};
 use crate::SizingField;
 
-/// An edge is short when it is shorter than this fraction of the spacing at its midpoint: its
-/// one segment, against triangles of the field's size, would make a triangle of angles below
-/// about 2·atan(SHORT/2)… 40° at 1/√2, where the fronts' own grading still shapes it.
+/// An edge is short when it is shorter than this fraction of the spacing h at its midpoint:
+/// its one segment of length L under sides of the field's size makes an apex angle of
+/// 2·asin(L/2h) — 41° at L = h/√2, where the fronts' own grading still shapes the triangle, and
+/// 1.5° on the block's 0.0101 edge under h = 0.37.
 pub const SHORT: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 /// The model's edges shorter than [`SHORT`] times `field`'s spacing at their midpoints, and no

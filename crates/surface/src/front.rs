@@ -42,8 +42,9 @@ pub struct FaceGrid {
     pub triangles: Vec<[u32; 3]>,
     /// Edge swaps made by the improvement's rounds.
     pub swaps: usize,
-    /// The area of the surface its triangles cover ([`covered_area`]), against their own
-    /// (flat) area that falls short of it by the chordal deficit.
+    /// The area of the surface its triangles cover (each refined once on the surface and
+    /// extrapolated), against their own flat area that falls short of it by the chordal
+    /// deficit.
     pub covered_area: f64,
 }
 

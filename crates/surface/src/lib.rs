@@ -73,8 +73,8 @@ pub struct FaceReport {
     /// last swap pass after them is not counted).
     pub swaps: usize,
     /// The area of the surface the face's triangles cover, free of the chordal deficit of
-    /// their flat area (each triangle refined once on the surface and extrapolated): against the face's trimmed area, a check of
-    /// its trim that does not depend on the spacing.
+    /// their flat area (each triangle refined once on the surface and extrapolated): against
+    /// the face's trimmed area, a check of its trim that does not depend on the spacing.
     pub covered_area: f64,
 }
 

@@ -44,6 +44,9 @@ pub struct FaceReader<'a> {
     pub tol: Tolerances,
     pub notes: Vec<String>,
     pub options: super::ReadOptions,
+    /// Loops whose parameter-space curves were taken because the file prefers them (PREF = 1)
+    /// though their model-space curves lie off them.
+    pub preferred_over_model: usize,
 }
 
 fn flat(c: &Curve) -> Curve {
@@ -143,6 +146,7 @@ impl FaceReader<'_> {
                     usable = true;
                 } else if l.param_preferred && closes() {
                     usable = true;
+                    self.preferred_over_model += 1;
                     self.notes.push(format!("{what}: model-space trimming curves lie {worst:.3e} from the parameter-space ones, which the file prefers (PREF = 1) and which close on the surface: taken"));
                 } else {
                     self.notes.push(format!("{what}: parameter-space trimming curves lie {worst:.3e} from their model-space curves; recomputed by projection"));

@@ -128,13 +128,12 @@ pub fn read(text: &str) -> Result<Import, IgesError> {
 /// trim projected from its model-space curve, and that reading is kept when it leaves fewer
 /// edges open: the representation that agrees with the neighbouring faces is the right one.
 pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
-    let first = read_once(text, options)?;
+    let (first, preferred) = read_once(text, options)?;
     let open = first.model.open_edges().len();
-    let preferred = first.model.notes.iter().any(|n| n.contains("(PREF = 1)"));
-    if open == 0 || !preferred || options.reproject_trims {
+    if open == 0 || preferred == 0 || options.reproject_trims {
         return Ok(first);
     }
-    let mut again = read_once(text, ReadOptions { reproject_trims: true, ..options })?;
+    let (mut again, _) = read_once(text, ReadOptions { reproject_trims: true, ..options })?;
     let open_again = again.model.open_edges().len();
     if open_again >= open {
         return Ok(first);
@@ -145,8 +144,9 @@ pub fn read_with(text: &str, options: ReadOptions) -> Result<Import, IgesError> 
     Ok(again)
 }
 
-/// One reading of the file with `options` (see [`read_with`]).
-fn read_once(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
+/// One reading of the file with `options` (see [`read_with`]), and how many loops it took by
+/// their preferred parameter-space curves against their model-space ones.
+fn read_once(text: &str, options: ReadOptions) -> Result<(Import, usize), IgesError> {
     let file = file::IgesFile::parse(text)?;
     // Surfaces used by trimmed/bounded surfaces are not faces by themselves.
     let mut used_surfaces: HashSet<usize> = HashSet::new();
@@ -165,6 +165,7 @@ fn read_once(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
         tol: Tolerances::for_model(1.0, None),
         notes: Vec::new(),
         options,
+        preferred_over_model: 0,
     };
     // Model size first (from the surfaces' control nets), for the tolerances.
     let mut bbox = Aabb::empty();
@@ -208,6 +209,7 @@ fn read_once(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
             faces.push(f);
         }
     }
+    let preferred = reader.preferred_over_model;
     let mut notes = reader.notes;
     for (k, n) in &skipped {
         notes.push(format!("skipped {n} entit{} of type {k} ({})", if *n == 1 { "y" } else { "ies" }, entity_name(*k)));
@@ -220,5 +222,5 @@ fn read_once(text: &str, options: ReadOptions) -> Result<Import, IgesError> {
     }
     let tags = (0..faces.len()).map(|i| Tag::new(format!("face{}", i + 1), 0)).collect();
     let model = sew(faces, tags, tol, &file.global.units, notes);
-    Ok(Import { model, global: file.global, skipped })
+    Ok((Import { model, global: file.global, skipped }, preferred))
 }

@@ -191,7 +191,8 @@ impl SurfaceSource {
     pub fn widths(model: &Model, face: FaceId, reach: f64) -> Option<FaceWidths> {
         let f = model.faces.get(face.index())?;
         let trim = Trim::of(&f.surface, &f.loops);
-        Width::of(model, &f.loops, trim.as_ref(), width_floor(model), reach).map(FaceWidths)
+        // Widths below a sliver are not counted.
+        Width::of(model, &f.loops, trim.as_ref(), crate::short_edges::sliver(model), reach).map(FaceWidths)
     }
 
     /// The least width of a model face ([`super::width`]) below `reach`, None when it has
@@ -275,16 +276,8 @@ impl SurfaceSource {
     /// a query read there before, so the field does not change; a lowering
     /// ([`SurfaceSource::lower`]) then has the finer nodes.
     pub fn refine(&mut self, ku: &[usize], kv: &[usize]) {
-        let split = |xs: &[f64], k: &[usize]| -> Vec<f64> {
-            let mut out = Vec::with_capacity(xs.len() + k.iter().sum::<usize>());
-            for (c, w) in xs.windows(2).enumerate() {
-                let n = k.get(c).copied().unwrap_or(1).max(1);
-                out.extend((0..n).map(|i| w[0] + (w[1] - w[0]) * i as f64 / n as f64));
-            }
-            out.push(xs[xs.len() - 1]);
-            out
-        };
-        let (us, vs) = (split(&self.grid.us, ku), split(&self.grid.vs, kv));
+        let us = split_cells(&self.grid.us, &|c| ku.get(c).copied().unwrap_or(1));
+        let vs = split_cells(&self.grid.vs, &|c| kv.get(c).copied().unwrap_or(1));
         let mut spacing = Vec::with_capacity(us.len() * vs.len());
         let mut points = Vec::with_capacity(us.len() * vs.len());
         for &v in &vs {
@@ -324,30 +317,20 @@ impl SurfaceSource {
 
     /// The closest point of the source to x (inside the trims of a trimmed face).
     pub fn foot(&self, x: &Point3) -> SurfaceFoot {
-        let p = self.projector.project(x);
-        if let Some(trim) = &self.trim {
-            if !trim.contains(p.u, p.v) {
-                let (u, v, point, distance) = trim.nearest_on_boundary(self.surface(), x);
-                return SurfaceFoot { u, v, point, distance };
+        match super::trim::trimmed_foot(&self.projector, self.trim.as_ref(), x, f64::INFINITY) {
+            Some((u, v, point, distance)) => SurfaceFoot { u, v, point, distance },
+            // A foot at no finite distance (a non-finite query): the surface's own answer.
+            None => {
+                let p = self.projector.project(x);
+                SurfaceFoot { u: p.u, v: p.v, point: p.point, distance: p.distance }
             }
         }
-        SurfaceFoot { u: p.u, v: p.v, point: p.point, distance: p.distance }
     }
 
     /// Points of the source (inside its trims) on its Δs₀ grid refined `k` times per cell, with
     /// Δs₀, ρ and d there.
     pub fn surface_samples(&self, k: usize) -> Vec<(Point3, (f64, f64, Vector3))> {
-        let refine = |xs: &[f64]| -> Vec<f64> {
-            let mut out = Vec::with_capacity(xs.len() * k);
-            for w in xs.windows(2) {
-                for i in 0..k {
-                    out.push(w[0] + (w[1] - w[0]) * i as f64 / k as f64);
-                }
-            }
-            out.push(xs[xs.len() - 1]);
-            out
-        };
-        let (us, vs) = (refine(&self.grid.us), refine(&self.grid.vs));
+        let (us, vs) = (split_cells(&self.grid.us, &|_| k), split_cells(&self.grid.vs, &|_| k));
         let mut out = Vec::with_capacity(us.len() * vs.len());
         for &v in &vs {
             for &u in &us {
@@ -502,9 +485,15 @@ impl Thin {
     }
 }
 
-/// Widths below this are not counted ([`crate::short_edges::sliver`]).
-fn width_floor(model: &Model) -> f64 {
-    crate::short_edges::sliver(model)
+/// Grid parameters `xs` with cell c split in `k(c)` equal steps (at least one).
+fn split_cells(xs: &[f64], k: &dyn Fn(usize) -> usize) -> Vec<f64> {
+    let mut out = Vec::with_capacity(xs.len());
+    for (c, w) in xs.windows(2).enumerate() {
+        let n = k(c).max(1);
+        out.extend((0..n).map(|i| w[0] + (w[1] - w[0]) * i as f64 / n as f64));
+    }
+    out.extend(xs.last());
+    out
 }
 
 /// The shortest non-degenerate edge of a face's loops.

@@ -34,6 +34,27 @@ pub(crate) struct Trim {
     pieces: Vec<Piece>,
 }
 
+/// The closest point of a face — its surface, inside `trim` when it has one — to x, as
+/// (u, v, point, distance), when it is nearer than `within`: the surface's foot first (the
+/// trimmed face's is no nearer), then the boundary's nearest point when that foot is outside the
+/// trims. Misses only an interior local minimum that is not the surface's global one.
+pub(crate) fn trimmed_foot(
+    projector: &geometry::nurbs::SurfaceProjector,
+    trim: Option<&Trim>,
+    x: &Point3,
+    within: f64,
+) -> Option<(f64, f64, Point3, f64)> {
+    let p = projector.project(x);
+    if !(p.distance < within) {
+        return None;
+    }
+    let foot = match trim {
+        Some(t) if !t.contains(p.u, p.v) => t.nearest_on_boundary(projector.surface(), x),
+        _ => (p.u, p.v, p.point, p.distance),
+    };
+    (foot.3 < within).then_some(foot)
+}
+
 impl Trim {
     /// The trim of a face with `loops` on `surface`, or None when the loops are the natural
     /// boundary of the parameter domain (one loop enclosing the whole domain).
