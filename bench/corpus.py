@@ -27,6 +27,7 @@ CORPUS = [
     ("cylinder-own-rims.igs", 'farfield = { kind = "box", size = 3 }', "a cylinder whose rims are given twice, 7e-5 apart (this project's)"),
     ("degree-12-top-box.igs", 'farfield = { kind = "box", size = 3 }', "a box whose top is a degree-12 patch trimmed along its domain's edges (this project's)"),
     ("box-pcurves-off.igs", 'farfield = { kind = "box", size = 3 }', "a box whose parameter-space trims are 1e-2 off, PREF = 0 (this project's)"),
+    ("blunt-base-wing.igs", 'farfield = { kind = "box", size = 3 }', "a wing whose trailing edge is a base 1e-3 of the chord high (this project's)"),
 ]
 
 # Files whose right answer is a refusal: what the refusal must name.

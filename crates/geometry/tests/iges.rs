@@ -702,6 +702,109 @@ fn box_with_a_degree_12_top() -> Model {
     ])
 }
 
+/// A closed wing (NACA 0012 thickened by 5e-4 x on each side, so its trailing edge is a flat
+/// base 1e-3 of the chord high): root chord 1 at y = 0, tip chord 0.6 at y = 2, leading edge
+/// swept 25°. Upper and lower surfaces are ruled between the root and tip sections, the base is
+/// the planar trapezoid between their trailing edges, and flat caps close root and tip: nine
+/// edges, the base's two long ones 1e-3 apart.
+fn wing_with_a_blunt_base() -> Model {
+    use geometry::brep::{planar_face, RawFace};
+    use geometry::nurbs::{Curve, Surface};
+    let naca = Naca4::parse("0012").unwrap();
+    let (span, tip_chord, sweep) = (2.0, 0.6, 25f64.to_radians());
+    let tip_le = Point3::new(span * sweep.tan(), span, 0.0);
+    let section = |s: f64, le: Point3, chord: f64| {
+        let pts: Vec<Point3> = (0..=48)
+            .map(|i| {
+                let x = 0.5 * (1.0 - (PI * i as f64 / 48.0).cos());
+                le + geometry::Vector3::new(x, 0.0, s * (naca.thickness(x) + BLUNT_BASE / 2.0 * x)) * chord
+            })
+            .collect();
+        Curve::interpolate(&pts).unwrap()
+    };
+    let mut faces = Vec::new();
+    let mut caps = [Vec::new(), Vec::new()];
+    for s in [1.0, -1.0] {
+        let (root, tip) = (section(s, Point3::origin(), 1.0), section(s, tip_le, tip_chord));
+        // Both sections are chord-length interpolations of similar point sets: the same knots.
+        let knots = root.nurbs().knots().as_slice().to_vec();
+        let points: Vec<Point3> = [&root, &tip]
+            .iter()
+            .flat_map(|c| c.nurbs().control_points().iter().map(|p| Point3::new(p.x, p.y, p.z)))
+            .collect();
+        let n = points.len() / 2;
+        let surface =
+            Surface::from_raw((root.degree(), 1), (knots, vec![0., 0., 1., 1.]), (n, 2), &vec![1.0; 2 * n], &points);
+        let name = if s > 0.0 { "upper" } else { "lower" };
+        faces.push(RawFace::untrimmed(surface.unwrap(), 0, "nurbs", format!("blunt wing {name}")));
+        caps[0].push(root);
+        caps[1].push(tip);
+    }
+    let te = |le: Point3, chord: f64, s: f64| le + geometry::Vector3::new(chord, 0.0, s * BLUNT_BASE / 2.0 * chord);
+    let (ru, rl, tu, tl) = (
+        te(Point3::origin(), 1.0, 1.0),
+        te(Point3::origin(), 1.0, -1.0),
+        te(tip_le, tip_chord, 1.0),
+        te(tip_le, tip_chord, -1.0),
+    );
+    let along = geometry::Vector3::new(tu.x - ru.x, tu.y - ru.y, 0.0).normalize();
+    let base = vec![Curve::line(ru, tu), Curve::line(tu, tl), Curve::line(tl, rl), Curve::line(rl, ru)];
+    faces.push(
+        planar_face(ru, along, geometry::Vector3::z(), vec![base], 0, "plane", "blunt wing base".into()).unwrap(),
+    );
+    for (cap, (le, (u, l))) in caps.into_iter().zip([(Point3::origin(), (ru, rl)), (tip_le, (tu, tl))]) {
+        let lp = vec![cap[0].clone(), Curve::line(u, l), cap[1].reversed()];
+        faces.push(
+            planar_face(
+                le,
+                geometry::Vector3::x(),
+                geometry::Vector3::z(),
+                vec![lp],
+                0,
+                "plane",
+                "blunt wing cap".into(),
+            )
+            .unwrap(),
+        );
+    }
+    sewn(faces)
+}
+
+/// The blunt wing's area from its sections' equations, independently of the NURBS the file
+/// holds: the base is a trapezoid, each cap is the section's area times its chord squared, and
+/// each ruled side P(x, v) = (1 − v)·r(x) + v·(T + k·r(x)) (k the taper, T the tip's leading
+/// edge) has |P_x × P_v| = ((1 − v) + v·k)·|r'(x) × (T + (k − 1)·r(x))|, whose v integral is
+/// (1 + k)/2; the x integral is a 20 000-segment sum along the section. Checks, too, that the
+/// model's three planes (the base and the caps, bilinear patches in the file) have their areas.
+fn blunt_wing_area(m: &Model) -> f64 {
+    let naca = Naca4::parse("0012").unwrap();
+    let (k, t) = (0.6, geometry::Vector3::new(2.0 * 25f64.to_radians().tan(), 2.0, 0.0));
+    let z = |x: f64| naca.thickness(x) + BLUNT_BASE / 2.0 * x;
+    let n = 20_000;
+    let x = |i: usize| 0.5 * (1.0 - (PI * i as f64 / n as f64).cos());
+    let (mut section, mut side) = (0.0, 0.0);
+    for i in 0..n {
+        let (a, b) = (x(i), x(i + 1));
+        let (ra, rb) = (geometry::Vector3::new(a, 0.0, z(a)), geometry::Vector3::new(b, 0.0, z(b)));
+        section += 2.0 * 0.5 * (z(a) + z(b)) * (b - a);
+        side += (rb - ra).cross(&(t + (k - 1.0) * 0.5 * (ra + rb))).norm() * (1.0 + k) / 2.0;
+    }
+    let te = |chord: f64, tip: f64| geometry::Vector3::new(tip * t.x + chord, tip * t.y, 0.0);
+    let base = 0.5 * BLUNT_BASE * (1.0 + k) * (te(k, 1.0) - te(1.0, 0.0)).norm();
+    let mut planes: Vec<f64> = m.faces.iter().filter(|f| f.surface.degree() == (1, 1)).map(|f| f.area).collect();
+    planes.sort_by(f64::total_cmp);
+    assert_eq!(planes.len(), 3, "{planes:?}");
+    assert!(rel(planes[0], base) < 1e-9, "base {planes:?} against {base}");
+    assert!(
+        rel(planes[1], section * k * k) < 1e-5 && rel(planes[2], section) < 1e-5,
+        "caps {planes:?} against {section}"
+    );
+    2.0 * side + base + section * (1.0 + k * k)
+}
+
+/// The blunt wing's base height, as a fraction of the chord.
+const BLUNT_BASE: f64 = 1e-3;
+
 /// The same box with PREF = 1: the file prefers its parameter-space curves, which close on each
 /// face but do not meet the neighbouring faces' — the model would be open by 1e-2 along every
 /// edge. The reader takes the model-space curves instead (they agree with the neighbours), says
@@ -737,6 +840,7 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
         ("two-spheres-gap.igs", two_spheres_a_thousandth_apart()),
         ("cylinder-own-rims.igs", cylinder_with_own_rims()),
         ("degree-12-top-box.igs", box_with_a_degree_12_top()),
+        ("blunt-base-wing.igs", wing_with_a_blunt_base()),
     ];
     let texts = files.into_iter().map(|(name, m)| (name, write_model(&m)));
     for (name, text) in texts.chain([("box-pcurves-off.igs", box_with_pcurves_off())]) {
@@ -750,6 +854,7 @@ fn the_generated_corpus_files_are_what_their_builders_write() {
             "split-edge-box.igs" => (13, 6.0, 1e-9),
             "two-spheres-gap.igs" => (m.edges.len(), 2.0 * PI, 1e-9),
             "degree-12-top-box.igs" | "box-pcurves-off.igs" => (12, 6.0, 1e-9),
+            "blunt-base-wing.igs" => (9, blunt_wing_area(&m), 1e-5),
             // Read at the file's own tolerance the rims stay apart: four open edges 3.5e-5
             // from their twins (the pipeline's tolerance search joins them, docs/geometry.md).
             // The caps are 1.4e-4 larger than πr² each.

@@ -146,6 +146,37 @@ fn a_short_edge_the_file_split_off_gets_its_own_spacing() {
     assert!(least[0] >= 20.0 && least[1] < 10.0, "least angles with and without proximity: {least:?}");
 }
 
+/// `cad/blunt-base-wing.igs`: a wing whose trailing edge is a flat base 1e-3 of the chord high
+/// (6e-4 at the tip), with a minimal case — the file and a far field. With `[sizing] proximity`
+/// (the default) the base is a thin face sized by its width, and its triangles, one row across,
+/// have angles of 15° or more; without it the curvature spacing (2e-2 and up) lays needles of
+/// well under 1° across the base.
+#[test]
+fn a_blunt_trailing_edge_base_gets_one_row_of_well_shaped_triangles() {
+    let dir = testdata::Scratch::new("blunt-base");
+    std::fs::copy(testdata::cad("blunt-base-wing.igs"), dir.join("wing.igs")).unwrap();
+    let mut least = Vec::new();
+    for proximity in [true, false] {
+        let case = dir.join(format!("case-{proximity}.toml"));
+        let text = format!(
+            "[geometry]\nfile = \"wing.igs\"\nfarfield = {{ kind = \"box\", size = 3 }}\n[sizing]\nproximity = {proximity}\n"
+        );
+        std::fs::write(&case, text).unwrap();
+        let out_sub = dir.join(format!("out-{proximity}"));
+        let out = bin().arg("mesh").arg(&case).arg("--surface-only").arg("-o").arg(&out_sub).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert_eq!(stderr.contains("thin face(s) sized by their width"), proximity, "{stderr}");
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out_sub.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["valid"], true);
+        assert!(report["area"]["covered_difference"].as_f64().unwrap().abs() < 1e-5, "{}", report["area"]);
+        least.push(report["quality"]["min_angle_deg"].as_f64().unwrap());
+    }
+    eprintln!("least surface angles with and without proximity: {least:?}");
+    assert!(least[0] >= 15.0 && least[1] < 1.0, "least angles with and without proximity: {least:?}");
+}
+
 /// `cad/cylinder-own-rims.igs`: a closed cylinder whose caps' circles are 7e-5 of the radius
 /// larger than its side's rims and start 3e-5 rad further round, written with a file tolerance
 /// of 1e-12. Read at that tolerance it is open; the tolerance search sews it at twice the widest
