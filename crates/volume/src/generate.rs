@@ -106,6 +106,17 @@ pub struct FrontOptions {
     pub recovery_clears: u32,
     /// The recovery's limits.
     pub recovery: crate::recovery::RecoveryOptions,
+    /// The closure's budget: over the whole run it may spend this much work per boundary face
+    /// (and [`FrontOptions::closure_least`] at least), a unit of work being a tetrahedron it
+    /// removes (a cavity's, a cleared ball's) or a front face it hands to the recovery; past
+    /// it the front stops at the place it is closing ([`FrontError::Overrun`]) rather than
+    /// re-meshing it for minutes.
+    /// The closure that removes most of this repository's tests, examples and corpus removes
+    /// 0.34 tetrahedra a face (the blunt-based wing, docs/corpus.md). A work count,
+    /// not a clock, so that the same input stops at the same place on every machine. Default 4.
+    pub closure_work: f64,
+    /// The closure's budget on a small grid. Default 20 000.
+    pub closure_least: usize,
 }
 
 impl Default for FrontOptions {
@@ -133,6 +144,8 @@ impl Default for FrontOptions {
             recovery_radius: 2.0,
             recovery_clears: 3,
             recovery: Default::default(),
+            closure_work: 4.0,
+            closure_least: 20_000,
         }
     }
 }
@@ -177,6 +190,22 @@ pub enum FrontError {
         /// Cavities opened on the way.
         cavities: usize,
     },
+    /// The closure spent its budget ([`FrontOptions::closure_work`]) and was closing this place.
+    #[error("the front's closure spent its budget near ({x:.6e}, {y:.6e}, {z:.6e}): {spent} tetrahedra removed and front faces recovered against {budget} allowed, after {cavities} cavities re-meshed")]
+    Overrun {
+        /// Where.
+        x: f64,
+        /// Where.
+        y: f64,
+        /// Where.
+        z: f64,
+        /// The work spent.
+        spent: usize,
+        /// The budget.
+        budget: usize,
+        /// Cavities opened on the way.
+        cavities: usize,
+    },
     /// The front's mesh refused an edit the front's own tests had passed (a bug, not the
     /// input's fault).
     #[error("internal error: the front's mesh refused an edit ({0})")]
@@ -187,6 +216,16 @@ pub enum FrontError {
         /// The limit.
         limit: usize,
     },
+}
+
+impl FrontError {
+    /// The place the front was closing when it stopped there.
+    pub fn place(&self) -> Option<[f64; 3]> {
+        match *self {
+            FrontError::Stuck { x, y, z, .. } | FrontError::Overrun { x, y, z, .. } => Some([x, y, z]),
+            _ => None,
+        }
+    }
 }
 
 /// The advancing-front state.
@@ -218,6 +257,9 @@ pub struct Generator<'a> {
     /// closure by recovery puts no Steiner point on an edge or face of theirs alone, whose
     /// other side is not this mesh's to split.
     fixed: usize,
+    /// The closure's work spent (tetrahedra removed, front faces handed to the recovery) and
+    /// its budget ([`FrontOptions::closure_work`]).
+    closure: (usize, usize),
 }
 
 /// The planes of a positive tetrahedron's faces as (a point, the outward normal).
@@ -325,6 +367,8 @@ impl<'a> Generator<'a> {
             points.par_iter().map(|p| field.spacing(&geometry::Point3::new(p[0], p[1], p[2]))).collect()
         };
         let mut g = Generator::bare(points, spacing, field, None, *opts);
+        let budget = (opts.closure_work * faces.len() as f64).min(usize::MAX as f64) as usize;
+        g.closure.1 = budget.max(opts.closure_least);
         for f in faces {
             g.front.add(*f, 0, &g.mesh.points);
         }
@@ -457,6 +501,7 @@ impl<'a> Generator<'a> {
             opts,
             made: Vec::new(),
             fixed: n,
+            closure: (0, usize::MAX),
         }
     }
 
@@ -811,6 +856,7 @@ impl<'a> Generator<'a> {
             }
         }
         self.stats.removed += tets.len();
+        self.closure.0 += tets.len();
         self.mesh.commit(&Cavity::open(tets, Vec::new())).map(|_| ()).map_err(|e| self.internal(e))
     }
 
@@ -832,6 +878,11 @@ impl<'a> Generator<'a> {
             dot(&d, &d) <= r * r
         });
         let layers = place.map_or(0, |i| self.reopened[i].2);
+        let (spent, budget) = self.closure;
+        if spent > budget {
+            let cavities = self.stats.cavities;
+            return Err(FrontError::Overrun { x: c[0], y: c[1], z: c[2], spent, budget, cavities });
+        }
         if layers >= self.opts.recover_after && self.recover_part(face)? {
             return Ok(());
         }
@@ -899,6 +950,7 @@ impl<'a> Generator<'a> {
             start = self.front.face(id).nodes;
             let Some(part) = self.closed_part(id) else { return Ok(false) };
             let faces: Vec<[u32; 3]> = part.iter().map(|&f| self.front.face(f).nodes).collect();
+            self.closure.0 += faces.len();
             let fixed = self.fixed;
             let may_split = |nodes: &[u32]| nodes.iter().any(|&v| v as usize >= fixed);
             let Ok(filling) = crate::recovery::fill(&self.mesh.points, &faces, &may_split, &self.opts.recovery) else {

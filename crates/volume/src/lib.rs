@@ -273,13 +273,14 @@ pub fn fill(
     let (mut pts, mut tets, stats) = loop {
         match run_front(bulk.as_ref()) {
             Ok(grid) => break grid,
-            Err(FrontError::Stuck { x, y, z, .. }) if bulk.is_some() && retries < options.bulk_retries => {
+            Err(e) if e.place().is_some() && bulk.is_some() && retries < options.bulk_retries => {
+                let [x, y, z] = e.place().unwrap_or_default();
                 let h = field.spacing(&mesh::Point3::new(x, y, z));
                 let radius = options.bulk_retry_radius * (1u64 << retries.min(60)) as f64 * h;
                 bulk = bulk.map(|b| b.without_near(&[x, y, z], radius));
                 retries += 1;
             }
-            Err(e @ FrontError::Stuck { .. }) if bulk.is_some() => {
+            Err(e) if e.place().is_some() && bulk.is_some() => {
                 abandoned = Some(e.to_string());
                 break run_front(None)?;
             }

@@ -295,6 +295,33 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     assert!(slid > 0 && report.improve.boundary_moves >= slid, "{slid} {:?}", report.improve);
 }
 
+/// The same front with no recovery: cavities alone cannot close it, and it stops at its
+/// closure budget — half a tetrahedron removed per boundary face here — with the place it was
+/// closing, instead of re-opening place after place, wider and wider.
+#[test]
+fn a_closure_that_cannot_close_stops_at_its_budget() {
+    let (m, f) = sphere_in_box();
+    let (surface, _) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
+    let strict = |shape| volume::generate::Class { shape, face_shape: shape, radius: 1.2, clearance: 0.45 };
+    let front = volume::generate::FrontOptions {
+        classes: [strict(0.7), strict(0.65), strict(0.6), strict(0.55), strict(0.5)],
+        recover_after: u8::MAX,
+        max_reopen: u8::MAX,
+        closure_work: 0.5,
+        closure_least: 0,
+        ..Default::default()
+    };
+    let options = volume::VolumeOptions { front, bulk_faces: usize::MAX, ..Default::default() };
+    let e = volume::mesh(&surface, &f, &options, &|_, _| {}).unwrap_err();
+    let volume::VolumeError::Front(volume::FrontError::Overrun { x, y, z, spent, budget, .. }) = e else {
+        panic!("{e}")
+    };
+    assert_eq!(budget, surface.triangles.len() / 2, "{e}");
+    assert!(spent > budget, "{e}");
+    let b = m.bbox();
+    assert!([x, y, z].iter().enumerate().all(|(k, c)| *c >= b.min[k] && *c <= b.max[k]), "{e}");
+}
+
 /// A front held to shapes it often cannot reach, so that it gives up at place after place:
 /// each closed by recovery (the Delaunay kernel with the part's faces recovered), and the grid
 /// still valid, its boundary the surface grid's, its volume what the surface encloses.
