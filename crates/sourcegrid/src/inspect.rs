@@ -10,6 +10,13 @@ fn bbox(b: &Aabb) -> Value {
 /// The JSON summary of a model (`source`: where it came from).
 pub fn summary(model: &Model, source: &str, sources: Option<usize>) -> Value {
     let mut total = 0.0;
+    let trims: Vec<geometry::brep::TrimAgreement> = {
+        use rayon::prelude::*;
+        (0..model.faces.len() as u32)
+            .into_par_iter()
+            .map(|f| geometry::brep::trim_agreement(model, geometry::brep::FaceId(f)))
+            .collect()
+    };
     let faces: Vec<Value> = model
         .faces
         .iter()
@@ -29,6 +36,7 @@ pub fn summary(model: &Model, source: &str, sources: Option<usize>) -> Value {
                 "rational": f.surface.is_rational(),
                 "loops": f.loops.len(),
                 "area": a,
+                "trims": { "relative_difference": trims[i].relative, "agree": !trims[i].disagrees() },
                 "bbox": bbox(&f.surface.bbox()),
             })
         })

@@ -118,6 +118,18 @@ fn geometry_stage(case: &Case, t0: Instant, surface_only: bool) -> Result<geomet
     for n in &model.notes {
         eprintln!("  note: {n}");
     }
+    for t in geometry::brep::disagreeing_trims(&model) {
+        let f = &model.faces[t.face.index()];
+        eprintln!(
+            "warning: face {} ({}): its trims and its model-space edges bound different pieces of its surface — their vector areas differ by {:.3e}, {:.2e} of its area {:.6e} (more than {:.1e}; docs/geometry.md, trims checked two ways): a parameter-space trim recomputed wrongly, or an edge off the surface",
+            t.face.0 + 1,
+            f.origin,
+            t.difference,
+            t.relative,
+            f.area,
+            t.allowed / f.area
+        );
+    }
     if !surface_only {
         model::require_closed(case, &model)?;
     }

@@ -23,7 +23,19 @@ use crate::{Point3, Vector3};
 
 /// Area of the trimmed face.
 pub fn face_area(face: &Face) -> f64 {
-    face_integrals(face, &Point3::origin()).0
+    face_integrals(face, &Point3::origin()).area
+}
+
+/// A face's integrals over its trimmed domain D, from one pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaceIntegrals {
+    /// ∬_D |S_u × S_v| du dv.
+    pub area: f64,
+    /// (1/3)∬_D (S − origin)·(S_u × S_v) du dv.
+    pub volume: f64,
+    /// ∬_D S_u × S_v du dv, D bounded by the loops in their own turn (outer counter-clockwise):
+    /// the vector area along the surface's own normal.
+    pub vector_area: Vector3,
 }
 
 /// The face's contribution to the enclosed volume of its shell, about `origin`:
@@ -32,7 +44,7 @@ pub fn face_area(face: &Face) -> f64 {
 /// the terms as small as the shell (far from it they grow with the distance and their sum loses
 /// the digits that the volume needs).
 pub fn face_volume_term(face: &Face, origin: &Point3) -> f64 {
-    let v = face_integrals(face, origin).1;
+    let v = face_integrals(face, origin).volume;
     if face.sense {
         v
     } else {
@@ -40,12 +52,12 @@ pub fn face_volume_term(face: &Face, origin: &Point3) -> f64 {
     }
 }
 
-/// (area, (1/3)∬ (S − origin)·(S_u × S_v) du dv) of a face, in one pass.
+/// Area, volume term about `origin` and vector area of a face, in one pass.
 ///
 /// The surface is moved to its own box's centre c first, so that its derivatives keep their
 /// digits wherever it lies, and with the vector area N = ∬ n dA from the same pass
 /// (1/3)∬ (S − origin)·n dA = (1/3)∬ (S − c)·n dA + (1/3)(c − origin)·N.
-pub fn face_integrals(face: &Face, origin: &Point3) -> (f64, f64) {
+pub fn face_integrals(face: &Face, origin: &Point3) -> FaceIntegrals {
     let b = face.surface.bbox();
     let c = nalgebra::center(&b.min, &b.max);
     let local = face.surface.transformed(&nalgebra::Translation3::from(-c.coords).to_homogeneous());
@@ -54,7 +66,7 @@ pub fn face_integrals(face: &Face, origin: &Point3) -> (f64, f64) {
         [n.norm(), p.coords.dot(&n) / 3.0, n.x, n.y, n.z]
     });
     let vector_area = Vector3::new(r[2], r[3], r[4]);
-    (r[0].abs(), r[1] + (c - origin).dot(&vector_area) / 3.0)
+    FaceIntegrals { area: r[0].abs(), volume: r[1] + (c - origin).dot(&vector_area) / 3.0, vector_area }
 }
 
 /// The integrands' components: area, volume term about the face's centre, vector area.

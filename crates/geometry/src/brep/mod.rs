@@ -12,8 +12,9 @@ mod pcurve;
 mod planar;
 mod sew;
 mod symmetry;
+mod trims;
 
-pub use integrate::{face_area, face_integrals, face_volume_term};
+pub use integrate::{face_area, face_integrals, face_volume_term, FaceIntegrals};
 pub use model::{
     Coedge, Edge, EdgeId, Face, FaceId, Loop, Model, OpenEdge, Shell, Tag, TopologyError, Vertex, VertexId,
 };
@@ -21,3 +22,4 @@ pub use pcurve::{close_in_parameter_space, fit_pcurve, loop_signed_area};
 pub use planar::{planar_face, plane_axes};
 pub use sew::{sew, FileEdge, RawCoedge, RawFace, RawLoop};
 pub use symmetry::{FreeLoops, Plane};
+pub use trims::{disagreeing_trims, trim_agreement, TrimAgreement, TRIM_AGREEMENT, TRIM_AGREEMENT_TOLERANCES};

@@ -2,7 +2,7 @@
 
 use crate::nurbs::{Curve, Surface};
 use crate::tolerance::Tolerances;
-use crate::{Aabb, Point2, Point3};
+use crate::{Aabb, Point2, Point3, Vector3};
 
 macro_rules! id {
     ($name:ident, $what:literal) => {
@@ -101,6 +101,10 @@ pub struct Face {
     pub tag: usize,
     /// Area of the trimmed face (computed once, when the model is sewn).
     pub area: f64,
+    /// ∬ S_u × S_v du dv over the trimmed domain, its loops in their own turn (computed with
+    /// the area): what [`crate::brep::trim_agreement`] checks the loops' model-space curves
+    /// against.
+    pub vector_area: Vector3,
     /// What the face came from ("plane", "nurbs", "revolution", "sphere", …).
     pub kind: String,
     /// Where it came from (e.g. "IGES 144 at DE 3", "primitive sphere #1").

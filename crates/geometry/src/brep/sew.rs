@@ -578,6 +578,7 @@ fn assemble_faces(faces: Vec<RawFace>, pieces: &Pieces, matched: Matched) -> (Ve
             sense: true,
             tag: f.tag,
             area: 0.0,
+            vector_area: crate::Vector3::zeros(),
             kind: f.kind,
             origin: f.origin,
         });
@@ -675,19 +676,20 @@ fn integrate_shells(model_faces: &mut [Face], shells: &mut [Shell]) {
         }
     }
     // Each face's integral alone, in parallel (the same values whatever the thread count).
-    let integrals: Vec<(f64, f64)> = {
+    let integrals: Vec<super::integrate::FaceIntegrals> = {
         use rayon::prelude::*;
         model_faces.par_iter().zip(centre.par_iter()).map(|(f, c)| super::integrate::face_integrals(f, c)).collect()
     };
-    for (f, (a, _)) in model_faces.iter_mut().zip(&integrals) {
-        f.area = *a;
+    for (f, i) in model_faces.iter_mut().zip(&integrals) {
+        f.area = i.area;
+        f.vector_area = i.vector_area;
     }
     for s in shells.iter_mut() {
         let v: f64 = s
             .faces
             .iter()
             .map(|f| {
-                let t = integrals[f.index()].1;
+                let t = integrals[f.index()].volume;
                 if model_faces[f.index()].sense {
                     t
                 } else {
