@@ -87,16 +87,25 @@ def file_area(binary, name, report):
     triangles cover on the surfaces (the bar: a check of the trims) and their flat area (short by
     the chordal deficit of the spacing). The far field a case adds (its faces numbered after the
     file's) is the case's, not the model's."""
+    none = {"covered": None, "flat": None, "faces_off": None, "trims_off": None}
     p = subprocess.run([binary, "inspect", os.path.join(ROOT, "cad", name)], capture_output=True, text=True)
     if p.returncode != 0:
-        return {"covered": None, "flat": None}
-    n = len(json.loads(p.stdout)["faces"])
+        return none
+    model_faces = json.loads(p.stdout)["faces"]
+    n = len(model_faces)
     faces = [f for f in report.get("faces", []) if f["id"] <= n]
     model = sum(f["model_area"] for f in faces)
     if model <= 0:
-        return {"covered": None, "flat": None}
+        return none
     relative = lambda key: (sum(f[key] for f in faces) - model) / model
-    return {"covered": relative("covered_area"), "flat": relative("area")}
+    return {
+        "covered": relative("covered_area"),
+        "flat": relative("area"),
+        # Faces named by the per-face checks: the covered area off the trimmed one by more than
+        # the face's allowed difference, and the trims against the model-space edges.
+        "faces_off": sum(abs(f["covered_area"] - f["model_area"]) > f["allowed_difference"] for f in faces),
+        "trims_off": sum(not f["trims"]["agree"] for f in model_faces),
+    }
 
 
 def verdict(name, row):
@@ -136,14 +145,17 @@ def main():
             "placed round it (`size`) where the file is a body alone — no sources, no other key. The bar "
             "(issue #28): a valid grid, no tetrahedron below %g°, at least %d %% of edges in the unit range, "
             "the area the surface grid covers on the file's faces within %g %% of their trimmed area (each "
-            "triangle refined once on its surface and extrapolated, so that the measure is of the trims, not "
+            "triangle refined twice on its surface and extrapolated, so that the measure is of the trims, not "
             "of the spacing; the triangles' flat area, short of it by the chordal deficit of a 15° curvature "
-            "angle, is shown beside; a far field the case adds is the case's, not the model's). Regenerate with "
+            "angle, is shown beside; a far field the case adds is the case's, not the model's). Two columns "
+            "count the faces the per-face checks name (docs/geometry.md, docs/surface.md): those whose "
+            "covered area is off their trimmed area by more than 1e-4 of it (or the tolerance's share), and "
+            "those whose trims and model-space edges bound different vector areas. Regenerate with "
             "`python3 bench/corpus.py` (release build).\n\n" % (MIN_DIHEDRAL, 100 * UNIT_RANGE, 100 * AREA)
         )
         f.write("Machine: %s, %d cores; %s.\n\n" % (cpu, os.cpu_count(), datetime.date.today().isoformat()))
-        f.write("| file | what | far field | triangles | tetrahedra | least dihedral | least surface angle | unit range | area covered, the file's faces | flat area, the file's faces | seconds | outcome |\n")
-        f.write("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n")
+        f.write("| file | what | far field | triangles | tetrahedra | least dihedral | least surface angle | unit range | area covered, the file's faces | flat area, the file's faces | faces off their area | faces whose trims disagree | seconds | outcome |\n")
+        f.write("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n")
         for name, far, what, r in rows:
             ff = far.split("=", 1)[1].strip() if far else "the file's"
             if r["outcome"] == "meshed":
@@ -154,9 +166,11 @@ def main():
                     "%.1f %%" % (100 * r["unit"]) if r["unit"] is not None else "–",
                     "%+.2e" % r["covered"] if r["covered"] is not None else "–",
                     "%+.2e" % r["flat"] if r["flat"] is not None else "–",
+                    str(r["faces_off"]) if r["faces_off"] is not None else "–",
+                    str(r["trims_off"]) if r["trims_off"] is not None else "–",
                 ]
             else:
-                cells = ["–"] * 7
+                cells = ["–"] * 9
             out = verdict(name, r) + (": " + r["message"].replace("|", "\\|") if r.get("message") else "")
             f.write("| %s | %s | `%s` | %s | %.1f | %s |\n" % (name, what, ff, " | ".join(cells), r["seconds"], out))
     print("wrote", a.out, file=sys.stderr)

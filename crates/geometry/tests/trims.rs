@@ -5,7 +5,6 @@
 use geometry::brep::{disagreeing_trims, sew, trim_agreement, FaceId, RawFace, TRIM_AGREEMENT};
 use geometry::tolerance::Tolerances;
 use geometry::{Curve, Point3, Tag};
-use nalgebra::Matrix4;
 
 fn sewn(faces: Vec<RawFace>) -> geometry::Model {
     let size = RawFace::extent(&faces).diagonal();

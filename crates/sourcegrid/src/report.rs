@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use geometry::brep::{TRIM_AGREEMENT, TRIM_AGREEMENT_TOLERANCES};
 use geometry::Model;
 use mesh::quality::{
     fraction_in_unit_range, metric_edge_lengths_at, metric_triangle_angles, triangle_angles, Distribution,
@@ -172,8 +173,12 @@ pub struct FaceLine {
     pub area: f64,
     /// The area of the surface its triangles cover (free of the chordal deficit).
     pub covered_area: f64,
+    /// How far the covered area's extrapolation may be off (`surface::covered`).
+    pub covered_uncertainty: f64,
     /// The model face's trimmed area (its integral over the trimmed parameter domain).
     pub model_area: f64,
+    /// The difference between covered and trimmed area the check allows ([`FaceLine::allowed`]).
+    pub allowed_difference: f64,
 }
 
 /// The surface grid's total area against the model's.
@@ -191,31 +196,31 @@ pub struct AreaLine {
     pub covered_difference: f64,
 }
 
-/// A face whose grid covers an area of its surface that differs from its trimmed area by more
-/// than this fraction — and by more than two of its triangles' mean area — is named in a
-/// warning. The covered area is free of the triangles' chordal deficit (about (h/R)²/12 for
-/// spacing h on curvature radius R); what remains of the mesh's own error is the area between a
-/// curved loop and its chords, up to a triangle's area on a face of a few triangles or a thin
-/// one (the M6's 13-triangle tip faces), which says nothing of its trim. Past both, the
-/// difference is a trim's (a loop taken the wrong way, parameter curves off their model curves)
-/// or a part of the face left unmeshed.
-pub const AREA_WARNING: f64 = 0.05;
-
 impl FaceLine {
-    /// The warning on this face's area, when its grid's differs from the model's by more than
-    /// [`AREA_WARNING`].
+    /// What the covered area may differ from the trimmed one by and say nothing of the trim:
+    /// [`TRIM_AGREEMENT`] = 1e-4 of the area; [`TRIM_AGREEMENT_TOLERANCES`] trimming tolerances
+    /// times the face's perimeter (the grid's boundary nodes lie on the model edges, which may
+    /// lie that far from the trims' images); or the covered area's own uncertainty, large only
+    /// on a face too coarse for its curvature — whichever is largest. Past it, the difference is
+    /// a trim's (a loop taken the wrong way, parameter curves off their model curves) or a part
+    /// of the face left unmeshed.
+    pub fn allowed(model_area: f64, perimeter: f64, pcurve_tolerance: f64, uncertainty: f64) -> f64 {
+        (TRIM_AGREEMENT * model_area).max(TRIM_AGREEMENT_TOLERANCES * pcurve_tolerance * perimeter).max(uncertainty)
+    }
+
+    /// The warning on this face's area, when its grid covers an area that differs from the
+    /// model's by more than [`FaceLine::allowed_difference`].
     pub fn area_warning(&self) -> Option<String> {
-        let gap = (self.covered_area - self.model_area).abs();
-        let triangle = self.model_area / self.triangles.max(1) as f64;
         let d = (self.covered_area - self.model_area) / self.model_area;
-        let judged = self.triangles == 0 || gap > 2.0 * triangle;
-        (self.model_area > 0.0 && judged && !(d.abs() <= AREA_WARNING)).then(|| {
+        let off = !((self.covered_area - self.model_area).abs() <= self.allowed_difference);
+        (self.model_area > 0.0 && off).then(|| {
             format!(
-                "face {}: its surface grid covers an area {:.6e} of the surface, {:+.2} % from the model's trimmed area {:.6e} (a wrong trim, or a part of the face not meshed; `sourcegrid inspect` lists its loops)",
+                "face {}: its surface grid covers an area {:.6e} of the surface, {:+.2e} from the model's trimmed area {:.6e} (more than the {:.1e} the check allows; a wrong trim, or a part of the face not meshed; `sourcegrid inspect` lists its loops)",
                 self.id,
                 self.covered_area,
-                100.0 * d,
-                self.model_area
+                d,
+                self.model_area,
+                self.allowed_difference / self.model_area
             )
         })
     }
@@ -407,6 +412,11 @@ fn distribution(lengths: Vec<f64>) -> Lengths {
     Lengths { min: d.min, p01: d.p01, median: d.median, p99: d.p99, max: d.max, fraction_in_unit_range }
 }
 
+/// The length of face `f`'s loops.
+fn perimeter(model: &Model, f: usize) -> f64 {
+    model.faces[f].loops.iter().flat_map(|l| &l.coedges).map(|c| model.edges[c.edge.index()].length).sum()
+}
+
 /// The report of a surface grid.
 pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[FaceReport], s: Spent) -> Report {
     let shells: Vec<Vec<u32>> =
@@ -431,7 +441,14 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
             min_angle_deg: face_min[i].is_finite().then_some(face_min[i]),
             area: face_area[i],
             covered_area: f.covered_area,
+            covered_uncertainty: f.covered_uncertainty,
             model_area: model.faces[i].area,
+            allowed_difference: FaceLine::allowed(
+                model.faces[i].area,
+                perimeter(model, i),
+                model.tolerances.pcurve,
+                f.covered_uncertainty,
+            ),
         })
         .collect();
     let (grid_area, model_area) = (face_area.iter().sum::<f64>(), model.area());

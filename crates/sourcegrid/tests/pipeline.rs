@@ -94,14 +94,15 @@ fn the_pipeline_refuses_a_bad_case_as_input() {
     assert!(!dir.join("out").exists(), "files written for a refused case");
 }
 
-/// The area warning's rule, by hand, on the area the triangles cover: a face 12 % short over
-/// 100 triangles is named; one 7 % short over 13 triangles (a gap of one triangle's area:
-/// chords, not a trim) is not; a face with area and no triangles is; the triangles' flat area
-/// (short by their chordal deficit) is not judged.
+/// The area warning's rule, by hand, on the area the triangles cover: 1e-4 of the area, or the
+/// trimming tolerance's share over the perimeter, or the measure's own uncertainty, whichever
+/// is largest. A face 1.2e-3 short is named; one 5e-5 short is not; one 1e-3 short whose
+/// coarse triangles make the measure uncertain by 2e-3 is not; a face with area and no
+/// triangles is; the triangles' flat area (short by their chordal deficit) is not judged.
 #[test]
 fn a_face_whose_grid_misses_its_area_is_named() {
     use sourcegrid::report::FaceLine;
-    let line = |triangles, covered_area| FaceLine {
+    let line = |triangles, covered_area, uncertainty| FaceLine {
         id: 7,
         triangles,
         interior_nodes: 0,
@@ -109,11 +110,15 @@ fn a_face_whose_grid_misses_its_area_is_named() {
         min_angle_deg: None,
         area: 0.8,
         covered_area,
+        covered_uncertainty: uncertainty,
         model_area: 1.0,
+        allowed_difference: FaceLine::allowed(1.0, 4.0, 1e-6, uncertainty),
     };
-    let w = line(100, 0.88).area_warning().expect("12 % over 100 triangles");
-    assert!(w.contains("face 7") && w.contains("-12.00 %"), "{w}");
-    assert!(line(13, 0.93).area_warning().is_none());
-    assert!(line(100, 0.97).area_warning().is_none());
-    assert!(line(0, 0.0).area_warning().is_some());
+    assert_eq!(FaceLine::allowed(1.0, 4.0, 1e-6, 0.0), 1e-4);
+    assert_eq!(FaceLine::allowed(1.0, 4.0, 1e-4, 0.0), 8e-4);
+    let w = line(100, 0.9988, 1e-6).area_warning().expect("1.2e-3 short");
+    assert!(w.contains("face 7") && w.contains("-1.20e-3"), "{w}");
+    assert!(line(100, 0.99995, 1e-6).area_warning().is_none());
+    assert!(line(13, 0.999, 2e-3).area_warning().is_none());
+    assert!(line(0, 0.0, 0.0).area_warning().is_some());
 }

@@ -42,10 +42,9 @@ pub struct FaceGrid {
     pub triangles: Vec<[u32; 3]>,
     /// Edge swaps made by the improvement's rounds.
     pub swaps: usize,
-    /// The area of the surface its triangles cover (each refined once on the surface and
-    /// extrapolated), against their own flat area that falls short of it by the chordal
-    /// deficit.
-    pub covered_area: f64,
+    /// The area of the surface its triangles cover ([`crate::covered`]), against their own flat
+    /// area that falls short of it by the chordal deficit.
+    pub covered: crate::covered::Covered,
 }
 
 /// The front's thresholds (one tuning struct): the defaults are the values every test,
@@ -737,76 +736,11 @@ pub fn mesh_face(
         global: front.nodes.iter().map(|n| n.global).collect(),
         triangles: std::mem::take(&mut front.triangles),
         swaps: 0,
-        covered_area: 0.0,
+        covered: Default::default(),
     };
     grid.swaps = crate::improve::improve(&mut front, &mut grid, &options.improve);
-    grid.covered_area = covered_area(&front, &grid.triangles, &rim_midpoints(model, face, nodes, &local));
+    grid.covered = crate::covered::covered(model, &front, &grid.triangles, &crate::covered::rims(face, nodes, &local));
     Ok(grid)
-}
-
-/// The middle on its model edge of every segment of the face's loops, by the segment's
-/// local nodes (the smaller first). Two segments of one pair of nodes (two one-segment edges
-/// that close a loop) have no middle here: they are projected like interior edges.
-fn rim_midpoints(
-    model: &Model,
-    face: &geometry::brep::Face,
-    nodes: &EdgeNodes,
-    local: &HashMap<u32, u32>,
-) -> HashMap<(u32, u32), Option<Point3>> {
-    let mut rims: HashMap<(u32, u32), Option<Point3>> = HashMap::new();
-    for c in face.loops.iter().flat_map(|l| &l.coedges) {
-        let e = c.edge.index();
-        for w in nodes.edges[e].windows(2) {
-            let (a, b) = (local[&w[0].0], local[&w[1].0]);
-            if a == b {
-                continue;
-            }
-            let m = model.edge_point(c.edge, 0.5 * (w[0].1 + w[1].1));
-            rims.entry((a.min(b), a.max(b)))
-                .and_modify(|x| {
-                    if x.is_some_and(|p| p != m) {
-                        *x = None;
-                    }
-                })
-                .or_insert(Some(m));
-        }
-    }
-    rims
-}
-
-/// The area of the surface that `triangles` (of `front`'s nodes) cover, free of the chordal
-/// deficit: each triangle is split in four at its edges' middles — on the model edge for a
-/// segment of the face's loops (`rims`), else the chord's midpoint projected on the surface
-/// (Newton from the nearer end's parameters) — and the flat areas A₀ (one triangle) and A₁
-/// (four) are extrapolated as A₁ + (A₁ − A₀)/3: a triangle inscribed in a smooth surface, and a
-/// chord of a smooth loop, fall short of the area over them by a term in h² (Richardson's
-/// extrapolation removes it). A midpoint whose Newton foot lands farther than the edge is long
-/// (across a seam, near a pole) is projected again from the whole surface.
-pub(crate) fn covered_area(front: &Front, triangles: &[[u32; 3]], rims: &HashMap<(u32, u32), Option<Point3>>) -> f64 {
-    let flat = |a: &Point3, b: &Point3, c: &Point3| 0.5 * (b - a).cross(&(c - a)).norm();
-    let mid = |i: u32, j: u32| -> Point3 {
-        if let Some(Some(m)) = rims.get(&(i.min(j), i.max(j))) {
-            return *m;
-        }
-        let (a, b) = (&front.nodes[i as usize], &front.nodes[j as usize]);
-        let m = Point3::from((a.p.coords + b.p.coords) * 0.5);
-        let f = front.proj.project_from(&m, a.u, a.v);
-        if f.distance <= (a.p - b.p).norm() {
-            f.point
-        } else {
-            front.proj.project(&m).point
-        }
-    };
-    triangles
-        .iter()
-        .map(|&[a, b, c]| {
-            let [pa, pb, pc] = [a, b, c].map(|i| front.nodes[i as usize].p);
-            let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
-            let a0 = flat(&pa, &pb, &pc);
-            let a1 = flat(&pa, &ab, &ca) + flat(&ab, &pb, &bc) + flat(&ca, &bc, &pc) + flat(&ab, &bc, &ca);
-            a1 + (a1 - a0) / 3.0
-        })
-        .sum()
 }
 
 /// A side of the parameter domain is a pole when all of it lies within this many local

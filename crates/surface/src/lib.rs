@@ -6,6 +6,7 @@
 //! * [`front`] — the advancing front of one face, in local tangent-plane charts; what it
 //!   cannot close, `ears` cuts in the parameter plane.
 //! * [`improve`] — smoothing on the surface and edge swaps.
+//! * [`covered`] — the area of the surface a face's triangles cover, the check of its trims.
 //!
 //! [`mesh()`] is the whole stage: model + sizing field → [`mesh::SurfaceMesh`], with every
 //! threshold in [`SurfaceOptions`] ([`front::FrontOptions`], [`improve::ImproveOptions`]);
@@ -18,6 +19,7 @@
 //! way).
 #![warn(missing_docs)]
 
+pub mod covered;
 mod ears;
 pub mod edges;
 pub mod front;
@@ -73,9 +75,11 @@ pub struct FaceReport {
     /// last swap pass after them is not counted).
     pub swaps: usize,
     /// The area of the surface the face's triangles cover, free of the chordal deficit of
-    /// their flat area (each triangle refined once on the surface and extrapolated): against
-    /// the face's trimmed area, a check of its trim that does not depend on the spacing.
+    /// their flat area ([`covered`]): against the face's trimmed area, a check of its trim that
+    /// does not depend on the spacing.
     pub covered_area: f64,
+    /// How far the covered area's extrapolation may be off ([`covered::Covered::uncertainty`]).
+    pub covered_uncertainty: f64,
 }
 
 /// How the surface stage works: its limit and every threshold of its edges, fronts and
@@ -189,7 +193,8 @@ pub fn mesh(
             triangles: g.triangles.len(),
             interior_nodes: g.global.iter().filter(|x| x.is_none()).count(),
             swaps: g.swaps,
-            covered_area: g.covered_area,
+            covered_area: g.covered.area,
+            covered_uncertainty: g.covered.uncertainty,
         });
     }
     mesh.points = nodes.points;

@@ -340,8 +340,8 @@ fn collapsed_edges_that_are_no_full_pole_get_no_fan() {
     }
 }
 
-/// The area the triangles cover is the surface's, whatever the spacing, while their flat area
-/// falls short of it by the chordal deficit, about four times less at half the angle: by
+/// The area the triangles cover is the surface's, to 1e-5 at 30° and 1e-6 at 15°, while their
+/// flat area falls short of it by the chordal deficit, about four times less at half the angle: by
 /// hand, a sphere of radius 1 (4π), a torus of radii 2 and 0.6 (4π²·2·0.6) and a closed
 /// cylinder of radius 0.5 and length 3 (2π·0.5·3 + 2·π·0.25).
 #[test]
@@ -367,13 +367,16 @@ fn the_covered_area_is_the_surfaces_and_the_flat_area_falls_short_by_the_chords(
             let covered: f64 = reports.iter().map(|r| r.covered_area).sum();
             let deficit = (exact - flat) / exact;
             assert!(deficit > 0.0, "{name} at {theta}°: flat {flat} against {exact}");
-            // The covered area misses only the chords of curved loops (the cylinder's rims):
-            // under a twentieth of the deficit.
+            // Romberg's table on the 1, 4 and 16 triangles leaves terms in h⁶: under 1e-5 of
+            // the area at 30° (the sphere's 2.1e-6 the most), 1e-6 at 15°, each within the
+            // uncertainty the faces report.
             let off = (covered - exact).abs() / exact;
-            eprintln!("{name} at {theta}°: flat area short by {deficit:.2e}, covered area off by {off:.2e}");
+            let uncertainty: f64 = reports.iter().map(|r| r.covered_uncertainty).sum::<f64>() / exact;
+            eprintln!("{name} at {theta}°: flat area short by {deficit:.2e}, covered area off by {off:.2e} (uncertainty {uncertainty:.2e})");
+            let bar = if theta > 20.0 { 1e-5 } else { 1e-6 };
             assert!(
-                off < 0.05 * deficit,
-                "{name} at {theta}°: covered {covered} against {exact} ({off:.2e}; flat short by {deficit:.2e})"
+                off < bar && off <= uncertainty,
+                "{name} at {theta}°: covered {covered} against {exact} ({off:.2e}, uncertainty {uncertainty:.2e})"
             );
             deficits.push(deficit);
         }
