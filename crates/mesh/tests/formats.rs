@@ -77,7 +77,8 @@ fn folder(name: &str) -> testdata::Scratch {
 fn every_volume_format_reads_back_the_grid_it_wrote() {
     let grid = cube();
     let dir = folder("roundtrip");
-    for name in NAMES.iter().filter(|n| **n != "stl") {
+    // CGNS has its own tests (tests/cgns.rs), with the cargo feature `cgns`.
+    for name in NAMES.iter().filter(|n| !["stl", "cgns"].contains(n)) {
         let f = Format::from_name(name).unwrap();
         let files = format::write(&grid, f, &dir, "cube").unwrap();
         let back = format::read(&files[0]).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -167,7 +168,8 @@ fn read_text(name: &str, text: &[u8]) -> Result<VolumeMesh, format::ReadError> {
 fn truncated_files_are_refused_in_every_format() {
     let grid = cube();
     let dir = folder("truncated");
-    for name in NAMES {
+    // A CGNS file is read through its library, from a path (tests/cgns.rs truncates one).
+    for name in NAMES.iter().filter(|n| **n != "cgns") {
         let f = Format::from_name(name).unwrap();
         let files = format::write(&grid, f, &dir, "cube").unwrap();
         let bytes = std::fs::read(&files[0]).unwrap();

@@ -24,9 +24,13 @@ fn p3(a: [f64; 3]) -> Point3 {
 /// The sizing field of the case file at `path` (its model built for it): for the commands that
 /// measure or draw a grid in a case's metric (`check --case`, `render --case`).
 pub fn of_case_file(path: &std::path::Path) -> Result<SizingField, crate::error::Failure> {
-    let case = Case::load(path)?;
-    let model = crate::model::build(&case)?;
-    Ok(build(&case, &model, None)?)
+    of_case(&Case::load(path)?)
+}
+
+/// The sizing field of `case` (its model built for it).
+pub fn of_case(case: &Case) -> Result<SizingField, crate::error::Failure> {
+    let model = crate::model::build(case)?;
+    Ok(build(case, &model, None)?)
 }
 
 /// Build the sizing field of `case` on `model`, queried in `mode` (None: the case's choice).

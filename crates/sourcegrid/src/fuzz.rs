@@ -350,7 +350,8 @@ fn fuzz_grid_readers() {
           1\n1\n2\n2\n2\n2\n3\n3\n3\n3\n6 5 9 7 8\n1 2 4 5 6 8\n1 4 3 5 8 7\n",
     )
     .unwrap();
-    for name in NAMES.iter().filter(|n| chosen_reader(n)) {
+    // CGNS is read through its library from a file, not parsed from bytes here.
+    for name in NAMES.iter().filter(|n| chosen_reader(n) && **n != "cgns") {
         let f = Format::from_name(name).unwrap();
         let mut seeds = Vec::new();
         for (g, stem) in [(&grid, "cube"), (&mixed, "mixed")] {

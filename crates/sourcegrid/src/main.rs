@@ -337,7 +337,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     .map_err(|e| Failure::Internal { stage: "threads", message: e.to_string() })?;
             }
             let limits = Limits { triangles: max_triangles, tetrahedra: max_tetrahedra };
-            pipeline::mesh(&case, &MeshOptions { output, surface_only, limits }).map(|_| ())
+            pipeline::mesh(&case, &MeshOptions { output, surface_only, limits, write_files: true }).map(|_| ())
         }
         Command::Size { case, points, bbox } => {
             let case = Case::load(&case)?;

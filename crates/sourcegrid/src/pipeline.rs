@@ -31,7 +31,7 @@ impl Default for Limits {
 }
 
 /// What a `mesh` run takes beside its case file.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct MeshOptions {
     /// Where the files go (default `out/` beside the case).
     pub output: Option<PathBuf>,
@@ -39,6 +39,15 @@ pub struct MeshOptions {
     pub surface_only: bool,
     /// Grid sizes refused.
     pub limits: Limits,
+    /// Write the case's grid files and report.json (the command line does; a library caller
+    /// that takes the grid in memory need not).
+    pub write_files: bool,
+}
+
+impl Default for MeshOptions {
+    fn default() -> MeshOptions {
+        MeshOptions { output: None, surface_only: false, limits: Limits::default(), write_files: true }
+    }
 }
 
 /// A finished run: its grid, its report, and the folder its files and `report.json` are in.
@@ -56,8 +65,12 @@ fn terminal() -> bool {
 /// `mesh`: every stage of the case's grid, then its files and report in the output folder.
 /// Each stage's line goes to standard error as it ends.
 pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> {
+    mesh_case(Case::load(case_path)?, options)
+}
+
+/// [`mesh`] of a case already read (from a file or from text, [`Case::parse`]).
+pub fn mesh_case(case: Case, options: &MeshOptions) -> Result<Meshed, Failure> {
     let t0 = Instant::now();
-    let case = Case::load(case_path)?;
     let model = geometry_stage(&case, t0, options.surface_only)?;
     let t1 = Instant::now();
     let field = sizing_stage(&case, &model, t1)?;
@@ -83,13 +96,17 @@ pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> 
         eprintln!("warning: {w}");
     }
     let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
+    let write_files = options.write_files;
     if !options.surface_only {
         let options = volume::VolumeOptions { max_tetrahedra: limits.tetrahedra, ..volume::VolumeOptions::default() };
-        let run = Run { case: &case, model: &model, field: &field, out: &out, limits, surface_options, options };
+        let out = write_files.then_some(out.as_path());
+        let run = Run { case: &case, model: &model, field: &field, out, limits, surface_options, options };
         grid = run.volume_stage(grid, &faces, seconds, &mut rep)?;
     }
-    report::write_all(&case, &out, &grid, &rep)?;
-    print_summary(&rep, &out);
+    if options.write_files {
+        report::write_all(&case, &out, &grid, &rep)?;
+        print_summary(&rep, &out);
+    }
     Ok(Meshed { grid, report: rep, out })
 }
 
@@ -129,6 +146,10 @@ fn geometry_stage(case: &Case, t0: Instant, surface_only: bool) -> Result<geomet
             f.area,
             t.allowed / f.area
         );
+    }
+    if case.file.output.formats.iter().any(|f| f == "cgns") {
+        mesh::format::check_cgns_names(model.tags.iter().map(|t| t.name.as_str()))
+            .map_err(|why| Failure::Input(InputError::file(&case.path, format!("[output] formats: {why}"))))?;
     }
     if !surface_only {
         model::require_closed(case, &model)?;
@@ -226,7 +247,8 @@ struct Run<'a> {
     case: &'a Case,
     model: &'a geometry::Model,
     field: &'a sizing::SizingField,
-    out: &'a Path,
+    /// Where the files go; None when the caller takes the grid in memory (no diagnosis files).
+    out: Option<&'a Path>,
     limits: &'a Limits,
     surface_options: surface::SurfaceOptions,
     options: volume::VolumeOptions,
@@ -271,8 +293,9 @@ impl Run<'_> {
     /// the failure to return, naming where they are.
     fn stop(&self, grid: &mesh::VolumeMesh, rep: &mut report::Report, message: &str) -> Result<String, Failure> {
         rep.volume_error = Some(message.to_string());
-        report::write_all(self.case, self.out, grid, rep)?;
-        Ok(format!("(the surface grid and report.json are in {})", self.out.display()))
+        let Some(out) = self.out else { return Ok(String::new()) };
+        report::write_all(self.case, out, grid, rep)?;
+        Ok(format!("(the surface grid and report.json are in {})", out.display()))
     }
 
     /// No volume grid can have a surface grid that failed its checks: stop before the volume.

@@ -326,3 +326,28 @@ fn a_boundary_too_coarse_for_its_curvature_is_refused_not_a_panic() {
     assert_eq!(m.status, 0, "{}", m.stderr);
     assert!(m.stderr.contains("valid: true"), "{}", m.stderr);
 }
+
+/// `formats = ["cgns"]`: a build without the cargo feature `cgns` refuses it when the case is
+/// read, naming the key; a build with it refuses a tag that cannot name a CGNS boundary (more
+/// than 32 characters) after the model is read, before any meshing. Nothing is written.
+#[test]
+fn cgns_output_that_cannot_be_written_is_refused_before_meshing() {
+    let dir = folder("cgns");
+    let good = std::fs::read_to_string(root().join("examples/sphere-in-box.toml")).unwrap();
+    let asked = good.replace("formats = [\"ugrid\", \"vtu\"]", "formats = [\"ugrid\", \"cgns\"]");
+    assert_ne!(asked, good);
+    let (text, line, want) = if cfg!(feature = "cgns") {
+        let long = "a_sphere_whose_name_is_longer_than_cgns_allows";
+        let text = asked
+            .replace("tag = \"sphere\"", &format!("tag = \"{long}\""))
+            .replace("faces = \"sphere\"", &format!("faces = \"{long}\""));
+        (text, None, "32 characters")
+    } else {
+        (asked, Some(24), "--features cgns")
+    };
+    let p = dir.join("cgns.toml");
+    std::fs::write(&p, text).unwrap();
+    let r = refused(&["mesh".as_ref(), p.as_os_str(), "-o".as_ref(), dir.join("out").as_os_str()], &p, line);
+    assert!(r.stderr.contains(want), "{}", r.stderr);
+    assert!(!dir.join("out").exists(), "nothing written for a refused case");
+}

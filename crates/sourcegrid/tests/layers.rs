@@ -268,12 +268,48 @@ fn half_model(dir: &std::path::Path, name: &str, body: Vec<geometry::brep::RawFa
          [[geometry.tag]]\nfaces = {:?}\nname = \"body\"\nbc = 4000\n\
          [[geometry.tag]]\nfaces = {:?}\nname = \"symmetry\"\nbc = 6662\n\
          [[geometry.tag]]\nfaces = {:?}\nname = \"farfield\"\nbc = 5000\n\
-         {}[output]\nformats = [\"ugrid\", \"vtu\", \"msh\"]\n",
+         {}[output]\nformats = [\"ugrid\", \"vtu\", \"msh\"{}]\n",
         ids(0),
         ids(1),
         ids(2),
-        sized_with_layers("body", 0.12, 0.8, "body", 20)
+        sized_with_layers("body", 0.12, 0.8, "body", 20),
+        if cfg!(feature = "cgns") { ", \"cgns\"" } else { "" }
     )
+}
+
+/// The half model's CGNS file (cargo feature `cgns`): Debian's `cgnscheck` finds no error;
+/// `check` reads it to the report's counts and the UGRID's volume; `cgns_to_aflr3` turns it into
+/// a UGRID of the same counts; the symmetry plane's triangles and layer sides come back as one
+/// tag (a MIXED section) with its FUN3D number.
+#[cfg(feature = "cgns")]
+fn cgns_checks(dir: &std::path::Path, name: &str, report: &Value, ugrid: &mesh::VolumeMesh) {
+    let file = dir.join(format!("{name}.cgns"));
+    let run = |program: &str, args: &[&std::path::Path]| {
+        let out = std::process::Command::new(program).args(args).output().unwrap_or_else(|e| panic!("{program}: {e}"));
+        let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        assert!(out.status.success() && !text.contains("ERROR"), "{program}: {text}");
+    };
+    run("cgnscheck", &[&file]);
+    let counts = |file: &std::path::Path| {
+        let out = bin().arg("check").arg(file).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let c: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(c["valid"], true, "{}: {}", file.display(), c["defects"]);
+        for key in ["nodes", "tetrahedra", "prisms", "pyramids", "triangles", "quadrilaterals"] {
+            assert_eq!(c[key], report[key], "{} {key}", file.display());
+        }
+        c["volume"].as_f64().unwrap()
+    };
+    let ours = counts(&file);
+    assert!((ours - ugrid.volume()).abs() <= 1e-12 * ours.abs(), "{ours} against {}", ugrid.volume());
+    let theirs = dir.join("theirs.ugrid");
+    run("cgns_to_aflr3", &[std::path::Path::new("-f"), &file, &theirs, &dir.join("theirs.mapbc")]);
+    counts(&theirs);
+    let grid = mesh::format::read(&file).unwrap();
+    let sym = grid.surface.tags.iter().position(|t| t.name == "symmetry").expect("the symmetry tag");
+    assert_eq!(grid.surface.tags[sym].bc, 6662);
+    assert_eq!(grid.quad_tag_of.iter().filter(|&&t| t as usize == sym).count(), ugrid.quads.len());
+    assert!(grid.surface.tag_of.iter().any(|&t| t as usize == sym), "no triangles on the plane");
 }
 
 /// Mesh a half model: valid, read back, the volume, the columns, and the layers slid along the
@@ -309,6 +345,8 @@ fn half_model_case(name: &str, body: Vec<geometry::brep::RawFace>, base: geometr
     assert!(on_plane.iter().all(|&v| grid.surface.points[v as usize].z == 0.0), "a node left the plane");
     let sides = grid.quad_tag_of.iter().filter(|&&t| t as usize == sym).count();
     assert_eq!(sides, grid.quads.len(), "layer sides off the plane");
+    #[cfg(feature = "cgns")]
+    cgns_checks(&dir, name, &report, &grid);
     // Gmsh itself reads the .msh: its counts, and its scaled Jacobian positive on every cell.
     let Some(g) = common::independent("read_gmsh.py", &dir.join(format!("{name}.msh"))) else { return };
     assert_eq!(g["elements"]["3"]["6"], report["prisms"], "{g}");

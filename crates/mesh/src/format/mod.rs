@@ -13,10 +13,14 @@
 //! * [`gmsh`] — Gmsh `.msh` 4.1 and 2.2, ASCII, physical groups = tags.
 //! * [`su2`] — SU2 native, markers = tags.
 //! * [`stl`] — ASCII STL, one solid per tag (surface only).
+//! * `cgns` — CGNS/HDF5 with a BC and a family per tag, through the CGNS library (cargo feature
+//!   `cgns`; a build without it refuses the format by name).
 //!
 //! Readers never trust a count before checking it against the file's size, and answer bad
 //! input with a [`ReadError`] naming the file and line (never a panic).
 
+#[cfg(feature = "cgns")]
+pub mod cgns;
 pub mod cogsg;
 pub mod gmsh;
 pub mod stl;
@@ -52,16 +56,30 @@ pub enum Format {
     Su2,
     /// ASCII `.stl` (the boundary only).
     Stl,
+    /// CGNS/HDF5 `.cgns` (a build with the cargo feature `cgns`).
+    Cgns,
 }
 
 /// Every format's name as the case file's `[output] formats` spells it.
-pub const NAMES: [&str; 9] = ["ugrid", "b8.ugrid", "lb8.ugrid", "cogsg", "vtu", "msh", "msh2", "su2", "stl"];
+pub const NAMES: [&str; 10] = ["ugrid", "b8.ugrid", "lb8.ugrid", "cogsg", "vtu", "msh", "msh2", "su2", "stl", "cgns"];
 
 impl Format {
     /// The format holds prisms, pyramids and boundary quadrilaterals (all but VGRID's `.cogsg`,
     /// tetrahedral by design; STL takes the surface, its quadrilaterals split).
     pub fn holds_mixed(self) -> bool {
         !matches!(self, Format::Cogsg)
+    }
+
+    /// This build writes and reads the format (CGNS needs the cargo feature `cgns`).
+    pub fn available(self) -> bool {
+        self != Format::Cgns || cfg!(feature = "cgns")
+    }
+
+    /// Why this build cannot write or read the format, when it cannot.
+    pub fn unavailable(self) -> Option<String> {
+        (!self.available()).then(|| {
+            "this sourcegrid was built without CGNS: build it with `--features cgns` (it needs the CGNS library, Debian's libcgns-dev)".to_string()
+        })
     }
 
     /// The format of a case file's name (one of [`NAMES`]).
@@ -77,6 +95,7 @@ impl Format {
             "msh2" => Format::Msh2,
             "su2" => Format::Su2,
             "stl" => Format::Stl,
+            "cgns" => Format::Cgns,
             _ => return None,
         })
     }
@@ -102,6 +121,8 @@ impl Format {
             Format::Su2
         } else if ends(".stl") {
             Format::Stl
+        } else if ends(".cgns") {
+            Format::Cgns
         } else {
             return None;
         })
@@ -197,8 +218,42 @@ pub fn write(grid: &VolumeMesh, format: Format, dir: &Path, stem: &str) -> Resul
         Format::Msh2 => one(path("_v2.msh"), &|w| gmsh::write_22(w, grid))?,
         Format::Su2 => one(path(".su2"), &|w| su2::write(w, grid))?,
         Format::Stl => one(path(".stl"), &|w| stl::write(w, &grid.decomposed().surface))?,
+        Format::Cgns => {
+            let p = path(".cgns");
+            write_cgns(&p, grid).map_err(|source| WriteError { path: p.clone(), source })?;
+            files.push(p);
+        }
     }
     Ok(files)
+}
+
+/// The names CGNS takes for the tags' boundaries and families: 1 to 32 characters without
+/// '/', distinct, and not the base's (`sourcegrid`) or the zone's (`sourcegrid_zone`). The first
+/// that is not, with why.
+pub fn check_cgns_names<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<(), String> {
+    let mut seen = std::collections::HashSet::new();
+    for n in names {
+        if n.is_empty() || n.len() > 32 || n.contains('/') || n == "sourcegrid" || n == "sourcegrid_zone" {
+            return Err(format!(
+                "the tag {n:?} cannot name a CGNS boundary: CGNS names are 1 to 32 characters without '/', and not \"sourcegrid\" or \"sourcegrid_zone\""
+            ));
+        }
+        if !seen.insert(n) {
+            return Err(format!("two tags are named {n:?}: CGNS boundaries need distinct names"));
+        }
+    }
+    Ok(())
+}
+
+/// CGNS through the library (it writes to a path, atomically as the others: `cgns::write`).
+fn write_cgns(path: &Path, grid: &VolumeMesh) -> std::io::Result<()> {
+    #[cfg(feature = "cgns")]
+    return cgns::write(path, grid);
+    #[cfg(not(feature = "cgns"))]
+    {
+        let _ = (path, grid);
+        Err(std::io::Error::other(Format::Cgns.unavailable().unwrap_or_default()))
+    }
 }
 
 /// Largest grid file read (bytes); bigger files are refused before reading.
@@ -212,13 +267,23 @@ pub fn read(path: &Path) -> Result<VolumeMesh, ReadError> {
     let format = Format::from_path(path).ok_or_else(|| {
         fail(
             None,
-            "unknown grid format: the name must end in .ugrid, .b8.ugrid, .lb8.ugrid, .cogsg, .vtu, .msh, .su2 or .stl"
+            "unknown grid format: the name must end in .ugrid, .b8.ugrid, .lb8.ugrid, .cogsg, .vtu, .msh, .su2, .stl or .cgns"
                 .into(),
         )
     })?;
+    if let Some(why) = format.unavailable() {
+        return Err(fail(None, why));
+    }
     let size = std::fs::metadata(path).map_err(|e| fail(None, format!("cannot read: {e}")))?.len();
     if size > MAX_FILE_BYTES {
         return Err(fail(None, format!("{size} bytes: larger than the {MAX_FILE_BYTES}-byte limit for grid files")));
+    }
+    #[cfg(feature = "cgns")]
+    if format == Format::Cgns {
+        let mut grid = cgns::read(path).map_err(|b| fail(b.line, b.message))?;
+        grid.surface.faces.clone_from(&grid.surface.tag_of);
+        grid.quad_faces.clone_from(&grid.quad_tag_of);
+        return Ok(grid);
     }
     let bytes = std::fs::read(path).map_err(|e| fail(None, format!("cannot read: {e}")))?;
     let at = |b: Bad| fail(b.line, b.message);
@@ -274,6 +339,7 @@ pub fn read(path: &Path) -> Result<VolumeMesh, ReadError> {
         Format::Msh | Format::Msh2 => gmsh::read(&bytes).map_err(at)?,
         Format::Su2 => su2::read(&bytes).map_err(at)?,
         Format::Stl => stl::read(&bytes).map_err(at)?,
+        Format::Cgns => return Err(fail(None, "CGNS is read through its library, from the file".into())),
     };
     grid.surface.faces.clone_from(&grid.surface.tag_of);
     grid.quad_faces.clone_from(&grid.quad_tag_of);
@@ -296,6 +362,7 @@ pub fn parse(format: Format, bytes: &[u8]) -> Result<VolumeMesh, Bad> {
         Format::Msh | Format::Msh2 => gmsh::read(bytes)?,
         Format::Su2 => su2::read(bytes)?,
         Format::Stl => stl::read(bytes)?,
+        Format::Cgns => return Err(Bad::new("CGNS is read through its library, from a file")),
     };
     grid.surface.faces.clone_from(&grid.surface.tag_of);
     grid.quad_faces.clone_from(&grid.quad_tag_of);

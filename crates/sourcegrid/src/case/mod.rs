@@ -456,7 +456,7 @@ fn in_range(x: f64) -> bool {
 }
 
 /// Output formats the case file may ask for (SPEC §7).
-pub const FORMATS: [&str; 9] = mesh::format::NAMES;
+pub const FORMATS: [&str; 10] = mesh::format::NAMES;
 
 const PRIMITIVE_KEYS: [(&str, &[&str]); 6] = [
     ("sphere", &["center", "radius"]),
@@ -778,6 +778,9 @@ impl Case {
                     &[K("output"), K("formats"), I(i)],
                     format!("`{fmt}` is not an output format; accepted: {}", FORMATS.join(", ")),
                 ));
+            }
+            if let Some(why) = mesh::format::Format::from_name(fmt).and_then(|f| f.unavailable()) {
+                return Err(self.error_at(&[K("output"), K("formats"), I(i)], format!("`{fmt}`: {why}")));
             }
             let prisms = f.layers.as_ref().is_some_and(|l| l.elements == "prism");
             if prisms && mesh::format::Format::from_name(fmt).is_some_and(|f| !f.holds_mixed()) {
