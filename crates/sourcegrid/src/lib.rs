@@ -16,6 +16,7 @@ pub mod inspect;
 pub mod model;
 pub mod pipeline;
 pub mod points;
+pub mod progress;
 pub mod render;
 pub mod report;
 

@@ -57,11 +57,6 @@ pub struct Meshed {
     pub out: PathBuf,
 }
 
-/// Progress on a terminal only (quiet when stderr is a file or a pipe).
-fn terminal() -> bool {
-    std::io::IsTerminal::is_terminal(&std::io::stderr())
-}
-
 /// `mesh`: every stage of the case's grid, then its files and report in the output folder.
 /// Each stage's line goes to standard error as it ends.
 pub fn mesh(case_path: &Path, options: &MeshOptions) -> Result<Meshed, Failure> {
@@ -184,17 +179,10 @@ fn surface_stage(
     field: &sizing::SizingField,
     options: &surface::SurfaceOptions,
 ) -> Result<(mesh::SurfaceMesh, Vec<surface::FaceReport>), Failure> {
-    let terminal = terminal();
-    // Progress on a terminal only (quiet when stderr is a file or a pipe).
-    let progress = |done: usize, all: usize| {
-        if terminal {
-            eprint!("\rsurface grid: {done}/{all} faces");
-        }
-    };
+    let bar = crate::progress::Bar::faces(model.faces.len());
+    let progress = |done: usize, _all: usize| bar.set(done);
     let result = surface::mesh(model, field, options, &progress);
-    if terminal {
-        eprintln!();
-    }
+    bar.finish();
     result.map_err(|e| match e {
         // The model cannot be meshed (an open loop, a zero-area face): bad input, exit 2.
         surface::SurfaceError::Geometry { .. } => Failure::Input(InputError::file(
@@ -309,6 +297,17 @@ impl Run<'_> {
         })
     }
 
+    /// The tetrahedra the field predicts for the progress bar, by the coarse quadrature of its
+    /// metric volume (within tens of percent; docs/estimate.md); none off a terminal.
+    fn predicted(&self, grid: &mesh::VolumeMesh) -> u64 {
+        if !crate::progress::terminal() {
+            return 0;
+        }
+        let mut oriented = grid.surface.clone();
+        oriented.orient_as_domain();
+        volume::estimate::estimate_with(&oriented, self.field, 16.0).tetrahedra
+    }
+
     /// Refuse at once a field that asks for far more tetrahedra than the limit: the metric
     /// volume bounds it (docs/estimate.md); integrated only when a crude bound is over.
     fn refuse_too_large(&self, grid: &mesh::VolumeMesh, rep: &mut report::Report) -> Result<(), Failure> {
@@ -340,11 +339,11 @@ impl Run<'_> {
     /// limit too; any other failure is sourcegrid's, with the surface grid written.
     fn tetrahedra(&self, grid: &mesh::VolumeMesh, rep: &mut report::Report) -> Result<Volume, Failure> {
         let (case, field) = (self.case, self.field);
-        let terminal = terminal();
+        let bar = crate::progress::Bar::tetrahedra(self.predicted(grid));
         let progress = |made: usize, open: usize| {
-            if terminal {
-                eprint!("\rvolume grid: {made} tetrahedra, {open} front faces   ");
-            }
+            bar.set(made);
+            // The bulk reports no front; the front its open faces.
+            bar.message(if open == 0 { "Delaunay bulk".to_string() } else { format!("front, {open} faces open") });
         };
         let options = &self.options;
         let result = match &case.file.layers {
@@ -367,9 +366,7 @@ impl Run<'_> {
                     .map(|(g, r)| (g, r.inviscid.clone(), Some(r)))
             }
         };
-        if terminal {
-            eprintln!();
-        }
+        bar.finish();
         match result {
             Ok(v) => Ok(v),
             Err(

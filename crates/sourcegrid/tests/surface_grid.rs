@@ -112,6 +112,19 @@ fn rippled_surface_is_refined_across_the_crests_only() {
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 
+/// `mesh --surface-only` of `case` into `out`: a valid grid, whose sizing line says `said` when
+/// `proximity` is on and not otherwise. Its report.
+fn surface_only(case: &std::path::Path, out: &std::path::Path, said: &str, proximity: bool) -> serde_json::Value {
+    let run = bin().arg("mesh").arg(case).arg("--surface-only").arg("-o").arg(out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert_eq!(stderr.contains(said), proximity, "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["valid"], true);
+    report
+}
+
 /// `cad/split-edge-box.igs`: a unit box whose top back edge an exporter split 0.01 from its
 /// corner (the pieces are two model edges; the faces on both sides are 1 × 1, so neither is
 /// thin). The 0.01 piece is one segment of the surface grid, and the field's 0.1 spacing would
@@ -132,14 +145,12 @@ fn a_short_edge_the_file_split_off_gets_its_own_spacing() {
             ),
         )
         .unwrap();
-        let out_sub = dir.join(format!("out-{proximity}"));
-        let out = bin().arg("mesh").arg(&case).arg("--surface-only").arg("-o").arg(&out_sub).output().unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{stderr}");
-        assert_eq!(stderr.contains("1 short edge(s) sized by their length"), proximity, "{stderr}");
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out_sub.join("report.json")).unwrap()).unwrap();
-        assert_eq!(report["valid"], true);
+        let report = surface_only(
+            &case,
+            &dir.join(format!("out-{proximity}")),
+            "1 short edge(s) sized by their length",
+            proximity,
+        );
         least.push(report["quality"]["min_angle_deg"].as_f64().unwrap());
     }
     eprintln!("least surface angles with and without proximity: {least:?}");
@@ -162,14 +173,8 @@ fn a_blunt_trailing_edge_base_gets_one_row_of_well_shaped_triangles() {
             "[geometry]\nfile = \"wing.igs\"\nfarfield = {{ kind = \"box\", size = 3 }}\n[sizing]\nproximity = {proximity}\n"
         );
         std::fs::write(&case, text).unwrap();
-        let out_sub = dir.join(format!("out-{proximity}"));
-        let out = bin().arg("mesh").arg(&case).arg("--surface-only").arg("-o").arg(&out_sub).output().unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{stderr}");
-        assert_eq!(stderr.contains("thin face(s) sized by their width"), proximity, "{stderr}");
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out_sub.join("report.json")).unwrap()).unwrap();
-        assert_eq!(report["valid"], true);
+        let report =
+            surface_only(&case, &dir.join(format!("out-{proximity}")), "thin face(s) sized by their width", proximity);
         assert!(report["area"]["covered_difference"].as_f64().unwrap().abs() < 1e-5, "{}", report["area"]);
         least.push(report["quality"]["min_angle_deg"].as_f64().unwrap());
     }

@@ -295,6 +295,13 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
     assert!(slid > 0 && report.improve.boundary_moves >= slid, "{slid} {:?}", report.improve);
 }
 
+/// Failure classes that ask for shapes the front often cannot reach (mean ratios 0.7 down to
+/// 0.5, where the defaults end at 1e-6), so that it gives up at place after place.
+fn unreachable_classes() -> [volume::generate::Class; 5] {
+    let strict = |shape| volume::generate::Class { shape, face_shape: shape, radius: 1.2, clearance: 0.45 };
+    [strict(0.7), strict(0.65), strict(0.6), strict(0.55), strict(0.5)]
+}
+
 /// The same front with no recovery: cavities alone cannot close it, and it stops at its
 /// closure budget — half a tetrahedron removed per boundary face here — with the place it was
 /// closing, instead of re-opening place after place, wider and wider.
@@ -302,9 +309,8 @@ fn a_boundary_made_at_the_fronts_ratio_is_adapted_to_the_fields() {
 fn a_closure_that_cannot_close_stops_at_its_budget() {
     let (m, f) = sphere_in_box();
     let (surface, _) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
-    let strict = |shape| volume::generate::Class { shape, face_shape: shape, radius: 1.2, clearance: 0.45 };
     let front = volume::generate::FrontOptions {
-        classes: [strict(0.7), strict(0.65), strict(0.6), strict(0.55), strict(0.5)],
+        classes: unreachable_classes(),
         recover_after: u8::MAX,
         max_reopen: u8::MAX,
         closure_work: 0.5,
@@ -329,9 +335,8 @@ fn a_closure_that_cannot_close_stops_at_its_budget() {
 fn a_front_that_gives_up_everywhere_is_closed_by_recovery() {
     let (m, f) = sphere_in_box();
     let (surface, _) = surface::mesh(&m, &f, &surface::SurfaceOptions::default(), &|_, _| {}).unwrap();
-    let strict = |shape| volume::generate::Class { shape, face_shape: shape, radius: 1.2, clearance: 0.45 };
     let front = volume::generate::FrontOptions {
-        classes: [strict(0.7), strict(0.65), strict(0.6), strict(0.55), strict(0.5)],
+        classes: unreachable_classes(),
         max_reopen: 1,
         recover_after: 0,
         ..Default::default()
