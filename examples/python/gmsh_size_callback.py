@@ -74,10 +74,11 @@ def gmsh_grid(case_path, case, out, threads):
     return path, seconds, calls[0]
 
 
-def ours(binary, case_path, out):
-    """sourcegrid's grid of the case (its UGRID): (file, seconds)."""
+def ours(binary, case_path, out, threads):
+    """sourcegrid's grid of the case (its UGRID), on `threads` threads: (file, seconds)."""
     t0 = time.monotonic()
-    p = subprocess.run([binary, "mesh", str(case_path), "-o", str(out)], capture_output=True, text=True)
+    cmd = [binary, "mesh", str(case_path), "-o", str(out), "--threads", str(threads)]
+    p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         sys.exit(p.stderr)
     seconds = time.monotonic() - t0
@@ -111,7 +112,7 @@ def main():
     ap.add_argument("case", nargs="?", default=str(ROOT / "examples" / "sphere-in-box.toml"))
     ap.add_argument("--binary", default=str(ROOT / "target" / "release" / "sourcegrid"))
     ap.add_argument("-o", "--out", default="gmsh-callback-out")
-    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--threads", type=int, default=1, help="threads for both meshers")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON, not a table")
     a = ap.parse_args()
     case_path = pathlib.Path(a.case).resolve()
@@ -119,7 +120,7 @@ def main():
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     theirs, t_gmsh, calls = gmsh_grid(case_path, case, out, a.threads)
-    mine, t_ours = ours(a.binary, case_path, out / "sourcegrid")
+    mine, t_ours = ours(a.binary, case_path, out / "sourcegrid", a.threads)
     rows = [
         row("Gmsh %s, sourcegrid's field as its size callback (%d calls)" % (gmsh.__version__, calls),
             measured(a.binary, theirs, case_path), t_gmsh),
