@@ -13,6 +13,7 @@ pub mod field;
 #[cfg(test)]
 mod fuzz;
 pub mod inspect;
+pub mod log;
 pub mod model;
 pub mod pipeline;
 pub mod points;

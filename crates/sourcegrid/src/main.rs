@@ -23,6 +23,9 @@ use sourcegrid::{check, field, inspect, model, points, print_out, render};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// What to print as it works: error, warn, info (default) or debug (`RUST_LOG` otherwise).
+    #[arg(long, global = true, value_parser = sourcegrid::log::LEVELS)]
+    log_level: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -348,7 +351,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let mode = bbox.map(|b| b.parse().expect("clap checked the name"));
             let field = field::build(&case, &model, mode)?;
             for w in field.warnings() {
-                eprintln!("warning: {w}");
+                tracing::warn!("{w}");
             }
             points::size(&points, &field)?;
             Ok(())
@@ -372,6 +375,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    sourcegrid::log::init(cli.log_level.as_deref());
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {

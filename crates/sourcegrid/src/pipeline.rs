@@ -80,7 +80,7 @@ pub fn mesh_case(case: Case, options: &MeshOptions) -> Result<Meshed, Failure> {
         sizing: t2.duration_since(t1).as_secs_f64(),
         surface: t2.elapsed().as_secs_f64(),
     };
-    eprintln!(
+    tracing::info!(
         "surface grid: {} nodes, {} triangles, {:.2} s",
         grid.points.len(),
         grid.triangles.len(),
@@ -88,7 +88,7 @@ pub fn mesh_case(case: Case, options: &MeshOptions) -> Result<Meshed, Failure> {
     );
     let mut rep = report::surface(&model, &field, &grid, &faces, seconds);
     for w in rep.faces.iter().filter_map(report::FaceLine::area_warning) {
-        eprintln!("warning: {w}");
+        tracing::warn!("{w}");
     }
     let mut grid = mesh::VolumeMesh::tetrahedral(grid, Vec::new());
     let write_files = options.write_files;
@@ -110,7 +110,7 @@ pub fn mesh_case(case: Case, options: &MeshOptions) -> Result<Meshed, Failure> {
 fn geometry_stage(case: &Case, t0: Instant, surface_only: bool) -> Result<geometry::Model, Failure> {
     let model = model::build(case)?;
     let closed = model.shells.iter().filter(|s| s.closed).count();
-    eprintln!(
+    tracing::info!(
         "geometry: {} faces, {} edges, {} shells ({} closed), area {:.6e}, {:.2} s",
         model.faces.len(),
         model.edges.iter().filter(|e| !e.degenerate).count(),
@@ -120,7 +120,7 @@ fn geometry_stage(case: &Case, t0: Instant, surface_only: bool) -> Result<geomet
         t0.elapsed().as_secs_f64()
     );
     for o in model.open_edges() {
-        eprintln!(
+        tracing::info!(
             "  open edge {} between faces {:?}, length {:.3e}",
             o.edge.0 + 1,
             o.faces.iter().map(|f| f.0 + 1).collect::<Vec<_>>(),
@@ -128,12 +128,12 @@ fn geometry_stage(case: &Case, t0: Instant, surface_only: bool) -> Result<geomet
         );
     }
     for n in &model.notes {
-        eprintln!("  note: {n}");
+        tracing::info!("  note: {n}");
     }
     for t in geometry::brep::disagreeing_trims(&model) {
         let f = &model.faces[t.face.index()];
-        eprintln!(
-            "warning: face {} ({}): its trims and its model-space edges bound different pieces of its surface — their vector areas differ by {:.3e}, {:.2e} of its area {:.6e} (more than {:.1e}; docs/geometry.md, trims checked two ways): a parameter-space trim recomputed wrongly, or an edge off the surface",
+        tracing::warn!(
+            "face {} ({}): its trims and its model-space edges bound different pieces of its surface — their vector areas differ by {:.3e}, {:.2e} of its area {:.6e} (more than {:.1e}; docs/geometry.md, trims checked two ways): a parameter-space trim recomputed wrongly, or an edge off the surface",
             t.face.0 + 1,
             f.origin,
             t.difference,
@@ -156,10 +156,10 @@ fn geometry_stage(case: &Case, t0: Instant, surface_only: bool) -> Result<geomet
 fn sizing_stage(case: &Case, model: &geometry::Model, t1: Instant) -> Result<sizing::SizingField, Failure> {
     let (field, own) = field::build_reporting(case, model, None)?;
     for w in field.warnings() {
-        eprintln!("warning: {w}");
+        tracing::warn!("{w}");
     }
     let own = own.summary(case.file.sizing.curvature_angle);
-    eprintln!(
+    tracing::info!(
         "sizing: {} sources ({} tables{own}), spacing in [{:.3e}, {:.3e}], bounding boxes `{}`, {:.2} s",
         field.sources().len(),
         case.file.sources.len(),
@@ -219,7 +219,7 @@ fn print_summary(rep: &report::Report, out: &Path) {
         }
         _ => String::new(),
     };
-    eprintln!(
+    tracing::info!(
         "valid: {}; {:.1} % of edges in [1/√2, √2] of the metric; angles {:.1}°–{:.1}°{in_metric}{dihedral}; written to {}",
         rep.valid,
         100.0 * q.metric_edge_length.map_or(0.0, |l| l.fraction_in_unit_range),
@@ -354,7 +354,7 @@ impl Run<'_> {
                     surface::remesh_face(self.model, f as usize, field, points, moved, &self.surface_options)
                         .map_err(|e| e.to_string())
                 };
-                eprintln!(
+                tracing::info!(
                     "layers: first height {:e}, growth {}, at most {} layers of {}s on {} faces",
                     spec.first_height,
                     spec.growth,
@@ -392,13 +392,16 @@ impl Run<'_> {
     fn raise_to_bound(&self, vgrid: &mut mesh::VolumeMesh, inviscid_from: usize) -> Option<volume::BoundReport> {
         let bound = self.case.file.volume.min_dihedral?;
         let b = volume::raise_to_bound(vgrid, inviscid_from, self.field, bound, &self.options.improve);
-        eprintln!(
+        tracing::info!(
             "dihedral bound {}°: {} tetrahedra below it after the improvement, {} left, {:.2} s",
-            b.bound_deg, b.below_before, b.below_after, b.seconds
+            b.bound_deg,
+            b.below_before,
+            b.below_after,
+            b.seconds
         );
         if b.below_after > 0 {
-            eprintln!(
-                "warning: {} tetrahedra stay below the dihedral bound of {}° ([volume] min_dihedral; report.json → improve.dihedral_bound): no reconnection, move or split raised them",
+            tracing::warn!(
+                "{} tetrahedra stay below the dihedral bound of {}° ([volume] min_dihedral; report.json → improve.dihedral_bound): no reconnection, move or split raised them",
                 b.below_after, b.bound_deg
             );
         }
@@ -447,7 +450,7 @@ fn print_volume(
 ) {
     if let Some(l) = layered {
         let s = &l.layers;
-        eprintln!(
+        tracing::info!(
             "layers: {} prisms, {} pyramids, {} tetrahedra in {:.2} s; {}–{} layers per wall node ({} of {} full, {} stopped by the spacing, {} by stretched tops, {} by proximity, {} with no direction, {} lowered for validity); {} faces triangulated again",
             l.viscous.0, l.viscous.1, l.viscous.2, l.layer_seconds, s.counts.0, s.counts.1, s.full, s.wall_nodes,
             s.by_spacing, s.by_stretching, s.by_proximity, s.invisible, s.by_validity, l.remeshed_faces
@@ -463,7 +466,7 @@ fn print_volume(
             vgrid.surface.triangles.len()
         )
     };
-    eprintln!(
+    tracing::info!(
         "volume grid: {} nodes, {} cells, {:.2} s ({} cavities re-meshed{merged})",
         vgrid.surface.points.len(),
         vgrid.cells(),
@@ -471,7 +474,7 @@ fn print_volume(
         vrep.front.cavities,
     );
     if let Some(why) = vrep.bulk.as_ref().and_then(|b| b.abandoned.as_ref()) {
-        eprintln!("warning: the Delaunay bulk was dropped and the region filled by the front alone: {why}");
+        tracing::warn!("the Delaunay bulk was dropped and the region filled by the front alone: {why}");
     }
 }
 

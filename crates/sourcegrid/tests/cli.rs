@@ -394,3 +394,44 @@ fn a_gap_wider_than_the_files_tolerance_is_sewn_again_or_named() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("2 open edge(s)") && !err.contains("sewn again"), "{err}");
 }
+
+/// `--log-level` and `RUST_LOG`: at `warn` the stages' summary lines go and the warnings stay
+/// (the same `warning: …` lines as at `info`); `RUST_LOG=warn` does the same without the flag;
+/// at `error` a successful run prints nothing. The case (a box of 8 cells a side) asks for a
+/// least dihedral angle of 60°, which no grid reaches: the run warns how many stay below.
+#[test]
+fn the_log_level_keeps_the_warnings_and_drops_the_summary_lines() {
+    let dir = testdata::Scratch::new("log-level");
+    let case = dir.join("case.toml");
+    std::fs::write(
+        &case,
+        "[geometry]\nfarfield = { kind = \"box\", min = [-1, -1, -1], max = [1, 1, 1] }\n\
+         [sizing]\nmax_spacing = 0.25\n[volume]\nmin_dihedral = 60\n",
+    )
+    .unwrap();
+    let run = |level: Option<&str>, env: Option<&str>| {
+        let mut cmd = bin();
+        cmd.arg("mesh").arg(&case).arg("-o").arg(dir.join("out"));
+        if let Some(l) = level {
+            cmd.arg("--log-level").arg(l);
+        }
+        cmd.env_remove("RUST_LOG");
+        if let Some(e) = env {
+            cmd.env("RUST_LOG", e);
+        }
+        let out = cmd.output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let info = run(None, None);
+    assert!(info.contains("volume grid: ") && info.contains("valid: true"), "{info}");
+    let warnings: Vec<&str> = info.lines().filter(|l| l.starts_with("warning: ")).collect();
+    assert!(!warnings.is_empty(), "the case must warn: {info}");
+    for quiet in [run(Some("warn"), None), run(None, Some("warn"))] {
+        assert_eq!(quiet.lines().collect::<Vec<_>>(), warnings, "{quiet}");
+    }
+    assert_eq!(run(Some("error"), None), "");
+    // The flag wins over RUST_LOG: every line again (their seconds differ from run to run).
+    let heads = |t: &str| t.lines().map(|l| l.split(':').next().unwrap_or("").to_string()).collect::<Vec<_>>();
+    assert_eq!(heads(&run(Some("info"), Some("error"))), heads(&info));
+}
