@@ -4,7 +4,6 @@
 
 use std::path::Path;
 
-use geometry::brep::{TRIM_AGREEMENT, TRIM_AGREEMENT_TOLERANCES};
 use geometry::Model;
 use mesh::quality::{
     fraction_in_unit_range, metric_edge_lengths_at, metric_triangle_angles, triangle_angles, Distribution,
@@ -198,14 +197,14 @@ pub struct AreaLine {
 
 impl FaceLine {
     /// What the covered area may differ from the trimmed one by and say nothing of the trim:
-    /// [`TRIM_AGREEMENT`] = 1e-4 of the area; [`TRIM_AGREEMENT_TOLERANCES`] trimming tolerances
+    /// [`geometry::brep::area_tolerance`]: 1e-4 of the area, or two trimming tolerances
     /// times the face's perimeter (the grid's boundary nodes lie on the model edges, which may
     /// lie that far from the trims' images); or the covered area's own uncertainty, large only
     /// on a face too coarse for its curvature — whichever is largest. Past it, the difference is
     /// a trim's (a loop taken the wrong way, parameter curves off their model curves) or a part
     /// of the face left unmeshed.
     pub fn allowed(model_area: f64, perimeter: f64, pcurve_tolerance: f64, uncertainty: f64) -> f64 {
-        (TRIM_AGREEMENT * model_area).max(TRIM_AGREEMENT_TOLERANCES * pcurve_tolerance * perimeter).max(uncertainty)
+        geometry::brep::area_tolerance(model_area, perimeter, pcurve_tolerance).max(uncertainty)
     }
 
     /// The warning on this face's area, when its grid covers an area that differs from the
@@ -412,11 +411,6 @@ fn distribution(lengths: Vec<f64>) -> Lengths {
     Lengths { min: d.min, p01: d.p01, median: d.median, p99: d.p99, max: d.max, fraction_in_unit_range }
 }
 
-/// The length of face `f`'s loops.
-fn perimeter(model: &Model, f: usize) -> f64 {
-    model.faces[f].loops.iter().flat_map(|l| &l.coedges).map(|c| model.edges[c.edge.index()].length).sum()
-}
-
 /// The report of a surface grid.
 pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[FaceReport], s: Spent) -> Report {
     let shells: Vec<Vec<u32>> =
@@ -445,7 +439,7 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
             model_area: model.faces[i].area,
             allowed_difference: FaceLine::allowed(
                 model.faces[i].area,
-                perimeter(model, i),
+                model.face_perimeter(geometry::FaceId(i as u32)),
                 model.tolerances.pcurve,
                 f.covered_uncertainty,
             ),

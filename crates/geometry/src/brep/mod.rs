@@ -22,4 +22,6 @@ pub use pcurve::{close_in_parameter_space, fit_pcurve, loop_signed_area};
 pub use planar::{planar_face, plane_axes};
 pub use sew::{sew, FileEdge, RawCoedge, RawFace, RawLoop};
 pub use symmetry::{FreeLoops, Plane};
-pub use trims::{disagreeing_trims, trim_agreement, TrimAgreement, TRIM_AGREEMENT, TRIM_AGREEMENT_TOLERANCES};
+pub use trims::{
+    area_tolerance, disagreeing_trims, trim_agreement, TrimAgreement, TRIM_AGREEMENT, TRIM_AGREEMENT_TOLERANCES,
+};

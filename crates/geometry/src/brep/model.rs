@@ -252,6 +252,11 @@ impl Model {
         self.faces[face.index()].area
     }
 
+    /// The length of a face's loops (its edges' model-space lengths).
+    pub fn face_perimeter(&self, face: FaceId) -> f64 {
+        self.faces[face.index()].loops.iter().flat_map(|l| &l.coedges).map(|c| self.edges[c.edge.index()].length).sum()
+    }
+
     /// Point of an edge at fraction `s` ∈ [0, 1] of its parameter range, running from its first
     /// vertex to its second: the file's model-space curve when it gave one, else the image on its
     /// surface of the first use's parameter-space curve (exact either way).

@@ -60,11 +60,18 @@ impl TrimAgreement {
     }
 }
 
+/// What two measures of a face's area (by its trims, and by its model-space edges) may differ
+/// by and say nothing of the trims: [`TRIM_AGREEMENT`] of the area, or
+/// [`TRIM_AGREEMENT_TOLERANCES`] trimming tolerances `pcurve_tolerance` times the perimeter,
+/// whichever is larger.
+pub fn area_tolerance(area: f64, perimeter: f64, pcurve_tolerance: f64) -> f64 {
+    (TRIM_AGREEMENT * area).max(TRIM_AGREEMENT_TOLERANCES * pcurve_tolerance * perimeter)
+}
+
 /// The check of one face.
 pub fn trim_agreement(model: &Model, face: FaceId) -> TrimAgreement {
     let f = &model.faces[face.index()];
-    let perimeter: f64 = f.loops.iter().flat_map(|l| &l.coedges).map(|c| model.edges[c.edge.index()].length).sum();
-    let allowed = (TRIM_AGREEMENT * f.area).max(TRIM_AGREEMENT_TOLERANCES * model.tolerances.pcurve * perimeter);
+    let allowed = area_tolerance(f.area, model.face_perimeter(face), model.tolerances.pcurve);
     let loops = loop_vector_area(model, face, allowed / 16.0);
     let difference = (f.vector_area - loops).norm();
     let relative = if f.area > 0.0 { difference / f.area } else { 0.0 };

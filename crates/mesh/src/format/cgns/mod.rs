@@ -225,7 +225,6 @@ fn write_file(path: &Path, grid: &VolumeMesh) -> Result<(), String> {
     };
     let nodes = |c: &[u32]| -> Vec<CgSize> { c.iter().map(|&v| v as CgSize + 1).collect() };
     let flat = |cells: &mut dyn Iterator<Item = Vec<CgSize>>| -> Vec<CgSize> { cells.flatten().collect() };
-    size(points.len())?;
     for (name, kind, count, data) in [
         ("tetrahedra", ffi::TETRA_4, grid.tets.len(), flat(&mut grid.tets.iter().map(|c| nodes(c)))),
         ("pyramids", ffi::PYRA_5, grid.pyramids.len(), flat(&mut grid.pyramids.iter().map(|c| nodes(c)))),
@@ -499,6 +498,7 @@ fn read_bcs(f: c_int, b: c_int, z: c_int, sections: &Sections, parts: &Parts) ->
     let (nt, nq) = (parts.triangles.len(), parts.quads.len());
     let mut tag: Vec<Option<Tag>> = vec![None; nt + nq];
     let families = read_families(f, b)?;
+    let zone_bc = format!("/{}/{}/ZoneBC", base_name(f, b)?, zone_name(f, b, z)?);
     let mut nbocos = 0;
     // SAFETY: as in `read_file`.
     ok(unsafe { ffi::cg_nbocos(f, b, z, &mut nbocos) }, "cannot count the BCs")?;
@@ -532,7 +532,7 @@ fn read_bcs(f: c_int, b: c_int, z: c_int, sections: &Sections, parts: &Parts) ->
         let mut location = 0;
         ok(unsafe { ffi::cg_boco_gridlocation_read(f, b, z, bc, &mut location) }, "cannot read a BC's location")?;
         let family = {
-            let at = c_name(&format!("/{}/{}/ZoneBC/{name}", base_name(f, b)?, zone_name(f, b, z)?))?;
+            let at = c_name(&format!("{zone_bc}/{name}"))?;
             let mut fam = name_buffer();
             let found = unsafe { ffi::cg_gopath(f, at.as_ptr()) } == 0
                 && unsafe { ffi::cg_famname_read(fam.as_mut_ptr()) } == 0;
