@@ -229,14 +229,21 @@ impl SizingField {
             // Eq. (6) weighs every source by 1/r: all of them take part.
             return self.size_exhaustive(x, mode);
         }
-        let index = if mode == BoxMode::Direct { &self.direct_index } else { &self.index };
-        let h = index.min_spacing(x, &self.growth, self.bounds, |i, best| self.spacing_below(i, x, mode, best));
-        Size::isotropic(self.bounds.clamp(h))
+        Size::isotropic(self.spacing_in(x, mode))
     }
 
-    /// The primary spacing h at x.
+    /// The primary spacing h at x: `size(x).spacing`, bit for bit, found through the source
+    /// index whether the field is stretched or not (h is the least of the sources' spacings,
+    /// clamped; eq. (6)'s weighting of every source decides the stretching alone).
     pub fn spacing(&self, x: &Point3) -> f64 {
-        self.size(x).spacing
+        self.spacing_in(x, self.mode)
+    }
+
+    /// h at x with surface sources queried in `mode`, through the index.
+    fn spacing_in(&self, x: &Point3, mode: BoxMode) -> f64 {
+        let index = if mode == BoxMode::Direct { &self.direct_index } else { &self.index };
+        let h = index.min_spacing(x, &self.growth, self.bounds, |i, best| self.spacing_below(i, x, mode, best));
+        self.bounds.clamp(h)
     }
 
     /// The size at x from every source, without the index (the reference the index is tested

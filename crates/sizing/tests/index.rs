@@ -70,6 +70,29 @@ proptest! {
             prop_assert_eq!(fast.spacing.to_bits(), all.spacing.to_bits(), "at {}: {} vs {}", x, fast.spacing, all.spacing);
         }
     }
+
+    #[test]
+    fn the_spacing_of_a_stretched_field_is_the_index_minimum(
+        mut sources in prop::collection::vec(source(), 1..40),
+        queries in prop::collection::vec(point(), 50),
+        ratio in 1.5f64..50.0,
+    ) {
+        // One stretched source makes eq. (6) weigh every source; h is still their least
+        // spacing, which `spacing` finds through the index.
+        sources.push(Source::Point(PointSource {
+            center: Point3::new(1.0, 2.0, 3.0),
+            spacing: 0.2,
+            strength: 1.0,
+            stretch: Some(Stretch { ratio, direction: Direction::Fixed(Vector3::new(1.0, 1.0, 0.0)) }),
+        }));
+        let f = SizingField::new(SizingParams::new(1e-4, 5.0), sources).unwrap();
+        prop_assert!(f.is_anisotropic());
+        for x in queries {
+            let h = f.spacing(&x);
+            let all = f.size_exhaustive(&x, BoxMode::Footpoint).spacing;
+            prop_assert_eq!(h.to_bits(), all.to_bits(), "at {}: {} vs {}", x, h, all);
+        }
+    }
 }
 
 #[test]

@@ -51,6 +51,9 @@ pub struct Defaults {
     pub short: Vec<(EdgeId, f64)>,
     /// Faces with a gap across the domain (`[sizing] proximity`) and their least gaps.
     pub gaps: Vec<(FaceId, f64)>,
+    /// The `[[source]]` table (0-based) of each of the field's first sources: the tables' own,
+    /// which come before the defaults'.
+    pub table_of: Vec<usize>,
 }
 
 impl Defaults {
@@ -158,7 +161,8 @@ pub fn build_reporting(
     }
     sources.extend(own.into_iter().map(|(_, src)| Source::Surface(Box::new(src))));
     sources.extend(short.iter().map(|&(e, l)| sizing::short_edges::edge_source(model, e, l)));
-    Ok((field_of(case, params, sources, &table_of)?, Defaults { thin, curved, short, gaps }))
+    let field = field_of(case, params, sources, &table_of)?;
+    Ok((field, Defaults { thin, curved, short, gaps, table_of }))
 }
 
 /// The faces' own sources, by face.

@@ -20,6 +20,7 @@ pub mod points;
 pub mod progress;
 pub mod render;
 pub mod report;
+pub mod view;
 
 /// A report on standard output. A reader that closes early (`| head`) has what it asked for:
 /// the rest is dropped without a panic.

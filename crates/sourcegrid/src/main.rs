@@ -99,6 +99,17 @@ enum Command {
         #[arg(long)]
         case: Option<PathBuf>,
     },
+    /// A case's model, sources and spacing (and a grid) as one self-contained 3D HTML page.
+    View {
+        /// The case file.
+        case: PathBuf,
+        /// A grid of the case (any format `check` reads), drawn with the model.
+        #[arg(short, long)]
+        grid: Option<PathBuf>,
+        /// The HTML page to write.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Predicted node and tetrahedron counts from the sizing field alone.
     Estimate {
         /// The case file.
@@ -357,6 +368,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Estimate { case } => estimate(&case),
+        Command::View { case, grid, output } => sourcegrid::view::run(&case, grid.as_deref(), &output),
         Command::Check { mesh, case } => check::run(&mesh, case.as_deref()),
         Command::Render { input, output, cut, field, line, view, zoom, center, case } => {
             let center = match center.as_deref().map(|c| parse_point(c).ok_or(c)) {

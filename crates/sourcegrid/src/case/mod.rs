@@ -501,6 +501,12 @@ impl Case {
         InputError::at_span(&self.path, &self.text, span, &display(key), message)
     }
 
+    /// The line (0-based) of the case file where the value at `key` is written, if it is.
+    pub fn line_of(&self, key: &[Seg]) -> Option<usize> {
+        let span = span_of(&self.text, key)?;
+        Some(self.text[..span.start.min(self.text.len())].matches('\n').count())
+    }
+
     /// The folder relative paths in the case are taken from.
     pub fn folder(&self) -> PathBuf {
         self.path.parent().map(Path::to_path_buf).unwrap_or_default()
