@@ -1,7 +1,7 @@
 //! The spacing on stacks of planar cuts, sampled by the sizing field when the page is written:
 //! for each axis, [`ViewOptions::positions`](super::ViewOptions) planes across the region at the
 //! centres of equal slabs, each a raster of h at its pixels' centres, evaluated by the field or,
-//! in blocks where the field is smooth, interpolated to 0.2 % ([`BLOCK_TOLERANCE`]).
+//! in blocks where the field is checked smooth, interpolated to about 0.2 % ([`BLOCK_TOLERANCE`]).
 //!
 //! The samples travel as 16-bit codes of log h over the range of all the cuts, so that the page's
 //! colours and its readout agree across axes: code q stands for h = lo·(hi/lo)^(q/65535), which is
@@ -61,50 +61,82 @@ pub fn plane_axes(axis: usize) -> [usize; 2] {
 /// The side of a block of pixels that may be interpolated.
 const BLOCK: usize = 4;
 
-/// Largest difference in ln h between a block's interpolation at its centre and the field's
-/// value there for the block to be interpolated (0.2 % in h).
+/// Largest difference in ln h between a block's bilinear interpolation from its corners and
+/// the field at its check points for the block to be interpolated (0.2 % in h).
 const BLOCK_TOLERANCE: f64 = 2e-3;
 
-/// The node pixels of blocks along a raster side of `n` pixels: every [`BLOCK`]th and the last.
-fn block_nodes(n: usize) -> Vec<usize> {
-    let mut v: Vec<usize> = (0..n).step_by(BLOCK).collect();
+/// Every `step`th of `n` pixels along a side, and the last.
+fn lattice(n: usize, step: usize) -> Vec<usize> {
+    let mut v: Vec<usize> = (0..n).step_by(step).collect();
     if *v.last().expect("a raster has pixels") != n - 1 {
         v.push(n - 1);
     }
     v
 }
 
-/// h on a `width` × `height` raster whose pixel (i, j) is at `at(i, j)`. h is evaluated at
-/// the block nodes; a block is filled by bilinear interpolation of ln h where that matches the
-/// field at its centre to [`BLOCK_TOLERANCE`], and evaluated at every pixel elsewhere (near a
-/// source's edge, or where h is small against the block).
+/// The cell `[nodes[k], nodes[k + 1]]` holding pixel `i`, and the fraction of `i` in it.
+fn cell_of(nodes: &[usize], i: usize) -> (usize, f64) {
+    let k = (nodes.partition_point(|&n| n <= i).max(1) - 1).min(nodes.len() - 2);
+    (k, (i - nodes[k]) as f64 / (nodes[k + 1] - nodes[k]) as f64)
+}
+
+/// The nodes in [lo, hi].
+fn within(nodes: &[usize], lo: usize, hi: usize) -> &[usize] {
+    &nodes[nodes.partition_point(|&n| n < lo)..nodes.partition_point(|&n| n <= hi)]
+}
+
+/// Bilinear interpolation of the corner values `c` (lower left, lower right, upper left, upper
+/// right) at fractions (s, t).
+fn bilinear(c: [f64; 4], s: f64, t: f64) -> f64 {
+    (1.0 - t) * ((1.0 - s) * c[0] + s * c[1]) + t * ((1.0 - s) * c[2] + s * c[3])
+}
+
+/// h on a `width` × `height` raster whose pixel (i, j) is at `at(i, j)`.
+///
+/// ln h is evaluated on the lattice of every other pixel. A block of [`BLOCK`]² pixels whose
+/// lattice points all agree with the bilinear interpolation of its corners to
+/// [`BLOCK_TOLERANCE`] is filled by interpolating the lattice, cell by cell; any other block (a
+/// source's edge, a crease where two sources meet, a clamp to the bounds, h small against the
+/// block) is evaluated at every pixel.
 fn raster(field: &SizingField, at: &(dyn Fn(usize, usize) -> Point3 + Sync), width: usize, height: usize) -> Vec<f64> {
     let ln_h = |i: usize, j: usize| field.spacing(&at(i, j)).ln();
     if width < 2 || height < 2 {
         return (0..width * height).map(|k| ln_h(k % width, k / width).exp()).collect();
     }
-    let (ni, nj) = (block_nodes(width), block_nodes(height));
-    let nodes: Vec<f64> = nj.par_iter().flat_map_iter(|&j| ni.iter().map(move |&i| ln_h(i, j))).collect();
-    let node = |a: usize, b: usize| nodes[a + b * ni.len()];
-    let rows: Vec<Vec<f64>> = (0..nj.len() - 1)
+    let (li, lj) = (lattice(width, 2), lattice(height, 2));
+    let (bi, bj) = (lattice(width, BLOCK), lattice(height, BLOCK));
+    let fine: Vec<f64> = lj.par_iter().flat_map_iter(|&j| li.iter().map(move |&i| ln_h(i, j))).collect();
+    let node = |i: usize, j: usize| {
+        let (a, b) = (li.binary_search(&i).expect("on the lattice"), lj.binary_search(&j).expect("on the lattice"));
+        fine[a + b * li.len()]
+    };
+    let rows: Vec<Vec<f64>> = (0..bj.len() - 1)
         .into_par_iter()
         .map(|b| {
-            let (j0, j1) = (nj[b], nj[b + 1]);
-            let rows = if b + 2 == nj.len() { j1 + 1 - j0 } else { j1 - j0 };
-            let mut out = vec![0.0; rows * width];
-            for a in 0..ni.len() - 1 {
-                let (i0, i1) = (ni[a], ni[a + 1]);
-                let cols = if a + 2 == ni.len() { i1 + 1 - i0 } else { i1 - i0 };
-                let c = [node(a, b), node(a + 1, b), node(a, b + 1), node(a + 1, b + 1)];
-                let lerp = |i: usize, j: usize| {
-                    let (s, t) = ((i - i0) as f64 / (i1 - i0) as f64, (j - j0) as f64 / (j1 - j0) as f64);
-                    (1.0 - t) * ((1.0 - s) * c[0] + s * c[1]) + t * ((1.0 - s) * c[2] + s * c[3])
-                };
-                let (ic, jc) = ((i0 + i1) / 2, (j0 + j1) / 2);
-                let smooth = (lerp(ic, jc) - ln_h(ic, jc)).abs() <= BLOCK_TOLERANCE;
-                for j in j0..j0 + rows {
-                    for i in i0..i0 + cols {
-                        let v = if smooth { lerp(i, j) } else { ln_h(i, j) };
+            let (j0, j1) = (bj[b], bj[b + 1]);
+            let j_end = if b + 2 == bj.len() { j1 + 1 } else { j1 };
+            let mut out = vec![0.0; (j_end - j0) * width];
+            for a in 0..bi.len() - 1 {
+                let (i0, i1) = (bi[a], bi[a + 1]);
+                let i_end = if a + 2 == bi.len() { i1 + 1 } else { i1 };
+                let c = [node(i0, j0), node(i1, j0), node(i0, j1), node(i1, j1)];
+                let frac = |x: usize, x0: usize, x1: usize| (x - x0) as f64 / (x1 - x0) as f64;
+                let (ci, cj) = (within(&li, i0, i1), within(&lj, j0, j1));
+                let smooth = cj.iter().all(|&j| {
+                    ci.iter()
+                        .all(|&i| (bilinear(c, frac(i, i0, i1), frac(j, j0, j1)) - node(i, j)).abs() <= BLOCK_TOLERANCE)
+                });
+                for j in j0..j_end {
+                    for i in i0..i_end {
+                        let v = if smooth {
+                            let ((p, s), (q, t)) = (cell_of(&li, i), cell_of(&lj, j));
+                            let (x0, x1, y0, y1) = (li[p], li[p + 1], lj[q], lj[q + 1]);
+                            bilinear([node(x0, y0), node(x1, y0), node(x0, y1), node(x1, y1)], s, t)
+                        } else if li.binary_search(&i).is_ok() && lj.binary_search(&j).is_ok() {
+                            node(i, j)
+                        } else {
+                            ln_h(i, j)
+                        };
                         out[(j - j0) * width + i] = v.exp();
                     }
                 }
