@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's CAD reading table: `sourcegrid inspect` beside Open CASCADE (through gmsh 4.15) on
+# The CAD reading table of docs/geometry.md (README links it): `sourcegrid inspect` beside Open CASCADE (through gmsh 4.15) on
 # the vendored STEP and IGES files, runs alternated, the median of each.
 #   bench/cad.sh [--runs N]
 # Needs the Rust toolchain and Python 3 with pip (the gmsh module is installed if absent).

@@ -218,7 +218,7 @@ fn every_cut_pixel_holds_the_growth_laws_spacing() {
         let [a, b] = [0, 1].map(|k| stack["plane_axes"][k].as_u64().unwrap() as usize);
         let e = &stack["extent"];
         let values: Vec<f64> = stack["values"].as_array().unwrap().iter().map(num).collect();
-        assert_eq!(values.len(), 32);
+        assert_eq!(values.len(), 33);
         assert_eq!(h.len(), values.len() * w * ht);
         for (k, &value) in values.iter().enumerate() {
             for j in 0..ht {
@@ -240,7 +240,7 @@ fn every_cut_pixel_holds_the_growth_laws_spacing() {
         let least = num(&stack["min_spacing"][values.len() / 2]);
         assert!(least >= 0.1 * (1.0 - 1e-9), "{least}");
     }
-    assert!(pixels > 3 * 32 * 200 * 200, "{pixels} pixels");
+    assert!(pixels > 3 * 33 * 200 * 200, "{pixels} pixels");
     eprintln!("{pixels} pixels, the largest relative difference {worst:.2e}");
 }
 

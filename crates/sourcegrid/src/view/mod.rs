@@ -25,7 +25,8 @@ use blob::Blob;
 /// How much the page holds.
 #[derive(Clone, Copy, Debug)]
 pub struct ViewOptions {
-    /// Cut planes per axis.
+    /// Cut planes per axis (odd, so that one is at the middle of the region: often a plane
+    /// the sources are placed on).
     pub positions: usize,
     /// Pixels along the longer side of a cut's raster.
     pub resolution: usize,
@@ -36,7 +37,7 @@ pub struct ViewOptions {
 
 impl Default for ViewOptions {
     fn default() -> Self {
-        ViewOptions { positions: 32, resolution: 256, max_cells: 2_000_000 }
+        ViewOptions { positions: 33, resolution: 256, max_cells: 2_000_000 }
     }
 }
 

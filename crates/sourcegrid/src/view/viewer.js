@@ -651,6 +651,7 @@
     faces: scene.model_faces,
     tags: scene.tags.map((t) => ({ name: t.name, bc: t.bc, color: t.color, shown: t.shown })),
     triangles: nt,
+    planes: scene.cuts.stacks.map((s) => s.values),
     grid: scene.grid ? { name: scene.grid.name, cells: scene.grid.cells, cells_held: scene.grid.cells_held, cut_cells: 0 } : null,
     cut: null,
     picked: null,
@@ -658,6 +659,25 @@
     screenOf,
     pick: pickAt,
     setView,
+    // For scripted pictures: the cut plane `index` normal to axis 0, 1, 2; a camera turned by
+    // `yaw` and `pitch` (radians), `zoom` times closer, about `target`; a toggle.
+    setCut(axis, index) {
+      cut.axis = axis;
+      cut.index = index;
+      document.querySelector(`input[name="axis"][value="${axis}"]`).checked = true;
+      setCut();
+      return api.cut;
+    },
+    setCamera({ yaw = cam.yaw, pitch = cam.pitch, zoom = 1, target = focusCentre }) {
+      Object.assign(cam, { yaw, pitch, target, distance: (1.7 * focusSize) / zoom });
+      draw();
+    },
+    show(key, on) {
+      show[key] = on;
+      const box = document.querySelector(`input[data-show="${key}"]`);
+      if (box) box.checked = on;
+      draw();
+    },
   };
   window.sourcegrid = api;
   if (grid) {
