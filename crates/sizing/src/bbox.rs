@@ -231,10 +231,13 @@ impl SourceBox {
         }
         let direction = if direction.norm() > 0.0 { direction.normalize() } else { direction };
         if mode == BoxMode::Paper {
+            // The box face acts as a new source: its stored spacing is its Δs₀.
             let r = (x - q).norm();
+            let primary = mix(&|c| c.spacing);
             return Contribution {
                 distance: r,
-                spacing: growth.spacing(mix(&|c| c.spacing), self.strength, r),
+                spacing: growth.spacing(primary, self.strength, r),
+                primary,
                 ratio,
                 direction,
             };
@@ -245,10 +248,16 @@ impl SourceBox {
         // surface, so |x − f| ≥ r, and the distance is stationary at the true foot: a stored
         // foot δ from it costs O(δ²/r) in r.
         let Some((k, r)) = self.feet.nearest(x) else {
-            return Contribution { distance: f64::INFINITY, spacing: f64::INFINITY, ratio: 1.0, direction };
+            return Contribution {
+                distance: f64::INFINITY,
+                spacing: f64::INFINITY,
+                primary: f64::INFINITY,
+                ratio: 1.0,
+                direction,
+            };
         };
         let (ds0, ratio, direction) = self.foot_values[k];
-        Contribution { distance: r, spacing: growth.spacing(ds0, self.strength, r), ratio, direction }
+        Contribution { distance: r, spacing: growth.spacing(ds0, self.strength, r), primary: ds0, ratio, direction }
     }
 
     /// The footpoint spacing at x when it can be below `best` (infinity otherwise): only stored

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use crate::bbox::{BoxMode, SourceBox, DEFAULT_BOX_GRID};
 use crate::growth::Growth;
 use crate::index::{Entry, SourceIndex};
-use crate::size::{Accumulator, Bounds, Contribution, Size};
+use crate::size::{Accumulator, Bounds, Contribution, Size, StretchWeights};
 use crate::source::Source;
 use crate::SizingError;
 
@@ -28,10 +28,13 @@ pub struct SizingParams {
     pub bbox: BoxMode,
     /// m of the m × m box face grids.
     pub bbox_grid: usize,
+    /// How eq. (6) weighs the stretching.
+    pub stretch_weights: StretchWeights,
 }
 
 impl SizingParams {
-    /// Defaults for spacing bounds [min, max]: Γ = 0.1, Ω = 0, footpoint boxes of 20 × 20.
+    /// Defaults for spacing bounds [min, max]: Γ = 0.1, Ω = 0, footpoint boxes of 20 × 20,
+    /// smooth stretch weights.
     pub fn new(min_spacing: f64, max_spacing: f64) -> Self {
         SizingParams {
             growth: 0.1,
@@ -41,6 +44,7 @@ impl SizingParams {
             mean_spacing: None,
             bbox: BoxMode::Footpoint,
             bbox_grid: DEFAULT_BOX_GRID,
+            stretch_weights: StretchWeights::Smooth,
         }
     }
 
@@ -249,7 +253,7 @@ impl SizingField {
     /// The size at x from every source, without the index (the reference the index is tested
     /// against).
     pub fn size_exhaustive(&self, x: &Point3, mode: BoxMode) -> Size {
-        let mut acc = Accumulator::new();
+        let mut acc = Accumulator::new(self.params.stretch_weights);
         for i in 0..self.sources.len() {
             acc.add(&self.contribution(i, x, mode));
         }

@@ -33,7 +33,7 @@ pub use bbox::BoxMode;
 pub use error::SizingError;
 pub use field::{SizingField, SizingParams, FRONT_RATIO};
 pub use growth::Growth;
-pub use size::{combine, Bounds, Contribution, Size};
+pub use size::{combine, Bounds, Contribution, Size, StretchWeights};
 pub use source::{
     ConeSource, Direction, FaceWidths, LineSource, PointSource, Source, SphereSource, Stretch, SurfaceOptions,
     SurfaceSource,

@@ -65,6 +65,9 @@ pub struct Contribution {
     pub distance: f64,
     /// Δsᵢ(rᵢ), the source's spacing grown to the point (eq. 4).
     pub spacing: f64,
+    /// Δs₀ᵢ, the source's own primary spacing at its point nearest to x (a line's, cylinder's
+    /// or cone's interpolated there; a surface source's at the foot point).
+    pub primary: f64,
     /// ρᵢ = ΔS₀ᵢ/Δs₀ᵢ (1 for an isotropic source).
     pub ratio: f64,
     /// dᵢ, the unit stretching direction (zero for an isotropic source).
@@ -88,11 +91,34 @@ impl Bounds {
     }
 }
 
+/// How eq. (6) weighs the sources' stretching (SPEC §2, `[sizing] stretch_weights`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum StretchWeights {
+    /// wᵢ = 1/(rᵢ + Δs₀ᵢ): eq. (6) where rᵢ ≫ Δs₀ᵢ, continuous everywhere, overlapping sources
+    /// blended by their spacings.
+    #[default]
+    Smooth,
+    /// wᵢ = 1/rᵢ, the paper's for rᵢ > 0; a source at rᵢ = 0 decides alone (several: their
+    /// average with equal weights).
+    Paper,
+}
+
+impl std::str::FromStr for StretchWeights {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "smooth" => Ok(StretchWeights::Smooth),
+            "paper" => Ok(StretchWeights::Paper),
+            other => Err(format!("stretch_weights must be \"smooth\" or \"paper\" (got \"{other}\")")),
+        }
+    }
+}
+
 /// Combine contributions (SPEC §2 "Combination"):
-/// h = clamp(minᵢ Δsᵢ); ρ̄ = Σwᵢρᵢ/Σwᵢ with wᵢ = 1/rᵢ (eq. 6; sources at rᵢ = 0 decide alone,
-/// averaged with equal weights); d = the principal eigenvector of Σwᵢ(ρᵢ − 1)dᵢdᵢᵀ; H = ρ̄·h.
-pub fn combine(contributions: &[Contribution], bounds: Bounds) -> Size {
-    let mut acc = Accumulator::new();
+/// h = clamp(minᵢ Δsᵢ); ρ̄ = Σwᵢρᵢ/Σwᵢ with the `weights` wᵢ (eq. 6); d = the principal
+/// eigenvector of Σwᵢ(ρᵢ − 1)dᵢdᵢᵀ; H = ρ̄·h.
+pub fn combine(contributions: &[Contribution], bounds: Bounds, weights: StretchWeights) -> Size {
+    let mut acc = Accumulator::new(weights);
     for c in contributions {
         acc.add(c);
     }
@@ -135,33 +161,31 @@ impl Sums {
 /// The combination of eq. (6) accumulated one contribution at a time (no allocation per query).
 #[derive(Clone, Copy, Debug)]
 pub struct Accumulator {
+    weights: StretchWeights,
     h: f64,
-    /// Sources at distance 0 (they decide alone).
+    /// `Paper`: the sources at distance 0 (they decide alone).
     at_zero: Sums,
-    /// Sources at distance > 0, weighted 1/r.
+    /// The others (`Smooth`: all), weighted.
     away: Sums,
-}
-
-impl Default for Accumulator {
-    fn default() -> Self {
-        Self::new()
-    }
 }
 
 impl Accumulator {
     /// No contribution yet.
-    pub fn new() -> Self {
-        Accumulator { h: f64::INFINITY, at_zero: Sums::ZERO, away: Sums::ZERO }
+    pub fn new(weights: StretchWeights) -> Self {
+        Accumulator { weights, h: f64::INFINITY, at_zero: Sums::ZERO, away: Sums::ZERO }
     }
 
     /// Add one source's contribution.
     #[inline]
     pub fn add(&mut self, c: &Contribution) {
         self.h = self.h.min(c.spacing);
-        if c.distance <= 0.0 {
-            self.at_zero.add(1.0, c);
-        } else if c.distance.is_finite() {
-            self.away.add(1.0 / c.distance, c);
+        if !c.distance.is_finite() {
+            return;
+        }
+        match self.weights {
+            StretchWeights::Smooth => self.away.add(1.0 / (c.distance + c.primary), c),
+            StretchWeights::Paper if c.distance <= 0.0 => self.at_zero.add(1.0, c),
+            StretchWeights::Paper => self.away.add(1.0 / c.distance, c),
         }
     }
 

@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use sizing::bbox::{element, zone};
 use sizing::{
     combine, Bounds, BoxMode, ConeSource, Contribution, Direction, Growth, LineSource, PointSource, SizingField,
-    SizingParams, Source, SphereSource, Stretch,
+    SizingParams, Source, SphereSource, Stretch, StretchWeights,
 };
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
@@ -244,24 +244,58 @@ fn stretching_is_refused_where_it_has_no_meaning() {
 
 // ---- combination (eq. 6) ----
 
+/// A contribution at distance r of a source with Δs₀ = 0.1 grown linearly (h = 0.1 + r).
+fn at(r: f64, ratio: f64, d: Vector3) -> Contribution {
+    Contribution { distance: r, spacing: 0.1 + r, primary: 0.1, ratio, direction: d }
+}
+
+const WIDE: Bounds = Bounds { min: 0.0, max: 10.0 };
+
 #[test]
-fn inverse_distance_weighting_of_two_stretched_sources() {
-    let c = |r: f64, ratio: f64, d: Vector3| Contribution { distance: r, spacing: 0.1 + r, ratio, direction: d };
+fn the_papers_weights_are_inverse_distances_and_a_source_at_zero_decides_alone() {
+    let w = StretchWeights::Paper;
     // Weights 1/1 and 1/3: ρ̄ = (1·4 + ⅓·2)/(1 + ⅓) = 3.5; Σw(ρ−1)ddᵀ = diag(3, ⅓, 0): d = x.
-    let s = combine(&[c(1.0, 4.0, Vector3::x()), c(3.0, 2.0, Vector3::y())], Bounds { min: 0.0, max: 10.0 });
+    let s = combine(&[at(1.0, 4.0, Vector3::x()), at(3.0, 2.0, Vector3::y())], WIDE, w);
     assert!(close(s.spacing, 1.1, 1e-15));
     assert!(close(s.secondary, 3.5 * 1.1, 1e-12));
     assert!((s.direction - Vector3::x()).norm() < 1e-12);
     // An isotropic source nearby dilutes the ratio but does not vote for the direction:
     // weights 1, ½: ρ̄ = (4 + ½)/(1.5) = 3.
-    let s = combine(&[c(1.0, 4.0, Vector3::x()), c(2.0, 1.0, Vector3::zeros())], Bounds { min: 0.0, max: 10.0 });
+    let s = combine(&[at(1.0, 4.0, Vector3::x()), at(2.0, 1.0, Vector3::zeros())], WIDE, w);
     assert!(close(s.secondary / s.spacing, 3.0, 1e-12));
-    // A source at r = 0 decides alone.
-    let s = combine(&[c(0.0, 1.0, Vector3::zeros()), c(2.0, 5.0, Vector3::y())], Bounds { min: 0.0, max: 10.0 });
+    // A source at r = 0 decides alone; two at r = 0 are averaged with equal weights.
+    let s = combine(&[at(0.0, 1.0, Vector3::zeros()), at(2.0, 5.0, Vector3::y())], WIDE, w);
     assert!(s.is_isotropic());
+    let s = combine(&[at(0.0, 1.0, Vector3::zeros()), at(0.0, 5.0, Vector3::y()), at(1.0, 9.0, Vector3::x())], WIDE, w);
+    assert!(close(s.secondary / s.spacing, 3.0, 1e-12) && (s.direction - Vector3::y()).norm() < 1e-12);
     // Clamping acts on h only.
-    let s = combine(&[c(0.0, 5.0, Vector3::y())], Bounds { min: 0.5, max: 10.0 });
+    let s = combine(&[at(0.0, 5.0, Vector3::y())], Bounds { min: 0.5, max: 10.0 }, w);
     assert_eq!((s.spacing, s.secondary), (0.5, 2.5));
+}
+
+#[test]
+fn the_smooth_weights_are_one_over_distance_plus_spacing_and_continuous_at_zero() {
+    let w = StretchWeights::Smooth;
+    // wᵢ = 1/(rᵢ + Δs₀ᵢ) = 1/1.1 and 1/3.1.
+    let s = combine(&[at(1.0, 4.0, Vector3::x()), at(3.0, 2.0, Vector3::y())], WIDE, w);
+    let rho = (4.0 / 1.1 + 2.0 / 3.1) / (1.0 / 1.1 + 1.0 / 3.1);
+    assert!(close(s.secondary / s.spacing, rho, 1e-12), "{} vs {rho}", s.secondary / s.spacing);
+    assert!((s.direction - Vector3::x()).norm() < 1e-12);
+    // A source at r = 0 weighs 1/Δs₀ = 10, the other 1/2.1: both count.
+    let s = combine(&[at(0.0, 1.0, Vector3::zeros()), at(2.0, 5.0, Vector3::y())], WIDE, w);
+    let rho = (10.0 + 5.0 / 2.1) / (10.0 + 1.0 / 2.1);
+    assert!(close(s.secondary / s.spacing, rho, 1e-12) && (s.direction - Vector3::y()).norm() < 1e-12);
+    // Far from both sources the weights are eq. (6)'s 1/r to O(Δs₀/r).
+    let far = |w| combine(&[at(1e4, 4.0, Vector3::x()), at(3e4, 2.0, Vector3::y())], WIDE, w);
+    let (smooth, paper) = (far(w), far(StretchWeights::Paper));
+    assert!(close(smooth.secondary / smooth.spacing, paper.secondary / paper.spacing, 1e-5));
+    // Continuous where one source's distance reaches 0 inside another (the paper's rule jumps
+    // there: from the two sources' average, 3, to the stretched one alone, 5).
+    let near = |r: f64, w| combine(&[at(r, 1.0, Vector3::zeros()), at(0.0, 5.0, Vector3::y())], WIDE, w);
+    let ratio = |s: sizing::Size| s.secondary / s.spacing;
+    assert!((ratio(near(0.0, w)) - ratio(near(1e-9, w))).abs() < 1e-8);
+    let paper = |r| ratio(near(r, StretchWeights::Paper));
+    assert!(close(paper(0.0), 3.0, 1e-12) && close(paper(1e-9), 5.0, 1e-12));
 }
 
 #[test]
@@ -315,4 +349,96 @@ fn twenty_seven_zones_and_their_elements() {
     assert_eq!(element(333), "C8");
     assert_eq!(element(232), "F4");
     assert_eq!(BoxMode::NAMES.len(), 3);
+}
+
+/// The field of `sources` with `weights` (Γ = 0.1, Ω = 0, Δs in [10⁻³, 10]).
+fn weighed(sources: Vec<Source>, weights: StretchWeights) -> SizingField {
+    let mut params = SizingParams::new(1e-3, 10.0);
+    params.stretch_weights = weights;
+    SizingField::new(params, sources).unwrap()
+}
+
+fn stretch(ratio: f64, direction: Direction) -> Option<Stretch> {
+    Some(Stretch { ratio, direction })
+}
+
+#[test]
+fn inside_two_overlapping_spheres_each_weighs_by_its_spacing() {
+    // A (Δs₀ 0.1, ρ 4 along x) and B (Δs₀ 0.2, ρ 2 along y) overlap; (0.75, 0, 0) is inside both.
+    let sphere = |x: f64, spacing: f64, st| {
+        Source::Sphere(SphereSource {
+            center: p(x, 0., 0.),
+            radius: 1.0,
+            inner_radius: 0.0,
+            spacing,
+            strength: 1.0,
+            stretch: st,
+        })
+    };
+    let sources = || {
+        vec![
+            sphere(0.0, 0.1, stretch(4.0, Direction::Fixed(Vector3::x()))),
+            sphere(1.5, 0.2, stretch(2.0, Direction::Fixed(Vector3::y()))),
+        ]
+    };
+    let x = p(0.75, 0., 0.);
+    // Smooth: w = 1/0.1 and 1/0.2: ρ̄ = (10·4 + 5·2)/15 = 10/3; Σw(ρ−1)ddᵀ = diag(30, 5, 0): d = x.
+    let s = weighed(sources(), StretchWeights::Smooth).size(&x);
+    assert!(close(s.spacing, 0.1, 1e-15) && close(s.secondary, 0.1 * 10.0 / 3.0, 1e-12), "{s:?}");
+    assert!((s.direction - Vector3::x()).norm() < 1e-12);
+    // Paper: both at r = 0, averaged: ρ̄ = 3.
+    let s = weighed(sources(), StretchWeights::Paper).size(&x);
+    assert!(close(s.secondary, 0.3, 1e-12) && (s.direction - Vector3::x()).norm() < 1e-12, "{s:?}");
+}
+
+#[test]
+fn an_isotropic_cylinder_ending_inside_a_stretched_one_blends_without_a_jump() {
+    // The fuselage's case: an isotropic cylinder along x (Δs₀ 0.12, radius 0.5) ends at the
+    // origin, inside a cylinder along z stretched 8× axially (Δs₀ 0.15, radius 2).
+    let sources = || {
+        let body = ConeSource::new(p(-5., 0., 0.), p(0., 0., 0.), [0.5, 0.5], [0.0, 0.0], [0.12, 0.12]);
+        let mut wave = ConeSource::new(p(0., 0., -3.), p(0., 0., 3.), [2.0, 2.0], [0.0, 0.0], [0.15, 0.15]);
+        wave.stretch = stretch(8.0, Direction::Axial);
+        vec![Source::Cone(body), Source::Cone(wave)]
+    };
+    let (smooth, paper) = (weighed(sources(), StretchWeights::Smooth), weighed(sources(), StretchWeights::Paper));
+    let ratio = |f: &SizingField, x: f64| {
+        let s = f.size(&p(x, 0., 0.));
+        assert!((s.direction - Vector3::z()).norm() < 1e-12, "{s:?}");
+        s.secondary / s.spacing
+    };
+    // Inside both (x = −0.25): w = 1/0.12 and 1/0.15 (smooth); equal weights (paper).
+    let inside = (1.0 / 0.12 + 8.0 / 0.15) / (1.0 / 0.12 + 1.0 / 0.15);
+    assert!(close(ratio(&smooth, -0.25), inside, 1e-12));
+    assert!(close(ratio(&paper, -0.25), 4.5, 1e-12));
+    // 0.25 past the body's end: w = 1/(0.25 + 0.12) and 1/0.15; the paper's: the wave alone.
+    let past = (1.0 / 0.37 + 8.0 / 0.15) / (1.0 / 0.37 + 1.0 / 0.15);
+    assert!(close(ratio(&smooth, 0.25), past, 1e-12));
+    assert!(close(ratio(&paper, 0.25), 8.0, 1e-12));
+    // Across the end itself: continuous with smooth weights, a jump of 3.5 with the paper's.
+    assert!((ratio(&smooth, -1e-9) - ratio(&smooth, 1e-9)).abs() < 1e-6);
+    assert!((ratio(&paper, 1e-9) - ratio(&paper, -1e-9) - 3.5).abs() < 1e-9);
+}
+
+#[test]
+fn a_circumferential_cylinder_and_a_point_source_in_it() {
+    // A cylinder along z (radius 2, Δs₀ 0.2) stretched 2× round its axis: at (1, 0, 0), half way
+    // out, ρ = 1 + (2 − 1)·½ = 1.5 along z × x = y. An isotropic point source (Δs₀ 0.05) at
+    // (0, 1, 0), √2 away, does not vote for the direction but dilutes the ratio (smooth:
+    // w = 1/(√2 + 0.05) against the cylinder's 1/0.2), not at all with the paper's weights.
+    let sources = || {
+        let mut c = ConeSource::new(p(0., 0., -1.), p(0., 0., 1.), [2.0, 2.0], [0.0, 0.0], [0.2, 0.2]);
+        c.stretch = stretch(2.0, Direction::Circumferential);
+        let point = PointSource { center: p(0., 1., 0.), spacing: 0.05, strength: 1.0, stretch: None };
+        vec![Source::Cone(c), Source::Point(point)]
+    };
+    let x = p(1., 0., 0.);
+    let h = 0.05 + 0.1 * 2f64.sqrt();
+    let w = 1.0 / (2f64.sqrt() + 0.05);
+    for (weights, rho) in [(StretchWeights::Smooth, (5.0 * 1.5 + w) / (5.0 + w)), (StretchWeights::Paper, 1.5)] {
+        let s = weighed(sources(), weights).size(&x);
+        assert!(close(s.spacing, h, 1e-12), "{weights:?}: {s:?}");
+        assert!(close(s.secondary / s.spacing, rho, 1e-12), "{weights:?}: {} vs {rho}", s.secondary / s.spacing);
+        assert!((s.direction - Vector3::y()).norm() < 1e-12, "{weights:?}: {s:?}");
+    }
 }

@@ -134,6 +134,10 @@ pub fn build_reporting(
     if let Some(m) = s.bbox_grid {
         params.bbox_grid = m as usize;
     }
+    if let Some(w) = &s.stretch_weights {
+        params.stretch_weights =
+            w.parse().map_err(|e: String| case.error_at(&[K("sizing"), K("stretch_weights")], e))?;
+    }
     let bounds = params.bounds();
     let mut sources = Vec::new();
     // Source numbers of the library (one per surface face) → index of the [[source]] table.

@@ -70,8 +70,9 @@ fn close(a: f64, b: f64) -> bool {
 #[test]
 fn values_and_columns() {
     // Far from the stretched cylinder the inverse-distance weights dilute its ratio; at its axis
-    // (r = 0) it decides alone.
-    let (out, _) = run(CASE, "x,y,z\n10,10,13\n-10,3,14\n0,-10,5\n", &[], "values");
+    // (r = 0) it decides alone with the paper's weights.
+    let paper = CASE.replace("max_spacing = 2.0", "max_spacing = 2.0\nstretch_weights = \"paper\"");
+    let (out, _) = run(&paper, "x,y,z\n10,10,13\n-10,3,14\n0,-10,5\n", &[], "values");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r = rows(&out);
     assert_eq!(r.len(), 3);
@@ -88,6 +89,29 @@ fn values_and_columns() {
     assert!(c[9] == 0.0 && c[10] == 0.0 && c[12] == 0.0);
     // The point source's row: the cylinder (r ≈ 20.7) still votes: ratio between 1 and 4.
     assert!(r[0][4] > r[0][3] && r[0][4] < 4.0 * r[0][3]);
+}
+
+#[test]
+fn the_smooth_weights_blend_every_source_by_distance_plus_spacing() {
+    // On the cylinder's axis at (0, −10, 5) (the default weights): w = 1/(0 + 0.2) for the
+    // cylinder (ρ = 4), 1/(√525 + 0.05) for the point source and 1/(√200 + 0.2) for the line
+    // (its foot at t = ½, Δs₀ = 0.2 there), both isotropic: ρ̄ = (5·4 + w₂ + w₃)/(5 + w₂ + w₃).
+    let (out, _) = run(CASE, "x,y,z\n0,-10,5\n", &[], "smooth");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let c = &rows(&out)[0];
+    let (w2, w3) = (1.0 / (525f64.sqrt() + 0.05), 1.0 / (200f64.sqrt() + 0.2));
+    let rho = (5.0 * 4.0 + w2 + w3) / (5.0 + w2 + w3);
+    assert!(close(c[3], 0.2) && close(c[4], 0.2 * rho), "{c:?} vs ρ̄ = {rho}");
+    assert_eq!((c[5], c[6], c[7]), (0.0, 0.0, 1.0));
+    // A value other than the two is refused at its line.
+    let bad = CASE.replace("max_spacing = 2.0", "max_spacing = 2.0\nstretch_weights = \"inverse\"");
+    let (out, _) = run(&bad, "x,y,z\n0,0,0\n", &[], "bad-weights");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("case.toml:9") && err.contains("sizing.stretch_weights") && err.contains("\"smooth\""),
+        "{err}"
+    );
 }
 
 #[test]

@@ -34,12 +34,13 @@ impl LineSource {
         let (t, foot) = self.foot(x);
         let lerp = |v: [f64; 2]| v[0] + (v[1] - v[0]) * t;
         let r = (x - foot).norm();
-        let spacing = growth.spacing(lerp(self.spacing), lerp(self.strength), r);
+        let primary = lerp(self.spacing);
+        let spacing = growth.spacing(primary, lerp(self.strength), r);
         let (ratio, direction) = match self.stretch {
             Some(Stretch { ratio, direction: Direction::Fixed(d) }) => (ratio, d),
             Some(Stretch { ratio, .. }) => (ratio, (self.b - self.a).normalize()),
             None => (1.0, geometry::Vector3::zeros()),
         };
-        Contribution { distance: r, spacing, ratio, direction }
+        Contribution { distance: r, spacing, primary, ratio, direction }
     }
 }

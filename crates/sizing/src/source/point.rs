@@ -23,6 +23,12 @@ impl PointSource {
     pub(crate) fn contribution(&self, x: &Point3, growth: &Growth) -> Contribution {
         let r = (x - self.center).norm();
         let (ratio, direction) = fixed_stretch(&self.stretch);
-        Contribution { distance: r, spacing: growth.spacing(self.spacing, self.strength, r), ratio, direction }
+        Contribution {
+            distance: r,
+            spacing: growth.spacing(self.spacing, self.strength, r),
+            primary: self.spacing,
+            ratio,
+            direction,
+        }
     }
 }

@@ -451,6 +451,7 @@ impl SurfaceSource {
         Contribution {
             distance: foot.distance,
             spacing: growth.spacing(ds0, self.strength, foot.distance),
+            primary: ds0,
             ratio,
             direction,
         }

@@ -57,7 +57,13 @@ impl SphereSource {
     pub(crate) fn contribution(&self, x: &Point3, growth: &Growth) -> Contribution {
         let r = self.distance(x);
         let (ratio, direction) = fixed_stretch(&self.stretch);
-        Contribution { distance: r, spacing: growth.spacing(self.spacing, self.strength, r), ratio, direction }
+        Contribution {
+            distance: r,
+            spacing: growth.spacing(self.spacing, self.strength, r),
+            primary: self.spacing,
+            ratio,
+            direction,
+        }
     }
 }
 
@@ -230,9 +236,10 @@ impl ConeSource {
     pub(crate) fn contribution(&self, x: &Point3, growth: &Growth) -> Contribution {
         let f = self.foot(x);
         let lerp = |v: [f64; 2]| v[0] + (v[1] - v[0]) * f.t;
-        let spacing = growth.spacing(lerp(self.spacing), lerp(self.strength), f.distance);
+        let primary = lerp(self.spacing);
+        let spacing = growth.spacing(primary, lerp(self.strength), f.distance);
         let (ratio, direction) = self.stretching(&f);
-        Contribution { distance: f.distance, spacing, ratio, direction }
+        Contribution { distance: f.distance, spacing, primary, ratio, direction }
     }
 
     /// ρ and d at x (SPEC §2 "Stretching modes").

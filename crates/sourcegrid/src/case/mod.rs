@@ -284,6 +284,8 @@ pub struct SizingSection {
     pub bbox: Option<String>,
     /// m of the m × m bounding-box face grids.
     pub bbox_grid: Option<i64>,
+    /// "smooth" | "paper": eq. (6)'s weights.
+    pub stretch_weights: Option<String>,
     /// Thin faces sized by their width (SPEC §2); on unless false.
     #[serde(default = "default_on")]
     pub proximity: bool,
@@ -317,6 +319,7 @@ impl Default for SizingSection {
             mean_spacing: None,
             bbox: None,
             bbox_grid: None,
+            stretch_weights: None,
             proximity: true,
             curvature: true,
             curvature_angle: sizing::source::DEFAULT_CURVATURE_ANGLE,
