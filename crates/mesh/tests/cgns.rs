@@ -117,6 +117,9 @@ fn cgnscheck_finds_no_error_and_cgns_to_aflr3_reads_the_counts_and_ids_of_our_ug
         let cgns = format::write(&grid, Format::Cgns, &dir, name).unwrap().remove(0);
         let (ok, text) = run("cgnscheck", &[&cgns]);
         assert!(ok && !text.contains("ERROR"), "{name}: cgnscheck:\n{text}");
+        // The Kuhn cube is a grid as the pipeline makes them: no warning either (its coordinates
+        // carry a data class and their dimensions).
+        assert!(name != "kuhn" || !text.contains("WARNING"), "{name}: cgnscheck:\n{text}");
         // cgns_to_aflr3 -f: an ASCII UGRID and its .mapbc, from the CGNS file alone.
         let (ugrid, mapbc) = (dir.join("theirs.ugrid"), dir.join("theirs.mapbc"));
         let (ok, text) = run("cgns_to_aflr3", &[Path::new("-f"), &cgns, &ugrid, &mapbc]);

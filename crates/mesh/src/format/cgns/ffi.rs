@@ -28,6 +28,9 @@ pub const PYRA_5: c_int = 12;
 pub const PENTA_6: c_int = 14;
 pub const MIXED: c_int = 20;
 
+/// DataClass_t: data in units the file does not state (the model's).
+pub const NORMALIZED_BY_UNKNOWN_DIMENSIONAL: c_int = 4;
+
 pub const BC_TYPE_USER_DEFINED: c_int = 1;
 pub const BC_EXTRAPOLATE: c_int = 6;
 pub const BC_FARFIELD: c_int = 7;
@@ -103,6 +106,8 @@ extern "C" {
     pub fn cg_gopath(fn_: c_int, path: *const c_char) -> c_int;
     pub fn cg_famname_write(name: *const c_char) -> c_int;
     pub fn cg_descriptor_write(name: *const c_char, text: *const c_char) -> c_int;
+    pub fn cg_dataclass_write(dataclass: c_int) -> c_int;
+    pub fn cg_exponents_write(data_type: c_int, exponents: *const c_void) -> c_int;
 
     pub fn cg_nbases(fn_: c_int, n: *mut c_int) -> c_int;
     pub fn cg_base_read(fn_: c_int, b: c_int, name: *mut c_char, cell_dim: *mut c_int, phys_dim: *mut c_int) -> c_int;

@@ -188,6 +188,15 @@ fn write_file(path: &Path, grid: &VolumeMesh) -> Result<(), String> {
         let status =
             unsafe { ffi::cg_coord_write(f, b, z, ffi::REAL_DOUBLE, name.as_ptr(), values.as_ptr().cast(), &mut c) };
         ok(status, "cannot write the coordinates")?;
+        // A length (exponents of mass, length, time, temperature, angle) in the model's units,
+        // which the file does not name.
+        let at = c_name(&format!("/{BASE}/{ZONE}/GridCoordinates/{axis}"))?;
+        ok(unsafe { ffi::cg_gopath(f, at.as_ptr()) }, "cannot reach the coordinates")?;
+        let class = unsafe { ffi::cg_dataclass_write(ffi::NORMALIZED_BY_UNKNOWN_DIMENSIONAL) };
+        ok(class, "cannot write the coordinates' data class")?;
+        let length = [0.0f64, 1.0, 0.0, 0.0, 0.0];
+        let exponents = unsafe { ffi::cg_exponents_write(ffi::REAL_DOUBLE, length.as_ptr().cast()) };
+        ok(exponents, "cannot write the coordinates' dimensions")?;
     }
     let mut next: CgSize = 1;
     let mut section = |name: &CStr, kind: c_int, count: usize, data: Vec<CgSize>| -> Result<(CgSize, CgSize), String> {
