@@ -252,7 +252,7 @@ fn small_grid(dir: &Path) -> (PathBuf, PathBuf) {
         "[geometry]\nfarfield = { kind = \"box\", min = [-2, -2, -2], max = [2, 2, 2] }\n\
          [[geometry.primitive]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 0.6\ntag = \"ball\"\n\
          [sizing]\nmax_spacing = 0.7\n\
-         [[source]]\nkind = \"surface\"\nfaces = \"ball\"\nspacing = 0.08\n\
+         [[source]]\nkind = \"surface\"\nfaces = \"ball\"\nspacing = 0.1\n\
          [output]\nformats = [\"ugrid\"]\n",
     )
     .unwrap();
