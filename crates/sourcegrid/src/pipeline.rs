@@ -173,7 +173,7 @@ fn sizing_stage(case: &Case, model: &geometry::Model, t1: Instant) -> Result<siz
 
 /// The surface grid, with the limit on its triangles in `options`; a model that cannot be meshed
 /// is bad input.
-fn surface_stage(
+pub(crate) fn surface_stage(
     case: &Case,
     model: &geometry::Model,
     field: &sizing::SizingField,

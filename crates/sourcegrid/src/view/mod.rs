@@ -373,19 +373,18 @@ pub fn run(case_path: &Path, grid_path: Option<&Path>, output: &Path) -> Result<
     let (field, defaults) = crate::field::build_reporting(&case, &model, None)?;
     let grid = grid_path.map(mesh::format::read).transpose().map_err(InputError::from)?;
     let start = std::time::Instant::now();
+    let meshed;
     let surface = match &grid {
-        Some(g) => g.surface.clone(),
+        Some(g) => &g.surface,
         None => {
-            let o = surface::SurfaceOptions::default();
-            surface::mesh(&model, &field, &o, &|_, _| {})
-                .map_err(|e| Failure::Internal { stage: "surface grid", message: e.to_string() })?
-                .0
+            meshed = crate::pipeline::surface_stage(&case, &model, &field, &surface::SurfaceOptions::default())?.0;
+            &meshed
         }
     };
     tracing::debug!("view: the faces triangulated in {:.2} s", start.elapsed().as_secs_f64());
     let name = |p: &Path| p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let grid = grid.as_ref().map(|g| (name(grid_path.expect("a grid was read")), g));
-    let scene = scene(&case, &model, &field, &defaults.table_of, &surface, grid, &ViewOptions::default());
+    let scene = scene(&case, &model, &field, &defaults.table_of, surface, grid, &ViewOptions::default());
     mesh::format::atomic(output, page(&scene).as_bytes())
         .map_err(|e| Failure::Input(InputError::file(output, format!("cannot write the page: {}", e.source))))
 }
