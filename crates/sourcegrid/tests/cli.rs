@@ -56,17 +56,21 @@ fn inspect_of_a_case_gives_its_primitives_and_tags() {
     assert!(shells.iter().all(|s| s["closed"] == true && s["oriented"] == true));
 }
 
+/// Every example's model is built, sewn closed and oriented (`inspect`), and its sizing field
+/// built (the library's `field::of_case_file`); the examples' grids are made by the volume,
+/// layer and view tests.
 #[test]
 fn every_example_runs_the_geometry_stage() {
-    let out_dir = testdata::Scratch::new("examples");
     for entry in std::fs::read_dir(root().join("examples")).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "toml") {
-            let out = bin().arg("mesh").arg(&p).arg("--surface-only").arg("-o").arg(&out_dir).output().unwrap();
-            let err = String::from_utf8_lossy(&out.stderr);
-            assert!(out.status.success(), "{}: {err}", p.display());
-            assert!(err.contains("closed"), "{err}");
-            assert!(!err.contains("open edge"), "{}: {err}", p.display());
+            let j = inspect(&p);
+            let shells = j["shells"].as_array().unwrap();
+            assert!(!shells.is_empty(), "{}: {j}", p.display());
+            assert!(shells.iter().all(|s| s["closed"] == true && s["oriented"] == true), "{}: {shells:?}", p.display());
+            assert_eq!(j["open_edges"].as_array().map(Vec::len), Some(0), "{}", p.display());
+            let field = sourcegrid::field::of_case_file(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            assert!(field.sources().len() >= j["sources"].as_u64().unwrap() as usize, "{}", p.display());
         }
     }
 }
