@@ -253,6 +253,19 @@ impl Source {
     }
 }
 
+/// What a source of one spacing `ds0` and strength `a` everywhere, stretched in a fixed
+/// direction (or not at all), says at distance `r` (a point source, a sphere).
+pub(crate) fn uniform_contribution(
+    r: f64,
+    ds0: f64,
+    a: f64,
+    stretch: &Option<Stretch>,
+    growth: &Growth,
+) -> Contribution {
+    let (ratio, direction) = fixed_stretch(stretch);
+    Contribution { distance: r, spacing: growth.spacing(ds0, a, r), primary: ds0, ratio, direction }
+}
+
 /// The stretching part of a contribution for a fixed direction (or none).
 pub(crate) fn fixed_stretch(stretch: &Option<Stretch>) -> (f64, Vector3) {
     match stretch {

@@ -2,7 +2,7 @@
 
 use geometry::Point3;
 
-use super::{fixed_stretch, Stretch};
+use super::{uniform_contribution, Stretch};
 use crate::growth::Growth;
 use crate::size::Contribution;
 
@@ -21,14 +21,6 @@ pub struct PointSource {
 
 impl PointSource {
     pub(crate) fn contribution(&self, x: &Point3, growth: &Growth) -> Contribution {
-        let r = (x - self.center).norm();
-        let (ratio, direction) = fixed_stretch(&self.stretch);
-        Contribution {
-            distance: r,
-            spacing: growth.spacing(self.spacing, self.strength, r),
-            primary: self.spacing,
-            ratio,
-            direction,
-        }
+        uniform_contribution((x - self.center).norm(), self.spacing, self.strength, &self.stretch, growth)
     }
 }

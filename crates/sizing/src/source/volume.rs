@@ -15,7 +15,7 @@
 
 use geometry::{Aabb, Point3, Vector3};
 
-use super::{fixed_stretch, Direction, Stretch};
+use super::{uniform_contribution, Direction, Stretch};
 use crate::growth::Growth;
 use crate::size::Contribution;
 
@@ -55,15 +55,7 @@ impl SphereSource {
     }
 
     pub(crate) fn contribution(&self, x: &Point3, growth: &Growth) -> Contribution {
-        let r = self.distance(x);
-        let (ratio, direction) = fixed_stretch(&self.stretch);
-        Contribution {
-            distance: r,
-            spacing: growth.spacing(self.spacing, self.strength, r),
-            primary: self.spacing,
-            ratio,
-            direction,
-        }
+        uniform_contribution(self.distance(x), self.spacing, self.strength, &self.stretch, growth)
     }
 }
 
