@@ -39,12 +39,3 @@ pub fn u32s(values: &[u32]) -> Blob {
 pub fn u16s(values: &[u16]) -> Blob {
     encode("u16", values.len(), &values.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())
 }
-
-/// Decode a blob back to its bytes (for tests of the page's data).
-pub fn decode(blob: &Blob) -> Vec<u8> {
-    use std::io::Read;
-    let packed = base64::engine::general_purpose::STANDARD.decode(&blob.data).expect("base64 the encoder wrote");
-    let mut out = Vec::new();
-    flate2::read::ZlibDecoder::new(&packed[..]).read_to_end(&mut out).expect("zlib the encoder wrote");
-    out
-}

@@ -217,20 +217,3 @@ pub fn cuts(field: &SizingField, region: &Aabb, positions: usize, resolution: us
         .collect();
     Cuts { range: [lo, hi], stacks }
 }
-
-/// h of code `q` in a range (the page's formula, for tests).
-pub fn spacing_of(range: [f64; 2], q: u16) -> f64 {
-    range[0] * (range[1] / range[0]).powf(q as f64 / LEVELS)
-}
-
-/// A stack's codes as h, Sub filter undone (what the page computes, for tests).
-pub fn decoded(range: [f64; 2], stack: &Stack) -> Vec<f64> {
-    let bytes = blob::decode(&stack.codes);
-    let mut q: Vec<u16> = bytes.chunks_exact(2).map(|b| u16::from_le_bytes([b[0], b[1]])).collect();
-    for row in q.chunks_mut(stack.width) {
-        for i in 1..row.len() {
-            row[i] = row[i].wrapping_add(row[i - 1]);
-        }
-    }
-    q.into_iter().map(|q| spacing_of(range, q)).collect()
-}
