@@ -181,11 +181,7 @@ pub fn tet_metric_dihedrals(
     let per: Vec<(f64, f64)> = (0..mesh.tets.len())
         .into_par_iter()
         .map(|t| {
-            let m = mesh.tets[t].iter().map(|&v| metric(v)).sum::<nalgebra::Matrix3<f64>>() / 4.0;
-            let eig = nalgebra::SymmetricEigen::new(m);
-            let root = eig.eigenvectors
-                * nalgebra::Matrix3::from_diagonal(&eig.eigenvalues.map(|x| x.max(0.0).sqrt()))
-                * eig.eigenvectors.transpose();
+            let root = mean_metric_root(&mesh.tets[t], &metric);
             let p = mesh.tet_points(t).map(|x| Point3::from(root * x.coords));
             let d = dihedral_angles(&p);
             (d.iter().copied().fold(f64::INFINITY, f64::min), d.iter().copied().fold(0.0, f64::max))
@@ -194,6 +190,70 @@ pub fn tet_metric_dihedrals(
     let lo = per.iter().map(|x| x.0).fold(f64::INFINITY, f64::min);
     let hi = per.iter().map(|x| x.1).fold(0.0, f64::max);
     (lo, hi, per.into_iter().map(|x| x.0).collect())
+}
+
+/// M̄^½, M̄ the mean of `metric(v)` over a tetrahedron's nodes: the map under which
+/// [`tet_metric_dihedrals`] measures it.
+fn mean_metric_root(tet: &[u32; 4], metric: &impl Fn(u32) -> nalgebra::Matrix3<f64>) -> nalgebra::Matrix3<f64> {
+    let m = tet.iter().map(|&v| metric(v)).sum::<nalgebra::Matrix3<f64>>() / 4.0;
+    let eig = nalgebra::SymmetricEigen::new(m);
+    eig.eigenvectors
+        * nalgebra::Matrix3::from_diagonal(&eig.eigenvalues.map(|x| x.max(0.0).sqrt()))
+        * eig.eigenvectors.transpose()
+}
+
+/// The domain's own angle at the boundary edges of each tetrahedron, in its metric (the map of
+/// [`tet_metric_dihedrals`]): at an edge of two boundary triangles, the angle between them
+/// through the domain. A tetrahedron on that edge lies in that wedge, so its metric dihedral
+/// angle there is at most the wedge's, whatever the grid does inside: where a stretched field
+/// shears a corner of the domain (a far-field box's edge across the stretching) no tetrahedron
+/// on it can be better. The least over the tetrahedron's boundary edges; infinity for one
+/// without any.
+pub fn tet_metric_boundary_wedges(
+    mesh: &crate::VolumeMesh,
+    metric: impl Fn(u32) -> nalgebra::Matrix3<f64> + Sync,
+) -> Vec<f64> {
+    use rayon::prelude::*;
+    let mut third: std::collections::HashMap<(u32, u32), Vec<u32>> = std::collections::HashMap::new();
+    for t in &mesh.surface.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            third.entry((a.min(b), a.max(b))).or_default().push(t[(k + 2) % 3]);
+        }
+    }
+    const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+    (0..mesh.tets.len())
+        .into_par_iter()
+        .map(|t| {
+            let x = mesh.tets[t];
+            let mut least = f64::INFINITY;
+            let mut root = None;
+            for (i, j) in EDGES {
+                let Some(&[c1, c2]) = third.get(&(x[i].min(x[j]), x[i].max(x[j]))).map(Vec::as_slice) else { continue };
+                let r = *root.get_or_insert_with(|| mean_metric_root(&x, &metric));
+                let at = |v: u32| Point3::from(r * mesh.surface.points[v as usize].coords);
+                // The centroid is strictly inside the tetrahedron, so on the domain's side.
+                let inside = Point3::from(x.iter().map(|&v| at(v).coords).sum::<crate::Vector3>() / 4.0);
+                least = least.min(wedge_angle(&at(x[i]), &at(x[j]), &at(c1), &at(c2), &inside));
+            }
+            least
+        })
+        .collect()
+}
+
+/// The angle at edge ab between the half-planes through c1 and c2, on the side of p (degrees).
+fn wedge_angle(a: &Point3, b: &Point3, c1: &Point3, c2: &Point3, p: &Point3) -> f64 {
+    let u = (b - a).normalize();
+    let across = |q: &Point3| (q - a) - u * u.dot(&(q - a));
+    let (v1, v2, w) = (across(c1), across(c2), across(p));
+    let angle = |x: &crate::Vector3, y: &crate::Vector3| x.cross(y).norm().atan2(x.dot(y));
+    let between = angle(&v1, &v2);
+    // p inside the sector of `between` when its angles to both sides add up to it.
+    if angle(&v1, &w) + angle(&w, &v2) <= between + 1e-9 {
+        between.to_degrees()
+    } else {
+        360.0 - between.to_degrees()
+    }
 }
 
 /// Metric lengths of every edge of a tetrahedral grid by the trapezoidal rule on the metric at
@@ -238,5 +298,54 @@ mod tests {
         assert!((lo - want).abs() < 1e-9 && (hi - want).abs() < 1e-9, "{lo} {hi} vs {want}");
         let (lo, _, _, _) = tet_shapes(&grid);
         assert!(lo < 30.0, "{lo}");
+    }
+
+    /// A right-angled edge of a box (the far-field corner x = z = 1 of the unit cube), under
+    /// the metric of a field stretched ρ = 20 times along d = (cos 30°, 0, −sin 30°): the map
+    /// M^½ = A/h, A = I − (1 − 1/ρ) ddᵀ, takes the faces' directions away from the edge,
+    /// f₁ = −z and f₂ = −x, to A f₁ and A f₂, both ⊥ the edge (along y ⊥ d). By hand: their
+    /// cross product is det A in the xz-plane, 1/ρ, and their dot product
+    /// (1 − 1/ρ)(1 + 1/ρ) sin 30° cos 30°, so tan θ = 1/((ρ − 1/ρ) sin 30° cos 30°): θ = 6.603°.
+    /// At the edge x = 1, z = 0 the faces leave along +z and −x, and the wedge opens to 180° − θ.
+    #[test]
+    fn the_wedge_of_a_box_edge_sheared_by_a_stretched_metric() {
+        let (rho, h) = (20.0f64, 0.5);
+        let (s, c) = (0.5, 0.75f64.sqrt());
+        let d = crate::Vector3::new(c, 0.0, -s);
+        let a = nalgebra::Matrix3::identity() - d * d.transpose() * (1.0 - 1.0 / rho);
+        let m = a * a / (h * h);
+        let want = (1.0 / ((rho - 1.0 / rho) * s * c)).atan().to_degrees();
+        assert!((want - 6.603).abs() < 1e-3, "{want}");
+        // The tetrahedron (1,0,1) (1,1,1) (1,0,0.5) (0.5,0,1) on the edge, with the two boundary
+        // triangles it has there, on the planes x = 1 and z = 1.
+        let points = [[1.0, 0.0, 1.0], [1.0, 1.0, 1.0], [1.0, 0.0, 0.5], [0.5, 0.0, 1.0]].map(Point3::from).to_vec();
+        let surface = SurfaceMesh { points, triangles: vec![[0, 1, 2], [0, 3, 1]], ..SurfaceMesh::default() };
+        let grid = crate::VolumeMesh::tetrahedral(surface, vec![[0, 1, 2, 3]]);
+        let wedge = tet_metric_boundary_wedges(&grid, |_| m);
+        assert!((wedge[0] - want).abs() < 1e-9, "{} vs {want}", wedge[0]);
+        let (lo, _, _) = tet_metric_dihedrals(&grid, |_| m);
+        assert!(lo <= wedge[0] + 1e-9, "{lo} above the wedge's {}", wedge[0]);
+        let points = [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 0.5], [0.5, 0.0, 0.0]].map(Point3::from).to_vec();
+        let surface = SurfaceMesh { points, triangles: vec![[0, 2, 1], [0, 1, 3]], ..SurfaceMesh::default() };
+        let grid = crate::VolumeMesh::tetrahedral(surface, vec![[0, 1, 2, 3]]);
+        let wedge = tet_metric_boundary_wedges(&grid, |_| m);
+        assert!((wedge[0] - (180.0 - want)).abs() < 1e-9, "{}", wedge[0]);
+        // Outside a thin body (the domain on the reflex side of an 11.42° edge, as at a trailing
+        // edge), a tetrahedron with one of its faces on the body: 360° − 2 atan 0.1.
+        let points = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.1], [1.0, 0.0, -0.1], [-1.0, 0.0, 1.0]];
+        let surface = SurfaceMesh {
+            points: points.map(Point3::from).to_vec(),
+            triangles: vec![[0, 2, 1], [0, 1, 3]],
+            ..SurfaceMesh::default()
+        };
+        let grid = crate::VolumeMesh::tetrahedral(surface, vec![[0, 1, 2, 4]]);
+        let wedge = tet_metric_boundary_wedges(&grid, |_| nalgebra::Matrix3::identity());
+        assert!((wedge[0] - (360.0 - 2.0 * 0.1f64.atan().to_degrees())).abs() < 1e-9, "{}", wedge[0]);
+        // A tetrahedron with no boundary edge has none.
+        let grid = crate::VolumeMesh::tetrahedral(
+            SurfaceMesh { triangles: vec![], ..grid.surface.clone() },
+            vec![[0, 1, 2, 3]],
+        );
+        assert_eq!(tet_metric_boundary_wedges(&grid, |_| m), vec![f64::INFINITY]);
     }
 }

@@ -172,7 +172,7 @@ fn estimate(case_path: &Path) -> Result<(), Failure> {
         "cells": e.cells,
         "anisotropic": field.is_anisotropic(),
         "note": if field.is_anisotropic() {
-            "stretched sources: this counts what the field asks; the adapted grids came 12-14 % below it in free space and 27-29 % below where the sources meet surfaces (docs/estimate.md)"
+            "stretched sources: fitted on the adapted grids of stretched examples, within 10 % on them and on others (docs/estimate.md)"
         } else {
             "fitted on isotropic grids: within a few percent on the examples (docs/estimate.md)"
         },

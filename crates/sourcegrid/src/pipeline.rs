@@ -212,6 +212,12 @@ fn print_summary(rep: &report::Report, out: &Path) {
     let dihedral = match (q.min_dihedral_deg, q.max_dihedral_deg) {
         (Some(lo), Some(hi)) => {
             let m = match q.metric_dihedral {
+                // Where the stretching shears a corner of the domain, the boundary bounds them.
+                Some(m) if m.boundary_wedge_min_deg < 15.0 => format!(
+                    " ({:.1}°–{:.1}° in the metric; {} of those below 15° on boundary edges the domain itself makes \
+                     sharper there, the sharpest {:.1}°)",
+                    m.min_deg, m.max_deg, m.tetrahedra_below_15_deg_in_boundary_wedges, m.boundary_wedge_min_deg
+                ),
                 Some(m) => format!(" ({:.1}°–{:.1}° in the metric)", m.min_deg, m.max_deg),
                 None => String::new(),
             };

@@ -108,6 +108,12 @@ pub struct MetricDihedrals {
     pub min_deg: f64,
     pub max_deg: f64,
     pub tetrahedra_below_15_deg: usize,
+    /// The domain's own least angle at a boundary edge, in the metric of a tetrahedron on it
+    /// (`mesh::quality::tet_metric_boundary_wedges`): no tetrahedron there can have more.
+    pub boundary_wedge_min_deg: f64,
+    /// Of `tetrahedra_below_15_deg`, those on a boundary edge whose wedge is below 15° in their
+    /// metric: the boundary decides them, not the grid inside.
+    pub tetrahedra_below_15_deg_in_boundary_wedges: usize,
 }
 
 /// The grid's quality: the surface's angles and metric lengths, and with a volume grid its
@@ -550,11 +556,15 @@ pub fn volume_measures(
         q.metric_edge_length = Some(distribution(lengths));
         // Stretched cells are thin in model space by design: their shape is seen in the metric.
         if field.is_anisotropic() {
-            let (lo, hi, mins) = mesh::quality::tet_metric_dihedrals(grid, |v| sizes[v as usize].metric());
+            let metric = |v: u32| sizes[v as usize].metric();
+            let (lo, hi, mins) = mesh::quality::tet_metric_dihedrals(grid, metric);
+            let wedges = mesh::quality::tet_metric_boundary_wedges(grid, metric);
             q.metric_dihedral = Some(MetricDihedrals {
                 min_deg: lo,
                 max_deg: hi,
                 tetrahedra_below_15_deg: mins.iter().filter(|&&m| m < 15.0).count(),
+                boundary_wedge_min_deg: wedges.iter().copied().fold(180.0, f64::min),
+                tetrahedra_below_15_deg_in_boundary_wedges: wedges.iter().filter(|&&w| w < 15.0).count(),
             });
         }
     }

@@ -428,9 +428,8 @@ fn a_dihedral_bound_raises_the_tetrahedra_below_it() {
 /// conical source in free space, isotropic and stretched tangentially 8×. The stretched grid
 /// is adapted to the metric: valid, ≥ 85 % unit edges (the issue asks 80 % on stretched cases),
 /// least dihedral ≥ 15° in the metric, several times fewer tetrahedra than the isotropic grid at
-/// the same primary spacing (the paper: 8.4×), within 35 % of what `estimate` says the field
-/// asks (26 % below it at this size, 12 % at the full size); and the same bytes on one thread
-/// and two.
+/// the same primary spacing (the paper: 8.4×), within 15 % of what `estimate` predicts; and
+/// the same bytes on one thread and two.
 #[test]
 fn a_stretched_cone_source_in_free_space() {
     let dir = testdata::Scratch::new("fig10");
@@ -456,7 +455,7 @@ fn a_stretched_cone_source_in_free_space() {
     let est = bin().arg("estimate").arg(dir.join("tangential.toml")).output().unwrap();
     let est: serde_json::Value = serde_json::from_slice(&est.stdout).unwrap();
     let predicted = est["tetrahedra"].as_f64().unwrap();
-    assert!((n - predicted).abs() <= 0.35 * predicted, "{n} made, {predicted} predicted");
+    assert!((n - predicted).abs() <= 0.15 * n, "{n} made, {predicted} predicted");
     read_back(&one, &r);
     // A cut through the stretched grid coloured in the case's metric is brighter (larger least
     // dihedral angles: viridis's green rises with the value) than the same cut coloured by the
@@ -491,6 +490,48 @@ fn a_stretched_cone_source_in_free_space() {
 /// with their cavities (`generate::PLACE_RADIUS`), the front re-opened one place ever wider
 /// here — cavities of 190 000 tetrahedra — and stopped near the cone's tip. Valid as meshio
 /// reads it, and the volume that of the sphere minus the torus and the cone.
+/// `docs/cases/NAME.toml` with `edits` applied (each must apply).
+fn docs_case(name: &str, edits: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string(root().join(format!("docs/cases/{name}.toml"))).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "docs/cases/{name}.toml no longer has `{from}`");
+        text = text.replace(from, to);
+    }
+    text
+}
+
+/// Stretched sources made for none of the examples, at twice their spacing
+/// (`docs/cases/wake-cone-ratio40.toml`, `docs/cases/torus-circumferential.toml`): a wake cone
+/// stretched 40× behind a sphere with an isotropic cylinder ending inside it, where the
+/// smooth weights of eq. (6) blend the ratio from 1 to 40; and a torus inside a cylinder
+/// stretched around its axis. Both valid with a least metric dihedral angle ≥ 10°, and
+/// `estimate` within 15 % of the tetrahedra made (by the stretched fit, which neither case
+/// is in).
+#[test]
+fn stretched_sources_made_for_no_example() {
+    let dir = testdata::Scratch::new("stretched-elsewhere");
+    let coarser = [("curvature_angle = 15.0", "curvature_angle = 25.0")];
+    let wake = docs_case(
+        "wake-cone-ratio40",
+        &[coarser[0], ("spacing = 0.08", "spacing = 0.16"), ("spacing = [0.05, 0.3]", "spacing = [0.1, 0.6]")],
+    );
+    let torus = docs_case(
+        "torus-circumferential",
+        &[coarser[0], ("spacing = 0.15", "spacing = 0.3"), ("ratio = 6.0", "ratio = 3.5")],
+    );
+    for (name, text, unit) in [("wake", wake, 0.78), ("torus", torus, 0.9)] {
+        let (_, r) = mesh_text(&dir, name, &text, "2");
+        let q = &r["quality"];
+        assert!(q["metric_dihedral"]["min_deg"].as_f64().unwrap() >= 10.0, "{name}: {q}");
+        assert!(q["metric_edge_length"]["fraction_in_unit_range"].as_f64().unwrap() >= unit, "{name}: {q}");
+        let est = bin().arg("estimate").arg(dir.join(format!("{name}.toml"))).output().unwrap();
+        let predicted =
+            serde_json::from_slice::<serde_json::Value>(&est.stdout).unwrap()["tetrahedra"].as_f64().unwrap();
+        let made = r["tetrahedra"].as_f64().unwrap();
+        assert!((made - predicted).abs() <= 0.15 * made, "{name}: {made} made, {predicted} predicted");
+    }
+}
+
 #[test]
 fn a_cone_in_a_skewed_torus_closes() {
     let dir = testdata::Scratch::new("cone-in-torus");

@@ -8,8 +8,10 @@
 //! grid's triangles): slightly more than regular in the bulk (edges spread over [1/√2, √2],
 //! mean ratio below 1), and a few more per boundary triangle where the front leaves the
 //! surface. Both constants are a least-squares fit on four example grids; docs/estimate.md
-//! gives the fit and the error on cases outside it. Nodes: the surface grid's plus one per
-//! [`TETS_PER_INTERIOR_NODE`] tetrahedra.
+//! gives the fit and the error on cases outside it. On a stretched field the grid is adapted
+//! to the metric, which collapses the short edges the front leaves at the surface, so there
+//! N = [`TETS_PER_METRIC_VOLUME_STRETCHED`] · I with no boundary term (a fit on the stretched
+//! examples). Nodes: the surface grid's plus one per [`TETS_PER_INTERIOR_NODE`] tetrahedra.
 //!
 //! The integral runs on an octree over the domain's box: a cell is split while it is larger
 //! than [`CELLS_PER_SPACING`] times the least spacing at its eight Gauss points; a leaf adds
@@ -25,6 +27,11 @@ use crate::predicates::P;
 
 /// Tetrahedra per unit of metric volume in our unit grids (6√2 ≈ 8.49 for regular ones).
 pub const TETS_PER_METRIC_VOLUME: f64 = 9.19;
+
+/// Tetrahedra per unit of metric volume in our grids adapted to a stretched field, the
+/// boundary included (least squares through the origin on four stretched examples,
+/// docs/estimate.md).
+pub const TETS_PER_METRIC_VOLUME_STRETCHED: f64 = 8.88;
 
 /// Tetrahedra added per boundary triangle.
 pub const TETS_PER_BOUNDARY_TRIANGLE: f64 = 4.24;
@@ -189,8 +196,11 @@ pub fn estimate_with(surface: &SurfaceMesh, field: &SizingField, cells_per_spaci
         }
         cells = next;
     }
-    let tetrahedra =
-        TETS_PER_METRIC_VOLUME * metric_volume + TETS_PER_BOUNDARY_TRIANGLE * surface.triangles.len() as f64;
+    let tetrahedra = if field.is_anisotropic() {
+        TETS_PER_METRIC_VOLUME_STRETCHED * metric_volume
+    } else {
+        TETS_PER_METRIC_VOLUME * metric_volume + TETS_PER_BOUNDARY_TRIANGLE * surface.triangles.len() as f64
+    };
     let nodes = surface.points.len() as f64 + tetrahedra / TETS_PER_INTERIOR_NODE;
     Estimate {
         metric_volume,
