@@ -172,7 +172,7 @@ fn estimate(case_path: &Path) -> Result<(), Failure> {
         "cells": e.cells,
         "anisotropic": field.is_anisotropic(),
         "note": if field.is_anisotropic() {
-            "stretched sources: fitted on the adapted grids of stretched examples, within 10 % on them and on others (docs/estimate.md)"
+            "stretched sources: fitted on the adapted grids of stretched examples, within 10 % on them and on five others (docs/estimate.md)"
         } else {
             "fitted on isotropic grids: within a few percent on the examples (docs/estimate.md)"
         },

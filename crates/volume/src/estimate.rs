@@ -31,7 +31,7 @@ pub const TETS_PER_METRIC_VOLUME: f64 = 9.19;
 /// Tetrahedra per unit of metric volume in our grids adapted to a stretched field, the
 /// boundary included (least squares through the origin on four stretched examples,
 /// docs/estimate.md).
-pub const TETS_PER_METRIC_VOLUME_STRETCHED: f64 = 8.88;
+pub const TETS_PER_METRIC_VOLUME_STRETCHED: f64 = 9.43;
 
 /// Tetrahedra added per boundary triangle.
 pub const TETS_PER_BOUNDARY_TRIANGLE: f64 = 4.24;

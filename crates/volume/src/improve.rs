@@ -59,9 +59,11 @@ pub struct ImproveOptions {
     /// Stretched fields: edges shorter than this in the metric are collapsed (the unit range's
     /// lower end). Default 1/√2.
     pub short: f64,
-    /// ... unless a new edge would be longer than this in the metric (past the unit range's
-    /// upper end, √2: held to √2 it refused 301 819 collapses on Fig. 10 against 41 213 at 2;
-    /// the splits at `split` mend the overshoot). Default 2.
+    /// ... unless a new edge would be longer than this in the metric (a little past the unit
+    /// range's upper end, √2: held to √2 it refused 301 819 collapses on Fig. 10 against 41 213
+    /// at 2; the splits at `split` mend the overshoot, and at 1.6 there is less of it to mend:
+    /// 1–3 points more unit edges than at 2 on every stretched example, docs/volume.md).
+    /// Default 1.6.
     pub long: f64,
     /// ... or a new tetrahedron's metric quality would fall below both the old worst and this.
     /// Default sin 20°.
@@ -96,7 +98,7 @@ impl Default for ImproveOptions {
             compass_rounds: 10,
             gain: 1e-6,
             short: std::f64::consts::FRAC_1_SQRT_2,
-            long: 2.0,
+            long: 1.6,
             collapse_floor: 0.342,
             split: 1.5,
             boundary_long: std::f64::consts::SQRT_2,
