@@ -99,7 +99,7 @@ pub fn mesh_case(case: Case, options: &MeshOptions) -> Result<Meshed, Failure> {
         grid = run.volume_stage(grid, &faces, seconds, &mut rep)?;
     }
     if options.write_files {
-        report::write_all(&case, &out, &grid, &rep)?;
+        report::write_all(&case, &out, &grid, &mut rep)?;
         print_summary(&rep, &out);
     }
     Ok(Meshed { grid, report: rep, out })

@@ -53,6 +53,31 @@ pub struct Report {
     /// Why the volume stage stopped (the surface grid is written beside the report).
     #[serde(skip_serializing_if = "absent")]
     pub volume_error: Option<String>,
+    /// The run's peak resident memory, once its grid files are written (where the system says).
+    #[serde(skip_serializing_if = "absent")]
+    pub memory: Option<MemoryLine>,
+}
+
+/// Peak resident memory of the process, from the kernel's high-water mark.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MemoryLine {
+    pub peak_resident_bytes: u64,
+    /// Per cell (tetrahedra, prisms and pyramids; triangles for a surface grid).
+    pub bytes_per_cell: f64,
+}
+
+impl MemoryLine {
+    /// The peak so far (Linux: `VmHWM` of /proc/self/status), per cell of `grid`; None where the
+    /// system does not say.
+    pub fn now(grid: &mesh::VolumeMesh) -> Option<MemoryLine> {
+        let status = std::fs::read_to_string("/proc/self/status").ok()?;
+        let kb: u64 =
+            status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?.trim().strip_suffix("kB")?.trim().parse().ok()?;
+        let cells = grid.tets.len() + grid.prisms.len() + grid.pyramids.len();
+        let cells = if cells == 0 { grid.surface.triangles.len() } else { cells };
+        let bytes = kb * 1024;
+        Some(MemoryLine { peak_resident_bytes: bytes, bytes_per_cell: bytes as f64 / cells.max(1) as f64 })
+    }
 }
 
 /// Seconds of the stages before the surface grid's measures.
@@ -482,10 +507,10 @@ pub fn surface(model: &Model, field: &SizingField, grid: &SurfaceMesh, faces: &[
     }
 }
 
-/// Write the grid in the case's formats and the report into `out`. VGRID's set (`.cogsg`,
-/// `.bc`, `.mapbc`) goes into `out/vgrid/` when a UGRID format is also asked for, since both
-/// sets have a `.mapbc` of their own dialect.
-pub fn write_all(case: &Case, out: &Path, grid: &mesh::VolumeMesh, report: &Report) -> Result<(), Failure> {
+/// Write the grid in the case's formats and then the report into `out`, with the peak memory
+/// so far (`Report::memory`). VGRID's set (`.cogsg`, `.bc`, `.mapbc`) goes into `out/vgrid/`
+/// when a UGRID format is also asked for, since both sets have a `.mapbc` of their own dialect.
+pub fn write_all(case: &Case, out: &Path, grid: &mesh::VolumeMesh, report: &mut Report) -> Result<(), Failure> {
     use mesh::format::Format;
     let fail = |m: String| Failure::Internal { stage: "writing files", message: m };
     std::fs::create_dir_all(out).map_err(|e| fail(format!("cannot create {}: {e}", out.display())))?;
@@ -503,6 +528,7 @@ pub fn write_all(case: &Case, out: &Path, grid: &mesh::VolumeMesh, report: &Repo
         std::fs::create_dir_all(&dir).map_err(|e| fail(format!("cannot create {}: {e}", dir.display())))?;
         mesh::format::write(grid, f, &dir, &stem).map_err(|e| fail(e.to_string()))?;
     }
+    report.memory = MemoryLine::now(grid);
     mesh::format::atomic(&out.join("report.json"), report.to_json().as_bytes()).map_err(|e| fail(e.to_string()))
 }
 

@@ -243,9 +243,16 @@ fn one_and_two_threads_give_byte_identical_files() {
         compared += 1;
     }
     assert!(compared >= 9, "{compared} files compared");
-    // And the report's counts and measures, all but the seconds.
+    // And the report's counts and measures, all but the seconds and the memory. The memory: the
+    // kernel's peak of the process, at least the grid's own arrays, per cell as it says.
     let report = |d: &Path| -> Value {
         let mut v: Value = serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+        let cells = ["tetrahedra", "prisms", "pyramids"].map(|k| v[k].as_u64().unwrap_or(0)).iter().sum::<u64>();
+        let m = v.as_object_mut().unwrap().remove("memory").expect("Linux reports the peak memory");
+        let peak = m["peak_resident_bytes"].as_u64().unwrap();
+        assert!(peak >= 16 * cells, "{m} for {cells} cells");
+        let per = m["bytes_per_cell"].as_f64().unwrap();
+        assert!((per - peak as f64 / cells as f64).abs() < 1e-9 * per, "{m} for {cells} cells");
         v.as_object_mut().unwrap().remove("seconds");
         for k in ["front", "improve"] {
             if let Some(o) = v[k].as_object_mut() {
