@@ -24,28 +24,17 @@ from run import BIN, ROOT, SPHERE, machine  # noqa: E402
 
 # sp → about how many tetrahedra (sourcegrid's counts; Gmsh's grids hold fewer).
 SIZES = {"0.3M": 0.05, "1M": 0.025, "3M": 0.0135, "10M": 0.0071, "50M": 0.0029}
-CASE = """[geometry]
-farfield = {{ kind = "box", min = [-4, -4, -4], max = [4, 4, 4], tag = "farfield" }}
 
-[[geometry.primitive]]
-kind = "sphere"
-center = [0, 0, 0]
-radius = 1.0
-tag = "sphere"
 
-[sizing]
-growth = 0.15
-min_spacing = {least}
-max_spacing = 0.8
-
-[[source]]
-kind = "surface"
-faces = "sphere"
-spacing = {sp}
-
-[output]
-formats = ["ugrid"]
-"""
+def case_text(sp):
+    """examples/sphere-in-box.toml (sp = 0.05) at the surface spacing sp, writing UGRID only."""
+    text = (ROOT / "examples/sphere-in-box.toml").read_text()
+    for old, new in [("spacing = 0.05", f"spacing = {sp}"), ("min_spacing = 0.01", f"min_spacing = {min(0.01, sp / 2)}"),
+                     ('formats = ["ugrid", "vtu"]', 'formats = ["ugrid"]')]:
+        if old not in text:
+            sys.exit(f"examples/sphere-in-box.toml no longer has `{old}`")
+        text = text.replace(old, new)
+    return text
 
 
 def timed(args):
@@ -91,7 +80,7 @@ def main():
             sp = SIZES[size]
             case = tmp / f"{size}" / "case.toml"
             case.parent.mkdir()
-            case.write_text(CASE.format(sp=sp, least=min(0.01, sp / 2)))
+            case.write_text(case_text(sp))
             configs = [(m, th) for th in ("1", "2") for m in ("sourcegrid", "Gmsh HXT") if (m, th) not in over]
             seen = {c: [] for c in configs}
             for k in range(a.runs):
