@@ -68,6 +68,11 @@ def measure(grid, case):
     return q["valid"], q["quality"]["min_dihedral_deg"], q["quality"]["metric_edge_length"]["fraction_in_unit_range"]
 
 
+def spaced(n):
+    """An integer with its thousands apart: 1 021 961."""
+    return f"{n:,}".replace(",", " ")
+
+
 def machine():
     cpu = platform.processor() or platform.machine()
     try:
@@ -120,8 +125,7 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|")
     for name, m, threads, n, t, rate, ratio, valid, dihedral, unit in rows:
         flag = "" if valid else " (invalid)"
-        count = f"{n:,}".replace(",", " ")
-        print(f"| {name} | {m} | {threads} | {count} | {t:.2f} | {rate / 1000:.0f} k | {ratio:.2f}× "
+        print(f"| {name} | {m} | {threads} | {spaced(n)} | {t:.2f} | {rate / 1000:.0f} k | {ratio:.2f}× "
               f"| {dihedral:.1f}°{flag} | {100 * unit:.1f} % |")
 
 

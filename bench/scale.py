@@ -20,7 +20,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from run import BIN, ROOT, SPHERE, machine  # noqa: E402
+from run import BIN, ROOT, SPHERE, machine, measure, spaced  # noqa: E402
 
 # sp → about how many tetrahedra (sourcegrid's counts; Gmsh's grids hold fewer).
 SIZES = {"0.3M": 0.05, "1M": 0.025, "3M": 0.0135, "10M": 0.0071, "50M": 0.0029}
@@ -58,12 +58,6 @@ def hxt(sp, threads, out):
     t, rss, stdout = timed([sys.executable, ROOT / "bench/gmsh_peer.py", "--box", 4, "--radius", 1, "--size", law,
                             "--alg", 10, "--threads", threads, "-o", grid])
     return t, rss, json.loads(stdout.strip().splitlines()[-1])["tetrahedra"], grid
-
-
-def measure(grid, case):
-    p = subprocess.run([BIN, "check", grid, "--case", case], check=True, capture_output=True, text=True)
-    q = json.loads(p.stdout)
-    return q["valid"], q["quality"]["min_dihedral_deg"], q["quality"]["metric_edge_length"]["fraction_in_unit_range"]
 
 
 def main():
@@ -115,8 +109,7 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for size, m, th, n, t, rss, (valid, dihedral, unit), runs in rows:
         flag = "" if valid else " (invalid)"
-        count = f"{n:,}".replace(",", " ")
-        print(f"| {size} | {m} | {th} | {count} | {t:.1f} | {n / t / 1000:.0f} k | {t / n * 1e6:.1f} "
+        print(f"| {size} | {m} | {th} | {spaced(n)} | {t:.1f} | {n / t / 1000:.0f} k | {t / n * 1e6:.1f} "
               f"| {rss / 2**20:.0f} MB | {rss / n:.0f} | {dihedral:.1f}°{flag} | {100 * unit:.1f} % | {runs} |")
 
 

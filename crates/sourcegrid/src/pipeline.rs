@@ -214,9 +214,9 @@ fn print_summary(rep: &report::Report, out: &Path) {
             let m = match q.metric_dihedral {
                 // Where the stretching shears a corner of the domain, the boundary bounds them.
                 Some(m) if m.boundary_wedge_min_deg < 15.0 => format!(
-                    " ({:.1}°–{:.1}° in the metric; {} of those below 15° on boundary edges the domain itself makes \
-                     sharper there, the sharpest {:.1}°)",
-                    m.min_deg, m.max_deg, m.tetrahedra_below_15_deg_in_boundary_wedges, m.boundary_wedge_min_deg
+                    " ({:.1}°–{:.1}° in the metric; the boundary itself is as sharp as {:.1}° there and bounds {} \
+                     of them below 15°)",
+                    m.min_deg, m.max_deg, m.boundary_wedge_min_deg, m.tetrahedra_below_15_deg_in_boundary_wedges
                 ),
                 Some(m) => format!(" ({:.1}°–{:.1}° in the metric)", m.min_deg, m.max_deg),
                 None => String::new(),

@@ -19,11 +19,7 @@ fn mesh_example(name: &str, edits: &[(&str, &str)]) -> (testdata::Scratch, serde
 fn mesh_example_in(scratch: &str, name: &str, edits: &[(&str, &str)]) -> (testdata::Scratch, serde_json::Value) {
     let out_dir = testdata::Scratch::new(scratch);
     std::fs::copy(root().join(format!("examples/{name}.igs")), out_dir.join(format!("{name}.igs"))).unwrap();
-    let mut text = std::fs::read_to_string(root().join(format!("examples/{name}.toml"))).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "examples/{name}.toml no longer has `{from}`");
-        text = text.replace(from, to);
-    }
+    let text = edited(&format!("examples/{name}.toml"), edits);
     let case = out_dir.join(format!("{name}.toml"));
     std::fs::write(&case, text).unwrap();
     let out = bin().arg("mesh").arg(&case).arg("-o").arg(&out_dir).output().unwrap();
@@ -490,11 +486,12 @@ fn a_stretched_cone_source_in_free_space() {
 /// with their cavities (`generate::PLACE_RADIUS`), the front re-opened one place ever wider
 /// here — cavities of 190 000 tetrahedra — and stopped near the cone's tip. Valid as meshio
 /// reads it, and the volume that of the sphere minus the torus and the cone.
-/// `docs/cases/NAME.toml` with `edits` applied (each must apply).
-fn docs_case(name: &str, edits: &[(&str, &str)]) -> String {
-    let mut text = std::fs::read_to_string(root().join(format!("docs/cases/{name}.toml"))).unwrap();
+/// The repository's file `path` with `edits` applied (each must apply, so that a changed case
+/// fails here, not silently).
+fn edited(path: &str, edits: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string(root().join(path)).unwrap();
     for (from, to) in edits {
-        assert!(text.contains(from), "docs/cases/{name}.toml no longer has `{from}`");
+        assert!(text.contains(from), "{path} no longer has `{from}`");
         text = text.replace(from, to);
     }
     text
@@ -511,12 +508,12 @@ fn docs_case(name: &str, edits: &[(&str, &str)]) -> String {
 fn stretched_sources_made_for_no_example() {
     let dir = testdata::Scratch::new("stretched-elsewhere");
     let coarser = [("curvature_angle = 15.0", "curvature_angle = 25.0")];
-    let wake = docs_case(
-        "wake-cone-ratio40",
+    let wake = edited(
+        "docs/cases/wake-cone-ratio40.toml",
         &[coarser[0], ("spacing = 0.08", "spacing = 0.16"), ("spacing = [0.05, 0.3]", "spacing = [0.1, 0.6]")],
     );
-    let torus = docs_case(
-        "torus-circumferential",
+    let torus = edited(
+        "docs/cases/torus-circumferential.toml",
         &[coarser[0], ("spacing = 0.15", "spacing = 0.3"), ("ratio = 6.0", "ratio = 3.5")],
     );
     for (name, text, unit) in [("wake", wake, 0.78), ("torus", torus, 0.9)] {
