@@ -62,7 +62,7 @@ pub struct ImproveOptions {
     /// ... unless a new edge would be longer than this in the metric (a little past the unit
     /// range's upper end, √2: held to √2 it refused 301 819 collapses on Fig. 10 against 41 213
     /// at 2; the splits at `split` mend the overshoot, and at 1.6 there is less of it to mend:
-    /// 1–3 points more unit edges than at 2 on every stretched example, docs/volume.md).
+    /// 0.8–3 points more unit edges than at 2 on every stretched example, docs/volume.md).
     /// Default 1.6.
     pub long: f64,
     /// ... or a new tetrahedron's metric quality would fall below both the old worst and this.
